@@ -1,0 +1,21 @@
+# sim: dataset replay backend, readers/importers, synthetic generator,
+# evaluation and the `objslam` command-line program.
+#  sim/io      (no OpenCV: CSV/TUM/JSON-free text parsers, PGM) - also cross-built
+#  sim/...     OpenCV-dependent parts only in the native build
+objslam_glob_library(objslam_sim_io ${CMAKE_CURRENT_SOURCE_DIR}/io
+  DEPS objslam_core objslam_hal INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/include)
+if(NOT OBJSLAM_CORE_ONLY)
+  foreach(part imageio synth eval llm bench)
+    objslam_glob_library(objslam_sim_${part} ${CMAKE_CURRENT_SOURCE_DIR}/${part}
+      DEPS objslam_sim_io opencv_core opencv_imgproc opencv_imgcodecs)
+  endforeach()
+  if(CURL_FOUND AND TARGET objslam_sim_llm)
+    target_link_libraries(objslam_sim_llm INTERFACE CURL::libcurl)
+  endif()
+endif()
+file(GLOB _app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
+if(_app_srcs AND NOT OBJSLAM_CORE_ONLY)
+  add_executable(objslam ${_app_srcs})
+  target_link_libraries(objslam PRIVATE objslam_sim_bench objslam_sim_eval objslam_sim_synth objslam_sim_llm objslam_sim_imageio objslam_sim_io objslam_platform_opencv)
+  objslam_project_flags(objslam)
+endif()

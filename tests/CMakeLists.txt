@@ -1,0 +1,19 @@
+find_package(Catch2 2 REQUIRED)
+add_library(objslam_catch_main STATIC catch_main.cpp)
+target_link_libraries(objslam_catch_main PUBLIC Catch2::Catch2)
+target_compile_definitions(objslam_catch_main PUBLIC
+  OBJSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  OBJSLAM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
+target_include_directories(objslam_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+
+# Label "core"/"hal"/"sim_io"/"golden" suites also run cross-built under qemu.
+objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/core core LIBS objslam_core)
+objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/hal hal LIBS objslam_hal objslam_core)
+objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim_io sim_io LIBS objslam_sim_io)
+if(NOT OBJSLAM_CORE_ONLY)
+  objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim sim LIBS objslam_sim_bench objslam_sim_eval objslam_sim_synth objslam_sim_llm objslam_sim_imageio objslam_sim_io objslam_platform_opencv)
+  objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/platform platform LIBS objslam_platform_opencv objslam_hal objslam_core)
+  if(TARGET objslam_platform_libcamera)
+    objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/libcamera libcamera LIBS objslam_platform_libcamera objslam_hal objslam_core)
+  endif()
+endif()

@@ -1,0 +1,38 @@
+#!/usr/bin/env bash
+# Sets up, builds and runs every test suite:
+#   1. native (Release) - all suites;
+#   2. native under AddressSanitizer + UndefinedBehaviorSanitizer - all suites;
+#   3. aarch64 cross build - core, hal, sim_io and golden suites, run by CTest
+#      under qemu-aarch64 against the same golden files.
+# Exit status is non-zero when any suite fails.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+ROOT=$PWD
+JOBS=${JOBS:-$(nproc)}
+BUILD=${OBJSLAM_BUILD_ROOT:-$ROOT/build}
+export CCACHE_DIR=${CCACHE_DIR:-$BUILD/.ccache}
+
+bash tools/setup.sh
+
+step() { echo; echo "=== $* ==="; }
+
+step "native build (Release)"
+cmake -S . -B "$BUILD/native" -DCMAKE_BUILD_TYPE=Release > "$BUILD/native.configure.log" 2>&1 || { cat "$BUILD/native.configure.log"; exit 1; }
+cmake --build "$BUILD/native" -j "$JOBS"
+step "native tests"
+ctest --test-dir "$BUILD/native" --output-on-failure -j "$JOBS"
+
+step "sanitizer build (ASan + UBSan)"
+cmake -S . -B "$BUILD/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOBJSLAM_SANITIZE=ON > "$BUILD/asan.configure.log" 2>&1 || { cat "$BUILD/asan.configure.log"; exit 1; }
+cmake --build "$BUILD/asan" -j "$JOBS"
+step "sanitizer tests"
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+  ctest --test-dir "$BUILD/asan" --output-on-failure -j "$JOBS" -LE nosan
+
+step "aarch64 cross build (core, hal, sim_io, golden)"
+cmake -S . -B "$BUILD/aarch64" -DCMAKE_TOOLCHAIN_FILE=toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release > "$BUILD/aarch64.configure.log" 2>&1 || { cat "$BUILD/aarch64.configure.log"; exit 1; }
+cmake --build "$BUILD/aarch64" -j "$JOBS"
+step "aarch64 tests under qemu-aarch64"
+ctest --test-dir "$BUILD/aarch64" --output-on-failure -j "$JOBS"
+echo
+echo "all suites passed: native, native ASan+UBSan, aarch64 under qemu"
