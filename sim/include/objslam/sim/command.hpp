@@ -1,0 +1,14 @@
+#pragma once
+// Sub-commands of the `objslam` program register themselves: each lives in
+// its own sim/app/cmd_<name>.cpp with
+//     static objslam::sim::CommandRegistrar reg("name", "one-line help", &fn);
+// where fn is int(int argc, char** argv) with argv[0] == "name".
+namespace objslam::sim {
+
+using CommandFn = int (*)(int argc, char** argv);
+
+struct CommandRegistrar {
+  CommandRegistrar(const char* name, const char* help, CommandFn fn);
+};
+
+}  // namespace objslam::sim
