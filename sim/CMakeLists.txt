@@ -4,10 +4,14 @@
 #  sim/...     OpenCV-dependent parts only in the native build
 objslam_glob_library(objslam_sim_io ${CMAKE_CURRENT_SOURCE_DIR}/io
   DEPS objslam_core objslam_hal INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/include)
+# sim/runner: dataset -> System -> outputs, OpenCV-free (the golden suite runs
+# it on aarch64 under qemu); image decoders beyond PGM are injected by callers.
+objslam_glob_library(objslam_sim_runner ${CMAKE_CURRENT_SOURCE_DIR}/runner
+  DEPS objslam_sim_io objslam_core)
 if(NOT OBJSLAM_CORE_ONLY)
   foreach(part imageio synth eval llm bench)
     objslam_glob_library(objslam_sim_${part} ${CMAKE_CURRENT_SOURCE_DIR}/${part}
-      DEPS objslam_sim_io opencv_core opencv_imgproc opencv_imgcodecs)
+      DEPS objslam_sim_runner objslam_sim_io opencv_core opencv_imgproc opencv_imgcodecs)
   endforeach()
   if(CURL_FOUND AND TARGET objslam_sim_llm)
     target_link_libraries(objslam_sim_llm INTERFACE CURL::libcurl)
