@@ -9,6 +9,16 @@
 
 namespace objslam {
 
+/// Semi-axes outside [kMinSemiAxis, kMaxSemiAxis] (metres) make a quadric
+/// invalid (kInvalidInput): they are not objects, only numerical trouble.
+inline constexpr double kMinSemiAxis = 1e-4;
+inline constexpr double kMaxSemiAxis = 1e3;
+/// Tolerance on |R^T R - I| (max abs entry) for a rotation to count as valid.
+inline constexpr double kRotationTolerance = 1e-6;
+
+/// True when R is finite and orthonormal with det +1 (within kRotationTolerance).
+bool is_rotation(const Mat3& R);
+
 struct Quadric {
   Mat3 R = Mat3::Identity();  ///< world <- quadric rotation
   Vec3 t = Vec3::Zero();      ///< centroid in the world
@@ -16,15 +26,25 @@ struct Quadric {
 
   Pose pose() const { return Pose{R, t}; }
   bool allFinite() const { return R.allFinite() && t.allFinite() && s.allFinite(); }
-  /// Valid as a landmark: finite, semi-axes positive and not absurd.
+  /// Valid as a landmark: finite, R a rotation, semi-axes in [kMinSemiAxis, kMaxSemiAxis].
   bool valid() const;
   /// Dual quadric matrix Q* (4x4, symmetric).
   Mat4 dual() const;
+  /// Point quadric Q = Z^-T diag(1/s1^2, 1/s2^2, 1/s3^2, -1) Z^-1 (x^T Q x <= 0 inside).
+  Mat4 matrix() const;
   /// True when point p (world) is inside or on the ellipsoid.
   bool contains(const Vec3& p) const;
+  /// Axis-aligned world bounds of the ellipsoid (exact: t_k +- |row_k(R S)|).
+  void bounds(Vec3* lo, Vec3* hi) const;
 };
 
 /// q (+) delta, see the tangent convention above.
 Quadric retract(const Quadric& q, const Vec9& delta);
+/// Inverse of retract: retract(q0, local(q0, q1)) == q1.
+Vec9 local(const Quadric& q0, const Quadric& q1);
+
+/// Depth range [z_min, z_max] of the ellipsoid along the camera's +z axis
+/// (camera pose T_w_c): z_c(centre) -+ |S R_c^T e_z|.
+void depth_range(const Pose& T_w_c, const Quadric& q, double* z_min, double* z_max);
 
 }  // namespace objslam

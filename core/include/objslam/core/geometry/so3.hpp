@@ -4,6 +4,7 @@
 //  * rotation vectors phi are so(3) coordinates, Exp(phi) = I + sin|phi|/|phi| [phi]x + ...
 //  * perturbations are applied on the right: R (+) dphi = R * Exp(dphi).
 //  * Jr(phi): right Jacobian, Exp(phi + d) ~= Exp(phi) Exp(Jr(phi) d).
+#include <Eigen/LU>  // Matrix::inverse() in normalize()
 #include <cmath>
 
 #include "objslam/core/types.hpp"

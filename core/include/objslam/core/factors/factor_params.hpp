@@ -1,0 +1,55 @@
+#pragma once
+// Constants of the factors (paper §III-A/B, Eq. (2)-(3)), with defaults in the
+// paper's ranges. Every factor reads its constants from here.
+#include <cstdint>
+
+#include "objslam/core/types.hpp"
+
+namespace objslam {
+
+enum class RobustKernel : std::uint8_t { kNone, kHuber, kCauchy };
+
+struct FactorParams {
+  // --- bounding-box factor (Eq. (2)) -------------------------------------
+  /// Pixel standard deviation of a measured box side.
+  double sigma_px = 4.0;
+  /// Robust kernel on the whitened 4-vector and its width (whitened units).
+  RobustKernel box_kernel = RobustKernel::kHuber;
+  double box_kernel_width = 2.0;
+  /// A measured box side within this distance (px) of the image border is
+  /// masked: the object may continue outside the image.
+  double border_margin_px = 10.0;
+
+  // --- size prior (Eq. (3)): Σ_s = k_s^2 diag(s_α)^2, k_s in (0.5, 2) -------
+  double k_s = 1.0;
+  // --- centroid prior: Σ_t = k_t^2 diag(s_α)^2, k_t in (0.5, 2) -------------
+  double k_t = 1.0;
+  // --- orientation prior: Σ_θ = diag(k_x^2, k_y^2, k_z^2) -------------------
+  /// Tilt sigmas (rad), in (0, π/16): tilt is held.
+  double k_x = 3.14159265358979323846 / 32.0;
+  double k_y = 3.14159265358979323846 / 32.0;
+  /// Yaw sigma (rad, rotation about world up), in (π/2, π): yaw is free.
+  double k_z = 0.75 * 3.14159265358979323846;
+
+  // --- odometry factor -----------------------------------------------------
+  /// Default odometry sigmas per keyframe step: translation (m), rotation (rad).
+  double odom_sigma_trans = 0.02;
+  double odom_sigma_rot = 0.01;
+
+  // --- which priors are used (ablations) -----------------------------------
+  bool use_size_prior = true;
+  bool use_orientation_prior = true;
+  bool use_centroid_prior = true;
+};
+
+/// Diagonal sqrt information of the default odometry noise (rho first, then phi).
+inline Mat6 odometry_sqrt_info(const FactorParams& p) {
+  Mat6 W = Mat6::Zero();
+  for (int k = 0; k < 3; ++k) {
+    W(k, k) = 1.0 / p.odom_sigma_trans;
+    W(3 + k, 3 + k) = 1.0 / p.odom_sigma_rot;
+  }
+  return W;
+}
+
+}  // namespace objslam

@@ -1,0 +1,47 @@
+#pragma once
+// Robust kernels applied to a whitened residual r_w (squared norm e2 = |r_w|^2).
+// cost = 0.5 ρ(e2);  weight w = ρ'(e2);  IRLS: r = sqrt(w) r_w, J = sqrt(w) J_w.
+//   Huber (width k):  ρ = e2 (|r| <= k),  2k|r| - k^2 otherwise;   w = min(1, k/|r|)
+//   Cauchy (width k): ρ = k^2 log(1 + e2/k^2);                     w = 1 / (1 + e2/k^2)
+#include <cmath>
+
+#include "objslam/core/factors/factor_params.hpp"
+
+namespace objslam {
+
+struct RobustValue {
+  double cost = 0;    ///< 0.5 ρ(e2)
+  double sqrt_w = 1;  ///< sqrt(ρ'(e2))
+};
+
+inline RobustValue robust_value(RobustKernel kernel, double width, double e2) {
+  RobustValue v;
+  if (!(e2 >= 0.0) || !std::isfinite(e2)) return RobustValue{0.0, 0.0};
+  const double k = width > 0.0 ? width : 1.0;
+  switch (kernel) {
+    case RobustKernel::kNone:
+      v.cost = 0.5 * e2;
+      v.sqrt_w = 1.0;
+      break;
+    case RobustKernel::kHuber: {
+      const double e = std::sqrt(e2);
+      if (e <= k) {
+        v.cost = 0.5 * e2;
+        v.sqrt_w = 1.0;
+      } else {
+        v.cost = 0.5 * (2.0 * k * e - k * k);
+        v.sqrt_w = std::sqrt(k / e);
+      }
+      break;
+    }
+    case RobustKernel::kCauchy: {
+      const double k2 = k * k;
+      v.cost = 0.5 * k2 * std::log1p(e2 / k2);
+      v.sqrt_w = std::sqrt(1.0 / (1.0 + e2 / k2));
+      break;
+    }
+  }
+  return v;
+}
+
+}  // namespace objslam

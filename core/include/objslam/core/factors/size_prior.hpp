@@ -1,0 +1,31 @@
+#pragma once
+// Factor 3, size prior (paper Eq. (3)):  r = (P_s s - ŝ_α) / σ,
+// P_s sorts the semi-axes ascending (permutation chosen at the current s, ties
+// broken by index, so it is deterministic); ŝ_α = p s_α + (1 - p) s_o with
+// s_α = sorted(length, width, height)/2 from the priors table, s_o the sorted
+// initial size and p the detector confidence; Σ_s = k_s^2 diag(s_α)^2.
+#include <array>
+
+#include "objslam/core/factors/prior_eval.hpp"
+
+namespace objslam {
+
+/// Ascending permutation of v: v(perm[0]) <= v(perm[1]) <= v(perm[2]).
+std::array<int, 3> sort_permutation(const Vec3& v);
+/// v sorted ascending.
+Vec3 sorted3(const Vec3& v);
+/// s_α = sorted(length, width, height) / 2 (metres).
+Vec3 prior_semi_axes(double length, double width, double height);
+
+struct SizePriorTarget {
+  Vec3 s_hat = Vec3::Ones();  ///< ŝ_α, ascending
+  Vec3 sigma = Vec3::Ones();  ///< k_s s_α
+};
+/// ŝ_α = p s_α + (1-p) s_o (p clamped to [0,1]), sigma = k_s s_α.
+/// Both inputs are sorted ascending by this function (callers may pass any order).
+SizePriorTarget size_prior_target(const Vec3& s_alpha, const Vec3& s_o, double p, double k_s);
+
+/// kInvalidInput for non-finite input or sigma <= 0.
+Status eval_size_prior(const Quadric& q, const Vec3& s_hat_sorted, const Vec3& sigma, Prior3Eval* out);
+
+}  // namespace objslam
