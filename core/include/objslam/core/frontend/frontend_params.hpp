@@ -1,0 +1,102 @@
+#pragma once
+// Parameters of the front end (short-term tracking, long-term association,
+// landmark initialisation and life cycle, gravity). Every value has a
+// documented default and a sensible range; objslam::Params aggregates this
+// struct (core/include/objslam/core/params.hpp). Units are in the names or
+// the comments: px = pixels, m = metres, frames = processed frames.
+#include <cstdint>
+
+namespace objslam {
+
+struct FrontendParams {
+  // ---- detections ----------------------------------------------------------
+  /// Detections scoring below this are ignored. Range [0, 1].
+  double min_score = 0.3;
+  /// Boxes smaller than this (either side) are ignored. Range [1, 50] px.
+  double min_box_side_px = 4.0;
+
+  // ---- SORT short-term tracker (Bewley et al. 2016) -------------------------
+  /// Minimum IoU(predicted track box, detection) for a track-detection match. Range [0.1, 0.7].
+  double sort_iou_gate = 0.3;
+  /// A track not updated for more than this many frames dies. Range [1, 30].
+  int sort_max_age = 5;
+  /// Hits (matched frames, including its birth) before a track may create a landmark. Range [1, 10].
+  int sort_min_hits = 2;
+  /// Kalman filter noise (state cx, cy, w, h and their velocities in px/frame).
+  double kf_init_pos_sigma_px = 10.0;   ///< initial std. dev. of cx, cy, w, h. Range [1, 50].
+  double kf_init_vel_sigma_px = 20.0;   ///< initial std. dev. of the velocities. Range [1, 100].
+  double kf_q_pos_px = 2.0;             ///< process noise std. dev. per frame, positions. Range [0.1, 20].
+  double kf_q_vel_px = 2.0;             ///< process noise std. dev. per frame, velocities. Range [0.1, 20].
+  double kf_r_px = 4.0;                 ///< measurement noise std. dev. of cx, cy, w, h. Range [0.5, 20].
+
+  // ---- long-term association, paper Eq. (4)-(5) -----------------------------
+  // w = IoU(b, beta(x, q)) + w_s * psi + w_d / max(||t_j - t_hat||, assoc_dist_floor_m)
+  /// w_s, weight of the semantic term psi in {0, 1}. Range [0, 2].
+  double assoc_w_semantic = 0.5;
+  /// w_d, weight of the inverse centroid distance (only with depth). Range [0, 1] m.
+  double assoc_w_distance = 0.1;
+  /// Distances below this count as this (bounds the inverse-distance term by w_d / floor). Range [0.01, 0.5] m.
+  double assoc_dist_floor_m = 0.1;
+  /// s_th: GloVe Euclidean distance below which two labels are "similar" (psi = 1). Range [2, 8].
+  double assoc_semantic_threshold = 5.0;
+  /// Gate: a match needs at least this IoU with the predicted box ... Range [0, 0.5].
+  double assoc_min_iou = 0.1;
+  /// ... or, with depth, a centroid distance below this. Range [0.1, 2] m.
+  double assoc_max_dist_m = 0.5;
+  /// Gate: a match needs at least this total weight. Range [0.1, 2].
+  double assoc_min_weight = 0.6;
+  /// Require psi = 1 (similar labels) for any match. true / false.
+  bool assoc_require_similar_label = true;
+  /// Bonus added to the weight of a track's current landmark, so the LSAP must disagree by more
+  /// than this to move a track to another landmark. Range [0, 2].
+  double assoc_track_bonus = 0.5;
+  /// Oracle association: a detection's Detection::instance (>= 0) maps straight to a landmark.
+  bool oracle_association = false;
+
+  // ---- initialisation --------------------------------------------------------
+  /// Boxes within this many pixels of the image border are not used to initialise. Range [0, 50] px.
+  double border_margin_px = 8.0;
+  /// Depth samples taken inside a box (grid subsampling); at most kMaxDepthSamples (4096). Range [64, 4096].
+  int depth_max_samples = 1024;
+  /// Fewer valid depth samples than this: no depth initialisation. Range [4, 256].
+  int depth_min_samples = 16;
+  /// Interquartile-range filter: keep [Q1 - k IQR, Q3 + k IQR]. Range [0.5, 3].
+  double depth_iqr_k = 1.5;
+  /// Depth values outside [min, max] are treated as invalid. Ranges [0.05, 1] m and [2, 20] m.
+  double depth_min_m = 0.1;
+  double depth_max_m = 10.0;
+  /// Smallest initial semi-axis. Range [0.005, 0.1] m.
+  double min_semi_axis_m = 0.02;
+  /// Size assumed (full extent, each axis) for a class without a prior and without depth. Range [0.1, 1] m.
+  double default_object_size_m = 0.4;
+  /// Two views of a track triangulate the box centre only with at least this baseline ... Range [0.02, 1] m.
+  double tri_min_baseline_m = 0.1;
+  /// ... and this angle between the two rays. Range [1, 20] degrees.
+  double tri_min_angle_deg = 3.0;
+
+  // ---- landmark life cycle ---------------------------------------------------
+  /// Observations before a landmark is confirmed. Range [1, 10].
+  int confirm_observations = 3;
+  /// An unconfirmed landmark unseen for more than this many frames is pruned. Range [5, 300].
+  int prune_unconfirmed_after_frames = 30;
+  /// Two landmarks are merge candidates when their centroids are closer than this fraction of the
+  /// smaller one's mean semi-axis ... Range [0.2, 1.5].
+  double merge_dist_ratio = 0.6;
+  /// ... their mean semi-axes differ by less than this factor ... Range [1.2, 4].
+  double merge_size_ratio = 2.0;
+  /// ... and both have been candidates for this many consecutive frames ("converged together"). Range [1, 30].
+  int merge_consistent_frames = 3;
+
+  // ---- gravity ----------------------------------------------------------------
+  /// RANSAC floor-plane fit: iterations, back-projected points, inlier distance, seed.
+  int gravity_ransac_iterations = 200;   ///< Range [20, 2000].
+  int gravity_max_points = 2048;         ///< at most kMaxGravityPoints (2048). Range [100, 2048].
+  double gravity_inlier_m = 0.02;        ///< Range [0.005, 0.1] m.
+  double gravity_min_inlier_fraction = 0.15;  ///< of the points, for a plane to count. Range [0.05, 0.5].
+  double gravity_max_angle_deg = 35.0;   ///< floor normal vs camera -y. Range [10, 60] degrees.
+  std::uint64_t gravity_seed = 12345;
+  /// Used when neither accelerometer nor a floor plane gives gravity: "up" in the world frame.
+  double user_up_w[3] = {0.0, 0.0, 1.0};
+};
+
+}  // namespace objslam
