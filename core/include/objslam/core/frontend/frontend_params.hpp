@@ -37,8 +37,9 @@ struct FrontendParams {
   double assoc_w_distance = 0.1;
   /// Distances below this count as this (bounds the inverse-distance term by w_d / floor). Range [0.01, 0.5] m.
   double assoc_dist_floor_m = 0.1;
-  /// s_th: GloVe Euclidean distance below which two labels are "similar" (psi = 1). Range [2, 8].
-  double assoc_semantic_threshold = 5.0;
+  /// s_th: GloVe Euclidean distance at or below which two labels are "similar" (psi = 1), see
+  /// embeddings.hpp (kDefaultLabelSimilarity). Range [4, 7].
+  double assoc_semantic_threshold = 5.5;
   /// Gate: a match needs at least this IoU with the predicted box ... Range [0, 0.5].
   double assoc_min_iou = 0.1;
   /// ... or, with depth, a centroid distance below this. Range [0.1, 2] m.
