@@ -1,0 +1,20 @@
+#pragma once
+// Atomic file replacement: the content is written to a temporary file in the
+// target's folder (".<name>.tmp.<pid>"), flushed with fsync, then renamed over
+// the target, and the folder is fsynced. A reader sees either the old file
+// or the complete new one, never a partial write; on any failure the
+// temporary file is removed and the old file is left untouched.
+#include <string>
+
+namespace objslam::sim {
+
+/// False with `err` ("path: reason") set on failure.
+bool write_file_atomic(const std::string& path, const std::string& content, std::string* err = nullptr);
+
+/// Fault injection for tests: the next write_file_atomic fails at the given
+/// step (after the temporary file is written partly, or just before the
+/// rename), then the fault resets to kNone.
+enum class AtomicWriteFault { kNone, kPartialWrite, kBeforeRename };
+void set_atomic_write_fault_for_testing(AtomicWriteFault f);
+
+}  // namespace objslam::sim
