@@ -1,0 +1,323 @@
+// Small readers for the evaluation inputs (map.csv, map_history.csv,
+// objects.csv, TUM trajectories). Every problem is reported as file:line.
+#include <Eigen/Geometry>
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <map>
+
+#include "objslam/sim/eval.hpp"
+
+namespace objslam::sim {
+namespace {
+
+std::string trim(const std::string& s) {
+  std::size_t b = 0, e = s.size();
+  while (b < e && (s[b] == ' ' || s[b] == '\t' || s[b] == '\r' || s[b] == '\n')) ++b;
+  while (e > b && (s[e - 1] == ' ' || s[e - 1] == '\t' || s[e - 1] == '\r' || s[e - 1] == '\n')) --e;
+  return s.substr(b, e - b);
+}
+
+/// Splits one CSV line; fields may be double-quoted ("a,b" and "" escapes).
+bool split_csv(const std::string& line, std::vector<std::string>& out) {
+  out.clear();
+  std::string cur;
+  bool quoted = false, was_quoted = false;
+  for (std::size_t i = 0; i < line.size(); ++i) {
+    const char ch = line[i];
+    if (quoted) {
+      if (ch == '"') {
+        if (i + 1 < line.size() && line[i + 1] == '"') {
+          cur += '"';
+          ++i;
+        } else {
+          quoted = false;
+        }
+      } else {
+        cur += ch;
+      }
+    } else if (ch == '"') {
+      quoted = true;
+      was_quoted = true;
+    } else if (ch == ',') {
+      out.push_back(was_quoted ? cur : trim(cur));
+      cur.clear();
+      was_quoted = false;
+    } else {
+      cur += ch;
+    }
+  }
+  out.push_back(was_quoted ? cur : trim(cur));
+  return !quoted;
+}
+
+bool parse_double(const std::string& s, double* v) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const double x = std::strtod(s.c_str(), &end);
+  if (end != s.c_str() + s.size() || errno == ERANGE || !std::isfinite(x)) return false;
+  *v = x;
+  return true;
+}
+
+bool parse_long(const std::string& s, long* v) {
+  if (s.empty()) return false;
+  errno = 0;
+  char* end = nullptr;
+  const long x = std::strtol(s.c_str(), &end, 10);
+  if (end != s.c_str() + s.size() || errno == ERANGE) return false;
+  *v = x;
+  return true;
+}
+
+bool is_skippable(const std::string& line) {
+  const std::string t = trim(line);
+  return t.empty() || t[0] == '#';
+}
+
+/// A CSV table with a header; rows are looked up by column name.
+class CsvReader {
+ public:
+  CsvReader(const std::string& path, Diagnostics& diag) : path_(path), diag_(diag), in_(path) {}
+
+  /// Opens and reads the header; checks the required columns are present.
+  bool open(const std::vector<std::string>& required) {
+    if (!in_) {
+      diag_.error(path_, 0, "cannot open file");
+      return false;
+    }
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_no_;
+      if (is_skippable(line)) continue;
+      std::vector<std::string> names;
+      split_csv(line, names);
+      for (std::size_t i = 0; i < names.size(); ++i) col_[names[i]] = i;
+      for (const auto& r : required) {
+        if (!col_.count(r)) {
+          diag_.error(path_, line_no_, "header lacks column '" + r + "'");
+          return false;
+        }
+      }
+      ncols_ = names.size();
+      return true;
+    }
+    diag_.error(path_, 0, "empty file (no header)");
+    return false;
+  }
+
+  bool has(const std::string& name) const { return col_.count(name) != 0; }
+
+  /// Next data row; false at the end of the file. Rows with the wrong number
+  /// of fields are reported and skipped here.
+  bool next() {
+    std::string line;
+    while (std::getline(in_, line)) {
+      ++line_no_;
+      if (is_skippable(line)) continue;
+      if (!split_csv(line, fields_)) {
+        err("unterminated quote");
+        continue;
+      }
+      if (fields_.size() != ncols_) {
+        err("expected " + std::to_string(ncols_) + " fields, found " + std::to_string(fields_.size()));
+        continue;
+      }
+      return true;
+    }
+    return false;
+  }
+
+  bool num(const std::string& name, double* v) {
+    const std::string& f = fields_[col_.at(name)];
+    if (parse_double(f, v)) return true;
+    err("column '" + name + "': not a finite number: '" + f + "'");
+    return false;
+  }
+  bool integer(const std::string& name, long* v) {
+    const std::string& f = fields_[col_.at(name)];
+    if (parse_long(f, v)) return true;
+    err("column '" + name + "': not an integer: '" + f + "'");
+    return false;
+  }
+  std::string str(const std::string& name) const { return fields_[col_.at(name)]; }
+  void err(const std::string& msg) { diag_.error(path_, line_no_, msg); }
+  void warn(const std::string& msg) { diag_.warning(path_, line_no_, msg); }
+
+ private:
+  std::string path_;
+  Diagnostics& diag_;
+  std::ifstream in_;
+  long line_no_ = 0;
+  std::map<std::string, std::size_t> col_;
+  std::size_t ncols_ = 0;
+  std::vector<std::string> fields_;
+};
+
+/// Quaternion (w, x, y, z) -> rotation; false for a (near) zero quaternion.
+bool quat_to_R(double w, double x, double y, double z, Mat3* R) {
+  const double n = std::sqrt(w * w + x * x + y * y + z * z);
+  if (!(n > 1e-9)) return false;
+  *R = Eigen::Quaterniond(w / n, x / n, y / n, z / n).toRotationMatrix();
+  return true;
+}
+
+bool read_rotation(CsvReader& rd, Mat3* R) {
+  double w, x, y, z;
+  if (!rd.num("qw", &w) || !rd.num("qx", &x) || !rd.num("qy", &y) || !rd.num("qz", &z)) return false;
+  if (!quat_to_R(w, x, y, z, R)) {
+    rd.err("zero quaternion");
+    return false;
+  }
+  return true;
+}
+
+bool read_vec(CsvReader& rd, const char* a, const char* b, const char* c, Vec3* v) {
+  double x, y, z;
+  if (!rd.num(a, &x) || !rd.num(b, &y) || !rd.num(c, &z)) return false;
+  *v = Vec3(x, y, z);
+  return true;
+}
+
+bool read_est_rows(const std::string& path, bool history, std::vector<EstObject>& out, Diagnostics& diag) {
+  CsvReader rd(path, diag);
+  std::vector<std::string> req = {"id", "label", "cx", "cy", "cz", "ax", "ay", "az",
+                                  "qw", "qx", "qy", "qz", "observations"};
+  if (history) req.insert(req.begin(), "t");
+  if (!rd.open(req)) return false;
+  const bool has_instance = rd.has("instance");
+  while (rd.next()) {
+    EstObject e;
+    if (history && !rd.num("t", &e.t)) continue;
+    if (!rd.integer("id", &e.id)) continue;
+    e.label = rd.str("label");
+    if (!read_vec(rd, "cx", "cy", "cz", &e.c) || !read_vec(rd, "ax", "ay", "az", &e.a)) continue;
+    if (!(e.a.minCoeff() > 0)) {
+      rd.err("semi-axes must be > 0");
+      continue;
+    }
+    if (!read_rotation(rd, &e.R)) continue;
+    if (!rd.integer("observations", &e.observations)) continue;
+    if (has_instance) {
+      const std::string s = rd.str("instance");
+      if (!s.empty() && !parse_long(s, &e.instance)) {
+        rd.err("column 'instance': not an integer: '" + s + "'");
+        continue;
+      }
+    }
+    out.push_back(e);
+  }
+  return true;
+}
+
+}  // namespace
+
+bool read_map_csv(const std::string& path, std::vector<EstObject>& out, Diagnostics& diag) {
+  return read_est_rows(path, false, out, diag);
+}
+
+bool read_map_history_csv(const std::string& path, std::vector<EstObject>& out, Diagnostics& diag) {
+  return read_est_rows(path, true, out, diag);
+}
+
+bool read_objects_csv(const std::string& path, std::vector<GtObject>& out, Diagnostics& diag) {
+  CsvReader rd(path, diag);
+  if (!rd.open({"instance", "label", "cx", "cy", "cz", "dx", "dy", "dz", "qw", "qx", "qy", "qz"})) return false;
+  while (rd.next()) {
+    GtObject g;
+    if (!rd.integer("instance", &g.instance)) continue;
+    g.label = rd.str("label");
+    if (!read_vec(rd, "cx", "cy", "cz", &g.c) || !read_vec(rd, "dx", "dy", "dz", &g.d)) continue;
+    if (!(g.d.minCoeff() > 0)) {
+      rd.err("extents must be > 0");
+      continue;
+    }
+    if (!read_rotation(rd, &g.R)) continue;
+    out.push_back(g);
+  }
+  return true;
+}
+
+bool read_tum_trajectory(const std::string& path, std::vector<TimedPose>& out, Diagnostics& diag) {
+  std::ifstream in(path);
+  if (!in) {
+    diag.error(path, 0, "cannot open file");
+    return false;
+  }
+  struct Row {
+    TimedPose p;
+    long line;
+  };
+  std::vector<Row> rows;
+  std::string line;
+  long n = 0;
+  while (std::getline(in, line)) {
+    ++n;
+    if (is_skippable(line)) continue;
+    std::string s = line;
+    std::replace(s.begin(), s.end(), ',', ' ');
+    std::replace(s.begin(), s.end(), '\t', ' ');
+    std::vector<std::string> f;
+    std::size_t i = 0;
+    while (i < s.size()) {
+      while (i < s.size() && s[i] == ' ') ++i;
+      std::size_t j = i;
+      while (j < s.size() && s[j] != ' ' && s[j] != '\r') ++j;
+      if (j > i) f.push_back(s.substr(i, j - i));
+      i = j + 1;
+    }
+    if (f.size() < 8) {
+      diag.error(path, n, "expected 8 fields 'timestamp tx ty tz qx qy qz qw', found " + std::to_string(f.size()));
+      continue;
+    }
+    double v[8];
+    bool good = true;
+    for (int k = 0; k < 8 && good; ++k) {
+      if (!parse_double(f[static_cast<std::size_t>(k)], &v[k])) {
+        diag.error(path, n, "field " + std::to_string(k + 1) + ": not a finite number: '" +
+                                f[static_cast<std::size_t>(k)] + "'");
+        good = false;
+      }
+    }
+    if (!good) continue;
+    Row r;
+    r.p.t = v[0];
+    r.p.T.t = Vec3(v[1], v[2], v[3]);
+    if (!quat_to_R(v[7], v[4], v[5], v[6], &r.p.T.R)) {
+      diag.error(path, n, "zero quaternion");
+      continue;
+    }
+    r.line = n;
+    rows.push_back(r);
+  }
+  std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.p.t < b.p.t; });
+  out.reserve(out.size() + rows.size());
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    if (k + 1 < rows.size() && rows[k + 1].p.t == rows[k].p.t) {
+      diag.warning(path, rows[k].line, "repeated timestamp; the later line wins");
+      continue;
+    }
+    out.push_back(rows[k].p);
+  }
+  return true;
+}
+
+bool write_text_file(const std::string& path, const std::string& text, Diagnostics& diag) {
+  std::ofstream o(path, std::ios::binary);
+  if (!o) {
+    diag.error(path, 0, "cannot create file");
+    return false;
+  }
+  o << text;
+  o.close();
+  if (!o) {
+    diag.error(path, 0, "write failed");
+    return false;
+  }
+  return true;
+}
+
+}  // namespace objslam::sim

@@ -1,0 +1,192 @@
+#pragma once
+// Evaluation of a run against a dataset's ground truth (paper §IV metrics).
+// The formats and every decision (gate, label compatibility, when the map is
+// aligned, what "size error" means) are documented in docs/EVAL.md.
+//
+//   run OUT/      map.csv, trajectory.txt (TUM), [summary.json], [map_history.csv]
+//   dataset DIR/  objects.csv, groundtruth.txt (TUM)
+//
+// The library API (evaluate(), ate_rmse(), the readers) is what `objslam eval`
+// and the benchmark programs call; nothing here prints.
+#include <cstddef>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "objslam/core/geometry/se3.hpp"
+#include "objslam/sim/diag.hpp"
+
+namespace objslam::sim {
+
+// ---------------------------------------------------------------------------
+// Data read from the files
+// ---------------------------------------------------------------------------
+
+/// One pose of a TUM trajectory: timestamp (s) and T_w_c.
+struct TimedPose {
+  double t = 0;
+  Pose T;
+};
+
+/// One estimated object (a row of map.csv or of map_history.csv).
+struct EstObject {
+  long id = -1;
+  std::string label;
+  Vec3 c = Vec3::Zero();       ///< centroid (world)
+  Vec3 a = Vec3::Ones();       ///< semi-axes (m), > 0
+  Mat3 R = Mat3::Identity();   ///< world <- quadric
+  long observations = 0;
+  long instance = -1;          ///< optional column; -1 when absent
+  double t = 0;                ///< map_history.csv only: snapshot time (s)
+};
+
+/// One ground-truth object (a row of objects.csv).
+struct GtObject {
+  long instance = -1;
+  std::string label;
+  Vec3 c = Vec3::Zero();       ///< centre (world)
+  Vec3 d = Vec3::Ones();       ///< FULL extents (m), > 0
+  Mat3 R = Mat3::Identity();   ///< world <- box
+};
+
+/// Readers. Each returns false when the file cannot be opened or its header
+/// lacks a required column (an error naming the file); a bad row is reported
+/// as "file:line: error: ..." and skipped, so one bad line does not hide the
+/// rest. Blank lines and lines starting with '#' are ignored.
+bool read_map_csv(const std::string& path, std::vector<EstObject>& out, Diagnostics& diag);
+bool read_map_history_csv(const std::string& path, std::vector<EstObject>& out, Diagnostics& diag);
+bool read_objects_csv(const std::string& path, std::vector<GtObject>& out, Diagnostics& diag);
+/// TUM trajectory `timestamp tx ty tz qx qy qz qw` (spaces, tabs or commas);
+/// the result is sorted by time; a repeated timestamp keeps the later line
+/// (as TUM's Python tools do) with a warning.
+bool read_tum_trajectory(const std::string& path, std::vector<TimedPose>& out, Diagnostics& diag);
+
+// ---------------------------------------------------------------------------
+// Trajectory error (TUM evaluate_ate.py semantics)
+// ---------------------------------------------------------------------------
+
+/// TUM associate.py: every (gt, est) pair with |t_gt - (t_est + offset)| <
+/// max_dt is a candidate; candidates are taken greedily by increasing time
+/// difference, each pose used at most once. Returns (gt index, est index)
+/// pairs sorted by gt time. Inputs must be sorted by time.
+std::vector<std::pair<std::size_t, std::size_t>> associate_timestamps(const std::vector<TimedPose>& gt,
+                                                                      const std::vector<TimedPose>& est,
+                                                                      double max_dt = 0.02, double offset = 0.0);
+
+/// Horn/Umeyama rigid alignment without scale: the T minimising
+/// sum |dst_i - T * src_i|^2 (SVD with the reflection fix). Returns false
+/// (and T = identity) when there are fewer than 3 points or sizes differ.
+bool horn_align(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, Pose* T);
+
+struct AteStats {
+  bool valid = false;        ///< false: fewer than 3 associated pairs
+  std::size_t pairs = 0;
+  double rmse = 0, mean = 0, median = 0, max = 0;  ///< metres, after alignment
+  Pose alignment;            ///< gt_frame <- est_frame
+};
+AteStats ate(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, double max_dt = 0.02);
+
+/// ATE RMSE (m) of est vs gt after aligning est onto gt; -1 when fewer than 3
+/// pairs associate. *alignment (optional) receives gt_frame <- est_frame.
+double ate_rmse(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, Pose* alignment,
+                double max_dt = 0.02);
+
+// ---------------------------------------------------------------------------
+// Object matching
+// ---------------------------------------------------------------------------
+
+enum class LabelCompat { kExact, kSimilar };
+
+/// Labels are compared after normalisation (lower case, '_' and '-' as
+/// spaces, runs of spaces collapsed, trimmed). kSimilar also accepts labels
+/// of one synonym group (docs/EVAL.md lists them, e.g. cabinet ~ suitcase).
+std::string normalize_label(const std::string& s);
+bool labels_compatible(const std::string& a, const std::string& b, LabelCompat mode);
+
+/// Minimum-cost assignment of a rows x cols cost matrix (row-major, any
+/// shape), O(n^3). allowed[i*cols+j] == false forbids a pair. The result has
+/// the maximum number of allowed pairs and, among those, the least total
+/// cost. Returns row -> col (or -1).
+std::vector<int> hungarian_assign(const std::vector<double>& cost, const std::vector<char>& allowed,
+                                  std::size_t rows, std::size_t cols);
+
+/// Exact IoU of the oriented box of an estimated object (half-extents a)
+/// with a ground-truth box (full extents d).
+double object_iou(const EstObject& e, const GtObject& g);
+/// |sort(2a) - sort(d)|_2 (m).
+double size_error(const EstObject& e, const GtObject& g);
+
+/// e moved by T (frame change): c <- T c, R <- T.R R.
+EstObject transformed(const EstObject& e, const Pose& T);
+
+// ---------------------------------------------------------------------------
+// Whole evaluation
+// ---------------------------------------------------------------------------
+
+enum class AlignMap {
+  kAuto,  ///< align when OUT/summary.json has "trajectory_frame" other than "gt"
+  kYes,   ///< always move the map by the ATE alignment
+  kNo,    ///< never
+};
+
+struct EvalOptions {
+  double gate_m = 1.0;                    ///< max centroid distance of a match
+  LabelCompat label_compat = LabelCompat::kExact;
+  AlignMap align_map = AlignMap::kAuto;
+  double max_dt = 0.02;                   ///< timestamp association (s)
+  int curve_objects = 5;                  ///< IoU-over-time curves for this many TPs (<= 0: all)
+};
+
+struct ObjectMatch {
+  long est_id = -1;
+  std::string est_label;
+  long est_instance = -1;   ///< map.csv's optional instance column
+  long observations = 0;
+  long gt_instance = -1;
+  std::string gt_label;
+  double centroid_dist_m = 0;
+  double iou3d = 0;
+  double size_err_m = 0;
+};
+
+/// 1 - IoU over time for one matched object (from map_history.csv).
+struct IouCurve {
+  long est_id = -1;
+  long gt_instance = -1;
+  std::string label;
+  long observations = 0;     ///< in the final map
+  std::vector<double> dt_s;  ///< seconds since the object's first snapshot
+  std::vector<double> iou_err;
+};
+
+struct EvalResult {
+  bool ok = false;  ///< inputs read without errors (see the Diagnostics)
+  std::size_t tp = 0, fp = 0, fn = 0;
+  double precision = 0, recall = 0;  ///< 0 when undefined
+  /// Means over TPs; 0 (JSON null) when tp == 0.
+  double iou3d_mean = 0, centroid_err_mean_m = 0, size_err_mean_m = 0;
+  AteStats ate;                      ///< ate.valid false: JSON null
+  bool map_aligned = false;          ///< the map was moved by ate.alignment
+  std::vector<ObjectMatch> matches;  ///< TPs, by est id
+  std::vector<long> fp_ids;          ///< unmatched estimated ids
+  std::vector<long> fn_instances;    ///< unmatched ground-truth instances
+  std::vector<IouCurve> curves;      ///< empty without map_history.csv
+};
+
+/// Objects only: match est to gt and fill tp/fp/fn, matches, means.
+void evaluate_objects(const std::vector<EstObject>& est, const std::vector<GtObject>& gt, const EvalOptions& opt,
+                      EvalResult* r);
+
+/// Reads everything, computes every metric. Problems go to diag (file:line).
+EvalResult evaluate(const std::string& run_dir, const std::string& dataset_dir, const EvalOptions& opt,
+                    Diagnostics& diag);
+
+/// JSON text (keys tp, fp, fn, precision, recall, iou3d_mean,
+/// centroid_err_mean_m, size_err_mean_m, ate_rmse_m, ..., objects[], curves[]).
+std::string eval_json(const EvalResult& r);
+/// CSV `id,gt_instance,label,dt_s,iou,iou_err` of every curve.
+std::string curves_csv(const EvalResult& r);
+/// Writes text to a file; false (and an error in diag) on failure.
+bool write_text_file(const std::string& path, const std::string& text, Diagnostics& diag);
+
+}  // namespace objslam::sim
