@@ -1,0 +1,37 @@
+// Factor 2, bounding box (paper Eq. (2)). See box_factor.hpp.
+#include "objslam/core/factors/box_factor.hpp"
+
+#include <cmath>
+
+namespace objslam {
+
+Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured, const BoxMask& mask,
+                const FactorParams& p, BoxEval* out) {
+  if (!measured.allFinite() || !(p.sigma_px > 0.0) || !std::isfinite(p.sigma_px)) return Status::kInvalidInput;
+  Box beta;
+  Eigen::Matrix<double, 4, 6> Bx;
+  Eigen::Matrix<double, 4, 9> Bq;
+  const Status st = predict_box(T_w_c, q, K, &beta, &Bx, &Bq);
+  if (st != Status::kOk) return st;
+  const double inv_sigma = 1.0 / p.sigma_px;
+  BoxEval o;
+  o.predicted = beta;
+  for (int k = 0; k < 4; ++k) {
+    if (!mask.use[static_cast<std::size_t>(k)]) continue;
+    o.r(k) = (measured(k) - beta(k)) * inv_sigma;
+    o.J_x.row(k) = -inv_sigma * Bx.row(k);
+    o.J_q.row(k) = -inv_sigma * Bq.row(k);
+  }
+  const RobustValue rv = robust_value(p.box_kernel, p.box_kernel_width, o.r.squaredNorm());
+  o.cost = rv.cost;
+  o.r *= rv.sqrt_w;
+  o.J_x *= rv.sqrt_w;
+  o.J_q *= rv.sqrt_w;
+  if (!o.r.allFinite() || !o.J_x.allFinite() || !o.J_q.allFinite() || !std::isfinite(o.cost)) {
+    return Status::kNotEllipse;
+  }
+  if (out) *out = o;
+  return Status::kOk;
+}
+
+}  // namespace objslam
