@@ -96,6 +96,8 @@ struct FrontendParams {
   double gravity_min_inlier_fraction = 0.15;  ///< of the points, for a plane to count. Range [0.05, 0.5].
   double gravity_max_angle_deg = 35.0;   ///< floor normal vs camera -y. Range [10, 60] degrees.
   std::uint64_t gravity_seed = 12345;
+  /// Successful floor fits averaged before the front end stops fitting (without accelerometer). Range [1, 50].
+  int gravity_floor_fits = 5;
   /// Used when neither accelerometer nor a floor plane gives gravity: "up" in the world frame.
   double user_up_w[3] = {0.0, 0.0, 1.0};
 };
