@@ -3,6 +3,7 @@
 #include "objslam/core/geometry/box.hpp"
 
 #include <array>
+#include <Eigen/Geometry>  // cross()
 #include <cmath>
 
 namespace objslam {

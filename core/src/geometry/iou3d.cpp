@@ -9,6 +9,7 @@
 #include "objslam/core/geometry/iou3d.hpp"
 
 #include <array>
+#include <Eigen/Geometry>  // cross()
 #include <cmath>
 #include <utility>
 

@@ -1,4 +1,5 @@
 // Factors 3-5: size, orientation and centroid priors (paper Eq. (3)).
+#include <Eigen/Geometry>  // cross()
 #include <cmath>
 
 #include "objslam/core/factors/centroid_prior.hpp"

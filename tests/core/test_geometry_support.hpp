@@ -1,0 +1,45 @@
+#pragma once
+// Helpers of the geometry/factor suites: seeded random inputs and central
+// differences on the manifolds (pose: right perturbation, quadric: retract).
+#include <Eigen/Core>
+#include <Eigen/Geometry>
+#include <cmath>
+#include <random>
+
+#include "objslam/core/geometry/quadric.hpp"
+
+namespace objslam::test {
+
+struct Rng {
+  std::mt19937_64 g;
+  explicit Rng(std::uint64_t seed) : g(seed) {}
+  double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(g); }
+  Vec3 vec(double a, double b) { return Vec3(uni(a, b), uni(a, b), uni(a, b)); }
+  Mat3 rot(double max_angle = M_PI) {
+    Vec3 ax = vec(-1, 1);
+    while (ax.norm() < 1e-3) ax = vec(-1, 1);
+    return so3::Exp(ax.normalized() * uni(0.0, max_angle));
+  }
+};
+
+/// Central differences of f : manifold -> R^M at x, perturbed by retract(x, h e_k).
+template <int M, int N, typename X, typename F, typename Retract>
+Eigen::Matrix<double, M, N> numeric_jacobian(const X& x, F f, Retract retract, double h = 1e-6) {
+  Eigen::Matrix<double, M, N> J;
+  for (int k = 0; k < N; ++k) {
+    Eigen::Matrix<double, N, 1> d = Eigen::Matrix<double, N, 1>::Zero();
+    d(k) = h;
+    const Eigen::Matrix<double, M, 1> fp = f(retract(x, d));
+    const Eigen::Matrix<double, M, 1> fm = f(retract(x, Eigen::Matrix<double, N, 1>(-d)));
+    J.col(k) = (fp - fm) / (2.0 * h);
+  }
+  return J;
+}
+
+/// max |A - B| / (1 + max |B|): a relative error robust to zero entries.
+template <typename A, typename B>
+double rel_err(const A& a, const B& b) {
+  return (a - b).cwiseAbs().maxCoeff() / (1.0 + b.cwiseAbs().maxCoeff());
+}
+
+}  // namespace objslam::test
