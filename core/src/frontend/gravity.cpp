@@ -1,6 +1,7 @@
 #include "objslam/core/frontend/gravity.hpp"
 
 #include <Eigen/Eigenvalues>
+#include <Eigen/Geometry>
 #include <cmath>
 
 namespace objslam {
