@@ -53,3 +53,16 @@ inline constexpr std::size_t kMaxPriorClasses = OBJSLAM_CAP_PRIOR_CLASSES;
 inline constexpr std::size_t kLabelBytes = 48;
 
 }  // namespace objslam::cap
+
+// Solver storage (appended by the solver; see docs/SOLVER.md).
+namespace objslam::cap {
+/// Box observations stored per keyframe (more are refused and counted).
+inline constexpr std::size_t kMaxObsPerKeyframe = kMaxDetections;
+/// Box observations of one landmark in one solve: at most one per keyframe,
+/// so at most one per keyframe of the largest (batch) problem.
+inline constexpr std::size_t kMaxObsPerLandmark = kBatchKeyframes;
+/// Ill-conditioned landmark ids listed in one SolveReport (more are counted).
+inline constexpr std::size_t kMaxReportedIds = 16;
+/// Accepted-step costs kept in one SolveReport.
+inline constexpr std::size_t kMaxCostHistory = 64;
+}  // namespace objslam::cap

@@ -1,0 +1,69 @@
+#pragma once
+// Parameters of the core solver (Gauss-Newton + Levenberg-Marquardt, Schur
+// complement on the 9x9 landmark blocks, sliding window with marginalisation).
+// Every default is documented; docs/SOLVER.md explains the choices.
+#include <cstdint>
+
+#include "objslam/core/capacity.hpp"
+
+namespace objslam {
+
+struct SolverParams {
+  // --- iteration control -----------------------------------------------------
+  /// LM iterations (linear solves, accepted or rejected) per optimize() call
+  /// in online mode. Each accepted step re-linearises once.
+  int max_iterations_online = 6;
+  /// Same for batch mode.
+  int max_iterations_batch = 50;
+  /// Stop when an accepted step lowers the cost by less than this fraction.
+  double relative_cost_tol = 1e-6;
+  /// Stop when the largest tangent-space step component is below this.
+  double step_tol = 1e-8;
+
+  // --- Levenberg-Marquardt damping (Nielsen's update) --------------------------
+  /// Initial damping: H_ii <- H_ii + lambda * clamp(H_ii, min_diagonal, max_diagonal).
+  double lambda_initial = 1e-4;
+  double lambda_min = 1e-12;
+  /// Damping above this ends the call (the step cannot make progress).
+  double lambda_max = 1e12;
+  double min_diagonal = 1e-6;
+  double max_diagonal = 1e32;
+
+  // --- gauge and weak priors -------------------------------------------------
+  /// Gauge: prior on the first keyframe pose (around its initial value).
+  double gauge_sigma_rot = 1e-4;    ///< rad
+  double gauge_sigma_trans = 1e-4;  ///< m
+  /// Weak default prior on a landmark block whose LLM prior is disabled
+  /// (rotation / centroid / size), around the landmark's initial value. It
+  /// keeps every 9x9 landmark block invertible.
+  double weak_sigma_rot = 1.0;      ///< rad
+  double weak_sigma_trans = 10.0;   ///< m
+  double weak_sigma_size = 10.0;    ///< m
+  /// A landmark whose (undamped) 9x9 information has a Cholesky pivot ratio
+  /// max(L_ii^2)/min(L_ii^2) above this is reported as ill-conditioned.
+  double ill_conditioned_ratio = 1e10;
+  /// Eigenvalues below this fraction of the largest are dropped when a
+  /// marginal prior is put into square-root form.
+  double marginal_eig_floor = 1e-12;
+
+  // --- window ------------------------------------------------------------------
+  /// Keyframes in the online window (2..cap::kWindowKeyframes).
+  int window_keyframes = static_cast<int>(cap::kWindowKeyframes);
+  /// Online: keep the information of keyframes leaving the window as priors
+  /// (on the new oldest pose and on each landmark the keyframe saw). When
+  /// false the information is discarded (the new oldest pose gets a gauge
+  /// prior at its current value).
+  bool marginalize = true;
+  /// add_landmark on a full map prunes the landmark with the fewest
+  /// observations (preferring landmarks not seen in the window, then the
+  /// oldest); when false the landmark is refused (kCapacityExceeded).
+  bool prune_when_full = true;
+
+  // --- optional time budget (off by default: results then depend only on inputs)
+  /// Per-optimize() budget in ns; <= 0 disables it. The core reads no clock:
+  /// the caller supplies one through `clock_ns` (nullptr disables the budget).
+  std::int64_t time_budget_ns = 0;
+  std::int64_t (*clock_ns)() = nullptr;
+};
+
+}  // namespace objslam

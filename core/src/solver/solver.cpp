@@ -1,0 +1,1123 @@
+// The core solver; see solver.hpp and docs/SOLVER.md.
+#include "objslam/core/solver/solver.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Eigenvalues>
+#include <cmath>
+#include <new>
+
+#include "objslam/core/solver/dense_cholesky.hpp"
+
+namespace objslam {
+
+namespace {
+
+using Mat69 = Eigen::Matrix<double, 6, 9>;
+using Mat96 = Eigen::Matrix<double, 9, 6>;
+
+constexpr int kObsPerKf = static_cast<int>(cap::kMaxObsPerKeyframe);
+constexpr int kLm = static_cast<int>(cap::kMaxLandmarks);
+constexpr int kHistory = static_cast<int>(cap::kBatchKeyframes);
+
+// Landmark terms (per landmark, each valid or dropped per linearisation).
+enum : int { kTermSize = 0, kTermOrient, kTermCentroid, kTermWeak, kTermMarg, kNumLmTerms };
+
+struct ObsData {
+  int lm = -1;  ///< landmark slot
+  Box z = Box::Zero();
+  BoxMask mask;
+};
+
+struct ObsLin {
+  Mat69 H_pl = Mat69::Zero();  ///< J_x^T J_q
+  double cost = 0;
+  bool valid = false;
+};
+
+struct PoseLin {
+  Mat6 H = Mat6::Zero();
+  Vec6 g = Vec6::Zero();
+  Mat6 H_prev = Mat6::Zero();  ///< block (this, previous window pose) from odometry
+  double prior_cost = 0, odom_cost = 0;
+  bool prior_valid = false, odom_valid = false;
+};
+
+struct LmLin {
+  Mat9 H = Mat9::Zero();
+  Vec9 g = Vec9::Zero();
+  std::array<double, kNumLmTerms> cost{};
+  std::array<bool, kNumLmTerms> valid{};
+};
+
+struct KfSlot {
+  std::int64_t id = -1, t_ns = 0;
+  Pose T, T_trial;
+  bool has_odom = false;
+  Pose odom;
+  Mat6 odom_W = Mat6::Zero();
+  bool has_prior = false;
+  Pose prior_ref;
+  Mat6 prior_A = Mat6::Zero();
+  Vec6 prior_b = Vec6::Zero();
+  int n_obs = 0;
+};
+
+struct LmSlot {
+  bool used = false;
+  std::uint32_t id = 0;
+  Quadric q, q_trial, initial;
+  LandmarkPriors pr;
+  bool has_marg = false;
+  Quadric marg_ref;
+  Mat9 marg_H = Mat9::Zero(), marg_A = Mat9::Zero();
+  Vec9 marg_g = Vec9::Zero(), marg_b = Vec9::Zero();
+  std::int64_t last_seen = -1;
+  std::uint32_t n_obs_total = 0;
+  int window_obs = 0;
+  std::uint64_t added_seq = 0;
+};
+
+struct MargScratch {
+  Mat69 Hxl = Mat69::Zero();
+  Mat9 Hll = Mat9::Zero();
+  Vec9 gl = Vec9::Zero();
+};
+
+struct HistEntry {
+  std::int64_t id = -1;
+  Pose T;
+};
+
+template <typename T>
+T* alloc_array(std::size_t n, std::size_t* bytes) {
+  T* p = new (std::nothrow) T[n];
+  if (p) *bytes += n * sizeof(T);
+  return p;
+}
+
+template <int N>
+using MatN = Eigen::Matrix<double, N, N>;
+template <int N>
+using VecN = Eigen::Matrix<double, N, 1>;
+
+// Square-root form of a Gaussian in information form (H, g):
+// 0.5 d^T H d + g^T d = 0.5 |A d + b|^2 - const, A = L^1/2 V^T, b = L^-1/2 V^T g.
+template <int N>
+void sqrt_form(const MatN<N>& H, const VecN<N>& g, double floor, MatN<N>* A, VecN<N>* b) {
+  const MatN<N> Hs = 0.5 * (H + H.transpose());
+  Eigen::SelfAdjointEigenSolver<MatN<N>> es(Hs);
+  A->setZero();
+  b->setZero();
+  if (es.info() != Eigen::Success) return;
+  const double lmax = es.eigenvalues()(N - 1);
+  if (!(lmax > 0.0) || !std::isfinite(lmax)) return;
+  for (int i = 0; i < N; ++i) {
+    const double li = es.eigenvalues()(i);
+    if (!(li > floor * lmax)) continue;
+    const double sq = std::sqrt(li);
+    A->row(i) = sq * es.eigenvectors().col(i).transpose();
+    (*b)(i) = es.eigenvectors().col(i).dot(g) / sq;
+  }
+}
+
+Mat6 gauge_A(const SolverParams& sp) {
+  Mat6 A = Mat6::Zero();
+  for (int k = 0; k < 3; ++k) {
+    A(k, k) = 1.0 / sp.gauge_sigma_trans;
+    A(3 + k, 3 + k) = 1.0 / sp.gauge_sigma_rot;
+  }
+  return A;
+}
+
+bool pose_ok(const Pose& T) {
+  if (!T.allFinite()) return false;
+  const double e = (T.R.transpose() * T.R - Mat3::Identity()).cwiseAbs().maxCoeff();
+  return e < 1e-6 && T.R.determinant() > 0.0;
+}
+
+template <typename M>
+double clamp_diag(const M& H, int i, const SolverParams& sp) {
+  return std::fmin(std::fmax(H(i, i), sp.min_diagonal), sp.max_diagonal);
+}
+
+}  // namespace
+
+// ----------------------------------------------------------------------------
+// Free helpers (public: tests and the benchmark reuse them)
+// ----------------------------------------------------------------------------
+
+Vec9 quadric_local(const Quadric& q0, const Quadric& q) {
+  Vec9 d;
+  d.segment<3>(0) = so3::Log(q0.R.transpose() * q.R);
+  d.segment<3>(3) = q.t - q0.t;
+  d.segment<3>(6) = q.s - q0.s;
+  return d;
+}
+
+void eval_pose_linear_prior(const Pose& T, const Pose& ref, const Mat6& A, const Vec6& b, Vec6* r, Mat6* J) {
+  const Pose E = ref.inverse() * T;
+  Vec6 d;
+  d.head<3>() = E.t;
+  const Vec3 phi = so3::Log(E.R);
+  d.tail<3>() = phi;
+  *r = A * d + b;
+  if (J) {
+    Mat6 M = Mat6::Zero();
+    M.topLeftCorner<3, 3>() = E.R;
+    M.bottomRightCorner<3, 3>() = so3::JrInv(phi);
+    *J = A * M;
+  }
+}
+
+void eval_quadric_linear_prior(const Quadric& q, const Quadric& ref, const Mat9& A, const Vec9& b, Vec9* r, Mat9* J) {
+  const Vec9 d = quadric_local(ref, q);
+  *r = A * d + b;
+  if (J) {
+    Mat9 M = Mat9::Identity();
+    M.topLeftCorner<3, 3>() = so3::JrInv(d.head<3>());
+    *J = A * M;
+  }
+}
+
+void eval_weak_prior(const Quadric& q, const Quadric& initial, const LandmarkPriors& pr, const SolverParams& sp,
+                     Vec9* r, Mat9* J) {
+  const Vec9 d = quadric_local(initial, q);
+  r->setZero();
+  if (J) J->setZero();
+  if (!pr.use_orientation) {
+    r->segment<3>(0) = d.segment<3>(0) / sp.weak_sigma_rot;
+    if (J) J->block<3, 3>(0, 0) = so3::JrInv(d.segment<3>(0)) / sp.weak_sigma_rot;
+  }
+  if (!pr.use_centroid) {
+    r->segment<3>(3) = d.segment<3>(3) / sp.weak_sigma_trans;
+    if (J) J->block<3, 3>(3, 3) = Mat3::Identity() / sp.weak_sigma_trans;
+  }
+  if (!pr.use_size) {
+    r->segment<3>(6) = d.segment<3>(6) / sp.weak_sigma_size;
+    if (J) J->block<3, 3>(6, 6) = Mat3::Identity() / sp.weak_sigma_size;
+  }
+}
+
+// ----------------------------------------------------------------------------
+// Storage
+// ----------------------------------------------------------------------------
+
+struct Solver::Impl {
+  KfSlot* kf = nullptr;            // kf_cap
+  ObsData* obs = nullptr;          // kf_cap * kObsPerKf (slot-major)
+  ObsLin* obs_lin[2] = {nullptr, nullptr};
+  Mat96* obs_Y = nullptr;          // Hll^-1 H_lp per observation
+  PoseLin* pose_lin[2] = {nullptr, nullptr};  // by window position
+  Vec6* dx_pose = nullptr;
+  HistEntry* hist = nullptr;       // kHistory (online)
+  int* lm_obs = nullptr;           // kLm * kf_cap: global observation index
+  int* lm_obs_pos = nullptr;       // kLm * kf_cap: window position
+  double* S = nullptr;             // n_max * n_max column-major (upper triangle used)
+  double* rhs = nullptr;           // n_max
+  int n_max = 0;
+
+  std::array<LmSlot, kLm> lm;
+  std::array<LmLin, kLm> lm_lin[2];
+  std::array<Vec9, kLm> lm_v;
+  std::array<Vec9, kLm> lm_dx;
+  std::array<Eigen::LLT<Mat9>, kLm> lm_llt;
+  std::array<int, kLm> lm_obs_n{};
+  std::array<MargScratch, kObsPerKf> marg;
+  StaticVector<int, kLm> active;
+  int lin_cur = 0;
+  std::uint64_t lm_seq = 0;
+
+  ~Impl() {
+    delete[] kf;
+    delete[] obs;
+    delete[] obs_lin[0];
+    delete[] obs_lin[1];
+    delete[] obs_Y;
+    delete[] pose_lin[0];
+    delete[] pose_lin[1];
+    delete[] dx_pose;
+    delete[] hist;
+    delete[] lm_obs;
+    delete[] lm_obs_pos;
+    delete[] S;
+    delete[] rhs;
+  }
+};
+
+Solver::Solver() = default;
+Solver::~Solver() { delete impl_; }
+
+Status Solver::init(Mode mode, const SolverParams& sp, const FactorParams& fp, const Intrinsics& K) {
+  initialized_ = false;
+  delete impl_;
+  impl_ = nullptr;
+  allocated_bytes_ = 0;
+  if (!intrinsics_valid(K)) return Status::kInvalidInput;
+  if (sp.window_keyframes < 2 || sp.window_keyframes > static_cast<int>(cap::kWindowKeyframes))
+    return Status::kInvalidInput;
+  if (!(sp.gauge_sigma_rot > 0) || !(sp.gauge_sigma_trans > 0) || !(sp.weak_sigma_rot > 0) ||
+      !(sp.weak_sigma_trans > 0) || !(sp.weak_sigma_size > 0) || !(sp.lambda_initial > 0) ||
+      !(sp.lambda_max > sp.lambda_min) || sp.max_iterations_online < 0 || sp.max_iterations_batch < 0)
+    return Status::kInvalidInput;
+  mode_ = mode;
+  sp_ = sp;
+  fp_ = fp;
+  K_ = K;
+  kf_cap_ = mode == Mode::kOnline ? sp.window_keyframes : static_cast<int>(cap::kBatchKeyframes);
+
+  Impl* im = new (std::nothrow) Impl;
+  if (!im) return Status::kCapacityExceeded;
+  allocated_bytes_ += sizeof(Impl);
+  impl_ = im;
+  const std::size_t nobs = static_cast<std::size_t>(kf_cap_) * kObsPerKf;
+  im->n_max = 6 * kf_cap_;
+  im->kf = alloc_array<KfSlot>(kf_cap_, &allocated_bytes_);
+  im->obs = alloc_array<ObsData>(nobs, &allocated_bytes_);
+  im->obs_lin[0] = alloc_array<ObsLin>(nobs, &allocated_bytes_);
+  im->obs_lin[1] = alloc_array<ObsLin>(nobs, &allocated_bytes_);
+  im->obs_Y = alloc_array<Mat96>(nobs, &allocated_bytes_);
+  im->pose_lin[0] = alloc_array<PoseLin>(kf_cap_, &allocated_bytes_);
+  im->pose_lin[1] = alloc_array<PoseLin>(kf_cap_, &allocated_bytes_);
+  im->dx_pose = alloc_array<Vec6>(kf_cap_, &allocated_bytes_);
+  im->hist = alloc_array<HistEntry>(kHistory, &allocated_bytes_);
+  im->lm_obs = alloc_array<int>(static_cast<std::size_t>(kLm) * kf_cap_, &allocated_bytes_);
+  im->lm_obs_pos = alloc_array<int>(static_cast<std::size_t>(kLm) * kf_cap_, &allocated_bytes_);
+  im->S = alloc_array<double>(static_cast<std::size_t>(im->n_max) * im->n_max, &allocated_bytes_);
+  im->rhs = alloc_array<double>(im->n_max, &allocated_bytes_);
+  if (!im->kf || !im->obs || !im->obs_lin[0] || !im->obs_lin[1] || !im->obs_Y || !im->pose_lin[0] ||
+      !im->pose_lin[1] || !im->dx_pose || !im->hist || !im->lm_obs || !im->lm_obs_pos || !im->S || !im->rhs) {
+    delete impl_;
+    impl_ = nullptr;
+    allocated_bytes_ = 0;
+    return Status::kCapacityExceeded;
+  }
+  initialized_ = true;
+  reset();
+  return Status::kOk;
+}
+
+void Solver::reset() {
+  if (!impl_) return;
+  n_kf_ = 0;
+  head_ = 0;
+  next_kf_id_ = 0;
+  counters_ = SolverCounters{};
+  for (int i = 0; i < kf_cap_; ++i) impl_->kf[i] = KfSlot{};
+  for (int i = 0; i < kHistory; ++i) impl_->hist[i] = HistEntry{};
+  for (auto& l : impl_->lm) l = LmSlot{};
+  impl_->active.clear();
+  impl_->lm_seq = 0;
+}
+
+int Solver::kf_slot(int k) const { return (head_ + k) % kf_cap_; }
+
+int Solver::find_landmark(std::uint32_t id) const {
+  if (!impl_) return -1;
+  for (int i = 0; i < kLm; ++i)
+    if (impl_->lm[i].used && impl_->lm[i].id == id) return i;
+  return -1;
+}
+
+int Solver::num_landmarks() const {
+  if (!impl_) return 0;
+  int n = 0;
+  for (const auto& l : impl_->lm) n += l.used ? 1 : 0;
+  return n;
+}
+
+// ----------------------------------------------------------------------------
+// Problem building
+// ----------------------------------------------------------------------------
+
+std::int64_t Solver::add_keyframe(std::int64_t t_ns, const Pose& T_w_c_initial, const Pose& odom_prev_cur,
+                                  const Mat6& odom_sqrt_info) {
+  if (!initialized_) return -1;
+  const bool first = n_kf_ == 0;
+  if (!pose_ok(T_w_c_initial) || (!first && (!pose_ok(odom_prev_cur) || !odom_sqrt_info.allFinite()))) {
+    ++counters_.keyframes_refused;
+    return -1;
+  }
+  if (n_kf_ == kf_cap_) {
+    if (mode_ == Mode::kBatch) {
+      ++counters_.keyframes_refused;
+      return -1;
+    }
+    marginalize_oldest();
+  }
+  const int slot = kf_slot(n_kf_);
+  KfSlot& s = impl_->kf[slot];
+  s = KfSlot{};
+  s.id = next_kf_id_++;
+  s.t_ns = t_ns;
+  s.T = T_w_c_initial;
+  s.T_trial = T_w_c_initial;
+  if (first) {
+    s.has_prior = true;
+    s.prior_ref = T_w_c_initial;
+    s.prior_A = gauge_A(sp_);
+    s.prior_b.setZero();
+  } else {
+    s.has_odom = true;
+    s.odom = odom_prev_cur;
+    s.odom_W = odom_sqrt_info;
+  }
+  ++n_kf_;
+  ++counters_.keyframes_added;
+  return s.id;
+}
+
+Status Solver::add_landmark(std::uint32_t id, const Quadric& initial, const LandmarkPriors& priors) {
+  if (!initialized_) return Status::kInvalidInput;
+  if (find_landmark(id) >= 0 || !initial.valid() || !pose_ok(initial.pose())) {
+    ++counters_.landmarks_refused;
+    return Status::kInvalidInput;
+  }
+  const auto bad3 = [](const Vec3& v) { return !v.allFinite() || !(v.minCoeff() > 0.0); };
+  if ((priors.use_size && (bad3(priors.size_sigma) || !priors.s_hat_sorted.allFinite())) ||
+      (priors.use_orientation && (bad3(priors.rot_sigma) || !priors.R_alpha.allFinite())) ||
+      (priors.use_centroid && (bad3(priors.centroid_sigma) || !priors.t_alpha.allFinite()))) {
+    ++counters_.landmarks_refused;
+    return Status::kInvalidInput;
+  }
+  int slot = -1;
+  for (int i = 0; i < kLm && slot < 0; ++i)
+    if (!impl_->lm[i].used) slot = i;
+  if (slot < 0) {
+    if (!sp_.prune_when_full || !prune_one()) {
+      ++counters_.landmarks_refused;
+      return Status::kCapacityExceeded;
+    }
+    for (int i = 0; i < kLm && slot < 0; ++i)
+      if (!impl_->lm[i].used) slot = i;
+    if (slot < 0) return Status::kCapacityExceeded;
+  }
+  LmSlot& l = impl_->lm[slot];
+  l = LmSlot{};
+  l.used = true;
+  l.id = id;
+  l.q = initial;
+  l.q_trial = initial;
+  l.initial = initial;
+  l.pr = priors;
+  l.added_seq = impl_->lm_seq++;
+  ++counters_.landmarks_added;
+  return Status::kOk;
+}
+
+bool Solver::prune_one() {
+  // Weakest first: not seen in the window, fewest observations, oldest.
+  int best = -1;
+  for (int i = 0; i < kLm; ++i) {
+    const LmSlot& l = impl_->lm[i];
+    if (!l.used) continue;
+    if (best < 0) {
+      best = i;
+      continue;
+    }
+    const LmSlot& b = impl_->lm[best];
+    const int ia = l.window_obs > 0 ? 1 : 0, ib = b.window_obs > 0 ? 1 : 0;
+    bool better = false;
+    if (ia != ib) better = ia < ib;
+    else if (l.n_obs_total != b.n_obs_total) better = l.n_obs_total < b.n_obs_total;
+    else if (l.last_seen != b.last_seen) better = l.last_seen < b.last_seen;
+    else better = l.added_seq < b.added_seq;
+    if (better) best = i;
+  }
+  if (best < 0) return false;
+  remove_landmark(impl_->lm[best].id);
+  ++counters_.landmarks_pruned;
+  return true;
+}
+
+Status Solver::remove_landmark(std::uint32_t id) {
+  const int li = find_landmark(id);
+  if (li < 0) return Status::kNotFound;
+  for (int k = 0; k < n_kf_; ++k) {
+    const int slot = kf_slot(k);
+    KfSlot& s = impl_->kf[slot];
+    ObsData* o = impl_->obs + static_cast<std::size_t>(slot) * kObsPerKf;
+    int w = 0;
+    for (int j = 0; j < s.n_obs; ++j)
+      if (o[j].lm != li) o[w++] = o[j];
+    s.n_obs = w;
+  }
+  impl_->lm[li] = LmSlot{};
+  return Status::kOk;
+}
+
+Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, const Box& measured,
+                               const BoxMask& mask) {
+  if (!initialized_ || n_kf_ == 0) {
+    ++counters_.observations_refused;
+    return Status::kNotFound;
+  }
+  const std::int64_t oldest = impl_->kf[head_].id;
+  if (keyframe < oldest || keyframe >= oldest + n_kf_) {
+    ++counters_.observations_refused;
+    return Status::kNotFound;
+  }
+  const int li = find_landmark(landmark);
+  if (li < 0) {
+    ++counters_.observations_refused;
+    return Status::kNotFound;
+  }
+  if (!box_valid(measured) || mask.count() == 0) {
+    ++counters_.observations_refused;
+    return Status::kInvalidInput;
+  }
+  const int slot = kf_slot(static_cast<int>(keyframe - oldest));
+  KfSlot& s = impl_->kf[slot];
+  ObsData* o = impl_->obs + static_cast<std::size_t>(slot) * kObsPerKf;
+  for (int j = 0; j < s.n_obs; ++j) {
+    if (o[j].lm == li) {
+      ++counters_.observations_refused;
+      return Status::kInvalidInput;
+    }
+  }
+  if (s.n_obs >= kObsPerKf) {
+    ++counters_.observations_refused;
+    return Status::kCapacityExceeded;
+  }
+  o[s.n_obs].lm = li;
+  o[s.n_obs].z = measured;
+  o[s.n_obs].mask = mask;
+  ++s.n_obs;
+  LmSlot& l = impl_->lm[li];
+  ++l.n_obs_total;
+  ++l.window_obs;
+  if (keyframe > l.last_seen) l.last_seen = keyframe;
+  ++counters_.observations_added;
+  return Status::kOk;
+}
+
+// ----------------------------------------------------------------------------
+// Marginalisation of the oldest window keyframe (online mode)
+// ----------------------------------------------------------------------------
+
+void Solver::marginalize_oldest() {
+  Impl& im = *impl_;
+  const int s0 = kf_slot(0);
+  KfSlot& k0 = im.kf[s0];
+  HistEntry& h = im.hist[static_cast<std::size_t>(k0.id % kHistory)];
+  h.id = k0.id;
+  h.T = k0.T;
+  const bool have_next = n_kf_ >= 2;
+  const int s1 = have_next ? kf_slot(1) : -1;
+  ObsData* o = im.obs + static_cast<std::size_t>(s0) * kObsPerKf;
+
+  bool new_prior_done = false;
+  if (sp_.marginalize && have_next) {
+    KfSlot& k1 = im.kf[s1];
+    Mat6 H00 = Mat6::Zero(), H01 = Mat6::Zero(), H11 = Mat6::Zero();
+    Vec6 g0 = Vec6::Zero(), g1 = Vec6::Zero();
+    if (k0.has_prior) {
+      Vec6 r;
+      Mat6 J;
+      eval_pose_linear_prior(k0.T, k0.prior_ref, k0.prior_A, k0.prior_b, &r, &J);
+      H00.noalias() += J.transpose() * J;
+      g0.noalias() += J.transpose() * r;
+    }
+    bool odom_ok = false;
+    if (k1.has_odom) {
+      OdometryEval e;
+      if (eval_odometry(k0.T, k1.T, k1.odom, k1.odom_W, &e) == Status::kOk) {
+        odom_ok = true;
+        H00.noalias() += e.J_i.transpose() * e.J_i;
+        H01.noalias() = e.J_i.transpose() * e.J_j;
+        H11.noalias() = e.J_j.transpose() * e.J_j;
+        g0.noalias() += e.J_i.transpose() * e.r;
+        g1.noalias() = e.J_j.transpose() * e.r;
+      }
+    }
+    // Box factors of k0.
+    std::array<bool, kObsPerKf> ok{};
+    for (int j = 0; j < k0.n_obs; ++j) {
+      const LmSlot& l = im.lm[o[j].lm];
+      BoxEval e;
+      ok[j] = eval_box(k0.T, l.q, K_, o[j].z, o[j].mask, fp_, &e) == Status::kOk;
+      if (!ok[j]) continue;
+      MargScratch& m = im.marg[j];
+      H00.noalias() += e.J_x.transpose() * e.J_x;
+      g0.noalias() += e.J_x.transpose() * e.r;
+      m.Hxl.noalias() = e.J_x.transpose() * e.J_q;
+      m.Hll.noalias() = e.J_q.transpose() * e.J_q;
+      m.gl.noalias() = e.J_q.transpose() * e.r;
+    }
+    Eigen::LLT<Mat6> llt0(H00);
+    if (llt0.info() == Eigen::Success && H00.allFinite()) {
+      // New prior on k1 (conditional on the landmarks: cross terms dropped).
+      Mat6 H1 = H11;
+      Vec6 gg1 = g1;
+      if (odom_ok) {
+        const Mat6 X = llt0.solve(H01);
+        H1.noalias() -= H01.transpose() * X;
+        gg1.noalias() -= X.transpose() * g0;
+      }
+      Mat6 A;
+      Vec6 b;
+      sqrt_form<6>(H1, gg1, sp_.marginal_eig_floor, &A, &b);
+      if (odom_ok && A.allFinite() && b.allFinite()) {
+        k1.has_prior = true;
+        k1.prior_ref = k1.T;
+        k1.prior_A = A;
+        k1.prior_b = b;
+        new_prior_done = true;
+      }
+      const Vec6 v0 = llt0.solve(g0);
+      for (int j = 0; j < k0.n_obs; ++j) {
+        if (!ok[j]) continue;
+        LmSlot& l = im.lm[o[j].lm];
+        const MargScratch& m = im.marg[j];
+        const Mat69 Xl = llt0.solve(m.Hxl);
+        Mat9 Ha = m.Hll;
+        Ha.noalias() -= m.Hxl.transpose() * Xl;
+        Vec9 ga = m.gl;
+        ga.noalias() -= m.Hxl.transpose() * v0;
+        if (!Ha.allFinite() || !ga.allFinite()) continue;
+        if (!l.has_marg) {
+          l.has_marg = true;
+          l.marg_ref = l.q;
+          l.marg_H = Ha;
+          l.marg_g = ga;
+        } else {
+          // Express the new term (tangent at l.q) in the chart at marg_ref.
+          const Vec9 d01 = quadric_local(l.marg_ref, l.q);
+          Mat9 Minv = Mat9::Identity();
+          Minv.topLeftCorner<3, 3>() = so3::Jr(d01.head<3>());
+          const Mat9 Hc = Minv.transpose() * Ha * Minv;
+          const Vec9 gc = Minv.transpose() * ga;
+          l.marg_H += Hc;
+          l.marg_g += gc - Hc * d01;
+        }
+        sqrt_form<9>(l.marg_H, l.marg_g, sp_.marginal_eig_floor, &l.marg_A, &l.marg_b);
+      }
+    }
+  }
+  if (have_next) {
+    KfSlot& k1 = im.kf[s1];
+    if (!new_prior_done) {
+      k1.has_prior = true;
+      k1.prior_ref = k1.T;
+      k1.prior_A = gauge_A(sp_);
+      k1.prior_b.setZero();
+    }
+    k1.has_odom = false;
+  }
+  for (int j = 0; j < k0.n_obs; ++j) --im.lm[o[j].lm].window_obs;
+  k0 = KfSlot{};
+  head_ = (head_ + 1) % kf_cap_;
+  --n_kf_;
+  ++counters_.keyframes_marginalized;
+}
+
+// ----------------------------------------------------------------------------
+// Linearisation
+// ----------------------------------------------------------------------------
+
+namespace {
+
+// Prior terms of one landmark at q: costs/validity per term, and optionally
+// the normal-equation contributions.
+void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, LmLin* L, bool accumulate) {
+  for (int t = 0; t < kNumLmTerms; ++t) {
+    L->cost[t] = 0;
+    L->valid[t] = false;
+  }
+  const auto add3 = [&](int t, Status st, const Prior3Eval& e) {
+    if (st != Status::kOk || !e.r.allFinite() || !e.J_q.allFinite()) return;
+    L->valid[t] = true;
+    L->cost[t] = e.cost;
+    if (accumulate) {
+      L->H.noalias() += e.J_q.transpose() * e.J_q;
+      L->g.noalias() += e.J_q.transpose() * e.r;
+    }
+  };
+  const auto add9 = [&](int t, const Vec9& r, const Mat9& J) {
+    if (!r.allFinite() || !J.allFinite()) return;
+    L->valid[t] = true;
+    L->cost[t] = 0.5 * r.squaredNorm();
+    if (accumulate) {
+      L->H.noalias() += J.transpose() * J;
+      L->g.noalias() += J.transpose() * r;
+    }
+  };
+  if (l.pr.use_size) {
+    Prior3Eval e;
+    add3(kTermSize, eval_size_prior(q, l.pr.s_hat_sorted, l.pr.size_sigma, &e), e);
+  }
+  if (l.pr.use_orientation) {
+    Prior3Eval e;
+    add3(kTermOrient, eval_orientation_prior(q, l.pr.R_alpha, l.pr.rot_sigma, &e), e);
+  }
+  if (l.pr.use_centroid) {
+    Prior3Eval e;
+    add3(kTermCentroid, eval_centroid_prior(q, l.pr.t_alpha, l.pr.centroid_sigma, &e), e);
+  }
+  if (!(l.pr.use_size && l.pr.use_orientation && l.pr.use_centroid)) {
+    Vec9 r;
+    Mat9 J;
+    eval_weak_prior(q, l.initial, l.pr, sp, &r, &J);
+    add9(kTermWeak, r, J);
+  }
+  if (l.has_marg) {
+    Vec9 r;
+    Mat9 J;
+    eval_quadric_linear_prior(q, l.marg_ref, l.marg_A, l.marg_b, &r, &J);
+    add9(kTermMarg, r, J);
+  }
+}
+
+}  // namespace
+
+void Solver::build_active() {
+  Impl& im = *impl_;
+  im.active.clear();
+  for (int l = 0; l < kLm; ++l) im.lm_obs_n[l] = 0;
+  for (int k = 0; k < n_kf_; ++k) {
+    const int slot = kf_slot(k);
+    const ObsData* o = im.obs + static_cast<std::size_t>(slot) * kObsPerKf;
+    for (int j = 0; j < im.kf[slot].n_obs; ++j) {
+      const int li = o[j].lm;
+      const std::size_t idx = static_cast<std::size_t>(li) * kf_cap_ + im.lm_obs_n[li]++;
+      im.lm_obs[idx] = slot * kObsPerKf + j;
+      im.lm_obs_pos[idx] = k;
+    }
+  }
+  for (int l = 0; l < kLm; ++l)
+    if (im.lm[l].used && im.lm_obs_n[l] > 0) im.active.push_back(l);
+}
+
+double Solver::linearize(int b, bool trial) {
+  Impl& im = *impl_;
+  PoseLin* PL = im.pose_lin[b];
+  ObsLin* OL = im.obs_lin[b];
+  for (int k = 0; k < n_kf_; ++k) PL[k] = PoseLin{};
+  for (int a : im.active) {
+    LmLin& L = im.lm_lin[b][a];
+    L.H.setZero();
+    L.g.setZero();
+  }
+  double cost = 0;
+  for (int k = 0; k < n_kf_; ++k) {
+    const int slot = kf_slot(k);
+    const KfSlot& s = im.kf[slot];
+    const Pose& T = trial ? s.T_trial : s.T;
+    PoseLin& P = PL[k];
+    if (s.has_prior) {
+      Vec6 r;
+      Mat6 J;
+      eval_pose_linear_prior(T, s.prior_ref, s.prior_A, s.prior_b, &r, &J);
+      if (r.allFinite() && J.allFinite()) {
+        P.H.noalias() += J.transpose() * J;
+        P.g.noalias() += J.transpose() * r;
+        P.prior_cost = 0.5 * r.squaredNorm();
+        P.prior_valid = true;
+        cost += P.prior_cost;
+      }
+    }
+    if (s.has_odom && k > 0) {
+      const KfSlot& sp = im.kf[kf_slot(k - 1)];
+      OdometryEval e;
+      if (eval_odometry(trial ? sp.T_trial : sp.T, T, s.odom, s.odom_W, &e) == Status::kOk) {
+        PoseLin& Pp = PL[k - 1];
+        Pp.H.noalias() += e.J_i.transpose() * e.J_i;
+        Pp.g.noalias() += e.J_i.transpose() * e.r;
+        P.H.noalias() += e.J_j.transpose() * e.J_j;
+        P.g.noalias() += e.J_j.transpose() * e.r;
+        P.H_prev.noalias() = e.J_j.transpose() * e.J_i;
+        P.odom_cost = e.cost;
+        P.odom_valid = true;
+        cost += e.cost;
+      }
+    }
+    const ObsData* o = im.obs + static_cast<std::size_t>(slot) * kObsPerKf;
+    ObsLin* ol = OL + static_cast<std::size_t>(slot) * kObsPerKf;
+    for (int j = 0; j < s.n_obs; ++j) {
+      const LmSlot& l = im.lm[o[j].lm];
+      BoxEval e;
+      ol[j].valid = false;
+      ol[j].cost = 0;
+      if (eval_box(T, trial ? l.q_trial : l.q, K_, o[j].z, o[j].mask, fp_, &e) != Status::kOk) {
+        ol[j].H_pl.setZero();
+        continue;
+      }
+      LmLin& L = im.lm_lin[b][o[j].lm];
+      P.H.noalias() += e.J_x.transpose() * e.J_x;
+      P.g.noalias() += e.J_x.transpose() * e.r;
+      ol[j].H_pl.noalias() = e.J_x.transpose() * e.J_q;
+      L.H.noalias() += e.J_q.transpose() * e.J_q;
+      L.g.noalias() += e.J_q.transpose() * e.r;
+      ol[j].cost = e.cost;
+      ol[j].valid = true;
+      cost += e.cost;
+    }
+  }
+  for (int a : im.active) {
+    LmLin& L = im.lm_lin[b][a];
+    const LmSlot& l = im.lm[a];
+    landmark_terms(l, trial ? l.q_trial : l.q, sp_, &L, true);
+    for (int t = 0; t < kNumLmTerms; ++t)
+      if (L.valid[t]) cost += L.cost[t];
+  }
+  return cost;
+}
+
+double Solver::delta_cost(int bn, int bo) const {
+  const Impl& im = *impl_;
+  double d = 0;
+  for (int k = 0; k < n_kf_; ++k) {
+    const PoseLin& N = im.pose_lin[bn][k];
+    const PoseLin& O = im.pose_lin[bo][k];
+    if (N.prior_valid && O.prior_valid) d += N.prior_cost - O.prior_cost;
+    if (N.odom_valid && O.odom_valid) d += N.odom_cost - O.odom_cost;
+    const int slot = kf_slot(k);
+    const std::size_t base = static_cast<std::size_t>(slot) * kObsPerKf;
+    for (int j = 0; j < im.kf[slot].n_obs; ++j) {
+      const ObsLin& n = im.obs_lin[bn][base + j];
+      const ObsLin& o = im.obs_lin[bo][base + j];
+      if (n.valid && o.valid) d += n.cost - o.cost;
+    }
+  }
+  for (int a : im.active) {
+    const LmLin& N = im.lm_lin[bn][a];
+    const LmLin& O = im.lm_lin[bo][a];
+    for (int t = 0; t < kNumLmTerms; ++t)
+      if (N.valid[t] && O.valid[t]) d += N.cost[t] - O.cost[t];
+  }
+  return d;
+}
+
+// ----------------------------------------------------------------------------
+// Damped linear solve: Schur complement on landmarks + dense Cholesky
+// ----------------------------------------------------------------------------
+
+bool Solver::solve_step(double lambda, double* pred) {
+  Impl& im = *impl_;
+  const int b = im.lin_cur;
+  const int n = 6 * n_kf_;
+  const int ld = im.n_max;
+  const PoseLin* PL = im.pose_lin[b];
+  const ObsLin* OL = im.obs_lin[b];
+  Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> S(im.S, n, n, Eigen::OuterStride<>(ld));
+  Eigen::Map<Eigen::VectorXd> rhs(im.rhs, n);
+
+  // Landmark blocks: damp, factorise, Y = Hll^-1 H_lp, v = Hll^-1 g_l.
+  for (int a : im.active) {
+    const LmLin& L = im.lm_lin[b][a];
+    Mat9 Hd = L.H;
+    for (int i = 0; i < 9; ++i) Hd(i, i) += lambda * clamp_diag(L.H, i, sp_);
+    Eigen::LLT<Mat9>& llt = im.lm_llt[a];
+    llt.compute(Hd);
+    if (llt.info() != Eigen::Success || !llt.matrixLLT().allFinite()) return false;
+    im.lm_v[a] = llt.solve(L.g);
+    const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
+    for (int e = 0; e < im.lm_obs_n[a]; ++e) {
+      const int gi = im.lm_obs[base + e];
+      im.obs_Y[gi].noalias() = llt.solve(OL[gi].H_pl.transpose());
+    }
+  }
+  // Reduced pose system (upper triangle).
+  for (int c = 0; c < n; ++c) S.col(c).head(c + 1).setZero();
+  for (int k = 0; k < n_kf_; ++k) {
+    Mat6 Hd = PL[k].H;
+    for (int i = 0; i < 6; ++i) Hd(i, i) += lambda * clamp_diag(PL[k].H, i, sp_);
+    S.block<6, 6>(6 * k, 6 * k) = Hd;
+    if (k > 0) S.block<6, 6>(6 * (k - 1), 6 * k) = PL[k].H_prev.transpose();
+    rhs.segment<6>(6 * k) = -PL[k].g;
+  }
+  for (int a : im.active) {
+    const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
+    const int m = im.lm_obs_n[a];
+    for (int ea = 0; ea < m; ++ea) {
+      const int ga = im.lm_obs[base + ea];
+      const int pa = im.lm_obs_pos[base + ea];
+      rhs.segment<6>(6 * pa).noalias() += OL[ga].H_pl * im.lm_v[a];
+      for (int eb = 0; eb <= ea; ++eb) {
+        const int gb = im.lm_obs[base + eb];
+        const int pb = im.lm_obs_pos[base + eb];
+        S.block<6, 6>(6 * pb, 6 * pa).noalias() -= OL[gb].H_pl * im.obs_Y[ga];
+      }
+    }
+  }
+  if (!dense::cholesky_upper(im.S, n, ld)) return false;
+  dense::cholesky_solve_upper(im.S, n, ld, im.rhs);
+  if (!rhs.allFinite()) return false;
+
+  // Back-substitution and predicted decrease 0.5 dx^T (lambda D dx - g).
+  double pr = 0;
+  for (int k = 0; k < n_kf_; ++k) {
+    const Vec6 dp = rhs.segment<6>(6 * k);
+    im.dx_pose[k] = dp;
+    for (int i = 0; i < 6; ++i) pr += dp(i) * (lambda * clamp_diag(PL[k].H, i, sp_) * dp(i) - PL[k].g(i));
+  }
+  for (int a : im.active) {
+    const LmLin& L = im.lm_lin[b][a];
+    Vec9 dl = -im.lm_v[a];
+    const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
+    for (int e = 0; e < im.lm_obs_n[a]; ++e)
+      dl.noalias() -= im.obs_Y[im.lm_obs[base + e]] * im.dx_pose[im.lm_obs_pos[base + e]];
+    im.lm_dx[a] = dl;
+    for (int i = 0; i < 9; ++i) pr += dl(i) * (lambda * clamp_diag(L.H, i, sp_) * dl(i) - L.g(i));
+  }
+  *pred = 0.5 * pr;
+  return std::isfinite(pr);
+}
+
+// ----------------------------------------------------------------------------
+// LM loop
+// ----------------------------------------------------------------------------
+
+SolveReport Solver::optimize() {
+  SolveReport rep;
+  if (!initialized_ || n_kf_ == 0) {
+    rep.status = Status::kNotFound;
+    return rep;
+  }
+  Impl& im = *impl_;
+  ++counters_.solves;
+  build_active();
+  for (int k = 0; k < n_kf_; ++k) {
+    KfSlot& s = im.kf[kf_slot(k)];
+    s.T_trial = s.T;
+  }
+  for (int a : im.active) im.lm[a].q_trial = im.lm[a].q;
+  rep.poses = n_kf_;
+  rep.landmarks = static_cast<int>(im.active.size());
+  for (int a : im.active) rep.observations += im.lm_obs_n[a];
+
+  double cost = linearize(im.lin_cur, false);
+  rep.initial_cost = cost;
+  rep.cost_history.push_back(cost);
+
+  // Ill-conditioned landmarks (undamped information, Cholesky pivot ratio).
+  for (int a : im.active) {
+    const Eigen::LLT<Mat9> llt(im.lm_lin[im.lin_cur][a].H);
+    bool bad = llt.info() != Eigen::Success;
+    if (!bad) {
+      const Vec9 d = llt.matrixLLT().diagonal().cwiseAbs2();
+      bad = !(d.minCoeff() * sp_.ill_conditioned_ratio > d.maxCoeff());
+    }
+    if (bad) {
+      ++rep.ill_conditioned_total;
+      rep.ill_conditioned.push_back(im.lm[a].id);
+    }
+  }
+
+  const int max_it = mode_ == Mode::kOnline ? sp_.max_iterations_online : sp_.max_iterations_batch;
+  const bool budget = sp_.time_budget_ns > 0 && sp_.clock_ns != nullptr;
+  const std::int64_t t_start = budget ? sp_.clock_ns() : 0;
+  double lambda = sp_.lambda_initial;
+  double nu = 2.0;
+  bool any_solved = false;
+  const auto raise = [&]() {
+    lambda *= nu;
+    nu *= 2.0;
+  };
+  for (int it = 0; it < max_it; ++it) {
+    ++rep.iterations;
+    double pred = 0;
+    if (!solve_step(lambda, &pred)) {
+      ++rep.failed_factorizations;
+      raise();
+      if (lambda > sp_.lambda_max) break;
+      continue;
+    }
+    any_solved = true;
+    double max_step = 0;
+    bool finite = true;
+    for (int k = 0; k < n_kf_ && finite; ++k) {
+      KfSlot& s = im.kf[kf_slot(k)];
+      const Vec6& dp = im.dx_pose[k];
+      max_step = std::fmax(max_step, dp.cwiseAbs().maxCoeff());
+      s.T_trial = se3::retract(s.T, dp);
+      finite = s.T_trial.allFinite();
+    }
+    for (int a : im.active) {
+      if (!finite) break;
+      LmSlot& l = im.lm[a];
+      max_step = std::fmax(max_step, im.lm_dx[a].cwiseAbs().maxCoeff());
+      l.q_trial = retract(l.q, im.lm_dx[a]);
+      finite = l.q_trial.allFinite() && l.q_trial.valid();
+    }
+    if (finite && max_step < sp_.step_tol) {
+      rep.converged = true;
+      break;
+    }
+    bool accepted = false;
+    if (finite) {
+      const int bt = 1 - im.lin_cur;
+      const double new_cost = linearize(bt, true);
+      const double d = delta_cost(bt, im.lin_cur);
+      if (std::isfinite(new_cost) && std::isfinite(d) && d < 0.0) {
+        accepted = true;
+        for (int k = 0; k < n_kf_; ++k) {
+          KfSlot& s = im.kf[kf_slot(k)];
+          s.T = s.T_trial;
+        }
+        for (int a : im.active) im.lm[a].q = im.lm[a].q_trial;
+        im.lin_cur = bt;
+        ++rep.accepted_steps;
+        rep.cost_history.push_back(new_cost);
+        const double rho = pred > 0.0 ? -d / pred : 0.0;
+        const double f = 1.0 - std::pow(2.0 * rho - 1.0, 3);
+        lambda = std::fmax(sp_.lambda_min, lambda * std::fmax(1.0 / 3.0, f));
+        nu = 2.0;
+        const double prev = cost;
+        cost = new_cost;
+        if (-d <= sp_.relative_cost_tol * std::fabs(prev)) {
+          rep.converged = true;
+          break;
+        }
+      }
+    }
+    if (!accepted) {
+      ++rep.rejected_steps;
+      raise();
+      if (lambda > sp_.lambda_max) break;
+    }
+    if (budget && sp_.clock_ns() - t_start >= sp_.time_budget_ns) {
+      rep.time_budget_hit = true;
+      break;
+    }
+  }
+  rep.final_cost = cost;
+  rep.final_lambda = lambda;
+  if (!any_solved && rep.failed_factorizations > 0) rep.status = Status::kIllConditioned;
+  // Dropped terms at the final state.
+  for (int k = 0; k < n_kf_; ++k) {
+    const int slot = kf_slot(k);
+    const KfSlot& s = im.kf[slot];
+    const PoseLin& P = im.pose_lin[im.lin_cur][k];
+    if (s.has_odom && !P.odom_valid) ++rep.dropped_terms;
+    for (int j = 0; j < s.n_obs; ++j)
+      if (!im.obs_lin[im.lin_cur][static_cast<std::size_t>(slot) * kObsPerKf + j].valid) ++rep.dropped_terms;
+  }
+  for (int a : im.active) {
+    const LmSlot& l = im.lm[a];
+    const LmLin& L = im.lm_lin[im.lin_cur][a];
+    if (l.pr.use_size && !L.valid[kTermSize]) ++rep.dropped_terms;
+    if (l.pr.use_orientation && !L.valid[kTermOrient]) ++rep.dropped_terms;
+    if (l.pr.use_centroid && !L.valid[kTermCentroid]) ++rep.dropped_terms;
+  }
+  counters_.rejected_steps += static_cast<std::uint64_t>(rep.rejected_steps);
+  counters_.failed_factorizations += static_cast<std::uint64_t>(rep.failed_factorizations);
+  return rep;
+}
+
+double Solver::window_cost(const Pose* poses, const Quadric* quadrics) const {
+  if (!impl_) return 0;
+  const Impl& im = *impl_;
+  double cost = 0;
+  const auto P = [&](int k) -> const Pose& { return poses ? poses[k] : im.kf[kf_slot(k)].T; };
+  const auto Q = [&](int li) -> const Quadric& { return quadrics ? quadrics[li] : im.lm[li].q; };
+  for (int k = 0; k < n_kf_; ++k) {
+    const int slot = kf_slot(k);
+    const KfSlot& s = im.kf[slot];
+    if (s.has_prior) {
+      Vec6 r;
+      eval_pose_linear_prior(P(k), s.prior_ref, s.prior_A, s.prior_b, &r, nullptr);
+      if (r.allFinite()) cost += 0.5 * r.squaredNorm();
+    }
+    if (s.has_odom && k > 0) {
+      OdometryEval e;
+      if (eval_odometry(P(k - 1), P(k), s.odom, s.odom_W, &e) == Status::kOk) cost += e.cost;
+    }
+    const ObsData* o = im.obs + static_cast<std::size_t>(slot) * kObsPerKf;
+    for (int j = 0; j < s.n_obs; ++j) {
+      BoxEval e;
+      if (eval_box(P(k), Q(o[j].lm), K_, o[j].z, o[j].mask, fp_, &e) == Status::kOk) cost += e.cost;
+    }
+  }
+  for (int a = 0; a < kLm; ++a) {
+    const LmSlot& l = im.lm[a];
+    if (!l.used || l.window_obs <= 0) continue;
+    LmLin L;
+    landmark_terms(l, Q(a), sp_, &L, false);
+    for (int t = 0; t < kNumLmTerms; ++t)
+      if (L.valid[t]) cost += L.cost[t];
+  }
+  return cost;
+}
+
+// ----------------------------------------------------------------------------
+// Views
+// ----------------------------------------------------------------------------
+
+bool Solver::window_keyframe(int k, KeyframeView* out) const {
+  if (!impl_ || k < 0 || k >= n_kf_ || !out) return false;
+  const KfSlot& s = impl_->kf[kf_slot(k)];
+  out->id = s.id;
+  out->t_ns = s.t_ns;
+  out->T = s.T;
+  out->has_odom = s.has_odom;
+  out->odom = s.odom;
+  out->odom_sqrt_info = s.odom_W;
+  out->has_prior = s.has_prior;
+  out->prior_ref = s.prior_ref;
+  out->prior_A = s.prior_A;
+  out->prior_b = s.prior_b;
+  out->num_obs = s.n_obs;
+  return true;
+}
+
+bool Solver::window_observation(int k, int j, ObservationView* out) const {
+  if (!impl_ || k < 0 || k >= n_kf_ || !out) return false;
+  const int slot = kf_slot(k);
+  if (j < 0 || j >= impl_->kf[slot].n_obs) return false;
+  const ObsData& o = impl_->obs[static_cast<std::size_t>(slot) * kObsPerKf + j];
+  out->landmark = impl_->lm[o.lm].id;
+  out->box = o.z;
+  out->mask = o.mask;
+  return true;
+}
+
+bool Solver::landmark_view(int slot, LandmarkView* out) const {
+  if (!impl_ || slot < 0 || slot >= kLm || !out || !impl_->lm[slot].used) return false;
+  const LmSlot& l = impl_->lm[slot];
+  out->id = l.id;
+  out->q = l.q;
+  out->initial = l.initial;
+  out->priors = l.pr;
+  out->has_marginal = l.has_marg;
+  out->marginal_ref = l.marg_ref;
+  out->marginal_A = l.marg_A;
+  out->marginal_b = l.marg_b;
+  int n = 0;
+  for (int k = 0; k < n_kf_; ++k) {
+    const int s = kf_slot(k);
+    for (int j = 0; j < impl_->kf[s].n_obs; ++j) n += impl_->obs[static_cast<std::size_t>(s) * kObsPerKf + j].lm == slot;
+  }
+  out->window_obs = n;
+  return true;
+}
+
+bool Solver::pose(std::int64_t keyframe, Pose* out) const {
+  if (!impl_ || !out || keyframe < 0) return false;
+  if (n_kf_ > 0) {
+    const std::int64_t oldest = impl_->kf[head_].id;
+    if (keyframe >= oldest && keyframe < oldest + n_kf_) {
+      *out = impl_->kf[kf_slot(static_cast<int>(keyframe - oldest))].T;
+      return true;
+    }
+  }
+  const HistEntry& h = impl_->hist[static_cast<std::size_t>(keyframe % kHistory)];
+  if (h.id == keyframe) {
+    *out = h.T;
+    return true;
+  }
+  return false;
+}
+
+bool Solver::landmark(std::uint32_t id, Quadric* out) const {
+  const int li = find_landmark(id);
+  if (li < 0 || !out) return false;
+  *out = impl_->lm[li].q;
+  return true;
+}
+
+Pose Solver::latest_pose() const {
+  if (!impl_ || n_kf_ == 0) return Pose{};
+  return impl_->kf[kf_slot(n_kf_ - 1)].T;
+}
+
+}  // namespace objslam

@@ -1,0 +1,623 @@
+// Solver: Schur/LM against a brute-force dense Gauss-Newton, monotone cost,
+// online vs batch against ground truth, capacities, ill-conditioning,
+// determinism, invalid input.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Dense>
+#include <cstring>
+#include <limits>
+#include <memory>
+#include <vector>
+
+#include "../../sim/solverbench/solver_scene.hpp"
+#include "objslam/core/solver/dense_cholesky.hpp"
+#include "objslam/core/solver/solver.hpp"
+
+using namespace objslam;
+using solverbench::Rng;
+
+namespace {
+
+// ---------------------------------------------------------------------------
+// Brute-force reference: dense Jacobian of every residual, LM on the full
+// normal equations (no Schur, Eigen LDLT).
+// ---------------------------------------------------------------------------
+struct DenseProblem {
+  const Solver* s = nullptr;
+  std::vector<int> lm_slots;  // landmarks in the problem
+  int np = 0;
+  int dim() const { return 6 * np + 9 * static_cast<int>(lm_slots.size()); }
+
+  void build(const Solver& solver) {
+    s = &solver;
+    np = solver.window_size();
+    for (int i = 0; i < Solver::landmark_slots(); ++i) {
+      LandmarkView v;
+      if (solver.landmark_view(i, &v) && v.window_obs > 0) lm_slots.push_back(i);
+    }
+  }
+  int lm_index(std::uint32_t id) const {
+    for (std::size_t a = 0; a < lm_slots.size(); ++a) {
+      LandmarkView v;
+      s->landmark_view(lm_slots[a], &v);
+      if (v.id == id) return static_cast<int>(a);
+    }
+    return -1;
+  }
+  // Residuals and Jacobian at (poses, quads); returns the cost (sum of term costs).
+  double eval(const std::vector<Pose>& P, const std::vector<Quadric>& Q, Eigen::VectorXd* r, Eigen::MatrixXd* J) const {
+    std::vector<std::pair<Eigen::VectorXd, Eigen::MatrixXd>> rows;
+    double cost = 0;
+    const int n = dim();
+    const auto add = [&](const Eigen::VectorXd& ri, const Eigen::MatrixXd& Ji, double c) {
+      rows.emplace_back(ri, Ji);
+      cost += c;
+    };
+    for (int k = 0; k < np; ++k) {
+      KeyframeView kv;
+      s->window_keyframe(k, &kv);
+      if (kv.has_prior) {
+        Vec6 rr;
+        Mat6 JJ;
+        eval_pose_linear_prior(P[k], kv.prior_ref, kv.prior_A, kv.prior_b, &rr, &JJ);
+        Eigen::MatrixXd Jf = Eigen::MatrixXd::Zero(6, n);
+        Jf.block(0, 6 * k, 6, 6) = JJ;
+        add(rr, Jf, 0.5 * rr.squaredNorm());
+      }
+      if (kv.has_odom) {
+        OdometryEval e;
+        REQUIRE(eval_odometry(P[k - 1], P[k], kv.odom, kv.odom_sqrt_info, &e) == Status::kOk);
+        Eigen::MatrixXd Jf = Eigen::MatrixXd::Zero(6, n);
+        Jf.block(0, 6 * (k - 1), 6, 6) = e.J_i;
+        Jf.block(0, 6 * k, 6, 6) = e.J_j;
+        add(e.r, Jf, e.cost);
+      }
+      for (int j = 0; j < kv.num_obs; ++j) {
+        ObservationView ov;
+        s->window_observation(k, j, &ov);
+        const int a = lm_index(ov.landmark);
+        BoxEval e;
+        if (eval_box(P[k], Q[a], s->intrinsics(), ov.box, ov.mask, s->factor_params(), &e) != Status::kOk) continue;
+        Eigen::MatrixXd Jf = Eigen::MatrixXd::Zero(4, n);
+        Jf.block(0, 6 * k, 4, 6) = e.J_x;
+        Jf.block(0, 6 * np + 9 * a, 4, 9) = e.J_q;
+        add(e.r, Jf, e.cost);
+      }
+    }
+    for (std::size_t a = 0; a < lm_slots.size(); ++a) {
+      LandmarkView v;
+      s->landmark_view(lm_slots[a], &v);
+      const int c0 = 6 * np + 9 * static_cast<int>(a);
+      const auto add3 = [&](Status st, const Prior3Eval& e) {
+        if (st != Status::kOk) return;
+        Eigen::MatrixXd Jf = Eigen::MatrixXd::Zero(3, n);
+        Jf.block(0, c0, 3, 9) = e.J_q;
+        add(e.r, Jf, e.cost);
+      };
+      Prior3Eval e;
+      if (v.priors.use_size) add3(eval_size_prior(Q[a], v.priors.s_hat_sorted, v.priors.size_sigma, &e), e);
+      if (v.priors.use_orientation) add3(eval_orientation_prior(Q[a], v.priors.R_alpha, v.priors.rot_sigma, &e), e);
+      if (v.priors.use_centroid) add3(eval_centroid_prior(Q[a], v.priors.t_alpha, v.priors.centroid_sigma, &e), e);
+      if (!(v.priors.use_size && v.priors.use_orientation && v.priors.use_centroid)) {
+        Vec9 rr;
+        Mat9 JJ;
+        eval_weak_prior(Q[a], v.initial, v.priors, s->params(), &rr, &JJ);
+        Eigen::MatrixXd Jf = Eigen::MatrixXd::Zero(9, n);
+        Jf.block(0, c0, 9, 9) = JJ;
+        add(rr, Jf, 0.5 * rr.squaredNorm());
+      }
+      if (v.has_marginal) {
+        Vec9 rr;
+        Mat9 JJ;
+        eval_quadric_linear_prior(Q[a], v.marginal_ref, v.marginal_A, v.marginal_b, &rr, &JJ);
+        Eigen::MatrixXd Jf = Eigen::MatrixXd::Zero(9, n);
+        Jf.block(0, c0, 9, 9) = JJ;
+        add(rr, Jf, 0.5 * rr.squaredNorm());
+      }
+    }
+    int m = 0;
+    for (auto& rw : rows) m += static_cast<int>(rw.first.size());
+    r->resize(m);
+    J->resize(m, n);
+    int o = 0;
+    for (auto& rw : rows) {
+      const int h = static_cast<int>(rw.first.size());
+      r->segment(o, h) = rw.first;
+      J->middleRows(o, h) = rw.second;
+      o += h;
+    }
+    return cost;
+  }
+
+  // Dense LM to convergence from the solver's current values.
+  double solve(std::vector<Pose>* P, std::vector<Quadric>* Q) const {
+    P->clear();
+    Q->clear();
+    for (int k = 0; k < np; ++k) {
+      KeyframeView kv;
+      s->window_keyframe(k, &kv);
+      P->push_back(kv.T);
+    }
+    for (int sl : lm_slots) {
+      LandmarkView v;
+      s->landmark_view(sl, &v);
+      Q->push_back(v.q);
+    }
+    Eigen::VectorXd r;
+    Eigen::MatrixXd J;
+    double cost = eval(*P, *Q, &r, &J);
+    double lambda = 1e-4;
+    for (int it = 0; it < 300; ++it) {
+      const Eigen::MatrixXd H = J.transpose() * J;
+      const Eigen::VectorXd g = J.transpose() * r;
+      Eigen::MatrixXd Hd = H;
+      for (int i = 0; i < H.rows(); ++i) Hd(i, i) += lambda * std::max(H(i, i), 1e-6);
+      const Eigen::VectorXd dx = Hd.ldlt().solve(-g);
+      std::vector<Pose> P2 = *P;
+      std::vector<Quadric> Q2 = *Q;
+      for (int k = 0; k < np; ++k) P2[k] = se3::retract((*P)[k], dx.segment<6>(6 * k));
+      for (std::size_t a = 0; a < Q2.size(); ++a) Q2[a] = retract((*Q)[a], dx.segment<9>(6 * np + 9 * static_cast<int>(a)));
+      Eigen::VectorXd r2;
+      Eigen::MatrixXd J2;
+      const double c2 = eval(P2, Q2, &r2, &J2);
+      if (c2 < cost) {
+        const bool done = cost - c2 < 1e-14 * cost;
+        *P = P2;
+        *Q = Q2;
+        r = r2;
+        J = J2;
+        cost = c2;
+        lambda = std::max(lambda / 10, 1e-12);
+        if (done) break;
+      } else {
+        lambda *= 10;
+        if (lambda > 1e12) break;
+      }
+    }
+    return cost;
+  }
+};
+
+// Small random problem: a few cameras along x looking along world +y at a few
+// quadrics 3-5 m away.
+struct SmallProblem {
+  std::vector<Pose> true_poses;
+  std::vector<Quadric> true_quads;
+};
+
+void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mode mode, const FactorParams& fp,
+                 SmallProblem* truth, bool priors_on = true) {
+  Rng rng(seed);
+  const Intrinsics K = solverbench::scene_intrinsics();
+  SolverParams sp;
+  sp.max_iterations_batch = 100;
+  sp.max_iterations_online = 100;
+  sp.relative_cost_tol = 1e-12;
+  sp.step_tol = 1e-12;
+  REQUIRE(s->init(mode, sp, fp, K) == Status::kOk);
+  truth->true_poses.clear();
+  truth->true_quads.clear();
+  for (int k = 0; k < nposes; ++k) {
+    // Cameras on a 3 m baseline, all looking at (0, 4, 1.0).
+    const Vec3 c(-1.5 + 3.0 * k / std::max(1, nposes - 1), 0.1 * rng.normal(), 1.4 + 0.05 * rng.normal());
+    const Vec3 d = Vec3(0, 4, 1.0) - c;
+    truth->true_poses.push_back(solverbench::camera_pose(c, std::atan2(d.y(), d.x()) + 0.03 * rng.normal(),
+                                                        std::atan2(d.z(), d.head<2>().norm())));
+  }
+  for (int i = 0; i < nlm; ++i) {
+    Quadric q;
+    q.s = Vec3(rng.uniform(0.2, 0.4), rng.uniform(0.2, 0.4), rng.uniform(0.25, 0.5));
+    q.R = solverbench::yaw_rotation(rng.uniform(-M_PI, M_PI));
+    q.t = Vec3(rng.uniform(-1.2, 1.2), rng.uniform(3.2, 4.8), rng.uniform(0.6, 1.4));
+    truth->true_quads.push_back(q);
+  }
+  const Mat6 W = Mat6::Identity() * 50.0;
+  for (int k = 0; k < nposes; ++k) {
+    Pose u = k > 0 ? truth->true_poses[k - 1].inverse() * truth->true_poses[k] : Pose{};
+    Vec6 n;
+    for (int i = 0; i < 6; ++i) n(i) = 0.01 * rng.normal();
+    u = se3::retract(u, n);
+    Pose init = k == 0 ? truth->true_poses[0] : s->latest_pose() * u;
+    REQUIRE(s->add_keyframe(1000 * k, init, u, W) == k);
+  }
+  for (int i = 0; i < nlm; ++i) {
+    Quadric q0 = truth->true_quads[i];
+    q0.t += rng.normal3(0.2);
+    q0.s = (q0.s.array() * (1.0 + 0.15 * Eigen::Array3d(rng.normal(), rng.normal(), rng.normal()))).matrix();
+    q0.R = q0.R * so3::Exp(rng.normal3(0.1));
+    LandmarkPriors pr;
+    if (priors_on) {
+      pr.use_size = true;
+      pr.s_hat_sorted = sorted3(truth->true_quads[i].s);
+      pr.size_sigma = 0.5 * pr.s_hat_sorted;
+      pr.use_orientation = true;
+      pr.R_alpha = truth->true_quads[i].R;
+      pr.rot_sigma = Vec3(fp.k_x, fp.k_y, fp.k_z);
+    }
+    REQUIRE(s->add_landmark(100 + i, q0, pr) == Status::kOk);
+  }
+  for (int k = 0; k < nposes; ++k) {
+    for (int i = 0; i < nlm; ++i) {
+      Box b;
+      if (predict_box(truth->true_poses[k], truth->true_quads[i], K, &b) != Status::kOk) continue;
+      for (int c = 0; c < 4; ++c) b(c) += 1.5 * rng.normal();
+      BoxMask m = border_mask(b, K, fp.border_margin_px);
+      if (m.count() == 0) continue;
+      REQUIRE(s->add_observation(k, 100 + i, b, m) == Status::kOk);
+    }
+  }
+}
+
+double pose_error(const Solver& s, const SmallProblem& t) {
+  double e = 0;
+  for (std::size_t k = 0; k < t.true_poses.size(); ++k) {
+    Pose p;
+    REQUIRE(s.pose(static_cast<std::int64_t>(k), &p));
+    e += (p.t - t.true_poses[k].t).squaredNorm();
+  }
+  return std::sqrt(e / t.true_poses.size());
+}
+double lm_error(const Solver& s, const SmallProblem& t) {
+  double e = 0;
+  for (std::size_t i = 0; i < t.true_quads.size(); ++i) {
+    Quadric q;
+    REQUIRE(s.landmark(static_cast<std::uint32_t>(100 + i), &q));
+    e += (q.t - t.true_quads[i].t).squaredNorm();
+  }
+  return std::sqrt(e / t.true_quads.size());
+}
+
+}  // namespace
+
+TEST_CASE("dense Cholesky matches Eigen LLT", "[solver]") {
+  Rng rng(7);
+  for (int n : {1, 6, 13, 48}) {
+    Eigen::MatrixXd M(n, n);
+    for (int i = 0; i < n; ++i)
+      for (int j = 0; j < n; ++j) M(i, j) = rng.normal();
+    const Eigen::MatrixXd A = M * M.transpose() + Eigen::MatrixXd::Identity(n, n);
+    Eigen::VectorXd b(n);
+    for (int i = 0; i < n; ++i) b(i) = rng.normal();
+    const int ld = n + 3;
+    std::vector<double> buf(static_cast<std::size_t>(ld) * n, 0.0);
+    for (int c = 0; c < n; ++c)
+      for (int r = 0; r <= c; ++r) buf[static_cast<std::size_t>(c) * ld + r] = A(r, c);
+    REQUIRE(dense::cholesky_upper(buf.data(), n, ld));
+    Eigen::VectorXd x = b;
+    dense::cholesky_solve_upper(buf.data(), n, ld, x.data());
+    const Eigen::VectorXd xr = A.llt().solve(b);
+    REQUIRE((x - xr).norm() <= 1e-10 * (1.0 + xr.norm()));
+  }
+  // Indefinite matrix is refused.
+  std::vector<double> bad = {1.0, 2.0, 2.0, 1.0};  // [[1,2],[2,1]]
+  REQUIRE_FALSE(dense::cholesky_upper(bad.data(), 2, 2));
+}
+
+TEST_CASE("batch Schur/LM reaches the brute-force dense GN minimum, cost monotone", "[solver]") {
+  FactorParams fp;
+  fp.box_kernel = RobustKernel::kNone;
+  for (std::uint64_t seed = 1; seed <= 4; ++seed) {
+    auto s = std::make_unique<Solver>();
+    SmallProblem t;
+    build_small(s.get(), seed, 4 + static_cast<int>(seed % 3), 3 + static_cast<int>(seed % 2), Solver::Mode::kBatch, fp, &t);
+    DenseProblem dp;
+    dp.build(*s);
+    REQUIRE(dp.lm_slots.size() >= 3);
+    std::vector<Pose> P;
+    std::vector<Quadric> Q;
+    const double c_dense = dp.solve(&P, &Q);
+    const double lm_e0 = lm_error(*s, t), pose_e0 = pose_error(*s, t);
+    const SolveReport rep = s->optimize();
+    REQUIRE(lm_error(*s, t) < lm_e0);
+    REQUIRE(pose_error(*s, t) < pose_e0 + 0.02);
+    INFO("seed " << seed << " initial " << rep.initial_cost << " final " << rep.final_cost << " dense " << c_dense);
+    REQUIRE(rep.status == Status::kOk);
+    REQUIRE(rep.accepted_steps > 0);
+    REQUIRE(rep.final_cost < rep.initial_cost);
+    REQUIRE(std::fabs(rep.final_cost - c_dense) <= 1e-6 * c_dense);
+    // Same state.
+    for (int k = 0; k < dp.np; ++k) {
+      Pose p;
+      REQUIRE(s->pose(k, &p));
+      REQUIRE((p.t - P[k].t).norm() < 1e-5);
+      REQUIRE((p.R - P[k].R).norm() < 1e-5);
+    }
+    for (std::size_t a = 0; a < dp.lm_slots.size(); ++a) {
+      LandmarkView v;
+      REQUIRE(s->landmark_view(dp.lm_slots[a], &v));
+      REQUIRE((v.q.t - Q[a].t).norm() < 1e-4);
+      REQUIRE((v.q.s - Q[a].s).norm() < 1e-4);
+    }
+    // Monotone non-increasing over accepted iterations.
+    REQUIRE(rep.cost_history.size() == static_cast<std::size_t>(rep.accepted_steps) + 1);
+    for (std::size_t i = 1; i < rep.cost_history.size(); ++i) REQUIRE(rep.cost_history[i] <= rep.cost_history[i - 1]);
+    // The reported cost is the objective of window_cost at the final state.
+    REQUIRE(std::fabs(s->window_cost(nullptr, nullptr) - rep.final_cost) <= 1e-9 * rep.final_cost);
+  }
+}
+
+TEST_CASE("Huber kernel: Schur/LM agrees with the dense reference too", "[solver]") {
+  FactorParams fp;  // default Huber
+  fp.box_kernel_width = 0.5;
+  auto s = std::make_unique<Solver>();
+  SmallProblem t;
+  build_small(s.get(), 11, 5, 4, Solver::Mode::kBatch, fp, &t);
+  DenseProblem dp;
+  dp.build(*s);
+  std::vector<Pose> P;
+  std::vector<Quadric> Q;
+  const double c_dense = dp.solve(&P, &Q);
+  const SolveReport rep = s->optimize();
+  REQUIRE(rep.final_cost < rep.initial_cost);
+  REQUIRE(std::fabs(rep.final_cost - c_dense) <= 1e-5 * c_dense);
+  for (std::size_t i = 1; i < rep.cost_history.size(); ++i) REQUIRE(rep.cost_history[i] <= rep.cost_history[i - 1]);
+}
+
+TEST_CASE("online and batch both reduce the error against ground truth", "[solver]") {
+  FactorParams fp;
+  solverbench::SceneConfig cfg;
+  cfg.num_objects = 12;
+  cfg.seed = 5;
+  const int frames = 120;
+  for (Solver::Mode mode : {Solver::Mode::kOnline, Solver::Mode::kBatch}) {
+    solverbench::Scene scene(cfg);
+    auto s = std::make_unique<Solver>();
+    SolverParams sp;
+    sp.window_keyframes = 8;
+    REQUIRE(s->init(mode, sp, fp, scene.K()) == Status::kOk);
+    std::vector<Pose> dead;  // dead reckoning (initial values)
+    std::vector<bool> seen(cfg.num_objects, false);
+    std::vector<Quadric> init_q(cfg.num_objects);
+    std::array<solverbench::Observation, 64> obs;
+    Pose dr = scene.true_pose(0);
+    double init_lm_err = 0;
+    int n_init = 0;
+    for (int f = 0; f < frames; ++f) {
+      const Pose u = f > 0 ? scene.odometry(f) : Pose{};
+      if (f > 0) dr = dr * u;
+      dead.push_back(dr);
+      const Pose init = f == 0 ? scene.true_pose(0) : s->latest_pose() * u;
+      const std::int64_t id = s->add_keyframe(f, init, u, scene.odometry_sqrt_info());
+      REQUIRE(id == f);
+      const int n = scene.observe(f, &obs);
+      for (int i = 0; i < n; ++i) {
+        const int o = static_cast<int>(obs[i].object);
+        if (!seen[o]) {
+          seen[o] = true;
+          init_q[o] = scene.initial_guess(o);
+          init_lm_err += (init_q[o].t - scene.objects()[o].t).norm();
+          ++n_init;
+          REQUIRE(s->add_landmark(obs[i].object, init_q[o], scene.priors(o, fp)) == Status::kOk);
+        }
+        REQUIRE(s->add_observation(id, obs[i].object, obs[i].box, obs[i].mask) == Status::kOk);
+      }
+      if (mode == Solver::Mode::kOnline) {
+        const SolveReport r = s->optimize();
+        REQUIRE(r.status == Status::kOk);
+        REQUIRE(std::isfinite(r.final_cost));
+        REQUIRE(r.final_cost <= r.initial_cost);
+      }
+    }
+    if (mode == Solver::Mode::kBatch) {
+      const SolveReport r = s->optimize();
+      REQUIRE(r.final_cost < r.initial_cost);
+    }
+    REQUIRE(n_init >= 5);
+    // Landmark centroid error shrinks; final pose error below dead reckoning.
+    double lm_err = 0;
+    for (int o = 0; o < cfg.num_objects; ++o) {
+      if (!seen[o]) continue;
+      Quadric q;
+      REQUIRE(s->landmark(o, &q));
+      lm_err += (q.t - scene.objects()[o].t).norm();
+    }
+    double e_dr = 0, e_s = 0;
+    for (int f = 0; f < frames; ++f) {
+      Pose p;
+      REQUIRE(s->pose(f, &p));
+      e_s += (p.t - scene.true_pose(f).t).norm();
+      e_dr += (dead[f].t - scene.true_pose(f).t).norm();
+    }
+    INFO("mode " << int(mode) << " lm " << lm_err / n_init << " vs init " << init_lm_err / n_init << "; pose "
+                 << e_s / frames << " vs dead reckoning " << e_dr / frames);
+    REQUIRE(lm_err < 0.8 * init_lm_err);
+    REQUIRE(e_s < e_dr);
+    if (mode == Solver::Mode::kOnline) REQUIRE(s->counters().keyframes_marginalized == frames - 8);
+  }
+}
+
+TEST_CASE("marginalisation keeps information as priors", "[solver]") {
+  FactorParams fp;
+  auto s = std::make_unique<Solver>();
+  SolverParams sp;
+  sp.window_keyframes = 3;
+  SmallProblem t;
+  // Build with a wide window first to get the data, then replay online.
+  build_small(s.get(), 3, 6, 3, Solver::Mode::kBatch, fp, &t);
+  REQUIRE(s->window_size() == 6);
+  auto on = std::make_unique<Solver>();
+  REQUIRE(on->init(Solver::Mode::kOnline, sp, fp, s->intrinsics()) == Status::kOk);
+  for (int a = 0; a < Solver::landmark_slots(); ++a) {
+    LandmarkView v;
+    if (s->landmark_view(a, &v)) REQUIRE(on->add_landmark(v.id, v.q, v.priors) == Status::kOk);
+  }
+  for (int k = 0; k < 6; ++k) {
+    KeyframeView kv;
+    REQUIRE(s->window_keyframe(k, &kv));
+    REQUIRE(on->add_keyframe(kv.t_ns, kv.T, kv.odom, kv.odom_sqrt_info) == k);
+    for (int j = 0; j < kv.num_obs; ++j) {
+      ObservationView ov;
+      REQUIRE(s->window_observation(k, j, &ov));
+      REQUIRE(on->add_observation(k, ov.landmark, ov.box, ov.mask) == Status::kOk);
+    }
+    on->optimize();
+  }
+  REQUIRE(on->window_size() == 3);
+  KeyframeView oldest;
+  REQUIRE(on->window_keyframe(0, &oldest));
+  REQUIRE(oldest.id == 3);
+  REQUIRE(oldest.has_prior);
+  REQUIRE_FALSE(oldest.has_odom);
+  // Marginal prior information is not the gauge: it came from the chain.
+  REQUIRE(oldest.prior_A.allFinite());
+  REQUIRE((oldest.prior_A.transpose() * oldest.prior_A).trace() > 0.0);
+  int with_marg = 0;
+  for (int a = 0; a < Solver::landmark_slots(); ++a) {
+    LandmarkView v;
+    if (on->landmark_view(a, &v) && v.has_marginal) {
+      ++with_marg;
+      REQUIRE(v.marginal_A.allFinite());
+      REQUIRE(v.marginal_b.allFinite());
+      // Positive semi-definite information of rank >= 4 (at least one box).
+      Eigen::SelfAdjointEigenSolver<Mat9> es(v.marginal_A.transpose() * v.marginal_A);
+      int rank = 0;
+      for (int i = 0; i < 9; ++i) rank += es.eigenvalues()(i) > 1e-9 * es.eigenvalues()(8);
+      REQUIRE(rank >= 4);
+    }
+  }
+  REQUIRE(with_marg >= 1);
+  // Past poses stay queryable.
+  Pose p0;
+  REQUIRE(on->pose(0, &p0));
+  REQUIRE(p0.allFinite());
+}
+
+TEST_CASE("capacities are reported, never crash", "[solver]") {
+  FactorParams fp;
+  const Intrinsics K = solverbench::scene_intrinsics();
+  SolverParams sp;
+  auto s = std::make_unique<Solver>();
+  REQUIRE(s->init(Solver::Mode::kBatch, sp, fp, K) == Status::kOk);
+  const Mat6 W = Mat6::Identity();
+  for (std::size_t k = 0; k < cap::kBatchKeyframes; ++k)
+    REQUIRE(s->add_keyframe(static_cast<std::int64_t>(k), Pose{}, Pose{}, W) == static_cast<std::int64_t>(k));
+  REQUIRE(s->add_keyframe(0, Pose{}, Pose{}, W) == -1);
+  REQUIRE(s->counters().keyframes_refused == 1);
+
+  // Landmarks: pruning when full, or refusal.
+  Quadric q;
+  q.t = Vec3(0, 0, 4);
+  q.s = Vec3(0.3, 0.3, 0.3);
+  for (std::size_t i = 0; i < cap::kMaxLandmarks; ++i) REQUIRE(s->add_landmark(static_cast<std::uint32_t>(i), q, {}) == Status::kOk);
+  const Box b(300, 220, 340, 260);
+  REQUIRE(s->add_observation(0, 5, b, BoxMask{}) == Status::kOk);
+  REQUIRE(s->add_observation(0, 5, b, BoxMask{}) == Status::kInvalidInput);  // duplicate
+  REQUIRE(s->add_landmark(1000, q, {}) == Status::kOk);                      // prunes the weakest
+  REQUIRE(s->counters().landmarks_pruned == 1);
+  REQUIRE(s->num_landmarks() == static_cast<int>(cap::kMaxLandmarks));
+  Quadric tmp;
+  REQUIRE(s->landmark(5, &tmp));   // the observed one survives
+  REQUIRE_FALSE(s->landmark(0, &tmp));  // landmark 0 (unobserved, oldest) was pruned
+  REQUIRE(s->add_landmark(1000, q, {}) == Status::kInvalidInput);  // duplicate id
+
+  // Observations per keyframe.
+  for (std::size_t i = 0; i < cap::kMaxObsPerKeyframe; ++i) {
+    const Status st = s->add_observation(1, static_cast<std::uint32_t>(i + 1), b, BoxMask{});
+    REQUIRE(st == Status::kOk);
+  }
+  REQUIRE(s->add_observation(1, 100, b, BoxMask{}) == Status::kCapacityExceeded);
+  REQUIRE(s->add_observation(9999, 5, b, BoxMask{}) == Status::kNotFound);
+  REQUIRE(s->add_observation(1, 77777, b, BoxMask{}) == Status::kNotFound);
+  REQUIRE(s->counters().observations_refused == 4);
+
+  SolverParams sp2;
+  sp2.prune_when_full = false;
+  auto s2 = std::make_unique<Solver>();
+  REQUIRE(s2->init(Solver::Mode::kOnline, sp2, fp, K) == Status::kOk);
+  for (std::size_t i = 0; i < cap::kMaxLandmarks; ++i) REQUIRE(s2->add_landmark(static_cast<std::uint32_t>(i), q, {}) == Status::kOk);
+  REQUIRE(s2->add_landmark(9999, q, {}) == Status::kCapacityExceeded);
+  REQUIRE(s2->counters().landmarks_refused == 1);
+  REQUIRE(s2->remove_landmark(3) == Status::kOk);
+  REQUIRE(s2->remove_landmark(3) == Status::kNotFound);
+  REQUIRE(s2->add_landmark(9999, q, {}) == Status::kOk);
+}
+
+TEST_CASE("invalid input never enters the state", "[solver]") {
+  FactorParams fp;
+  auto s = std::make_unique<Solver>();
+  SmallProblem t;
+  build_small(s.get(), 2, 4, 3, Solver::Mode::kBatch, fp, &t);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  Pose bad;
+  bad.t.x() = nan;
+  REQUIRE(s->add_keyframe(0, bad, Pose{}, Mat6::Identity()) == -1);
+  REQUIRE(s->add_observation(0, 100, Box(nan, 1, 2, 3), BoxMask{}) == Status::kInvalidInput);
+  REQUIRE(s->add_observation(0, 100, Box(10, 10, 5, 20), BoxMask{}) == Status::kInvalidInput);  // empty box
+  Quadric qb;
+  qb.s = Vec3(-1, 1, 1);
+  REQUIRE(s->add_landmark(5000, qb, {}) == Status::kInvalidInput);
+  LandmarkPriors pb;
+  pb.use_size = true;
+  pb.size_sigma = Vec3(0, 1, 1);
+  REQUIRE(s->add_landmark(5001, t.true_quads[0], pb) == Status::kInvalidInput);
+  const SolveReport rep = s->optimize();
+  REQUIRE(std::isfinite(rep.final_cost));
+  for (int k = 0; k < 4; ++k) {
+    Pose p;
+    REQUIRE(s->pose(k, &p));
+    REQUIRE(p.allFinite());
+  }
+  REQUIRE(Solver().optimize().status == Status::kNotFound);  // not initialised
+}
+
+TEST_CASE("under-constrained landmark is reported, solve stays healthy", "[solver]") {
+  FactorParams fp;
+  auto s = std::make_unique<Solver>();
+  SolverParams sp;
+  sp.weak_sigma_rot = 1e6;  // effectively no prior
+  sp.weak_sigma_trans = 1e6;
+  sp.weak_sigma_size = 1e6;
+  const Intrinsics K = solverbench::scene_intrinsics();
+  REQUIRE(s->init(Solver::Mode::kBatch, sp, fp, K) == Status::kOk);
+  const Pose T0 = solverbench::camera_pose(Vec3(0, 0, 1.4), M_PI / 2, 0);
+  REQUIRE(s->add_keyframe(0, T0, Pose{}, Mat6::Identity()) == 0);
+  Quadric q;
+  q.t = Vec3(0, 4, 1.4);
+  q.s = Vec3(0.3, 0.3, 0.4);
+  REQUIRE(s->add_landmark(42, q, {}) == Status::kOk);  // no LLM priors
+  Box b;
+  REQUIRE(predict_box(T0, q, K, &b) == Status::kOk);
+  b(0) += 3;
+  REQUIRE(s->add_observation(0, 42, b, BoxMask{}) == Status::kOk);  // one view: 4 constraints on 9 dof
+  const SolveReport rep = s->optimize();
+  REQUIRE(rep.ill_conditioned_total == 1);
+  REQUIRE(rep.ill_conditioned.size() == 1);
+  REQUIRE(rep.ill_conditioned[0] == 42u);
+  REQUIRE(std::isfinite(rep.final_cost));
+  REQUIRE(rep.final_cost <= rep.initial_cost);
+  Quadric out;
+  REQUIRE(s->landmark(42, &out));
+  REQUIRE(out.valid());
+}
+
+TEST_CASE("bit-identical results for identical inputs", "[solver]") {
+  FactorParams fp;
+  std::vector<double> runs[2];
+  for (int run = 0; run < 2; ++run) {
+    solverbench::SceneConfig cfg;
+    cfg.num_objects = 10;
+    solverbench::Scene scene(cfg);
+    auto s = std::make_unique<Solver>();
+    REQUIRE(s->init(Solver::Mode::kOnline, SolverParams{}, fp, scene.K()) == Status::kOk);
+    std::array<solverbench::Observation, 64> obs;
+    std::vector<bool> seen(cfg.num_objects, false);
+    for (int f = 0; f < 60; ++f) {
+      const Pose u = f > 0 ? scene.odometry(f) : Pose{};
+      const std::int64_t id = s->add_keyframe(f, f == 0 ? scene.true_pose(0) : s->latest_pose() * u, u, scene.odometry_sqrt_info());
+      const int n = scene.observe(f, &obs);
+      for (int i = 0; i < n; ++i) {
+        if (!seen[obs[i].object]) {
+          seen[obs[i].object] = true;
+          s->add_landmark(obs[i].object, scene.initial_guess(obs[i].object), scene.priors(obs[i].object, fp));
+        }
+        s->add_observation(id, obs[i].object, obs[i].box, obs[i].mask);
+      }
+      runs[run].push_back(s->optimize().final_cost);
+      const Pose p = s->latest_pose();
+      for (int i = 0; i < 9; ++i) runs[run].push_back(p.R(i));
+      for (int i = 0; i < 3; ++i) runs[run].push_back(p.t(i));
+    }
+  }
+  REQUIRE(runs[0].size() == runs[1].size());
+  REQUIRE(std::memcmp(runs[0].data(), runs[1].data(), runs[0].size() * sizeof(double)) == 0);
+}
