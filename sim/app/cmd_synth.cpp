@@ -1,0 +1,153 @@
+// `objslam synth`: write a synthetic RGB-D dataset (docs/SYNTH.md).
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <string>
+
+#include "objslam/sim/command.hpp"
+#include "objslam/sim/synth.hpp"
+
+namespace {
+
+namespace sy = objslam::sim::synth;
+
+void usage() {
+  std::printf(
+      "usage: objslam synth [--scene NAME|FILE] [--seed N] --out DIR [options]\n"
+      "  --scene NAME|FILE   named scene (default office) or a .scene file\n");
+  std::printf("                      named:");
+  for (const auto& n : sy::scene_names()) std::printf(" %s", n.c_str());
+  std::printf(
+      "\n  --seed N            random seed (default 1)\n"
+      "  --out DIR           output folder (created)\n"
+      "  --frames N          number of frames\n"
+      "  --width W --height H  image size (intrinsics scale with it)\n"
+      "  --trajectory T      walk | orbit | tum:PATH/groundtruth.txt\n"
+      "  --shape S           ellipsoid | box | mixed (objects' shape; default: scene's)\n"
+      "  --depth-format F    png (default) | pgm (16-bit big-endian)\n"
+      "  --set KEY=VALUE     any scene setting (see docs/SYNTH.md), repeatable\n"
+      "  --no-images         text files only (no rgb/, depth/, rgb.txt, depth.txt)\n"
+      "  --quiet             no summary line\n");
+}
+
+int run(int argc, char** argv) {
+  std::string scene = "office", out, depth_format = "png", shape;
+  std::uint64_t seed = 1;
+  std::vector<std::pair<std::string, std::string>> sets;
+  bool images = true, quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&](const char* what) -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "synth: %s needs a value\n", what);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    if (a == "--help" || a == "-h") {
+      usage();
+      return 0;
+    } else if (a == "--scene") {
+      scene = next("--scene");
+    } else if (a == "--seed") {
+      const char* v = next("--seed");
+      char* end = nullptr;
+      seed = std::strtoull(v, &end, 10);
+      if (!*v || *end) {
+        std::fprintf(stderr, "synth: --seed needs a non-negative integer, got '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--out") {
+      out = next("--out");
+    } else if (a == "--frames") {
+      sets.push_back({"frames", next("--frames")});
+    } else if (a == "--width") {
+      sets.push_back({"width", next("--width")});
+    } else if (a == "--height") {
+      sets.push_back({"height", next("--height")});
+    } else if (a == "--trajectory") {
+      sets.push_back({"trajectory", next("--trajectory")});
+    } else if (a == "--shape") {
+      shape = next("--shape");
+      if (shape != "ellipsoid" && shape != "box" && shape != "mixed") {
+        std::fprintf(stderr, "synth: --shape ellipsoid | box | mixed\n");
+        return 2;
+      }
+    } else if (a == "--depth-format") {
+      depth_format = next("--depth-format");
+      if (depth_format != "png" && depth_format != "pgm") {
+        std::fprintf(stderr, "synth: --depth-format png | pgm\n");
+        return 2;
+      }
+    } else if (a == "--set") {
+      const std::string kv = next("--set");
+      const std::size_t eq = kv.find('=');
+      if (eq == std::string::npos) {
+        std::fprintf(stderr, "synth: --set KEY=VALUE, got '%s'\n", kv.c_str());
+        return 2;
+      }
+      sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
+    } else if (a == "--no-images") {
+      images = false;
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else {
+      std::fprintf(stderr, "synth: unknown option '%s'\n", a.c_str());
+      usage();
+      return 2;
+    }
+  }
+  if (out.empty()) {
+    std::fprintf(stderr, "synth: --out DIR is required\n");
+    usage();
+    return 2;
+  }
+  objslam::sim::Diagnostics diag;
+  sy::SceneSpec spec;
+  if (!sy::named_scene(scene, &spec)) {
+    if (!sy::parse_scene_file(scene, &spec, &diag)) {
+      diag.print();
+      if (diag.items().empty()) std::fprintf(stderr, "synth: unknown scene '%s'\n", scene.c_str());
+      return 1;
+    }
+  }
+  // Explicit width/height without explicit intrinsics: K scales with them.
+  for (const auto& [k, v] : sets) {
+    std::string err;
+    if (!sy::apply_setting(&spec, k, v, &err)) {
+      std::fprintf(stderr, "synth: %s\n", err.c_str());
+      return 2;
+    }
+  }
+  if (shape == "box") spec.box_fraction = 1.0;
+  if (shape == "ellipsoid") spec.box_fraction = 0.0, spec.desks_as_boxes = false;
+  if (shape == "mixed") spec.box_fraction = 0.5;
+  if (shape == "ellipsoid" || shape == "box")
+    for (auto& o : spec.fixed_objects) o.shape = shape == "box" ? sy::Shape::kBox : sy::Shape::kEllipsoid;
+
+  const auto t_start = std::chrono::steady_clock::now();
+  sy::Scene sc;
+  if (!sy::build_scene(spec, seed, &sc, &diag)) {
+    diag.print();
+    return 1;
+  }
+  sy::WriteOptions opt;
+  opt.images = images;
+  opt.depth_pgm = depth_format == "pgm";
+  if (!sy::write_dataset(sc, out, opt, &diag)) {
+    diag.print();
+    return 1;
+  }
+  diag.print();  // warnings
+  const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
+  if (!quiet)
+    std::printf("synth: scene '%s' seed %llu: %zu objects, %zu frames %dx%d -> %s (%.1f s)\n", sc.spec.name.c_str(),
+                static_cast<unsigned long long>(seed), sc.objects.size(), sc.gt.size(), sc.K.width, sc.K.height,
+                out.c_str(), secs);
+  return 0;
+}
+
+}  // namespace
+
+static objslam::sim::CommandRegistrar reg("synth", "write a synthetic RGB-D dataset with ground truth", &run);
