@@ -1,0 +1,371 @@
+// Factors: analytic Jacobians vs central differences, robust kernels, prior
+// targets, invalid inputs.
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <limits>
+
+#include "objslam/core/factors/factors.hpp"
+#include "test_geometry_support.hpp"
+
+using namespace objslam;
+using objslam::test::numeric_jacobian;
+using objslam::test::rel_err;
+using objslam::test::Rng;
+
+namespace {
+
+Pose retract_pose(const Pose& T, const Vec6& d) { return se3::retract(T, d); }
+Quadric retract_quadric(const Quadric& q, const Vec9& d) { return retract(q, d); }
+
+Pose random_pose(Rng& rng, double trans = 3.0) {
+  Pose T;
+  T.R = rng.rot();
+  T.t = rng.vec(-trans, trans);
+  return T;
+}
+
+Quadric random_quadric(Rng& rng) {
+  Quadric q;
+  q.R = rng.rot();
+  q.t = rng.vec(-3, 3);
+  q.s = rng.vec(0.2, 2.0);
+  return q;
+}
+
+Intrinsics ref_K() {
+  Intrinsics K;
+  K.fx = K.fy = 525;
+  K.cx = 320;
+  K.cy = 240;
+  K.width = 640;
+  K.height = 480;
+  return K;
+}
+
+Mat6 random_sqrt_info(Rng& rng) {
+  Mat6 W = Mat6::Zero();
+  for (int i = 0; i < 6; ++i) {
+    W(i, i) = rng.uni(5, 50);
+    for (int j = i + 1; j < 6; ++j) W(i, j) = rng.uni(-2, 2);
+  }
+  return W;
+}
+
+constexpr double kTol = 1e-6;  // relative, see rel_err
+
+}  // namespace
+
+TEST_CASE("odometry residual and Jacobians", "[factors][odometry][jacobian]") {
+  Rng rng(31);
+  for (int i = 0; i < 200; ++i) {
+    const Pose Ti = random_pose(rng);
+    // Near and far from the measurement (rotation errors up to ~2.5 rad).
+    const Pose u = se3::retract(Pose{}, (Vec6() << rng.vec(-1, 1), rng.vec(-0.5, 0.5)).finished());
+    const double spread = (i % 2) ? 0.05 : 1.4;
+    const Pose Tj = se3::retract(Ti * u, (Vec6() << rng.vec(-spread, spread), rng.vec(-spread, spread)).finished());
+    const Mat6 W = random_sqrt_info(rng);
+    OdometryEval e;
+    REQUIRE(eval_odometry(Ti, Tj, u, W, &e) == Status::kOk);
+    REQUIRE((e.r - W * se3::local(Ti * u, Tj)).cwiseAbs().maxCoeff() < 1e-12);
+    REQUIRE(e.cost == Approx(0.5 * e.r.squaredNorm()));
+    auto r_of = [&](const Pose& a, const Pose& b) {
+      OdometryEval o;
+      REQUIRE(eval_odometry(a, b, u, W, &o) == Status::kOk);
+      return Vec6(o.r);
+    };
+    const auto Ni = numeric_jacobian<6, 6>(Ti, [&](const Pose& p) { return r_of(p, Tj); }, retract_pose);
+    const auto Nj = numeric_jacobian<6, 6>(Tj, [&](const Pose& p) { return r_of(Ti, p); }, retract_pose);
+    INFO("case " << i);
+    REQUIRE(rel_err(e.J_i, Ni) < kTol);
+    REQUIRE(rel_err(e.J_j, Nj) < kTol);
+  }
+  // Exact measurement: zero residual.
+  const Pose Ti = random_pose(rng), u = random_pose(rng, 1.0);
+  OdometryEval e;
+  REQUIRE(eval_odometry(Ti, Ti * u, u, Mat6::Identity(), &e) == Status::kOk);
+  REQUIRE(e.r.cwiseAbs().maxCoeff() < 1e-12);
+  // Invalid input.
+  Pose bad = Ti;
+  bad.t(1) = std::numeric_limits<double>::quiet_NaN();
+  e.cost = 5;
+  REQUIRE(eval_odometry(bad, Ti, u, Mat6::Identity(), &e) == Status::kInvalidInput);
+  REQUIRE(e.cost == 5);
+  FactorParams p;
+  const Mat6 W = odometry_sqrt_info(p);
+  REQUIRE(W(0, 0) == Approx(1.0 / p.odom_sigma_trans));
+  REQUIRE(W(5, 5) == Approx(1.0 / p.odom_sigma_rot));
+}
+
+TEST_CASE("robust kernels: cost, weight and IRLS scaling", "[factors][robust]") {
+  for (const RobustKernel k : {RobustKernel::kNone, RobustKernel::kHuber, RobustKernel::kCauchy}) {
+    for (const double e : {0.0, 0.3, 1.9, 2.0, 2.1, 5.0, 40.0}) {
+      const double e2 = e * e;
+      const RobustValue v = robust_value(k, 2.0, e2);
+      // w = d rho / d e2 = d(2 cost)/d e2, by central differences.
+      const double h = 1e-6 * (1.0 + e2);
+      const double w_num =
+          (robust_value(k, 2.0, e2 + h).cost - robust_value(k, 2.0, std::fmax(0.0, e2 - h)).cost) * 2.0 /
+          (e2 + h - std::fmax(0.0, e2 - h));
+      INFO(int(k) << " e=" << e);
+      REQUIRE(v.sqrt_w * v.sqrt_w == Approx(w_num).epsilon(1e-5));
+      REQUIRE(v.cost <= 0.5 * e2 + 1e-15);
+      if (e <= 2.0 && k != RobustKernel::kCauchy) REQUIRE(v.cost == Approx(0.5 * e2));
+    }
+  }
+  REQUIRE(robust_value(RobustKernel::kHuber, 2.0, std::numeric_limits<double>::quiet_NaN()).sqrt_w == 0.0);
+}
+
+TEST_CASE("box factor Jacobians, robust scaling and mask", "[factors][box][jacobian]") {
+  const Intrinsics K = ref_K();
+  Rng rng(32);
+  int n = 0, robust_active = 0;
+  for (int i = 0; i < 300; ++i) {
+    Pose T = random_pose(rng);
+    const double z = rng.uni(1.5, 7.0);
+    Quadric q;
+    q.R = rng.rot();
+    q.t = T * Vec3(rng.uni(-0.8, 0.8) * z, rng.uni(-0.6, 0.6) * z, z);
+    q.s = rng.vec(0.2, 1.0);
+    Box pred, full;
+    if (predict_box(T, q, K, &pred) != Status::kOk) continue;
+    REQUIRE(predict_box_untruncated(T, q, K, &full) == Status::kOk);
+    bool near_switch = false;
+    for (int k = 0; k < 4; ++k) {
+      const double lim = k < 2 ? 0.0 : (k == 2 ? K.width : K.height);
+      if (std::fabs(full(k) - lim) < 1e-3) near_switch = true;
+    }
+    if (near_switch) continue;
+    ++n;
+    const Box measured = pred + Vec4(rng.vec(-15, 15).x(), rng.uni(-15, 15), rng.uni(-15, 15), rng.uni(-15, 15));
+    FactorParams p;
+    p.box_kernel = (i % 3 == 0) ? RobustKernel::kNone : (i % 3 == 1 ? RobustKernel::kHuber : RobustKernel::kCauchy);
+    BoxMask mask;
+    mask.use[static_cast<std::size_t>(i % 4)] = (i % 5 != 0);
+    BoxEval e;
+    REQUIRE(eval_box(T, q, K, measured, mask, p, &e) == Status::kOk);
+    // Whitened (pre-kernel) residual as a function of the variables.
+    auto rw = [&](const Pose& Tp, const Quadric& qp) {
+      Box b;
+      REQUIRE(predict_box(Tp, qp, K, &b) == Status::kOk);
+      Vec4 r = (measured - b) / p.sigma_px;
+      for (int k = 0; k < 4; ++k) {
+        if (!mask.use[static_cast<std::size_t>(k)]) r(k) = 0.0;
+      }
+      return r;
+    };
+    const Vec4 r0 = rw(T, q);
+    const RobustValue rv = robust_value(p.box_kernel, p.box_kernel_width, r0.squaredNorm());
+    if (rv.sqrt_w < 1.0) ++robust_active;
+    REQUIRE((e.r - rv.sqrt_w * r0).cwiseAbs().maxCoeff() < 1e-9);
+    REQUIRE(e.cost == Approx(rv.cost));
+    const auto Nx = numeric_jacobian<4, 6>(T, [&](const Pose& Tp) { return rw(Tp, q); }, retract_pose);
+    const auto Nq = numeric_jacobian<4, 9>(q, [&](const Quadric& qp) { return rw(T, qp); }, retract_quadric);
+    INFO("case " << i);
+    REQUIRE(rel_err(e.J_x, rv.sqrt_w * Nx) < kTol);
+    REQUIRE(rel_err(e.J_q, rv.sqrt_w * Nq) < kTol);
+    for (int k = 0; k < 4; ++k) {
+      if (mask.use[static_cast<std::size_t>(k)]) continue;
+      REQUIRE(e.r(k) == 0.0);
+      REQUIRE(e.J_x.row(k).isZero());
+      REQUIRE(e.J_q.row(k).isZero());
+    }
+  }
+  REQUIRE(n > 150);
+  REQUIRE(robust_active > 30);
+}
+
+TEST_CASE("box factor reports projection failures without writing", "[factors][box][degenerate]") {
+  const Intrinsics K = ref_K();
+  Quadric q;
+  q.t = Vec3(0, 0, 20);
+  q.s = Vec3(1, 2, 3);
+  Pose T;
+  T.t = Vec3(0, 0, 30);
+  BoxEval e;
+  e.cost = 77;
+  REQUIRE(eval_box(T, q, K, Box(1, 1, 50, 50), BoxMask{}, FactorParams{}, &e) == Status::kBehindCamera);
+  REQUIRE(e.cost == 77);
+  T.t = Vec3(0, 0, 19);
+  REQUIRE(eval_box(T, q, K, Box(1, 1, 50, 50), BoxMask{}, FactorParams{}, &e) == Status::kCameraInside);
+  FactorParams p;
+  p.sigma_px = 0;
+  T.t = Vec3(0, 0, 0);
+  REQUIRE(eval_box(T, q, K, Box(1, 1, 50, 50), BoxMask{}, p, &e) == Status::kInvalidInput);
+  REQUIRE(e.cost == 77);
+}
+
+TEST_CASE("size prior: target, permutation and Jacobian", "[factors][size][jacobian]") {
+  Rng rng(33);
+  const Vec3 sa = prior_semi_axes(1.8, 0.6, 0.9);
+  REQUIRE(sa(0) == Approx(0.3));
+  REQUIRE(sa(1) == Approx(0.45));
+  REQUIRE(sa(2) == Approx(0.9));
+  const Vec3 so(0.7, 0.2, 0.5);
+  const SizePriorTarget t = size_prior_target(sa, so, 0.8, 1.5);
+  REQUIRE((t.s_hat - (0.8 * sa + 0.2 * sorted3(so))).cwiseAbs().maxCoeff() < 1e-15);
+  REQUIRE((t.sigma - 1.5 * sa).cwiseAbs().maxCoeff() < 1e-15);
+  REQUIRE((size_prior_target(sa, so, 7.0, 1.0).s_hat - sa).cwiseAbs().maxCoeff() < 1e-15);  // p clamped
+  for (int i = 0; i < 100; ++i) {
+    const Quadric q = random_quadric(rng);
+    const Vec3 s_hat = sorted3(rng.vec(0.1, 2.0));
+    const Vec3 sigma = rng.vec(0.1, 1.0);
+    Prior3Eval e;
+    REQUIRE(eval_size_prior(q, s_hat, sigma, &e) == Status::kOk);
+    const Vec3 expect = (sorted3(q.s) - s_hat).cwiseQuotient(sigma);
+    REQUIRE((e.r - expect).cwiseAbs().maxCoeff() < 1e-12);
+    const auto N = numeric_jacobian<3, 9>(q, [&](const Quadric& qp) {
+      Prior3Eval o;
+      REQUIRE(eval_size_prior(qp, s_hat, sigma, &o) == Status::kOk);
+      return Vec3(o.r);
+    }, retract_quadric);
+    REQUIRE(rel_err(e.J_q, N) < kTol);
+    REQUIRE(e.cost == Approx(0.5 * e.r.squaredNorm()));
+  }
+  // Ties resolve by index; permutation is ascending.
+  const auto perm = sort_permutation(Vec3(2, 1, 2));
+  REQUIRE(perm[0] == 1);
+  REQUIRE(perm[1] == 0);
+  REQUIRE(perm[2] == 2);
+  Prior3Eval e;
+  REQUIRE(eval_size_prior(Quadric{}, Vec3::Ones(), Vec3(1, 0, 1), &e) == Status::kInvalidInput);
+}
+
+TEST_CASE("centroid prior: residual and Jacobian", "[factors][centroid][jacobian]") {
+  Rng rng(34);
+  for (int i = 0; i < 50; ++i) {
+    const Quadric q = random_quadric(rng);
+    const Vec3 ta = rng.vec(-3, 3);
+    const Vec3 sigma = centroid_prior_sigma(rng.vec(0.1, 1.0), 1.2);
+    Prior3Eval e;
+    REQUIRE(eval_centroid_prior(q, ta, sigma, &e) == Status::kOk);
+    REQUIRE((e.r - (q.t - ta).cwiseQuotient(sigma)).cwiseAbs().maxCoeff() < 1e-12);
+    const auto N = numeric_jacobian<3, 9>(q, [&](const Quadric& qp) {
+      Prior3Eval o;
+      REQUIRE(eval_centroid_prior(qp, ta, sigma, &o) == Status::kOk);
+      return Vec3(o.r);
+    }, retract_quadric);
+    REQUIRE(rel_err(e.J_q, N) < kTol);
+  }
+  Prior3Eval e;
+  REQUIRE(eval_centroid_prior(Quadric{}, Vec3(std::numeric_limits<double>::infinity(), 0, 0), Vec3::Ones(), &e) ==
+          Status::kInvalidInput);
+}
+
+TEST_CASE("orientation prior: residual, symmetry and Jacobian", "[factors][orientation][jacobian]") {
+  Rng rng(35);
+  for (int i = 0; i < 200; ++i) {
+    Quadric q = random_quadric(rng);
+    const Mat3 Ra = (i % 2) ? Mat3(q.R * so3::Exp(rng.vec(-0.4, 0.4))) : rng.rot();
+    const Vec3 sigma = rng.vec(0.05, 2.5);
+    Prior3Eval e;
+    REQUIRE(eval_orientation_prior(q, Ra, sigma, &e) == Status::kOk);
+    // |r| is the smallest over the four sign-flipped prior frames.
+    double best = 1e9;
+    for (const Vec3& f : {Vec3(1, 1, 1), Vec3(1, -1, -1), Vec3(-1, 1, -1), Vec3(-1, -1, 1)}) {
+      best = std::fmin(best, so3::Log((Ra * f.asDiagonal()).transpose() * q.R).norm());
+    }
+    REQUIRE(e.r.cwiseProduct(sigma).norm() == Approx(best).margin(1e-12));
+    REQUIRE(best <= M_PI / 2.0 * std::sqrt(3.0) + 1e-9);
+    // Flipping two axes of the prior frame changes nothing.
+    Prior3Eval f;
+    REQUIRE(eval_orientation_prior(q, Ra * Vec3(-1, -1, 1).asDiagonal(), sigma, &f) == Status::kOk);
+    REQUIRE(f.r.norm() == Approx(e.r.norm()).margin(1e-9));
+    // Jacobian (stay off the branch switches: unique best flip).
+    const auto N = numeric_jacobian<3, 9>(q, [&](const Quadric& qp) {
+      Prior3Eval o;
+      REQUIRE(eval_orientation_prior(qp, Ra, sigma, &o) == Status::kOk);
+      return Vec3(o.r);
+    }, retract_quadric, 1e-7);
+    INFO("case " << i);
+    REQUIRE(rel_err(e.J_q, N) < 1e-5);
+  }
+  // Yaw about the prior's z (= world up) lands in the third component.
+  const Mat3 Ra = rng.rot();
+  Quadric q;
+  q.R = Ra * so3::Exp(Vec3(0, 0, 0.7));
+  Prior3Eval e;
+  REQUIRE(eval_orientation_prior(q, Ra, Vec3(0.1, 0.1, 2.0), &e) == Status::kOk);
+  REQUIRE((e.r - Vec3(0, 0, 0.7 / 2.0)).cwiseAbs().maxCoeff() < 1e-12);
+  q.R(0, 0) = 3;
+  REQUIRE(eval_orientation_prior(q, Ra, Vec3::Ones(), &e) == Status::kInvalidInput);
+}
+
+TEST_CASE("orientation prior targets are gravity aligned and consistent", "[factors][orientation]") {
+  Rng rng(36);
+  FactorParams p;
+  for (int i = 0; i < 300; ++i) {
+    const std::uint8_t code = static_cast<std::uint8_t>(i % 3);
+    const Vec3 up = (i % 4 == 0) ? Vec3(0, 0, 1) : rng.vec(-1, 1).normalized();
+    Quadric q0 = random_quadric(rng);
+    if (i % 2 == 0) {
+      // Nearly gravity aligned initial estimate (the usual case).
+      Mat3 B;
+      B.col(2) = up;
+      B.col(0) = (Vec3::UnitX() - up.x() * up).normalized();
+      if (!B.col(0).allFinite() || B.col(0).norm() < 0.5) B.col(0) = (Vec3::UnitY() - up.y() * up).normalized();
+      B.col(1) = up.cross(Vec3(B.col(0)));
+      q0.R = B * so3::Exp(Vec3(0, 0, rng.uni(-3, 3))) * so3::Exp(rng.vec(-0.15, 0.15));
+      // random axis permutation, as an initialiser might produce
+      const int r = i % 3;
+      Mat3 P = Mat3::Zero();
+      for (int k = 0; k < 3; ++k) P((k + r) % 3, k) = 1.0;
+      q0.R = q0.R * P;
+    }
+    OrientationTarget t;
+    INFO("case " << i << " code " << int(code));
+    REQUIRE(orientation_prior_target(code, q0, up, p, &t) == Status::kOk);
+    // R_alpha: rotation, third column = up.
+    REQUIRE(is_rotation(t.R_alpha));
+    REQUIRE((t.R_alpha.col(2) - up).norm() < 1e-12);
+    REQUIRE((t.sigma - Vec3(p.k_x, p.k_y, p.k_z)).norm() == 0.0);
+    // R_init and s describe the same ellipsoid as the initial quadric.
+    REQUIRE(is_rotation(t.R_init));
+    Quadric q1 = q0;
+    q1.R = t.R_init;
+    q1.s = t.s;
+    REQUIRE((q1.dual() - q0.dual()).cwiseAbs().maxCoeff() < 1e-9);
+    REQUIRE(sorted3(t.s) == sorted3(q0.s));
+    // Each R_init column is aligned (non-negative dot) with R_alpha's for x, y.
+    REQUIRE(t.R_init.col(0).dot(t.R_alpha.col(0)) >= 0.0);
+    REQUIRE(t.R_init.col(1).dot(t.R_alpha.col(1)) >= 0.0);
+    const Vec3 vert(std::fabs(q0.R.col(0).dot(up)), std::fabs(q0.R.col(1).dot(up)), std::fabs(q0.R.col(2).dot(up)));
+    if (code == 0) {
+      REQUIRE(t.s(2) == q0.s.maxCoeff());
+    } else if (code == 1) {
+      REQUIRE(t.s(0) == q0.s.maxCoeff());
+      // x = the longest axis projected on the horizontal plane
+      int il = 0;
+      for (int k = 1; k < 3; ++k) {
+        if (q0.s(k) > q0.s(il)) il = k;
+      }
+      const Vec3 h = q0.R.col(il) - q0.R.col(il).dot(up) * up;
+      if (h.norm() > 1e-6) REQUIRE(std::fabs(h.normalized().dot(t.R_alpha.col(0))) == Approx(1.0));
+    } else {
+      int ih = 0;
+      for (int k = 1; k < 3; ++k) {
+        if (vert(k) < vert(ih)) ih = k;
+      }
+      REQUIRE(t.s(1) == q0.s(ih));
+      const Vec3 h = q0.R.col(ih) - q0.R.col(ih).dot(up) * up;
+      REQUIRE((h.normalized() - t.R_alpha.col(1)).norm() < 1e-9);
+      REQUIRE((t.R_alpha.col(0) - t.R_alpha.col(1).cross(up)).norm() < 1e-12);
+    }
+    if (i % 2 == 0 && code == 2) {
+      // Gravity-aligned initial quadric: the prior residual at R_init is small in tilt.
+      Prior3Eval e;
+      q1.R = t.R_init;
+      REQUIRE(eval_orientation_prior(q1, t.R_alpha, t.sigma, &e) == Status::kOk);
+      const Vec3 raw = e.r.cwiseProduct(t.sigma);
+      REQUIRE(raw.head<2>().norm() < 0.3);
+    }
+  }
+  OrientationTarget t;
+  REQUIRE(orientation_prior_target(3, Quadric{}, Vec3(0, 0, 1), p, &t) == Status::kInvalidInput);
+  REQUIRE(orientation_prior_target(0, Quadric{}, Vec3::Zero(), p, &t) == Status::kInvalidInput);
+  // An initial quadric with its chosen axis exactly vertical still gives a frame.
+  Quadric v;
+  v.s = Vec3(0.3, 0.4, 0.2);  // code 1: longest (y) ... make it vertical
+  v.R = so3::Exp(Vec3(M_PI / 2, 0, 0));  // maps y to z
+  REQUIRE(orientation_prior_target(1, v, Vec3(0, 0, 1), p, &t) == Status::kOk);
+  REQUIRE(is_rotation(t.R_alpha));
+}
