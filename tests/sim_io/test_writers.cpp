@@ -1,0 +1,223 @@
+// Writers: atomic replacement under faults, map.csv / trajectory / timing /
+// PLY / summary.json content, deterministic label colours, PGM round trip.
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+#include <limits>
+
+#include "io_test_util.hpp"
+#include "objslam/sim/atomic_file.hpp"
+#include "objslam/sim/csv.hpp"
+#include "objslam/sim/pgm.hpp"
+#include "objslam/sim/tum.hpp"
+#include "objslam/sim/writers.hpp"
+
+using namespace objslam;
+using namespace objslam::sim;
+using objslam::test_io::TempDir;
+
+namespace {
+std::size_t files_in(const std::string& dir) { return list_files(dir, "").size(); }
+}  // namespace
+
+TEST_CASE("atomic write replaces the file and leaves no temporary") {
+  TempDir t;
+  std::string err;
+  REQUIRE(write_file_atomic(t.file("a.txt"), "first\n", &err));
+  REQUIRE(t.read("a.txt") == "first\n");
+  REQUIRE(write_file_atomic(t.file("a.txt"), "second\n", &err));
+  REQUIRE(t.read("a.txt") == "second\n");
+  REQUIRE(files_in(t.path) == 1);
+}
+
+TEST_CASE("atomic write: a failed write leaves the old file intact") {
+  TempDir t;
+  std::string err;
+  REQUIRE(write_file_atomic(t.file("map.csv"), "old content\n", &err));
+  const std::string big(100000, 'x');
+  for (auto fault : {AtomicWriteFault::kPartialWrite, AtomicWriteFault::kBeforeRename}) {
+    set_atomic_write_fault_for_testing(fault);
+    err.clear();
+    REQUIRE_FALSE(write_file_atomic(t.file("map.csv"), big, &err));
+    REQUIRE(err.find(t.file("map.csv")) == 0);
+    REQUIRE(err.find("injected fault") != std::string::npos);
+    REQUIRE(t.read("map.csv") == "old content\n");
+    REQUIRE(files_in(t.path) == 1);  // the temporary file was removed
+  }
+  // the fault is one-shot
+  REQUIRE(write_file_atomic(t.file("map.csv"), "new\n", &err));
+  REQUIRE(t.read("map.csv") == "new\n");
+}
+
+TEST_CASE("atomic write: real failures (rename over a folder, missing folder)") {
+  TempDir t;
+  t.mkdir("out.csv");  // a folder where the file should go: rename fails
+  std::string err;
+  REQUIRE_FALSE(write_file_atomic(t.file("out.csv"), "x", &err));
+  REQUIRE(err.find("rename failed") != std::string::npos);
+  REQUIRE(is_directory(t.file("out.csv")));
+  REQUIRE(files_in(t.path) == 0);  // no temporary left behind
+  REQUIRE_FALSE(write_file_atomic(t.file("no/such/dir.csv"), "x", &err));
+  REQUIRE(err.find("cannot create temporary file") != std::string::npos);
+}
+
+TEST_CASE("map.csv: header, canonical quaternion, optional instance column") {
+  MapRow r;
+  r.id = 3;
+  r.label = "dining table";
+  r.c = Vec3(1, -2, 0.5);
+  r.a = Vec3(0.4, 0.3, 0.2);
+  r.q = Eigen::Quaterniond(-0.5, 0.5, -0.5, 0.5);  // qw < 0 flips to qw > 0
+  r.observations = 12;
+  std::string s = map_csv_text({r});
+  const auto lines = split_lines(s);
+  REQUIRE(lines.size() == 2);
+  REQUIRE(lines[0].text == "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations");
+  auto f = split_csv(lines[1].text);
+  REQUIRE(f.size() == 13);
+  REQUIRE(f[1] == "dining table");
+  double v = 0;
+  REQUIRE(parse_double(f[8], v));
+  REQUIRE(v == 0.5);
+  REQUIRE(parse_double(f[9], v));
+  REQUIRE(v == -0.5);
+  REQUIRE(f[12] == "12");
+  r.instance = 4;
+  s = map_csv_text({r});
+  REQUIRE(split_lines(s)[0].text == "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations,instance");
+  REQUIRE(split_csv(split_lines(s)[1].text).back() == "4");
+}
+
+TEST_CASE("trajectory.txt is TUM and reads back") {
+  std::vector<TrajectoryRow> rows(2);
+  rows[0].t_ns = 1341841278842700000LL;
+  rows[0].T_w_c.t = Vec3(1.25, -0.5, 2);
+  rows[1].t_ns = 1341841279510700000LL;
+  rows[1].T_w_c.R = Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()).toRotationMatrix();
+  TempDir t;
+  std::string err;
+  REQUIRE(write_trajectory(t.file("trajectory.txt"), rows, &err));
+  const std::string text = t.read("trajectory.txt");
+  REQUIRE(split_lines(text)[1].text == "1341841278.842700 1.250000 -0.500000 2.000000 0.000000 0.000000 0.000000 1.000000");
+  Diagnostics d;
+  std::vector<TimedPose> back;
+  REQUIRE(parse_tum_trajectory(text, "trajectory.txt", back, d));
+  REQUIRE(d.items().empty());
+  REQUIRE(back.size() == 2);
+  REQUIRE(back[1].t_ns == rows[1].t_ns);
+  REQUIRE((back[1].pose.R - rows[1].T_w_c.R).norm() < 1e-5);  // 6 printed decimals
+}
+
+TEST_CASE("timing.csv adds a total column") {
+  const std::string s = timing_csv_text({"detect", "solve"}, {{1000000000LL, {1.5, 2.25}}});
+  const auto l = split_lines(s);
+  REQUIRE(l[0].text == "timestamp,detect,solve,total");
+  REQUIRE(l[1].text == "1.000000,1.500,2.250,3.750");
+}
+
+TEST_CASE("map.ply: counts, vertices on the ellipsoid, colours by label") {
+  MapRow a, b;
+  a.label = "chair";
+  a.c = Vec3(1, 2, 3);
+  a.a = Vec3(0.5, 0.25, 1);
+  a.q = Eigen::Quaterniond(Eigen::AngleAxisd(0.7, Vec3::UnitZ()));
+  b.label = "tv";
+  const int rings = 4, segs = 6;
+  const std::string s = map_ply_text({a, b}, rings, segs);
+  const auto lines = split_lines(s);
+  const int nv = 2 + (rings - 1) * segs, nf = 2 * segs * (rings - 1);
+  REQUIRE(s.find("element vertex " + std::to_string(2 * nv) + "\n") != std::string::npos);
+  REQUIRE(s.find("element face " + std::to_string(2 * nf) + "\n") != std::string::npos);
+  std::size_t h = 0;
+  while (lines[h].text != "end_header") ++h;
+  REQUIRE(lines.size() == h + 1 + 2 * nv + 2 * nf);
+  const Mat3 R = a.q.toRotationMatrix();
+  const auto ca = label_colour("chair");
+  for (int k = 0; k < nv; ++k) {
+    const auto f = split_ws(lines[h + 1 + k].text);
+    REQUIRE(f.size() == 6);
+    double x, y, z;
+    REQUIRE(parse_double(f[0], x));
+    REQUIRE(parse_double(f[1], y));
+    REQUIRE(parse_double(f[2], z));
+    const Vec3 u = (R.transpose() * (Vec3(x, y, z) - a.c)).cwiseQuotient(a.a);
+    REQUIRE(std::abs(u.norm() - 1.0) < 1e-5);
+    REQUIRE(f[3] == std::to_string(ca[0]));
+    REQUIRE(f[5] == std::to_string(ca[2]));
+  }
+  // every face index is inside the vertex list
+  for (std::size_t k = h + 1 + 2 * nv; k < lines.size(); ++k) {
+    const auto f = split_ws(lines[k].text);
+    REQUIRE(f.size() == 4);
+    for (int j = 1; j < 4; ++j) {
+      int idx = -1;
+      REQUIRE(parse_int(f[static_cast<std::size_t>(j)], idx));
+      REQUIRE(idx >= 0);
+      REQUIRE(idx < 2 * nv);
+    }
+  }
+}
+
+TEST_CASE("label colours are deterministic and distinguish classes") {
+  REQUIRE(label_colour("chair") == label_colour("chair"));
+  REQUIRE(label_colour("chair") != label_colour("cup"));
+  REQUIRE(label_colour("tv") != label_colour("laptop"));
+}
+
+TEST_CASE("summary.json: ordered keys, escaping, nested objects, non-finite -> null") {
+  JsonObject inner;
+  inner.add("ate_rmse_m", 0.125).add("frames", 58);
+  JsonObject top;
+  top.add("dataset", std::string("tum \"fr3\"\n")).add("ok", true).add("metrics", inner).add("bad", std::numeric_limits<double>::quiet_NaN());
+  top.add("labels", std::vector<std::string>{"chair", "tv"});
+  const std::string s = top.str();
+  REQUIRE(s ==
+          "{\n  \"dataset\": \"tum \\\"fr3\\\"\\n\",\n  \"ok\": true,\n  \"metrics\": {\n    \"ate_rmse_m\": 0.125,\n"
+          "    \"frames\": 58\n  },\n  \"bad\": null,\n  \"labels\": [\"chair\", \"tv\"]\n}\n");
+}
+
+TEST_CASE("16-bit PGM round trip and malformed headers") {
+  const int w = 7, h = 5;
+  std::vector<std::uint16_t> px(w * h);
+  for (int i = 0; i < w * h; ++i) px[static_cast<std::size_t>(i)] = static_cast<std::uint16_t>(i * 1871 + 3);
+  px[0] = 65535;
+  px[1] = 0;
+  TempDir t;
+  std::string err;
+  REQUIRE(write_pgm16(t.file("d.pgm"), w, h, px.data(), &err));
+  PnmImage im;
+  REQUIRE(read_pnm(t.file("d.pgm"), im, err));
+  REQUIRE(im.width == w);
+  REQUIRE(im.height == h);
+  REQUIRE(im.channels == 1);
+  REQUIRE(im.sixteen_bit());
+  REQUIRE(im.samples == px);
+  // big-endian on disk
+  const std::string raw = t.read("d.pgm");
+  REQUIRE(static_cast<unsigned char>(raw[raw.size() - 2 * w * h + 2 * 2]) == (px[2] >> 8));
+
+  std::vector<std::uint8_t> rgb(3 * 2 * 2);
+  for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<std::uint8_t>(i * 20);
+  REQUIRE(write_pnm8(t.file("c.ppm"), 2, 2, 3, rgb.data(), &err));
+  REQUIRE(read_pnm(t.file("c.ppm"), im, err));
+  REQUIRE(im.channels == 3);
+  REQUIRE(im.bytes() == rgb);
+
+  auto bad = [&](const std::string& data, const std::string& expect) {
+    PnmImage x;
+    std::string e;
+    const bool ok = decode_pnm(reinterpret_cast<const std::uint8_t*>(data.data()), data.size(), x, e);
+    INFO(data.substr(0, 20) << " -> " << e);
+    REQUIRE_FALSE(ok);
+    REQUIRE(e.find(expect) != std::string::npos);
+  };
+  bad("P2\n1 1\n255\n0", "magic");
+  bad("P5\n1\n", "malformed header");
+  bad("P5\n0 1\n255\n", "invalid image size");
+  bad("P5\n1 1\n70000\n\x01\x02", "maxval");
+  bad("P5\n2 2\n65535\n\x01\x02", "truncated raster");
+  // comments in the header are allowed
+  const std::string ok = "P5\n# made by hand\n2 1\n255\n\x07\x09";
+  REQUIRE(decode_pnm(reinterpret_cast<const std::uint8_t*>(ok.data()), ok.size(), im, err));
+  REQUIRE(im.samples == std::vector<std::uint16_t>{7, 9});
+}
