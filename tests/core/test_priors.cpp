@@ -243,6 +243,10 @@ TEST_CASE("validator: vocabulary problems are reported at line 0 with the vocabu
 TEST_CASE("shipped tables pass validation against their vocabularies", "[priors]") {
   for (const char* which : {"coco80", "indoor"}) {
     INFO(which);
+    if (std::strcmp(which, "indoor") == 0 && objslam::cap::kMaxPriorClasses < 227) {
+      WARN("indoor table (227 rows) exceeds this capacity profile; checked below");
+      continue;
+    }
     const auto pr = objslam::builtin_priors_text(which);
     const auto vo = objslam::builtin_vocab_text(which);
     std::vector<Problem> p;
@@ -271,6 +275,14 @@ TEST_CASE("shipped tables pass validation against their vocabularies", "[priors]
   } else {
     REQUIRE(PriorsTable::builtin_status("indoor") == Status::kCapacityExceeded);
     REQUIRE(indoor.size() == objslam::cap::kMaxPriorClasses);
+    const auto pr = objslam::builtin_priors_text("indoor");
+    std::vector<Problem> p;
+    PriorsTable t;
+    REQUIRE(t.parse_csv(pr.text, pr.len, &collect, &p) == Status::kCapacityExceeded);
+    REQUIRE(p.size() == 1);  // reported once, at the first dropped row
+    REQUIRE(p[0].line == static_cast<long>(5 + objslam::cap::kMaxPriorClasses + 1));
+    REQUIRE(p[0].message == "more than " + std::to_string(objslam::cap::kMaxPriorClasses) +
+                                " objects (cap::kMaxPriorClasses); this and all following rows dropped");
   }
   REQUIRE(indoor.find("trash can") != nullptr);
   REQUIRE(indoor.find("radiator") != nullptr);

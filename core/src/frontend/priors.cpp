@@ -235,6 +235,7 @@ struct ParseOut {
   NamedRows* names;  // may be nullptr
   long data_rows = 0;
   bool capacity_only = true;
+  bool capacity_reported = false;
 };
 
 void check_row(long line, const Fields& f, Reporter& rep, ParseOut& out) {
@@ -327,10 +328,12 @@ void check_row(long line, const Fields& f, Reporter& rep, ParseOut& out) {
   p.width = dims[1];
   p.height = dims[2];
   if (*out.size >= cap::kMaxPriorClasses) {
-    rep(line, Msg()
-                  .add("more than ")
-                  .num(static_cast<long>(cap::kMaxPriorClasses))
-                  .add(" objects (cap::kMaxPriorClasses); row dropped"));
+    if (!out.capacity_reported)
+      rep(line, Msg()
+                    .add("more than ")
+                    .num(static_cast<long>(cap::kMaxPriorClasses))
+                    .add(" objects (cap::kMaxPriorClasses); this and all following rows dropped"));
+    out.capacity_reported = true;
     return;
   }
   (*out.rows)[*out.size] = p;
@@ -415,6 +418,7 @@ Status Vocabulary::parse(const char* text, std::size_t len, PriorReportFn report
   Reporter rep{report, ctx, 0};
   size_ = 0;
   bool capacity_only = true;
+  bool capacity_reported = false;
   for_each_line(text, len, [&](long line, Span l) {
     if (is_comment_or_blank(l)) return;
     const Span t = trim(l);
@@ -433,7 +437,12 @@ Status Vocabulary::parse(const char* text, std::size_t len, PriorReportFn report
       }
     }
     if (size_ >= cap::kMaxPriorClasses) {
-      rep(line, Msg().add("more than ").num(static_cast<long>(cap::kMaxPriorClasses)).add(" names (cap::kMaxPriorClasses)"));
+      if (!capacity_reported)
+        rep(line, Msg()
+                      .add("more than ")
+                      .num(static_cast<long>(cap::kMaxPriorClasses))
+                      .add(" names (cap::kMaxPriorClasses); this and all following names dropped"));
+      capacity_reported = true;
       return;
     }
     names_[size_] = name;
