@@ -13,6 +13,8 @@
 #include <random>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "objslam/core/factors/factors.hpp"
 #include "objslam/core/geometry/box.hpp"
 #include "objslam/core/solver/solver.hpp"
