@@ -67,9 +67,27 @@ void make_box(const Pose& T, const Vec3& h, Polyhedron* out) {
   }
 }
 
-// Keeps n.x <= d.
+// Keeps n.x <= d. A plane that does not cut (no vertex strictly outside)
+// leaves the polyhedron as it is, so a face lying in the plane is never
+// doubled by a cap; no vertex strictly inside empties it.
 void clip(const Polyhedron& in, const Vec3& n, double d, double eps, Polyhedron* out) {
+  double s_min = 0.0, s_max = 0.0;
+  bool first = true;
+  for (int fi = 0; fi < in.n; ++fi) {
+    const Polygon& f = in.f[static_cast<std::size_t>(fi)];
+    for (int i = 0; i < f.n; ++i) {
+      const double s = n.dot(f.v[static_cast<std::size_t>(i)]) - d;
+      s_min = first ? s : std::fmin(s_min, s);
+      s_max = first ? s : std::fmax(s_max, s);
+      first = false;
+    }
+  }
+  if (s_max <= eps) {
+    *out = in;
+    return;
+  }
   out->n = 0;
+  if (s_min >= -eps) return;
   Polygon cap;
   auto cap_add = [&](const Vec3& p) {
     for (int i = 0; i < cap.n; ++i) {
