@@ -178,3 +178,31 @@ TEST_CASE("projected quadrics cut by one and by two borders agree with sampling"
   REQUIRE(one > 20);
   REQUIRE(two > 10);
 }
+
+TEST_CASE("no phantom border intersections near tangency (gtsam_quadrics #23)", "[geometry][truncation]") {
+  // Ellipses that come within 1e-7 px of a border without reaching it keep
+  // their own tangent box; ones just outside the image are outside.
+  for (const double gap : {1e-7, 1e-4, 0.5}) {
+    for (int side = 0; side < 4; ++side) {
+      Ellipse2 e;
+      e.A << 900.0, 300.0, 300.0, 400.0;  // half-widths 30, 20
+      const double hx = 30.0, hy = 20.0;
+      e.c = Vec2(320, 240);
+      if (side == 0) e.c.x() = hx + gap;
+      if (side == 1) e.c.y() = hy + gap;
+      if (side == 2) e.c.x() = 640 - hx - gap;
+      if (side == 3) e.c.y() = 480 - hy - gap;
+      Box b;
+      REQUIRE(truncated_ellipse_box(e, 640, 480, &b) == Status::kOk);
+      const Box full(e.c.x() - hx, e.c.y() - hy, e.c.x() + hx, e.c.y() + hy);
+      INFO("gap " << gap << " side " << side);
+      REQUIRE((b - full).cwiseAbs().maxCoeff() < 1e-9);
+      // Mirror it just outside the image: nothing is visible.
+      if (side == 0) e.c.x() = -hx - gap;
+      if (side == 1) e.c.y() = -hy - gap;
+      if (side == 2) e.c.x() = 640 + hx + gap;
+      if (side == 3) e.c.y() = 480 + hy + gap;
+      REQUIRE(truncated_ellipse_box(e, 640, 480, &b) == Status::kOutsideImage);
+    }
+  }
+}
