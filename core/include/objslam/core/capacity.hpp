@@ -34,7 +34,7 @@ namespace objslam::cap {
 #define OBJSLAM_CAP_TRACKS OBJSLAM_CAP_DEFAULT(96, 32)
 #endif
 #ifndef OBJSLAM_CAP_PRIOR_CLASSES
-#define OBJSLAM_CAP_PRIOR_CLASSES OBJSLAM_CAP_DEFAULT(512, 128)
+#define OBJSLAM_CAP_PRIOR_CLASSES OBJSLAM_CAP_DEFAULT(512, 256)
 #endif
 
 /// Landmarks (quadrics) in the map.

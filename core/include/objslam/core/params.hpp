@@ -4,6 +4,7 @@
 // sets everything in one place.
 #include "objslam/core/factors/factor_params.hpp"
 #include "objslam/core/frontend/frontend_params.hpp"
+#include "objslam/core/pipeline/pipeline_params.hpp"
 #include "objslam/core/solver/solver_params.hpp"
 
 namespace objslam {
@@ -12,6 +13,7 @@ struct Params {
   FactorParams factor;
   SolverParams solver;
   FrontendParams frontend;
+  PipelineParams pipeline;
 };
 
 }  // namespace objslam

@@ -58,3 +58,79 @@ struct LandmarkInfo {
 };
 
 }  // namespace objslam
+
+#include "objslam/core/solver/solver.hpp"
+
+namespace objslam {
+
+struct SystemCounters {
+  std::uint64_t frames = 0;
+  std::uint64_t keyframes = 0;
+  std::uint64_t odometry_lost = 0;        ///< frames without a valid odometry
+  std::uint64_t detections = 0;           ///< detections handed in
+  std::uint64_t detections_refused = 0;   ///< beyond cap::kMaxDetections or invalid
+  std::uint64_t observations = 0;         ///< box factors added
+  std::uint64_t landmarks_created = 0;
+  std::uint64_t landmarks_confirmed = 0;
+  std::uint64_t landmarks_merged = 0;
+  std::uint64_t landmarks_pruned = 0;
+  std::uint64_t no_prior_class = 0;       ///< new landmarks whose class has no prior (measurement-only size)
+  std::uint64_t init_failed = 0;          ///< new-landmark candidates that could not be initialised
+  std::uint64_t gravity_from_accel = 0, gravity_from_floor = 0, gravity_from_user = 0;
+  std::uint64_t ill_conditioned = 0;      ///< landmarks reported ill-conditioned by the solver
+};
+
+class System {
+ public:
+  System();
+  ~System();
+  System(const System&) = delete;
+  System& operator=(const System&) = delete;
+
+  /// Allocates everything (solver buffers) and resets. `priors` may be null
+  /// (built-in COCO-80 table); it must outlive the System.
+  Status init(const SystemConfig& cfg, const Intrinsics& K, const PriorsTable* priors);
+
+  /// Stage 1 of a frame: pose prediction from odometry, gravity, SORT
+  /// tracking, LSAP association, initialisation of new landmarks with their
+  /// priors, keyframe decision and the factors of a keyframe.
+  Status track_and_associate(const SystemInput& in);
+  /// Stage 2: the online solve over the window (no-op in batch mode and for
+  /// non-keyframes), then landmark life-cycle bookkeeping.
+  SolveReport optimise();
+  /// End of the sequence: batch mode runs its one solve over all keyframes;
+  /// online mode runs a final window solve.
+  SolveReport finish();
+
+  /// T_w_c estimate of the last frame.
+  Pose current_pose() const { return current_pose_; }
+  bool last_was_keyframe() const { return last_keyframe_; }
+  /// Keyframe the last frame is anchored to and the relative pose
+  /// T_kf_frame (from odometry), so that callers can re-anchor frames after
+  /// a later solve refined the keyframe (solver().pose()).
+  std::int64_t anchor_keyframe() const { return anchor_kf_; }
+  Pose anchor_relative() const { return anchor_rel_; }
+
+  /// Landmarks (confirmed and not), ordered by id.
+  std::size_t num_landmarks() const;
+  bool landmark(std::size_t i, LandmarkInfo* out) const;
+
+  const SystemCounters& counters() const { return counters_; }
+  const Solver& solver() const;
+  Vec3 gravity_up_world() const { return up_w_; }
+
+  struct Impl;
+
+ private:
+  SystemConfig cfg_;
+  Intrinsics K_;
+  Impl* impl_ = nullptr;
+  SystemCounters counters_;
+  Pose current_pose_;
+  bool last_keyframe_ = false;
+  std::int64_t anchor_kf_ = -1;
+  Pose anchor_rel_;
+  Vec3 up_w_ = Vec3(0, 0, 1);
+};
+
+}  // namespace objslam

@@ -1,0 +1,76 @@
+#pragma once
+// `objslam run`: a dataset folder replayed through the HAL interfaces (the
+// same ones a robot uses) into objslam::System, with the run's outputs
+// (docs/FORMATS.md) written atomically to OUT, also every
+// `checkpoint_frames` frames so that an interrupted run loses nothing that
+// was computed before its last checkpoint.
+//
+// OpenCV-free: images are decoded by an injected ImageLoader (PGM/PPM built
+// in; sim/imageio adds PNG/JPEG), visual odometry by an injected
+// hal::OdometrySource (platform/opencv). The golden suite runs this on
+// aarch64 under qemu.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "objslam/core/pipeline/system.hpp"
+#include "objslam/hal/hal.hpp"
+#include "objslam/sim/dataset.hpp"
+#include "objslam/sim/diag.hpp"
+#include "objslam/sim/replay.hpp"
+#include "objslam/sim/writers.hpp"
+
+namespace objslam::sim {
+
+struct RunOptions {
+  std::string odometry = "file";   ///< gt | file | vo (vo: `external_odometry` must be given)
+  AssociationMode association = AssociationMode::kFull;
+  PriorMode priors = PriorMode::kFull;
+  SolveMode solve = SolveMode::kOnline;
+  bool depth = true;               ///< false: monocular even when depth exists
+  int every = 1;                   ///< use every N-th frame (sparse regime)
+  std::string camera;              ///< "" | fr1 | fr2 | fr3 | camera.csv path
+  std::string detections;          ///< "" = DIR/detections.csv
+  std::string priors_file;         ///< "" = built-in table (COCO-80 + indoor)
+  bool gravity_given = false;
+  Vec3 gravity_up = Vec3(0, 0, 1);
+  std::uint64_t seed = 1;
+  bool strict = false;             ///< warnings are fatal (non-zero exit)
+  int max_frames = 0;              ///< 0: all
+  int checkpoint_frames = 200;     ///< periodic atomic output; 0: only at the end
+  bool write_history = true;       ///< map_history.csv (for IoU over time)
+  double history_period_s = 1.0;
+  bool progress = false;           ///< progress bar (stdout is a terminal)
+  bool quiet = false;
+};
+
+struct RunResult {
+  bool ok = false;
+  std::string error;
+  std::size_t frames = 0, keyframes = 0, landmarks = 0;
+  std::vector<std::string> stages;  ///< timing stage names
+  std::vector<TimingRow> timing;    ///< per processed frame
+  std::vector<TrajectoryRow> trajectory;
+  std::vector<MapRow> map;
+  SystemCounters counters;
+  std::string frame = "odometry";   ///< frame of the outputs: "groundtruth" with --odometry gt
+};
+
+/// Runs the pipeline on a dataset folder; writes OUT/{map.csv, trajectory.txt,
+/// timing.csv, map.ply, summary.json, map_history.csv}. Returns false (with
+/// result->error and Diagnostics) on a fatal problem; outputs written so far
+/// stay intact.
+bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, const RunOptions& opt,
+                 ImageLoader* loader, hal::OdometrySource* external_odometry, Diagnostics& diag,
+                 RunResult* result);
+
+/// Map rows of the system's landmarks (confirmed ones only unless `all`).
+std::vector<MapRow> map_rows(const System& sys, bool all = false);
+
+/// Parses the shared option names of `objslam run` (and of the bench) into
+/// `opt`: returns false with `err` on a bad value. Unknown options are left
+/// for the caller (returns true, *consumed = 0).
+bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consumed, std::string& err);
+std::string run_options_help();
+
+}  // namespace objslam::sim

@@ -1,0 +1,468 @@
+// `objslam run`: dataset -> HAL replay backends -> objslam::System -> outputs.
+#include "objslam/sim/runner.hpp"
+
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <fstream>
+#include <memory>
+#include <sstream>
+
+#include "objslam/core/frontend/priors.hpp"
+#include "objslam/sim/atomic_file.hpp"
+
+namespace objslam::sim {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double ms_since(Clock::time_point t0) {
+  return std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
+}
+
+bool make_dir(const std::string& d) {
+  if (d.empty()) return false;
+  std::string cur;
+  std::stringstream ss(d);
+  std::string part;
+  if (d[0] == '/') cur = "/";
+  while (std::getline(ss, part, '/')) {
+    if (part.empty()) continue;
+    cur += part + "/";
+    ::mkdir(cur.c_str(), 0755);
+  }
+  struct stat st;
+  return ::stat(d.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
+}
+
+const char* prior_mode_name(PriorMode m) {
+  switch (m) {
+    case PriorMode::kNone: return "none";
+    case PriorMode::kOrientation: return "orientation";
+    case PriorMode::kSize: return "size";
+    case PriorMode::kFull: return "full";
+  }
+  return "?";
+}
+
+struct ReportCtx {
+  Diagnostics* diag;
+  std::string file;
+};
+void report_prior(void* ctx, long line, const char* msg) {
+  auto* c = static_cast<ReportCtx*>(ctx);
+  c->diag->error(c->file, line, msg);
+}
+
+std::string history_header() { return "t,id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations\n"; }
+
+void append_history(std::string& h, std::int64_t t_ns, const std::vector<MapRow>& rows) {
+  char buf[512];
+  for (const auto& r : rows) {
+    std::snprintf(buf, sizeof buf, "%.6f,%u,%s,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%.6f,%d\n",
+                  static_cast<double>(t_ns) * 1e-9, r.id, r.label.c_str(), r.c.x(), r.c.y(), r.c.z(), r.a.x(),
+                  r.a.y(), r.a.z(), r.q.w(), r.q.x(), r.q.y(), r.q.z(), r.observations);
+    h += buf;
+  }
+}
+
+void progress_bar(std::size_t i, std::size_t n) {
+  const int width = 40;
+  const int filled = n ? static_cast<int>(width * i / n) : width;
+  std::printf("\r[");
+  for (int k = 0; k < width; ++k) std::putchar(k < filled ? '#' : '.');
+  std::printf("] %zu/%zu frames", i, n);
+  if (i == n) std::printf("\n");
+  std::fflush(stdout);
+}
+
+}  // namespace
+
+std::vector<MapRow> map_rows(const System& sys, bool all) {
+  std::vector<MapRow> rows;
+  LandmarkInfo li;
+  for (std::size_t i = 0; i < sys.num_landmarks(); ++i) {
+    if (!sys.landmark(i, &li)) continue;
+    if (!all && !li.confirmed) continue;
+    MapRow r;
+    r.id = li.id;
+    r.label = li.label.c_str();
+    r.c = li.q.t;
+    r.a = li.q.s;
+    r.q = Eigen::Quaterniond(li.q.R);
+    r.q.normalize();
+    r.observations = static_cast<int>(li.observations);
+    r.instance = li.instance;
+    rows.push_back(r);
+  }
+  return rows;
+}
+
+static bool write_outputs(const std::string& out, const RunOptions& opt, const RunResult& res,
+                          const std::string& history, const JsonObject* summary, std::string& err) {
+  bool ok = write_map_csv(out + "/map.csv", res.map, &err) &&
+            write_trajectory(out + "/trajectory.txt", res.trajectory, &err) &&
+            write_timing_csv(out + "/timing.csv", res.stages, res.timing, &err) &&
+            write_map_ply(out + "/map.ply", res.map, &err);
+  if (ok && opt.write_history) ok = write_file_atomic(out + "/map_history.csv", history, &err);
+  if (ok && summary) ok = write_summary_json(out + "/summary.json", *summary, &err);
+  return ok;
+}
+
+bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, const RunOptions& opt,
+                 ImageLoader* loader, hal::OdometrySource* external_odometry, Diagnostics& diag,
+                 RunResult* result) {
+  RunResult& res = *result;
+  res = RunResult{};
+  res.stages = {"odometry", "detection", "association", "optimisation"};
+
+  LoadOptions lo;
+  lo.camera = opt.camera;
+  lo.strict = opt.strict;
+  if (!opt.detections.empty()) lo.detections = opt.detections;
+  Dataset ds = load_dataset(dataset_dir, lo, diag);
+  if (!ds.ok) {
+    res.error = "cannot use dataset " + dataset_dir + " (see the errors above)";
+    return false;
+  }
+  if (!make_dir(out_dir)) {
+    res.error = "cannot create output folder " + out_dir;
+    return false;
+  }
+
+  // Priors table: built-in, or a file that must validate completely (a run
+  // with an invalid table stops with the validator's report).
+  static PriorsTable file_table;  // large: kept off the stack
+  const PriorsTable* priors = &PriorsTable::builtin_coco80();
+  std::string priors_source = "builtin:coco80";
+  if (opt.priors_file == "indoor") {
+    priors = &PriorsTable::builtin_indoor();
+    priors_source = "builtin:indoor";
+  } else if (!opt.priors_file.empty() && opt.priors_file != "coco80") {
+    std::ifstream f(opt.priors_file, std::ios::binary);
+    if (!f) {
+      diag.error(opt.priors_file, 0, "cannot open priors table");
+      res.error = "cannot read priors table " + opt.priors_file;
+      return false;
+    }
+    std::stringstream ss;
+    ss << f.rdbuf();
+    const std::string text = ss.str();
+    ReportCtx ctx{&diag, opt.priors_file};
+    if (file_table.parse_csv(text.data(), text.size(), &report_prior, &ctx) != Status::kOk) {
+      res.error = "invalid priors table " + opt.priors_file + " (see the errors above)";
+      return false;
+    }
+    priors = &file_table;
+    priors_source = opt.priors_file;
+  }
+
+  // Odometry source through the HAL.
+  std::unique_ptr<ReplayOdometry> replay_odom;
+  hal::OdometrySource* odom = nullptr;
+  if (opt.odometry == "gt") {
+    if (ds.groundtruth.empty()) {
+      diag.error(dataset_dir + "/groundtruth.txt", 0, "--odometry gt needs groundtruth.txt");
+      res.error = "no ground truth for --odometry gt";
+      return false;
+    }
+    replay_odom = std::make_unique<ReplayOdometry>(ds, ReplayOdometry::Source::kGroundtruth);
+    odom = replay_odom.get();
+    res.frame = "groundtruth";
+  } else if (opt.odometry == "file") {
+    if (ds.odometry.empty()) {
+      diag.error(dataset_dir + "/odometry.txt", 0, "--odometry file needs odometry.txt");
+      res.error = "no odometry.txt for --odometry file";
+      return false;
+    }
+    replay_odom = std::make_unique<ReplayOdometry>(ds, ReplayOdometry::Source::kOdometry);
+    odom = replay_odom.get();
+  } else if (opt.odometry == "vo") {
+    if (!external_odometry) {
+      res.error = "--odometry vo is not available in this build";
+      return false;
+    }
+    odom = external_odometry;
+  } else {
+    res.error = "unknown --odometry " + opt.odometry;
+    return false;
+  }
+
+  ReplayOptions ro;
+  ro.load_depth = opt.depth && !ds.monocular;
+  ro.load_colour = opt.odometry == "vo";  // only visual odometry needs colour
+  PnmImageLoader pnm;
+  ImageLoader* img = loader ? loader : &pnm;
+  ReplayCamera camera(ds, ds.has_images ? img : nullptr, &diag, ro);
+  ReplayDetector detector(ds);
+  ReplayImu imu(ds);
+
+  SystemConfig cfg;
+  cfg.solve = opt.solve;
+  cfg.association = opt.association;
+  cfg.priors = opt.priors;
+  cfg.use_depth = ro.load_depth;
+  cfg.gravity_given = opt.gravity_given;
+  cfg.gravity_up_world = opt.gravity_up;
+  cfg.params.frontend.gravity_seed = opt.seed;
+  auto sys = std::make_unique<System>();
+  const Status st = sys->init(cfg, ds.camera.K, priors);
+  if (st != Status::kOk) {
+    res.error = std::string("cannot initialise the system: ") + to_string(st);
+    return false;
+  }
+
+  if (camera.start() != 0) {
+    res.error = "cannot start the replay camera";
+    return false;
+  }
+  hal::RgbdFrame frame;
+  hal::DetectionList dets;
+  hal::OdometryMeasurement om;
+  hal::ImuSample imu_sample;
+  const std::size_t n_total = ds.frames.size();
+  std::size_t seen = 0;
+  std::string history = history_header();
+  double next_history_t = -1e300;
+  std::vector<std::int64_t> anchors;  // keyframe per trajectory row
+  std::vector<Pose> anchor_rel;
+  bool have_prev_t = false;
+  std::int64_t prev_t = 0;
+
+  while (true) {
+    auto t0 = Clock::now();
+    if (!camera.read(frame)) break;
+    ++seen;
+    if (opt.every > 1 && (seen - 1) % static_cast<std::size_t>(opt.every) != 0) continue;
+    if (opt.max_frames > 0 && res.frames >= static_cast<std::size_t>(opt.max_frames)) break;
+    if (have_prev_t && frame.t_ns <= prev_t) {
+      diag.warning(dataset_dir, 0, "frame timestamps not increasing at t=" + std::to_string(frame.t_ns) + " ns; frame skipped");
+      continue;
+    }
+    have_prev_t = true;
+    prev_t = frame.t_ns;
+
+    SystemInput in;
+    in.t_ns = frame.t_ns;
+    in.depth = frame.depth;
+    const bool have_odom = odom->update(frame, om) && om.valid;
+    in.odom_valid = have_odom;
+    if (have_odom) {
+      in.odom_T_w_c = om.pose;
+      in.odom_cov = om.covariance;
+    }
+    if (imu.read(frame.t_ns, imu_sample)) {
+      in.accel_valid = true;
+      in.accel_cam = imu_sample.accel;
+    }
+    const double t_odom = ms_since(t0);
+
+    auto t1 = Clock::now();
+    dets.clear();
+    detector.detect(frame, dets);
+    in.detections = dets.data();
+    in.num_detections = dets.size();
+    const double t_det = ms_since(t1);
+
+    auto t2 = Clock::now();
+    const Status fs = sys->track_and_associate(in);
+    const double t_assoc = ms_since(t2);
+    auto t3 = Clock::now();
+    if (fs == Status::kOk) sys->optimise();
+    const double t_opt = ms_since(t3);
+    if (fs != Status::kOk && fs != Status::kNotFound) {
+      diag.warning(dataset_dir, 0, std::string("frame t=") + std::to_string(frame.t_ns) + " ns: " + to_string(fs));
+    }
+
+    res.timing.push_back(TimingRow{frame.t_ns, {t_odom, t_det, t_assoc, t_opt}});
+    res.trajectory.push_back(TrajectoryRow{frame.t_ns, sys->current_pose()});
+    anchors.push_back(sys->anchor_keyframe());
+    anchor_rel.push_back(sys->anchor_relative());
+    ++res.frames;
+
+    const double ts = static_cast<double>(frame.t_ns) * 1e-9;
+    if (opt.write_history && ts >= next_history_t) {
+      append_history(history, frame.t_ns, map_rows(*sys));
+      next_history_t = ts + opt.history_period_s;
+    }
+    if (opt.checkpoint_frames > 0 && res.frames % static_cast<std::size_t>(opt.checkpoint_frames) == 0) {
+      res.map = map_rows(*sys);
+      std::string err;
+      if (!write_outputs(out_dir, opt, res, history, nullptr, err)) diag.error(out_dir, 0, err);
+    }
+    if (opt.progress) progress_bar(seen, n_total);
+  }
+  camera.stop();
+  if (opt.progress) progress_bar(n_total, n_total);
+
+  sys->finish();
+  // Re-anchor every frame on its keyframe's final estimate where the solver
+  // still holds it (batch: all; online: the last window).
+  for (std::size_t k = 0; k < res.trajectory.size(); ++k) {
+    Pose T_kf;
+    if (anchors[k] >= 0 && sys->solver().pose(anchors[k], &T_kf)) res.trajectory[k].T_w_c = T_kf * anchor_rel[k];
+  }
+  res.map = map_rows(*sys);
+  res.counters = sys->counters();
+  res.keyframes = res.counters.keyframes;
+  res.landmarks = res.map.size();
+  if (opt.write_history && !res.trajectory.empty()) append_history(history, res.trajectory.back().t_ns, res.map);
+
+  JsonObject summary;
+  summary.add("dataset", dataset_dir)
+      .add("frames", res.frames)
+      .add("keyframes", static_cast<std::int64_t>(res.counters.keyframes))
+      .add("landmarks", res.landmarks)
+      .add("odometry", opt.odometry)
+      .add("frame", res.frame)
+      .add("association", opt.association == AssociationMode::kOracle ? "oracle" : "full")
+      .add("priors", prior_mode_name(opt.priors))
+      .add("priors_table", priors_source)
+      .add("solver", opt.solve == SolveMode::kBatch ? "batch" : "online")
+      .add("depth", ro.load_depth)
+      .add("every", opt.every)
+      .add("seed", static_cast<std::int64_t>(opt.seed))
+      .add("camera", ds.camera.source);
+  JsonObject counters;
+  const SystemCounters& c = res.counters;
+  counters.add("detections", static_cast<std::int64_t>(c.detections))
+      .add("detections_refused", static_cast<std::int64_t>(c.detections_refused))
+      .add("observations", static_cast<std::int64_t>(c.observations))
+      .add("landmarks_created", static_cast<std::int64_t>(c.landmarks_created))
+      .add("landmarks_confirmed", static_cast<std::int64_t>(c.landmarks_confirmed))
+      .add("landmarks_merged", static_cast<std::int64_t>(c.landmarks_merged))
+      .add("landmarks_pruned", static_cast<std::int64_t>(c.landmarks_pruned))
+      .add("no_prior_class", static_cast<std::int64_t>(c.no_prior_class))
+      .add("init_failed", static_cast<std::int64_t>(c.init_failed))
+      .add("odometry_lost", static_cast<std::int64_t>(c.odometry_lost))
+      .add("gravity_from_accel", static_cast<std::int64_t>(c.gravity_from_accel))
+      .add("gravity_from_floor", static_cast<std::int64_t>(c.gravity_from_floor))
+      .add("gravity_from_user", static_cast<std::int64_t>(c.gravity_from_user))
+      .add("ill_conditioned", static_cast<std::int64_t>(c.ill_conditioned))
+      .add("frames_skipped", camera.skipped())
+      .add("detections_over_capacity", static_cast<std::int64_t>(detector.refused()));
+  summary.add("counters", counters);
+  summary.add("warnings", diag.warnings()).add("errors", diag.errors());
+
+  std::string err;
+  if (!write_outputs(out_dir, opt, res, history, &summary, err)) {
+    diag.error(out_dir, 0, err);
+    res.error = "cannot write outputs: " + err;
+    return false;
+  }
+  res.ok = diag.ok(opt.strict);
+  if (!res.ok) res.error = opt.strict ? "warnings with --strict" : "errors while reading the dataset";
+  return res.ok;
+}
+
+bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consumed, std::string& err) {
+  *consumed = 0;
+  const std::string a = argv[i];
+  auto val = [&](std::string& v) {
+    if (i + 1 >= argc) {
+      err = a + " needs a value";
+      return false;
+    }
+    v = argv[i + 1];
+    *consumed = 2;
+    return true;
+  };
+  std::string v;
+  if (a == "--strict") {
+    opt.strict = true;
+    *consumed = 1;
+    return true;
+  }
+  if (a == "--quiet") {
+    opt.quiet = true;
+    *consumed = 1;
+    return true;
+  }
+  if (a == "--odometry") {
+    if (!val(v)) return false;
+    if (v != "gt" && v != "file" && v != "vo") return err = "--odometry must be gt|file|vo", false;
+    opt.odometry = v;
+  } else if (a == "--association") {
+    if (!val(v)) return false;
+    if (v == "full") opt.association = AssociationMode::kFull;
+    else if (v == "oracle") opt.association = AssociationMode::kOracle;
+    else return err = "--association must be full|oracle", false;
+  } else if (a == "--priors") {
+    if (!val(v)) return false;
+    if (v == "full") opt.priors = PriorMode::kFull;
+    else if (v == "none") opt.priors = PriorMode::kNone;
+    else if (v == "size") opt.priors = PriorMode::kSize;
+    else if (v == "orientation") opt.priors = PriorMode::kOrientation;
+    else return err = "--priors must be full|none|size|orientation", false;
+  } else if (a == "--priors-table") {
+    if (!val(v)) return false;
+    opt.priors_file = v;
+  } else if (a == "--solver") {
+    if (!val(v)) return false;
+    if (v == "online") opt.solve = SolveMode::kOnline;
+    else if (v == "batch") opt.solve = SolveMode::kBatch;
+    else return err = "--solver must be online|batch", false;
+  } else if (a == "--depth") {
+    if (!val(v)) return false;
+    if (v == "on") opt.depth = true;
+    else if (v == "off") opt.depth = false;
+    else return err = "--depth must be on|off", false;
+  } else if (a == "--every") {
+    if (!val(v)) return false;
+    char* end = nullptr;
+    const long n = std::strtol(v.c_str(), &end, 10);
+    if (!end || *end || n < 1 || n > 100000) return err = "--every must be a positive integer", false;
+    opt.every = static_cast<int>(n);
+  } else if (a == "--max-frames") {
+    if (!val(v)) return false;
+    char* end = nullptr;
+    const long n = std::strtol(v.c_str(), &end, 10);
+    if (!end || *end || n < 0) return err = "--max-frames must be >= 0", false;
+    opt.max_frames = static_cast<int>(n);
+  } else if (a == "--camera") {
+    if (!val(v)) return false;
+    opt.camera = v;
+  } else if (a == "--detections") {
+    if (!val(v)) return false;
+    opt.detections = v;
+  } else if (a == "--gravity") {
+    if (!val(v)) return false;
+    double x, y, z;
+    char tail;
+    if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
+        !std::isfinite(z) || Vec3(x, y, z).norm() < 1e-9)
+      return err = "--gravity must be x,y,z (the world's up direction, finite, non-zero)", false;
+    opt.gravity_given = true;
+    opt.gravity_up = Vec3(x, y, z).normalized();
+  } else if (a == "--seed") {
+    if (!val(v)) return false;
+    char* end = nullptr;
+    const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
+    if (!end || *end) return err = "--seed must be an unsigned integer", false;
+    opt.seed = n;
+  } else {
+    return true;  // not ours
+  }
+  return true;
+}
+
+std::string run_options_help() {
+  return "  --odometry gt|file|vo        odometry source (default file: odometry.txt)\n"
+         "  --association full|oracle    tracker + LSAP (default) or the detections' instance column\n"
+         "  --priors full|none|size|orientation   prior factors used (default full)\n"
+         "  --priors-table coco80|indoor|FILE     priors table (default coco80, built in)\n"
+         "  --solver online|batch        sliding-window online solve (default) or one batch solve\n"
+         "  --depth on|off               use depth images when present (default on)\n"
+         "  --every N                    use every N-th frame (sparse regime)\n"
+         "  --camera fr1|fr2|fr3|FILE    intrinsics when the folder has no camera.csv\n"
+         "  --detections FILE            detections file (default DIR/detections.csv)\n"
+         "  --gravity x,y,z              world up direction when there is no accelerometer/floor\n"
+         "  --seed N                     seed of the randomised parts (floor RANSAC)\n"
+         "  --max-frames N               stop after N frames\n"
+         "  --strict                     warnings (malformed lines, skipped frames) are fatal\n";
+}
+
+}  // namespace objslam::sim
