@@ -132,7 +132,7 @@ EvalResult evaluate(const std::string& run_dir, const std::string& dataset_dir, 
 }
 
 std::string eval_json(const EvalResult& r) {
-  using nlohmann::json;
+  using json = nlohmann::ordered_json;
   auto num_or_null = [](bool valid, double v) { return valid ? json(v) : json(nullptr); };
   json j;
   j["tp"] = r.tp;

@@ -207,7 +207,7 @@ bool write_top_down_png(const std::string& path, const TopDownMap& map, std::str
     cv::convexHull(to_px(v, boxes[i]), hull);
     polyline(img, hull, true, kBoxColour, 2);
     const cv::Point2f c = v.px(map.boxes[i].T.t.head<2>());
-    text(img, map.boxes[i].label, {cvRound(c.x) - text_size(map.boxes[i].label, 0.4).width / 2, cvRound(c.y) + 4},
+    text(img, map.boxes[i].label, {cvRound(c.x) - text_size(map.boxes[i].label, 0.4).width / 2, cvRound(c.y) + 16},
          0.4, kBoxColour);
   }
   for (std::size_t i = 0; i < ells.size(); ++i) {
@@ -224,8 +224,8 @@ bool write_top_down_png(const std::string& path, const TopDownMap& map, std::str
     text(img, name, {left + 42, ly}, 0.45, kBlack);
     ly += 18;
   };
-  if (!map.boxes.empty()) legend(kBoxColour, "ground truth");
-  if (!map.ellipsoids.empty()) legend(kEllipseColour, "estimate");
+  if (!map.boxes.empty()) legend(kBoxColour, "ground-truth box");
+  if (!map.ellipsoids.empty()) legend(kEllipseColour, "estimated ellipsoid");
   for (std::size_t i = 0; i < map.trajectories.size(); ++i) {
     const auto& t = map.trajectories[i];
     legend(bgr(t.has_color ? t.color : palette(i)), t.name.empty() ? "trajectory" : t.name);
