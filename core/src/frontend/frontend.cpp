@@ -1,0 +1,304 @@
+#include "objslam/core/frontend/frontend.hpp"
+
+#include <cmath>
+
+#include "objslam/core/frontend/priors.hpp"
+
+namespace objslam {
+
+const char* to_string(IgnoreReason r) {
+  switch (r) {
+    case IgnoreReason::kNone: return "none";
+    case IgnoreReason::kInvalidBox: return "invalid box";
+    case IgnoreReason::kLowScore: return "low score";
+    case IgnoreReason::kOverCapacity: return "over capacity";
+    case IgnoreReason::kNoTrack: return "no track slot";
+    case IgnoreReason::kTentativeTrack: return "tentative track";
+    case IgnoreReason::kBorder: return "touches border";
+    case IgnoreReason::kInitFailed: return "initialisation failed";
+    case IgnoreReason::kLandmarkCapacity: return "landmark capacity";
+    case IgnoreReason::kNoInstance: return "no instance (oracle)";
+    case IgnoreReason::kCount: break;
+  }
+  return "unknown";
+}
+
+Status Frontend::init(const FrontendParams& p, const PriorsTable* priors, const Intrinsics& K) {
+  if (!(K.fx > 0) || !(K.fy > 0) || K.width <= 0 || K.height <= 0 || !std::isfinite(K.cx + K.cy + K.fx + K.fy))
+    return Status::kInvalidInput;
+  p_ = p;
+  priors_ = priors;
+  K_ = K;
+  frame_ = 0;
+  sort_.reset();
+  table_.clear();
+  gravity_.reset();
+  instances_.clear();
+  counters_ = FrontendCounters{};
+  return Status::kOk;
+}
+
+void Frontend::ignore(DetectionOutcome* o, IgnoreReason r) {
+  o->action = DetectionAction::kIgnored;
+  o->reason = r;
+  o->landmark_id = -1;
+  ++counters_.ignored;
+  ++counters_.ignored_by_reason[static_cast<int>(r)];
+}
+
+bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up, Track* trk, DetectionOutcome* o) {
+  const Detection& d = in.detections[i];
+  if (box_touches_border(d.box, K_, p_.border_margin_px)) {
+    ignore(o, IgnoreReason::kBorder);
+    return false;
+  }
+  const ClassPrior* prior = priors_ ? priors_->find(d.label.c_str()) : nullptr;
+  InitResult r;
+  Status s = Status::kNotFound;
+  if (in.depth.valid()) s = init_from_depth(d.box, in.depth, K_, in.T_w_c, up, p_, &scratch_, &r);
+  if (s != Status::kOk) {
+    const Vec3* c = o->centroid_source == CentroidSource::kTriangulated ? &o->centroid_w : nullptr;
+    s = init_from_prior(d.box, K_, in.T_w_c, up, prior, p_, &r, c);
+  }
+  if (s != Status::kOk) {
+    ignore(o, IgnoreReason::kInitFailed);
+    return false;
+  }
+  std::int32_t id = -1;
+  if (table_.create(d.label, frame_, in.t_ns, &id) != Status::kOk) {
+    ignore(o, IgnoreReason::kLandmarkCapacity);
+    return false;
+  }
+  bool conf = false;
+  table_.observe(id, frame_, in.t_ns, p_, &conf);
+  o->action = DetectionAction::kNewLandmark;
+  o->reason = IgnoreReason::kNone;
+  o->landmark_id = id;
+  o->init = r.q;
+  o->s_o = r.s_o;
+  o->init_source = r.source;
+  o->prior = prior;
+  if (o->centroid_source == CentroidSource::kNone && r.source == InitSource::kDepth) {
+    o->centroid_source = CentroidSource::kDepth;
+    o->centroid_w = r.t_alpha;
+  }
+  ++counters_.new_landmarks;
+  switch (r.source) {
+    case InitSource::kDepth: ++counters_.init_depth; break;
+    case InitSource::kClassPrior: ++counters_.init_prior; break;
+    case InitSource::kDefaultSize: ++counters_.init_default_size; break;
+    case InitSource::kTriangulated: ++counters_.init_triangulated; break;
+  }
+  if (!prior) ++counters_.no_prior;
+  if (trk) {
+    trk->landmark_id = id;
+    table_.link_track(id, trk->id);
+  }
+  return true;
+}
+
+Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutput* out) {
+  if (!out) return Status::kInvalidInput;
+  out->detections.clear();
+  out->confirmed.clear();
+  out->pruned.clear();
+  out->merged.clear();
+  if (!in.T_w_c.allFinite()) return Status::kInvalidInput;
+  ++frame_;
+  ++counters_.frames;
+
+  // 1. Gravity.
+  Vec3 up(0, 0, 1);
+  GravitySource src = GravitySource::kNone;
+  if (in.up_valid && in.up_w.allFinite() && in.up_w.norm() > 1e-9) {
+    up = in.up_w.normalized();
+    src = GravitySource::kGiven;
+  } else {
+    for (const Vec3& a : in.accel_cam) gravity_.add_accel(a, in.T_w_c);
+    if (gravity_.want_floor(p_) && in.depth.valid() &&
+        gravity_.add_floor(in.depth, K_, in.T_w_c, p_) == Status::kOk)
+      ++counters_.floor_fits;
+    up = gravity_.up(p_, &src);
+  }
+  out->up_w = up;
+  out->gravity_source = src;
+
+  // 2. Detection checks.
+  const std::size_t n = in.detections.size();
+  counters_.detections += n;
+  for (std::size_t i = 0; i < n; ++i) {
+    DetectionOutcome* o = out->detections.emplace_back();
+    const Detection& d = in.detections[i];
+    o->confidence = std::isfinite(d.score) ? std::fmin(1.0, std::fmax(0.0, d.score)) : 0.0;
+    boxes_[i] = d.box;
+    labels_[i] = d.label;
+    valid_[i] = false;
+    const Box& b = d.box;
+    if (!b.allFinite() || !(b[2] - b[0] >= p_.min_box_side_px) || !(b[3] - b[1] >= p_.min_box_side_px)) {
+      ignore(o, IgnoreReason::kInvalidBox);
+      boxes_[i] = Box(0, 0, 1, 1);
+      continue;
+    }
+    if (!(d.score >= p_.min_score)) {
+      ignore(o, IgnoreReason::kLowScore);
+      continue;
+    }
+    valid_[i] = true;
+  }
+
+  // 3. SORT.
+  sort_.step(boxes_.data(), labels_.data(), valid_.data(), n, p_, det_track_.data(), &died_);
+  for (std::int32_t id : died_) table_.unlink_track(id);
+  auto& tracks = sort_.tracks();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!valid_[i]) continue;
+    DetectionOutcome& o = out->detections[i];
+    if (det_track_[i] < 0) {
+      ignore(&o, IgnoreReason::kNoTrack);
+      valid_[i] = false;
+      continue;
+    }
+    Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
+    o.track_id = t.id;
+    // Centroid measurement: depth, else triangulation of the track's first ray and this one.
+    const Box& b = boxes_[i];
+    const double uc = 0.5 * (b[0] + b[2]), vc = 0.5 * (b[1] + b[3]);
+    DepthStats st;
+    if (in.depth.valid() && box_depth_stats(b, in.depth, p_, &scratch_, &st) == Status::kOk) {
+      o.centroid_source = CentroidSource::kDepth;
+      o.centroid_w = in.T_w_c * backproject(K_, uc, vc, st.mean);
+    }
+    const Vec3 ray_o = in.T_w_c.t, ray_d = in.T_w_c.R * backproject(K_, uc, vc, 1.0);
+    if (!t.has_ray) {
+      t.has_ray = true;
+      t.ray_o = ray_o;
+      t.ray_d = ray_d;
+    } else if (o.centroid_source == CentroidSource::kNone) {
+      Vec3 x;
+      if (triangulate_rays(t.ray_o, t.ray_d, ray_o, ray_d, p_.tri_min_baseline_m, p_.tri_min_angle_deg, &x)) {
+        o.centroid_source = CentroidSource::kTriangulated;
+        o.centroid_w = x;
+        ++counters_.triangulations;
+      }
+    }
+  }
+
+  // 4./5. Association and new landmarks.
+  auto match = [&](std::size_t i, std::int32_t lm_id, double w) {
+    DetectionOutcome& o = out->detections[i];
+    Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
+    o.action = DetectionAction::kMatched;
+    o.landmark_id = lm_id;
+    o.weight = w;
+    o.prior = priors_ ? priors_->find(in.detections[i].label.c_str()) : nullptr;
+    bool conf = false;
+    if (table_.observe(lm_id, frame_, in.t_ns, p_, &conf) == Status::kOk && conf) out->confirmed.push_back(lm_id);
+    if (t.landmark_id >= 0 && t.landmark_id != lm_id) ++counters_.track_switches;
+    if (t.landmark_id == lm_id) ++counters_.track_kept;
+    t.landmark_id = lm_id;
+    table_.link_track(lm_id, t.id);
+    ++counters_.matched;
+  };
+  auto try_new = [&](std::size_t i) {
+    DetectionOutcome& o = out->detections[i];
+    Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
+    if (t.hits < p_.sort_min_hits) {
+      ignore(&o, IgnoreReason::kTentativeTrack);
+      return;
+    }
+    make_landmark(in, i, up, &t, &o);
+  };
+
+  if (p_.oracle_association) {
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!valid_[i]) continue;
+      const std::int32_t inst = in.detections[i].instance;
+      if (inst < 0) {
+        ignore(&out->detections[i], IgnoreReason::kNoInstance);
+        continue;
+      }
+      std::int32_t lm = -1;
+      for (const InstanceLink& l : instances_)
+        if (l.instance == inst) lm = l.landmark;
+      if (lm >= 0 && table_.find(lm)) {
+        match(i, lm, 1.0);
+        continue;
+      }
+      // New landmark for this instance (the tentative-track rule does not apply: identity is known).
+      DetectionOutcome& o = out->detections[i];
+      Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
+      if (make_landmark(in, i, up, &t, &o)) {
+        LandmarkMeta* m = table_.find(o.landmark_id);
+        if (m) m->instance = inst;
+        bool replaced = false;
+        for (InstanceLink& l : instances_)
+          if (l.instance == inst) {
+            l.landmark = o.landmark_id;
+            replaced = true;
+          }
+        if (!replaced) instances_.push_back(InstanceLink{inst, o.landmark_id});
+      }
+    }
+  } else {
+    for (std::size_t i = 0; i < n; ++i) {
+      AssocDetection& a = adets_[i];
+      a.valid = valid_[i];
+      a.box = boxes_[i];
+      a.label = labels_[i];
+      a.has_centroid = valid_[i] && out->detections[i].centroid_source == CentroidSource::kDepth;
+      a.centroid_w = out->detections[i].centroid_w;
+      a.track_landmark = valid_[i] ? tracks[static_cast<std::size_t>(det_track_[i])].landmark_id : -1;
+    }
+    const Status s = assoc_.associate(adets_.data(), n, map, in.T_w_c, K_, p_, ares_.data());
+    if (s != Status::kOk)
+      for (std::size_t i = 0; i < n; ++i) ares_[i] = AssocResult{};
+    // Landmarks taken this frame (by id) to keep track fall-backs unique.
+    const std::size_t mcount = map.landmarks ? (map.count < cap::kMaxLandmarks ? map.count : cap::kMaxLandmarks) : 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!valid_[i] || ares_[i].map_index < 0) continue;
+      match(i, map.landmarks[static_cast<std::size_t>(ares_[i].map_index)].id, ares_[i].weight);
+    }
+    for (std::size_t i = 0; i < n; ++i) {
+      if (!valid_[i] || ares_[i].map_index >= 0) continue;
+      // The track's landmark is not in the map yet (created, not yet in the
+      // solver): keep it unless another detection took it this frame.
+      const std::int32_t L = tracks[static_cast<std::size_t>(det_track_[i])].landmark_id;
+      if (L >= 0 && table_.find(L)) {
+        bool in_map = false;
+        for (std::size_t j = 0; j < mcount; ++j) in_map = in_map || map.landmarks[j].id == L;
+        bool taken = false;
+        for (std::size_t k = 0; k < n; ++k)
+          taken = taken || (k != i && out->detections[k].action != DetectionAction::kIgnored &&
+                            out->detections[k].landmark_id == L);
+        if (!in_map && !taken) {
+          match(i, L, 0.0);
+          continue;
+        }
+      }
+      try_new(i);
+    }
+  }
+
+  // 6. Life cycle.
+  table_.prune(frame_, p_, &out->pruned);
+  for (std::int32_t id : out->pruned) {
+    for (Track& t : tracks)
+      if (t.landmark_id == id) t.landmark_id = -1;
+    for (std::size_t k = instances_.size(); k-- > 0;)
+      if (instances_[k].landmark == id) instances_.erase(k);
+  }
+  // Oracle identities are ground truth: never merged.
+  if (!p_.oracle_association) table_.merge(map, p_, &out->merged);
+  for (const LandmarkMerge& mg : out->merged) {
+    for (Track& t : tracks)
+      if (t.landmark_id == mg.removed) t.landmark_id = mg.kept;
+    for (InstanceLink& l : instances_)
+      if (l.landmark == mg.removed) l.landmark = mg.kept;
+  }
+  counters_.landmarks = table_.events();
+  counters_.sort = sort_.counters();
+  out->counters = counters_;
+  return Status::kOk;
+}
+
+}  // namespace objslam

@@ -1,0 +1,101 @@
+// Landmark life cycle: confirmation, pruning, merging duplicates, counters, capacity.
+#include <catch2/catch.hpp>
+
+#include <memory>
+
+#include "objslam/core/frontend/landmarks.hpp"
+
+using namespace objslam;
+
+TEST_CASE("landmarks are confirmed after N observations and pruned when stale") {
+  auto t = std::make_unique<LandmarkTable>();
+  FrontendParams p;
+  p.confirm_observations = 3;
+  p.prune_unconfirmed_after_frames = 10;
+  std::int32_t a = -1, b = -1;
+  REQUIRE(t->create(Label("chair"), 1, 100, &a) == Status::kOk);
+  REQUIRE(t->create(Label("cup"), 1, 100, &b) == Status::kOk);
+  REQUIRE(a != b);
+  bool conf = false;
+  for (std::uint32_t f = 1; f <= 3; ++f) {
+    REQUIRE(t->observe(a, f, 100 * f, p, &conf) == Status::kOk);
+    REQUIRE(conf == (f == 3));
+  }
+  REQUIRE(t->find(a)->confirmed);
+  REQUIRE(t->observe(b, 1, 100, p, &conf) == Status::kOk);
+  REQUIRE_FALSE(t->find(b)->confirmed);
+  REQUIRE(t->observe(99, 1, 0, p) == Status::kNotFound);
+  StaticVector<std::int32_t, cap::kMaxLandmarks> pruned;
+  t->prune(11, p, &pruned);
+  REQUIRE(pruned.empty());
+  t->prune(12, p, &pruned);
+  REQUIRE(pruned.size() == 1);
+  REQUIRE(pruned[0] == b);
+  REQUIRE(t->find(b) == nullptr);
+  t->prune(500, p, &pruned);  // confirmed ones stay
+  REQUIRE(t->find(a) != nullptr);
+  REQUIRE(t->events().created == 2);
+  REQUIRE(t->events().confirmed == 1);
+  REQUIRE(t->events().pruned == 1);
+}
+
+TEST_CASE("duplicate landmarks are merged after converging together") {
+  auto t = std::make_unique<LandmarkTable>();
+  FrontendParams p;
+  p.merge_consistent_frames = 3;
+  std::int32_t id[4];
+  const char* labels[4] = {"chair", "chair", "cup", "truck"};
+  for (int k = 0; k < 4; ++k) REQUIRE(t->create(Label(labels[k]), 0, 0, &id[k]) == Status::kOk);
+  for (int k = 0; k < 5; ++k) REQUIRE(t->observe(id[1], static_cast<std::uint32_t>(k), 0, p) == Status::kOk);
+  REQUIRE(t->observe(id[0], 0, 0, p) == Status::kOk);
+  t->link_track(id[0], 7);
+  MapLandmark m[4];
+  for (int k = 0; k < 4; ++k) {
+    m[k].id = id[k];
+    m[k].label.set(labels[k]);
+    m[k].q.s = Vec3(0.3, 0.3, 0.3);
+  }
+  m[0].q.t = Vec3(1, 1, 0);
+  m[1].q.t = Vec3(1.1, 1, 0);  // 0.1 m from 0, same class: duplicate
+  m[2].q.t = Vec3(1.0, 1.05, 0);  // a cup at the same place: not a duplicate (class)
+  m[2].q.s = Vec3(0.05, 0.05, 0.05);
+  m[3].q.t = Vec3(5, 5, 0);
+  const MapView mv{m, 4};
+  StaticVector<LandmarkMerge, cap::kMaxLandmarks> merges;
+  t->merge(mv, p, &merges);
+  t->merge(mv, p, &merges);
+  REQUIRE(merges.empty());
+  t->merge(mv, p, &merges);
+  REQUIRE(merges.size() == 1);
+  REQUIRE(merges[0].kept == id[1]);  // more observations
+  REQUIRE(merges[0].removed == id[0]);
+  REQUIRE(t->find(id[0]) == nullptr);
+  const LandmarkMeta* k = t->find(id[1]);
+  REQUIRE(k->observations == 6);
+  REQUIRE(k->tracks.size() == 1);
+  REQUIRE(k->tracks[0] == 7);
+  REQUIRE(t->find(id[2]) != nullptr);
+  REQUIRE(t->events().merged == 1);
+  // A pair that separates again restarts its streak.
+  merges.clear();
+  MapLandmark m2[2] = {m[1], m[3]};
+  m2[1].label.set("chair");
+  m2[1].q.t = Vec3(1.05, 1, 0);
+  REQUIRE(t->find(id[3]) != nullptr);
+  t->merge(MapView{m2, 2}, p, &merges);
+  m2[1].q.t = Vec3(3, 1, 0);
+  t->merge(MapView{m2, 2}, p, &merges);
+  m2[1].q.t = Vec3(1.05, 1, 0);
+  t->merge(MapView{m2, 2}, p, &merges);
+  t->merge(MapView{m2, 2}, p, &merges);
+  REQUIRE(merges.empty());  // labels chair vs truck in the table: not similar
+}
+
+TEST_CASE("landmark table capacity is a counted refusal") {
+  auto t = std::make_unique<LandmarkTable>();
+  std::int32_t id = -1;
+  for (std::size_t k = 0; k < cap::kMaxLandmarks; ++k) REQUIRE(t->create(Label("x"), 0, 0, &id) == Status::kOk);
+  REQUIRE(t->create(Label("x"), 0, 0, &id) == Status::kCapacityExceeded);
+  REQUIRE(t->events().refused == 1);
+  REQUIRE(t->size() == cap::kMaxLandmarks);
+}
