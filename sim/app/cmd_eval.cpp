@@ -22,7 +22,7 @@ void usage() {
       "  --gate M               max centroid distance of a match in metres (default 1.0)\n"
       "  --label-compat MODE    exact (default) | similar (synonym groups, docs/EVAL.md)\n"
       "  --align-map            move the map by the ATE alignment before matching\n"
-      "  --no-align-map         never (default: only if summary.json's trajectory_frame is not \"gt\")\n"
+      "  --no-align-map         never (default: align when summary.json's \"frame\" is not \"groundtruth\")\n"
       "  --max-dt S             timestamp association window in seconds (default 0.02)\n"
       "  --curves-csv FILE      1 - IoU over time of the matched objects (needs map_history.csv)\n"
       "  --curve-objects N      curves for the N most observed matches (default 5, 0: all)\n"

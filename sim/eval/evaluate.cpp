@@ -25,7 +25,8 @@ std::string join(const std::string& dir, const char* name) {
   return dir.back() == '/' ? dir + name : dir + "/" + name;
 }
 
-/// summary.json's "trajectory_frame" ("" when absent or unreadable).
+/// summary.json's "frame" (the runner's key) or "trajectory_frame"; "" when
+/// absent or unreadable.
 std::string summary_frame(const std::string& path, Diagnostics& diag) {
   std::ifstream in(path);
   if (!in) return "";
@@ -36,13 +37,21 @@ std::string summary_frame(const std::string& path, Diagnostics& diag) {
     diag.warning(path, 0, "not a JSON object; ignored");
     return "";
   }
-  auto it = j.find("trajectory_frame");
-  if (it == j.end()) return "";
-  if (!it->is_string()) {
-    diag.warning(path, 0, "'trajectory_frame' is not a string; ignored");
-    return "";
+  for (const char* key : {"frame", "trajectory_frame"}) {
+    auto it = j.find(key);
+    if (it == j.end()) continue;
+    if (!it->is_string()) {
+      diag.warning(path, 0, std::string("'") + key + "' is not a string; ignored");
+      return "";
+    }
+    return it->get<std::string>();
   }
-  return it->get<std::string>();
+  return "";
+}
+
+bool frame_is_gt(const std::string& f) {
+  const std::string n = normalize_label(f);
+  return n == "gt" || n == "groundtruth" || n == "ground truth";
 }
 
 void build_curves(const std::vector<EstObject>& history, const std::vector<GtObject>& gt, const EvalOptions& opt,
@@ -106,7 +115,7 @@ EvalResult evaluate(const std::string& run_dir, const std::string& dataset_dir, 
     align = true;
   } else if (opt.align_map == AlignMap::kAuto) {
     const std::string frame = summary_frame(join(run_dir, "summary.json"), diag);
-    align = !frame.empty() && frame != "gt";
+    align = !frame.empty() && !frame_is_gt(frame);
   }
   if (align && !r.ate.valid) {
     diag.warning(join(run_dir, "map.csv"), 0, "map alignment requested but there is no ATE alignment; map used as is");

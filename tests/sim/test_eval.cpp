@@ -357,6 +357,26 @@ TEST_CASE("a map in the odometry frame is aligned when summary.json says so", "[
     REQUIRE(std::fabs(r.iou3d_mean - 1.0) < 1e-6);
     REQUIRE(r.centroid_err_mean_m < 1e-6);
   }
+  SECTION("auto, the runner's key says the outputs are in the ground-truth frame") {
+    write(run + "/summary.json", "{\"frame\": \"groundtruth\"}\n");
+    Diagnostics diag;
+    const EvalResult r = evaluate(run, ds, EvalOptions{}, diag);
+    REQUIRE(r.ok);
+    REQUIRE(!r.map_aligned);
+    REQUIRE(r.tp == 0);
+  }
+  SECTION("--align-map forces it, --no-align-map forbids it") {
+    write(run + "/summary.json", "{\"frame\": \"odometry\"}\n");
+    EvalOptions o;
+    o.align_map = AlignMap::kNo;
+    Diagnostics diag;
+    REQUIRE(evaluate(run, ds, o, diag).tp == 0);
+    std::remove((run + "/summary.json").c_str());
+    o.align_map = AlignMap::kYes;
+    const EvalResult r = evaluate(run, ds, o, diag);
+    REQUIRE(r.map_aligned);
+    REQUIRE(r.tp == gt.size());
+  }
   SECTION("auto without summary.json: no alignment, nothing matches") {
     Diagnostics diag;
     const EvalResult r = evaluate(run, ds, EvalOptions{}, diag);

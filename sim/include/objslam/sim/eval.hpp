@@ -124,7 +124,8 @@ EstObject transformed(const EstObject& e, const Pose& T);
 // ---------------------------------------------------------------------------
 
 enum class AlignMap {
-  kAuto,  ///< align when OUT/summary.json has "trajectory_frame" other than "gt"
+  kAuto,  ///< align when OUT/summary.json's "frame" (or "trajectory_frame") is not
+          ///< "groundtruth"/"gt" (the runner writes "odometry" or "groundtruth")
   kYes,   ///< always move the map by the ATE alignment
   kNo,    ///< never
 };
