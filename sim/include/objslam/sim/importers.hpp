@@ -84,3 +84,14 @@ struct JsonValue {
 bool parse_json(const std::string& text, JsonValue& out, std::string& err);
 
 }  // namespace objslam::sim
+
+namespace objslam::sim {
+
+/// `objslam import KIND INPUT [-o detections.csv] [--names FILE]
+///  [--image-size WxH] [--camera fr1|fr2|fr3|FILE] [--rgb-list rgb.txt]
+///  [--min-score S] [--strict]` (argv[0] == "import"). Diagnostics go to
+/// stderr, a one-line summary to stdout. Returns 0 on success, 1 on errors
+/// (or warnings with --strict; nothing is written then), 2 on usage errors.
+int run_import_command(int argc, char** argv);
+
+}  // namespace objslam::sim
