@@ -1,0 +1,386 @@
+// Frontend::process on generated sequences: known quadrics projected from a
+// moving camera (seeded box noise, missed detections, ray-cast depth with a
+// floor), counting identity switches; oracle mode; monocular mode; and a
+// no-heap check of process() over a few hundred frames (counting operator new
+// in this TU + EIGEN_RUNTIME_NO_MALLOC).
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <catch2/catch.hpp>
+
+#include <Eigen/Geometry>
+#include <atomic>
+#include <cmath>
+#include <cstdlib>
+#include <map>
+#include <memory>
+#include <new>
+#include <random>
+#include <set>
+#include <vector>
+
+#include "objslam/core/frontend/frontend.hpp"
+#include "objslam/core/frontend/priors.hpp"
+#include "objslam/core/geometry/box.hpp"
+
+// ---- allocation counting (this TU replaces the global operator new) --------
+static std::atomic<long> g_allocs{0};
+static std::atomic<bool> g_count{false};
+void* operator new(std::size_t n) {
+  if (g_count.load()) ++g_allocs;
+  void* p = std::malloc(n ? n : 1);
+  if (!p) std::abort();
+  return p;
+}
+void* operator new[](std::size_t n) { return operator new(n); }
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete[](void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+
+using namespace objslam;
+
+namespace {
+
+struct Object {
+  Quadric q;
+  const char* label;
+};
+
+Intrinsics intr() {
+  Intrinsics K;
+  K.fx = K.fy = 280;
+  K.cx = 159.5;
+  K.cy = 119.5;
+  K.width = 320;
+  K.height = 240;
+  return K;
+}
+
+Pose look_at(const Vec3& c, const Vec3& target) {
+  Pose T;
+  const Vec3 z = (target - c).normalized();
+  const Vec3 x = z.cross(Vec3(0, 0, 1)).normalized();
+  const Vec3 y = z.cross(x);
+  T.R.col(0) = x;
+  T.R.col(1) = y;
+  T.R.col(2) = z;
+  T.t = c;
+  return T;
+}
+
+Quadric quad(double x, double y, double z, double sx, double sy, double sz, double yaw) {
+  Quadric q;
+  q.R = so3::Exp(Vec3(0, 0, yaw));
+  q.t = Vec3(x, y, z);
+  q.s = Vec3(sx, sy, sz);
+  return q;
+}
+
+// The scene and its generator; every buffer is allocated in the constructor.
+struct Sequence {
+  Intrinsics K = intr();
+  std::vector<Object> objects;
+  std::vector<float> depth;
+  std::mt19937 rng;
+  int frames;
+  bool with_depth;
+  double miss_rate;
+
+  Sequence(std::uint32_t seed, int n_frames, bool depth_on, double miss)
+      : rng(seed), frames(n_frames), with_depth(depth_on), miss_rate(miss) {
+    objects.push_back({quad(0.8, 0.5, 0.45, 0.25, 0.25, 0.45, 0.3), "chair"});
+    objects.push_back({quad(-0.6, 0.9, 0.45, 0.25, 0.25, 0.45, -0.2), "chair"});
+    objects.push_back({quad(0.1, -0.5, 0.12, 0.05, 0.05, 0.12, 0.0), "bottle"});
+    objects.push_back({quad(-0.8, -0.7, 0.8, 0.4, 0.1, 0.3, 0.8), "tv"});
+    objects.push_back({quad(0.2, 1.5, 0.35, 0.2, 0.2, 0.35, 0.0), "potted plant"});
+    depth.assign(static_cast<std::size_t>(K.width * K.height), 0.0f);
+  }
+
+  Pose pose(int f) const {
+    const double a = 0.01 * f;  // ~0.57 degrees per frame
+    return look_at(Vec3(3.5 * std::cos(a), 3.5 * std::sin(a), 1.3), Vec3(0, 0, 0.4));
+  }
+
+  void render(const Pose& T) {
+    for (int v = 0; v < K.height; ++v)
+      for (int u = 0; u < K.width; ++u) {
+        const Vec3 rw = T.R * Vec3((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        double best = 1e9;
+        if (rw.z() < -1e-9) best = -T.t.z() / rw.z();  // floor z = 0
+        for (const Object& o : objects) {
+          const Vec3 oo = (o.q.R.transpose() * (T.t - o.q.t)).cwiseQuotient(o.q.s);
+          const Vec3 dd = (o.q.R.transpose() * rw).cwiseQuotient(o.q.s);
+          const double a = dd.squaredNorm(), b = 2 * oo.dot(dd), c = oo.squaredNorm() - 1;
+          const double disc = b * b - 4 * a * c;
+          if (disc < 0) continue;
+          const double l = (-b - std::sqrt(disc)) / (2 * a);
+          if (l > 0 && l < best) best = l;
+        }
+        depth[static_cast<std::size_t>(v * K.width + u)] =
+            best < 20 ? static_cast<float>(best) : std::numeric_limits<float>::quiet_NaN();
+      }
+  }
+
+  /// Fills in (no heap); obj[i] = ground-truth object of detection i.
+  void frame(int f, FrameInput* in, int* obj) {
+    std::normal_distribution<double> g(0.0, 1.5);
+    std::uniform_real_distribution<double> u01(0, 1);
+    const Pose T = pose(f);
+    in->t_ns = static_cast<std::int64_t>(f) * 33333333;
+    in->T_w_c = T;
+    in->detections.clear();
+    in->up_valid = false;
+    for (std::size_t k = 0; k < objects.size(); ++k) {
+      Box b;
+      if (predict_box(T, objects[k].q, K, &b) != Status::kOk) continue;
+      const double r = u01(rng);
+      if (r < miss_rate) continue;
+      Detection* d = in->detections.emplace_back();
+      d->box = b + Box(g(rng), g(rng), g(rng), g(rng));
+      d->label.set(objects[k].label);
+      d->score = 0.9;
+      d->instance = static_cast<std::int32_t>(k);
+      obj[in->detections.size() - 1] = static_cast<int>(k);
+    }
+    if (with_depth) {
+      render(T);
+      in->depth.kind = DepthView::Kind::kMetresF32;
+      in->depth.data = depth.data();
+      in->depth.width = K.width;
+      in->depth.height = K.height;
+      in->depth.stride_bytes = static_cast<std::size_t>(K.width) * sizeof(float);
+    } else {
+      in->depth = DepthView{};
+    }
+  }
+};
+
+// A stand-in for the solver: keeps each landmark's initial quadric.
+struct FakeMap {
+  std::array<MapLandmark, cap::kMaxLandmarks> lm{};
+  std::size_t n = 0;
+  void apply(const FrameInput& in, const FrontendOutput& out) {
+    for (std::size_t i = 0; i < out.detections.size(); ++i) {
+      const DetectionOutcome& o = out.detections[i];
+      if (o.action != DetectionAction::kNewLandmark || n == lm.size()) continue;
+      lm[n].id = o.landmark_id;
+      lm[n].q = o.init;
+      lm[n].label = in.detections[i].label;
+      ++n;
+    }
+    // Like the solver's centroid factor: matched landmarks move towards the
+    // measured centroid (depth or triangulated) when there is one.
+    for (const DetectionOutcome& o : out.detections) {
+      if (o.action != DetectionAction::kMatched || o.centroid_source == CentroidSource::kNone) continue;
+      for (std::size_t k = 0; k < n; ++k)
+        if (lm[k].id == o.landmark_id) lm[k].q.t += 0.3 * (o.centroid_w - lm[k].q.t);
+    }
+    for (std::int32_t id : out.pruned) remove(id);
+    for (const LandmarkMerge& m : out.merged) remove(m.removed);
+  }
+  void remove(std::int32_t id) {
+    for (std::size_t k = 0; k < n; ++k)
+      if (lm[k].id == id) {
+        lm[k] = lm[n - 1];
+        --n;
+        return;
+      }
+  }
+  MapView view() const { return MapView{lm.data(), n}; }
+};
+
+struct Stats {
+  int switches = 0, impure = 0, new_landmarks = 0, matched = 0, objects_seen = 0;
+};
+
+Stats run(Sequence* seq, const FrontendParams& p, const PriorsTable* priors, Frontend* fe, FrameInput* in,
+          FrontendOutput* out, FakeMap* map) {
+  REQUIRE(fe->init(p, priors, seq->K) == Status::kOk);
+  std::map<int, std::int32_t> obj_lm;
+  std::map<std::int32_t, std::int32_t> merged_into;
+  std::map<std::int32_t, std::set<int>> lm_objs;
+  auto resolve = [&](std::int32_t id) {
+    while (merged_into.count(id)) id = merged_into[id];
+    return id;
+  };
+  Stats s;
+  int obj[cap::kMaxDetections];
+  for (int f = 0; f < seq->frames; ++f) {
+    seq->frame(f, in, obj);
+    REQUIRE(fe->process(*in, map->view(), out) == Status::kOk);
+    REQUIRE(out->detections.size() == in->detections.size());
+    for (const LandmarkMerge& m : out->merged) merged_into[m.removed] = m.kept;
+    for (std::size_t i = 0; i < out->detections.size(); ++i) {
+      const DetectionOutcome& o = out->detections[i];
+      if (o.action == DetectionAction::kIgnored) continue;
+      REQUIRE(o.landmark_id >= 0);
+      if (o.action == DetectionAction::kNewLandmark) {
+        ++s.new_landmarks;
+        REQUIRE(o.init.valid());
+      } else {
+        ++s.matched;
+      }
+      const std::int32_t L = resolve(o.landmark_id);
+      auto it = obj_lm.find(obj[i]);
+      if (it == obj_lm.end()) {
+        obj_lm[obj[i]] = L;
+      } else if (resolve(it->second) != L) {
+        ++s.switches;
+        it->second = L;
+      }
+      lm_objs[L].insert(obj[i]);
+    }
+    map->apply(*in, *out);
+  }
+  for (auto& kv : lm_objs)
+    if (kv.second.size() > 1) ++s.impure;
+  s.objects_seen = static_cast<int>(obj_lm.size());
+  return s;
+}
+
+struct Rig {
+  std::unique_ptr<Frontend> fe = std::make_unique<Frontend>();
+  std::unique_ptr<FrameInput> in = std::make_unique<FrameInput>();
+  std::unique_ptr<FrontendOutput> out = std::make_unique<FrontendOutput>();
+  std::unique_ptr<FakeMap> map = std::make_unique<FakeMap>();
+};
+
+}  // namespace
+
+TEST_CASE("RGB-D sequence: few identity switches, one landmark per object, floor gravity") {
+  Sequence seq(17, 200, true, 0.15);
+  Rig r;
+  FrontendParams p;
+  const Stats s = run(&seq, p, &PriorsTable::builtin_coco80(), r.fe.get(), r.in.get(), r.out.get(), r.map.get());
+  INFO("switches " << s.switches << " impure " << s.impure << " new " << s.new_landmarks << " matched "
+                   << s.matched);
+  REQUIRE(s.objects_seen == 5);
+  REQUIRE(s.switches <= 2);
+  REQUIRE(s.impure == 0);
+  REQUIRE(s.new_landmarks <= 7);
+  REQUIRE(s.matched > 600);
+  const FrontendCounters& c = r.fe->counters();
+  REQUIRE(c.init_depth == static_cast<std::uint64_t>(s.new_landmarks));
+  REQUIRE(c.floor_fits >= 1);
+  REQUIRE(r.out->gravity_source == GravitySource::kFloorPlane);
+  REQUIRE(std::acos(std::fmin(1.0, r.out->up_w.dot(Vec3(0, 0, 1)))) < 2.0 * M_PI / 180.0);
+  // Every matched or new detection got its class prior from the table (all are COCO classes).
+  for (const DetectionOutcome& o : r.out->detections)
+    if (o.action != DetectionAction::kIgnored) REQUIRE(o.prior != nullptr);
+  REQUIRE(c.landmarks.confirmed >= 5);
+}
+
+TEST_CASE("the same sequence with a broken associator fails the identity check") {
+  // Guard that the switch counting can fail: an associator that never matches.
+  Sequence seq(17, 200, true, 0.15);
+  Rig r;
+  FrontendParams p;
+  p.assoc_min_weight = 100.0;  // the LSAP never matches a landmark ...
+  p.sort_iou_gate = 0.99;      // ... and tracks break every frame
+  p.sort_min_hits = 1;
+  p.merge_dist_ratio = 0.0;
+  const Stats s = run(&seq, p, nullptr, r.fe.get(), r.in.get(), r.out.get(), r.map.get());
+  INFO("switches " << s.switches << " impure " << s.impure);
+  REQUIRE((s.switches > 2 || s.impure > 0));
+}
+
+TEST_CASE("oracle association maps instances to landmarks") {
+  Sequence seq(5, 120, true, 0.2);
+  Rig r;
+  FrontendParams p;
+  p.oracle_association = true;
+  const Stats s = run(&seq, p, &PriorsTable::builtin_coco80(), r.fe.get(), r.in.get(), r.out.get(), r.map.get());
+  REQUIRE(s.switches == 0);
+  REQUIRE(s.impure == 0);
+  REQUIRE(s.new_landmarks == 5);
+  for (std::size_t k = 0; k < r.fe->landmarks().size(); ++k) REQUIRE(r.fe->landmarks()[k].instance >= 0);
+}
+
+TEST_CASE("monocular sequence: class-prior initialisation and triangulation") {
+  Sequence seq(9, 200, false, 0.1);
+  Rig r;
+  FrontendParams p;
+  p.user_up_w[0] = 0;
+  p.user_up_w[1] = 0;
+  p.user_up_w[2] = 1;
+  const Stats s = run(&seq, p, &PriorsTable::builtin_coco80(), r.fe.get(), r.in.get(), r.out.get(), r.map.get());
+  INFO("switches " << s.switches << " impure " << s.impure << " new " << s.new_landmarks);
+  const FrontendCounters& c = r.fe->counters();
+  REQUIRE(s.objects_seen == 5);
+  REQUIRE(s.impure == 0);
+  REQUIRE(s.switches <= 3);
+  REQUIRE(c.init_depth == 0);
+  REQUIRE(c.init_prior + c.init_triangulated + c.init_default_size == static_cast<std::uint64_t>(s.new_landmarks));
+  REQUIRE(c.triangulations > 0);
+  REQUIRE(r.out->gravity_source == GravitySource::kUser);
+  // Without priors: measurement-only sizes, counted.
+  Sequence seq2(9, 30, false, 0.0);
+  Rig r2;
+  const Stats s2 = run(&seq2, p, nullptr, r2.fe.get(), r2.in.get(), r2.out.get(), r2.map.get());
+  REQUIRE(s2.new_landmarks >= 4);
+  REQUIRE(r2.fe->counters().no_prior == static_cast<std::uint64_t>(s2.new_landmarks));
+}
+
+TEST_CASE("ignored detections carry reasons") {
+  Rig r;
+  FrontendParams p;
+  REQUIRE(r.fe->init(p, nullptr, intr()) == Status::kOk);
+  FrameInput& in = *r.in;
+  in.detections.clear();
+  Detection d;
+  d.label.set("cup");
+  d.score = 0.9;
+  d.box = Box(100, 100, 101, 150);  // too thin
+  in.detections.push_back(d);
+  d.box = Box(100, 100, 150, 150);
+  d.score = 0.05;                   // low score
+  in.detections.push_back(d);
+  d.score = 0.9;
+  d.box = Box(0, 100, 50, 150);     // border (and tentative on the first frame)
+  in.detections.push_back(d);
+  d.box = Box(100, 100, NAN, 150);
+  in.detections.push_back(d);
+  FakeMap m;
+  REQUIRE(r.fe->process(in, m.view(), r.out.get()) == Status::kOk);
+  REQUIRE(r.out->detections[0].reason == IgnoreReason::kInvalidBox);
+  REQUIRE(r.out->detections[1].reason == IgnoreReason::kLowScore);
+  REQUIRE(r.out->detections[2].reason == IgnoreReason::kTentativeTrack);
+  REQUIRE(r.out->detections[3].reason == IgnoreReason::kInvalidBox);
+  REQUIRE(r.fe->process(in, m.view(), r.out.get()) == Status::kOk);
+  REQUIRE(r.out->detections[2].reason == IgnoreReason::kBorder);
+  for (const DetectionOutcome& o : r.out->detections) REQUIRE(o.action == DetectionAction::kIgnored);
+  REQUIRE(r.fe->counters().ignored == 8);
+}
+
+TEST_CASE("Frontend::process does not allocate") {
+  Sequence seq(23, 300, true, 0.15);
+  Rig r;
+  FrontendParams p;
+  const PriorsTable* priors = &PriorsTable::builtin_coco80();  // parsed before counting
+  REQUIRE(r.fe->init(p, priors, seq.K) == Status::kOk);
+  int obj[cap::kMaxDetections];
+  long allocs = 0;
+  std::size_t total_new = 0;
+  for (int f = 0; f < seq.frames; ++f) {
+    seq.frame(f, r.in.get(), obj);
+    g_allocs = 0;
+    g_count = true;
+    Eigen::internal::set_is_malloc_allowed(false);
+    const Status st = r.fe->process(*r.in, r.map->view(), r.out.get());
+    Eigen::internal::set_is_malloc_allowed(true);
+    g_count = false;
+    allocs += g_allocs.load();
+    REQUIRE(st == Status::kOk);
+    r.map->apply(*r.in, *r.out);
+    for (const DetectionOutcome& o : r.out->detections)
+      if (o.action == DetectionAction::kNewLandmark) ++total_new;
+  }
+  REQUIRE(total_new >= 5);
+  REQUIRE(allocs == 0);
+  // The counter works: an allocation while counting is seen.
+  g_allocs = 0;
+  g_count = true;
+  auto* v = new std::vector<int>(10);
+  g_count = false;
+  REQUIRE(g_allocs.load() >= 1);
+  delete v;
+}
