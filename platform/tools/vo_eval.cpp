@@ -1,0 +1,125 @@
+// objslam-vo-eval: runs the RGB-D visual odometry over a TUM-format RGB-D
+// sequence and prints the ATE RMSE (Horn alignment, TUM semantics) against
+// its groundtruth.txt.
+//   objslam-vo-eval --data DIR [--mode icp+pnp|pnp+icp|pnp|icp] [--out est.txt]
+//                   [--intrinsics fx,fy,cx,cy] [--depth-scale 5000]
+// Exit status: 0 on success, 1 on bad input or too few evaluated frames.
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+
+#include "objslam/platform/rgbd_odometry.hpp"
+#include "objslam/platform/trajectory_eval.hpp"
+
+using namespace objslam;
+using namespace objslam::platform;
+
+namespace {
+int usage() {
+  std::fprintf(stderr,
+               "usage: objslam-vo-eval --data DIR [--mode icp+pnp|pnp+icp|pnp|icp] [--out est.txt]\n"
+               "                       [--intrinsics fx,fy,cx,cy] [--depth-scale units_per_metre]\n"
+               "                       [--kf metres,degrees] [--icp levels,iterations,depth_diff_m]\n"
+               "defaults: TUM fr3 intrinsics 535.4,539.2,320.1,247.6, depth scale 5000\n");
+  return 1;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string data, out_path, mode = "icp+pnp";
+  double kf_t = -1, kf_r = -1, ddiff = -1;
+  int levels = -1, iters = -1;
+  double fx = 535.4, fy = 539.2, cx = 320.1, cy = 247.6, depth_scale = 5000.0;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    const bool has = i + 1 < argc;
+    if (a == "--data" && has) data = argv[++i];
+    else if (a == "--out" && has) out_path = argv[++i];
+    else if (a == "--mode" && has) mode = argv[++i];
+    else if (a == "--kf" && has) {
+      if (std::sscanf(argv[++i], "%lf,%lf", &kf_t, &kf_r) != 2) return usage();
+    } else if (a == "--icp" && has) {
+      if (std::sscanf(argv[++i], "%d,%d,%lf", &levels, &iters, &ddiff) != 3) return usage();
+    } else if (a == "--depth-scale" && has) depth_scale = std::atof(argv[++i]);
+    else if (a == "--intrinsics" && has) {
+      if (std::sscanf(argv[++i], "%lf,%lf,%lf,%lf", &fx, &fy, &cx, &cy) != 4) return usage();
+    } else return usage();
+  }
+  if (data.empty() || depth_scale <= 0) return usage();
+  RgbdOdometryOptions opt;
+  if (mode == "pnp") opt.mode = RgbdOdometryOptions::Mode::kPnpOnly;
+  else if (mode == "icp") opt.mode = RgbdOdometryOptions::Mode::kIcpOnly;
+  else if (mode == "pnp+icp") opt.mode = RgbdOdometryOptions::Mode::kPnpThenIcp;
+  else if (mode != "icp+pnp") return usage();
+  if (kf_t >= 0) opt.keyframe_translation_m = kf_t;
+  if (kf_r >= 0) opt.keyframe_rotation_deg = kf_r;
+  if (levels > 0) opt.icp_levels = levels;
+  if (iters > 0) opt.icp_iterations = iters;
+  if (ddiff > 0) opt.icp_max_depth_diff_m = ddiff;
+
+  std::string err;
+  std::vector<AssociatedFrame> frames;
+  std::vector<StampedPose> gt;
+  if (!read_tum_associations(data + "/associate.txt", frames, &err) ||
+      !read_tum_trajectory(data + "/groundtruth.txt", gt, &err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return 1;
+  }
+  RgbdOdometry vo(opt);
+  std::vector<StampedPose> est;
+  double ms_total = 0;
+  std::size_t valid = 0;
+  for (std::size_t k = 0; k < frames.size(); ++k) {
+    const auto& f = frames[k];
+    cv::Mat bgr = cv::imread(data + "/" + f.rgb, cv::IMREAD_COLOR);
+    cv::Mat dep = cv::imread(data + "/" + f.depth, cv::IMREAD_UNCHANGED);
+    if (bgr.empty() || dep.empty() || dep.type() != CV_16UC1) {
+      std::fprintf(stderr, "%s/associate.txt:%zu: cannot read %s or %s (16-bit depth)\n", data.c_str(), k + 1,
+                   f.rgb.c_str(), f.depth.c_str());
+      return 1;
+    }
+    hal::RgbdFrame fr;
+    fr.t_ns = static_cast<std::int64_t>(f.t_rgb * 1e9);
+    fr.sequence = k;
+    fr.colour.format = hal::ColourView::Format::kBGR8;
+    fr.colour.data = bgr.data;
+    fr.colour.width = bgr.cols;
+    fr.colour.height = bgr.rows;
+    fr.colour.stride_bytes = bgr.step;
+    fr.depth.kind = DepthView::Kind::kRawU16;
+    fr.depth.data = dep.data;
+    fr.depth.width = dep.cols;
+    fr.depth.height = dep.rows;
+    fr.depth.stride_bytes = dep.step;
+    fr.depth.metres_per_unit = 1.0 / depth_scale;
+    fr.intrinsics = {fx, fy, cx, cy, bgr.cols, bgr.rows};
+    hal::OdometryMeasurement m;
+    const auto t0 = std::chrono::steady_clock::now();
+    vo.update(fr, m);
+    ms_total += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+    if (m.valid) ++valid;
+    est.push_back({f.t_rgb, m.pose});  // lost frames keep their predicted pose (TUM: every frame counts)
+  }
+  if (!out_path.empty() && !write_tum_trajectory(out_path, est, true, &err)) {
+    std::fprintf(stderr, "%s\n", err.c_str());
+    return 1;
+  }
+  AteResult ate;
+  if (!compute_ate(gt, est, ate)) {
+    std::fprintf(stderr, "fewer than 3 estimated frames associate with the ground truth\n");
+    return 1;
+  }
+  const auto& s = vo.stats();
+  std::printf("frames %zu  valid %zu  lost %llu  keyframes %llu  icp %llu  pnp-only %llu\n", frames.size(), valid,
+              static_cast<unsigned long long>(s.lost), static_cast<unsigned long long>(s.keyframes),
+              static_cast<unsigned long long>(s.icp_used), static_cast<unsigned long long>(s.pnp_used));
+  std::printf("ATE RMSE %.4f m  mean %.4f  median %.4f  max %.4f  (%zu pairs, mode %s)\n", ate.rmse, ate.mean,
+              ate.median, ate.max, ate.pairs, mode.c_str());
+  std::printf("time per frame %.1f ms\n", frames.empty() ? 0.0 : ms_total / static_cast<double>(frames.size()));
+  return 0;
+}
