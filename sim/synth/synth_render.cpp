@@ -211,7 +211,7 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
   const std::size_t N = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
   out->width = W;
   out->height = H;
-  out->depth.assign(N, 0.0f);
+  out->depth.assign(N, 0.0);
   out->instance.assign(N, -1);
   const std::size_t no = scene.objects.size();
   out->visible_pixels.assign(no, 0);
@@ -289,7 +289,7 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
     for (int u = 0; u < W; ++u) {
       const std::size_t idx = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
       const double t = zbuf[idx] < kFar ? zbuf[idx] : 0.0;
-      out->depth[idx] = static_cast<float>(t);
+      out->depth[idx] = t;
       const int i = id[idx];
       if (i >= 0) {
         out->instance[idx] = static_cast<std::int16_t>(i);
@@ -384,10 +384,12 @@ std::vector<SynthDetection> detect(const Scene& scene, const Frame& frame, Rng* 
     d.box(1) += sy * nz[1];
     d.box(2) += sx * nz[2];
     d.box(3) += sy * nz[3];
-    d.box(0) = std::max(-0.5, std::min(d.box(0), W - 1.5));
-    d.box(1) = std::max(-0.5, std::min(d.box(1), H - 1.5));
-    d.box(2) = std::min(W - 0.5, std::max(d.box(2), d.box(0) + 1.0));
-    d.box(3) = std::min(H - 0.5, std::max(d.box(3), d.box(1) + 1.0));
+    // Reported boxes stay inside [0, W-1] x [0, H-1] (readers reject
+    // negative coordinates) and at least 1 px wide.
+    d.box(0) = std::max(0.0, std::min(d.box(0), W - 2.0));
+    d.box(1) = std::max(0.0, std::min(d.box(1), H - 2.0));
+    d.box(2) = std::min(W - 1.0, std::max(d.box(2), d.box(0) + 1.0));
+    d.box(3) = std::min(H - 1.0, std::max(d.box(3), d.box(1) + 1.0));
     const double size_f = std::min(1.0, vis_px / (8 * min_px));
     d.score = 0.35 + 0.6 * vis * (0.5 + 0.5 * size_f) + 0.05 * nz[4];
     if (u_conf < s.det_confusion) {
@@ -410,7 +412,7 @@ std::vector<SynthDetection> detect(const Scene& scene, const Frame& frame, Rng* 
     SynthDetection d;
     d.label = classes[static_cast<std::size_t>(li)].label;
     const double bw = W * (0.05 + 0.25 * wu), bh = H * (0.05 + 0.25 * hu);
-    const double x0 = -0.5 + cxu * (W - bw), y0 = -0.5 + cyu * (H - bh);
+    const double x0 = cxu * (W - 1.0 - bw), y0 = cyu * (H - 1.0 - bh);
     d.box = Box(x0, y0, x0 + bw, y0 + bh);
     d.score = 0.3 + 0.3 * su;
     d.instance = -1;

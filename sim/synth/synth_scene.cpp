@@ -8,6 +8,7 @@
 #include <sstream>
 #include <Eigen/Geometry>
 
+#include "objslam/core/frontend/priors.hpp"
 #include "objslam/sim/synth.hpp"
 
 namespace objslam::sim::synth {
@@ -138,19 +139,31 @@ std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream) {
 // Classes
 // ---------------------------------------------------------------------------
 const std::vector<ClassInfo>& class_table() {
-  // Local table of typical sizes (full extents, metres) until the priors
-  // table (core/frontend/priors.hpp) is wired in. orientation follows the
-  // priors' code: 0 vertical, 1 horizontal, 2 uncertain.
-  static const std::vector<ClassInfo> t = {
-      {"chair", 0.55, 0.55, 0.90, 0, false},       {"couch", 1.90, 0.90, 0.85, 1, false},
-      {"bed", 2.00, 1.50, 0.60, 1, false},         {"dining table", 1.40, 0.80, 0.75, 1, false},
-      {"refrigerator", 0.70, 0.70, 1.80, 0, false}, {"suitcase", 0.45, 0.25, 0.65, 2, false},
-      {"potted plant", 0.35, 0.35, 0.60, 0, false}, {"tv", 0.60, 0.12, 0.45, 0, true},
-      {"laptop", 0.34, 0.25, 0.22, 1, true},       {"keyboard", 0.45, 0.15, 0.03, 1, true},
-      {"mouse", 0.10, 0.06, 0.04, 1, true},        {"cup", 0.08, 0.08, 0.10, 0, true},
-      {"bottle", 0.07, 0.07, 0.25, 0, true},       {"book", 0.22, 0.16, 0.04, 1, true},
-      {"teddy bear", 0.30, 0.25, 0.35, 2, true},   {"cell phone", 0.14, 0.07, 0.01, 1, true},
-  };
+  // The classes the generator places, where they go, and fallback sizes
+  // (full extents, metres; orientation as the priors' code: 0 vertical,
+  // 1 horizontal, 2 uncertain). Sizes and orientation codes are replaced by
+  // the shipped COCO-80 priors table (core/frontend/priors.hpp) for every
+  // class it has, so generated sizes are "around the class priors".
+  static const std::vector<ClassInfo> t = [] {
+    std::vector<ClassInfo> v = {
+        {"chair", 0.55, 0.55, 0.90, 0, false},       {"couch", 1.90, 0.90, 0.85, 1, false},
+        {"bed", 2.00, 1.50, 0.60, 1, false},         {"dining table", 1.40, 0.80, 0.75, 1, false},
+        {"refrigerator", 0.70, 0.70, 1.80, 0, false}, {"suitcase", 0.45, 0.25, 0.65, 2, false},
+        {"potted plant", 0.35, 0.35, 0.60, 0, false}, {"tv", 0.60, 0.12, 0.45, 0, true},
+        {"laptop", 0.34, 0.25, 0.22, 1, true},       {"keyboard", 0.45, 0.15, 0.03, 1, true},
+        {"mouse", 0.10, 0.06, 0.04, 1, true},        {"cup", 0.08, 0.08, 0.10, 0, true},
+        {"bottle", 0.07, 0.07, 0.25, 0, true},       {"book", 0.22, 0.16, 0.04, 1, true},
+        {"teddy bear", 0.30, 0.25, 0.35, 2, true},   {"cell phone", 0.14, 0.07, 0.01, 1, true},
+    };
+    const PriorsTable& pt = PriorsTable::builtin_coco80();
+    for (auto& c : v) {
+      const ClassPrior* p = pt.find(c.label.c_str());
+      if (!p) continue;
+      c.length = p->length, c.width = p->width, c.height = p->height;
+      c.orientation = p->orientation;
+    }
+    return v;
+  }();
   return t;
 }
 
@@ -448,9 +461,15 @@ bool parse_scene_file(const std::string& path, SceneSpec* out, Diagnostics* diag
   const std::size_t errors_before = diag->errors();
   while (std::getline(f, line)) {
     ++ln;
-    const std::size_t hash = line.find('#');
-    // '#' starts a comment unless inside quotes (labels never contain '#').
-    if (hash != std::string::npos && line.find('"') == std::string::npos) line = line.substr(0, hash);
+    // '#' starts a comment unless inside "quotes".
+    bool quoted = false;
+    for (std::size_t i = 0; i < line.size(); ++i) {
+      if (line[i] == '"') quoted = !quoted;
+      if (line[i] == '#' && !quoted) {
+        line.resize(i);
+        break;
+      }
+    }
     line = trim(line);
     if (line.empty()) continue;
     std::string err;
@@ -495,6 +514,13 @@ bool parse_scene_file(const std::string& path, SceneSpec* out, Diagnostics* diag
 // Layout
 // ---------------------------------------------------------------------------
 namespace {
+
+std::vector<std::size_t> shuffled(std::size_t n, Rng& rng) {
+  std::vector<std::size_t> v(n);
+  for (std::size_t k = 0; k < n; ++k) v[k] = k;
+  for (std::size_t k = n; k > 1; --k) std::swap(v[k - 1], v[static_cast<std::size_t>(rng.below(static_cast<int>(k)))]);
+  return v;
+}
 
 struct Placed {
   Vec3 c;
@@ -573,10 +599,15 @@ void layout(const SceneSpec& spec, const Vec3& room, Rng& rng, std::vector<Objec
   // Desk objects: on the desks' top faces, footprints disjoint.
   const auto& dc = spec.desk_classes.empty() ? kDeskClasses : spec.desk_classes;
   std::vector<std::vector<Placed>> on_desk(desks.size());
+  // Classes are taken in a shuffled round-robin (variety), a random one
+  // when the first choice does not fit.
+  const std::vector<std::size_t> dorder = shuffled(dc.size(), rng);
   for (int k = 0; k < spec.desk_objects && !desks.empty(); ++k) {
     bool placed = false;
     for (int tries = 0; tries < 6 && !placed; ++tries) {  // another class if this one does not fit
-      const ClassInfo* ci = find_class(dc[static_cast<std::size_t>(rng.below(static_cast<int>(dc.size())))]);
+      const std::size_t pick = tries == 0 ? dorder[static_cast<std::size_t>(k) % dorder.size()]
+                                          : static_cast<std::size_t>(rng.below(static_cast<int>(dc.size())));
+      const ClassInfo* ci = find_class(dc[pick]);
       const std::size_t di = static_cast<std::size_t>(rng.below(static_cast<int>(desks.size())));
       const Object& d = desks[di];
       Object o = sample_object(*ci, spec, rng, false);
@@ -602,8 +633,9 @@ void layout(const SceneSpec& spec, const Vec3& room, Rng& rng, std::vector<Objec
 
   // Floor objects: anywhere in the room away from the walls and each other.
   const auto& fc = spec.floor_classes.empty() ? kFloorClasses : spec.floor_classes;
+  const std::vector<std::size_t> forder = shuffled(fc.size(), rng);
   for (int k = 0; k < spec.floor_objects; ++k) {
-    const ClassInfo* ci = find_class(fc[static_cast<std::size_t>(rng.below(static_cast<int>(fc.size())))]);
+    const ClassInfo* ci = find_class(fc[forder[static_cast<std::size_t>(k) % forder.size()]]);
     Object o = sample_object(*ci, spec, rng, !ci->on_desk && ci->orientation != 2);
     const double r = footprint_radius(o);
     for (int attempt = 0; attempt < 200; ++attempt) {

@@ -179,7 +179,7 @@ bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnost
 struct Frame {
   int width = 0, height = 0;
   std::vector<std::uint8_t> rgb;      ///< RGB interleaved, row-major
-  std::vector<float> depth;           ///< z-depth (metres), 0 = no surface
+  std::vector<double> depth;          ///< z-depth (metres), 0 = no surface
   std::vector<std::int16_t> instance; ///< object index in Scene::objects, -1 = room
   /// Per object: pixels where the object is the nearest surface, and pixels
   /// its silhouette covers in the image regardless of occlusion.
