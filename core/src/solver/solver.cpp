@@ -175,7 +175,7 @@ void eval_quadric_linear_prior(const Quadric& q, const Quadric& ref, const Mat9&
   if (J) {
     Mat9 M = Mat9::Identity();
     M.topLeftCorner<3, 3>() = so3::JrInv(d.head<3>());
-    *J = A * M;
+    *J = A.lazyProduct(M);
   }
 }
 
@@ -206,7 +206,7 @@ struct Solver::Impl {
   KfSlot* kf = nullptr;            // kf_cap
   ObsData* obs = nullptr;          // kf_cap * kObsPerKf (slot-major)
   ObsLin* obs_lin[2] = {nullptr, nullptr};
-  Mat96* obs_Y = nullptr;          // Hll^-1 H_lp per observation
+  Mat96* obs_Y = nullptr;          // Z = L^-1 H_lp per observation (Hll = L L^T)
   PoseLin* pose_lin[2] = {nullptr, nullptr};  // by window position
   Vec6* dx_pose = nullptr;
   HistEntry* hist = nullptr;       // kHistory (online)
@@ -540,7 +540,7 @@ void Solver::marginalize_oldest() {
       H00.noalias() += e.J_x.transpose() * e.J_x;
       g0.noalias() += e.J_x.transpose() * e.r;
       m.Hxl.noalias() = e.J_x.transpose() * e.J_q;
-      m.Hll.noalias() = e.J_q.transpose() * e.J_q;
+      m.Hll.noalias() = e.J_q.transpose().lazyProduct(e.J_q);
       m.gl.noalias() = e.J_q.transpose() * e.r;
     }
     Eigen::LLT<Mat6> llt0(H00);
@@ -570,7 +570,7 @@ void Solver::marginalize_oldest() {
         const MargScratch& m = im.marg[j];
         const Mat69 Xl = llt0.solve(m.Hxl);
         Mat9 Ha = m.Hll;
-        Ha.noalias() -= m.Hxl.transpose() * Xl;
+        Ha.noalias() -= m.Hxl.transpose().lazyProduct(Xl);
         Vec9 ga = m.gl;
         ga.noalias() -= m.Hxl.transpose() * v0;
         if (!Ha.allFinite() || !ga.allFinite()) continue;
@@ -584,7 +584,7 @@ void Solver::marginalize_oldest() {
           const Vec9 d01 = quadric_local(l.marg_ref, l.q);
           Mat9 Minv = Mat9::Identity();
           Minv.topLeftCorner<3, 3>() = so3::Jr(d01.head<3>());
-          const Mat9 Hc = Minv.transpose() * Ha * Minv;
+          const Mat9 Hc = Minv.transpose().lazyProduct(Ha).lazyProduct(Minv);
           const Vec9 gc = Minv.transpose() * ga;
           l.marg_H += Hc;
           l.marg_g += gc - Hc * d01;
@@ -628,7 +628,7 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, L
     L->valid[t] = true;
     L->cost[t] = e.cost;
     if (accumulate) {
-      L->H.noalias() += e.J_q.transpose() * e.J_q;
+      L->H.noalias() += e.J_q.transpose().lazyProduct(e.J_q);
       L->g.noalias() += e.J_q.transpose() * e.r;
     }
   };
@@ -637,7 +637,7 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, L
     L->valid[t] = true;
     L->cost[t] = 0.5 * r.squaredNorm();
     if (accumulate) {
-      L->H.noalias() += J.transpose() * J;
+      L->H.noalias() += J.transpose().lazyProduct(J);
       L->g.noalias() += J.transpose() * r;
     }
   };
@@ -745,7 +745,7 @@ double Solver::linearize(int b, bool trial) {
       P.H.noalias() += e.J_x.transpose() * e.J_x;
       P.g.noalias() += e.J_x.transpose() * e.r;
       ol[j].H_pl.noalias() = e.J_x.transpose() * e.J_q;
-      L.H.noalias() += e.J_q.transpose() * e.J_q;
+      L.H.noalias() += e.J_q.transpose().lazyProduct(e.J_q);
       L.g.noalias() += e.J_q.transpose() * e.r;
       ol[j].cost = e.cost;
       ol[j].valid = true;
@@ -801,7 +801,8 @@ bool Solver::solve_step(double lambda, double* pred) {
   Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> S(im.S, n, n, Eigen::OuterStride<>(ld));
   Eigen::Map<Eigen::VectorXd> rhs(im.rhs, n);
 
-  // Landmark blocks: damp, factorise, Y = Hll^-1 H_lp, v = Hll^-1 g_l.
+  // Landmark blocks: damp, factorise Hll = L L^T, Z = L^-1 H_lp per
+  // observation, w = L^-1 g_l, so that H_pl Hll^-1 H_lp' = Z^T Z'.
   for (int a : im.active) {
     const LmLin& L = im.lm_lin[b][a];
     Mat9 Hd = L.H;
@@ -809,11 +810,13 @@ bool Solver::solve_step(double lambda, double* pred) {
     Eigen::LLT<Mat9>& llt = im.lm_llt[a];
     llt.compute(Hd);
     if (llt.info() != Eigen::Success || !llt.matrixLLT().allFinite()) return false;
-    im.lm_v[a] = llt.solve(L.g);
+    im.lm_v[a] = llt.matrixL().solve(L.g);
     const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
     for (int e = 0; e < im.lm_obs_n[a]; ++e) {
       const int gi = im.lm_obs[base + e];
-      im.obs_Y[gi].noalias() = llt.solve(OL[gi].H_pl.transpose());
+      Mat96& Z = im.obs_Y[gi];
+      Z = OL[gi].H_pl.transpose();
+      llt.matrixL().solveInPlace(Z);
     }
   }
   // Reduced pose system (upper triangle).
@@ -831,11 +834,11 @@ bool Solver::solve_step(double lambda, double* pred) {
     for (int ea = 0; ea < m; ++ea) {
       const int ga = im.lm_obs[base + ea];
       const int pa = im.lm_obs_pos[base + ea];
-      rhs.segment<6>(6 * pa).noalias() += OL[ga].H_pl * im.lm_v[a];
+      rhs.segment<6>(6 * pa).noalias() += im.obs_Y[ga].transpose() * im.lm_v[a];
       for (int eb = 0; eb <= ea; ++eb) {
         const int gb = im.lm_obs[base + eb];
         const int pb = im.lm_obs_pos[base + eb];
-        S.block<6, 6>(6 * pb, 6 * pa).noalias() -= OL[gb].H_pl * im.obs_Y[ga];
+        S.block<6, 6>(6 * pb, 6 * pa).noalias() -= im.obs_Y[gb].transpose().lazyProduct(im.obs_Y[ga]);
       }
     }
   }
@@ -852,10 +855,13 @@ bool Solver::solve_step(double lambda, double* pred) {
   }
   for (int a : im.active) {
     const LmLin& L = im.lm_lin[b][a];
-    Vec9 dl = -im.lm_v[a];
+    // dl = -Hll^-1 (g_l + sum H_lp dp) = -L^-T (w + sum Z dp)
+    Vec9 dl = im.lm_v[a];
     const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
     for (int e = 0; e < im.lm_obs_n[a]; ++e)
-      dl.noalias() -= im.obs_Y[im.lm_obs[base + e]] * im.dx_pose[im.lm_obs_pos[base + e]];
+      dl.noalias() += im.obs_Y[im.lm_obs[base + e]] * im.dx_pose[im.lm_obs_pos[base + e]];
+    im.lm_llt[a].matrixU().solveInPlace(dl);
+    dl = -dl;
     im.lm_dx[a] = dl;
     for (int i = 0; i < 9; ++i) pr += dl(i) * (lambda * clamp_diag(L.H, i, sp_) * dl(i) - L.g(i));
   }

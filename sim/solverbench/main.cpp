@@ -1,0 +1,448 @@
+// objslam-bench-solver: per-frame timing, allocation count and memory of the
+// online solver on a generated office scene, and the same window problems
+// solved by Ceres (when built with it). Not a test: prints numbers.
+//
+//   objslam-bench-solver [--frames N] [--objects N] [--detections N]
+//                        [--ceres-every K] [--seed S]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <ctime>
+#include <memory>
+#include <vector>
+
+#include "alloc_hook.hpp"
+#include "objslam/core/solver/solver.hpp"
+#include "solver_scene.hpp"
+
+#ifdef OBJSLAM_HAVE_CERES
+#include <ceres/ceres.h>
+#endif
+
+using namespace objslam;
+
+namespace {
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+// CPU time of this thread (immune to preemption by other processes on a shared machine).
+double cpu_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const std::size_t i = std::min(v.size() - 1, static_cast<std::size_t>(p * static_cast<double>(v.size() - 1) + 0.5));
+  return v[i];
+}
+
+#ifdef OBJSLAM_HAVE_CERES
+// Ambient layouts: pose = [R (9, column-major), t (3)], quadric = [R (9), t (3), s (3)].
+void pack(const Pose& T, double* x) {
+  std::memcpy(x, T.R.data(), 9 * sizeof(double));
+  std::memcpy(x + 9, T.t.data(), 3 * sizeof(double));
+}
+Pose unpack_pose(const double* x) {
+  Pose T;
+  std::memcpy(T.R.data(), x, 9 * sizeof(double));
+  std::memcpy(T.t.data(), x + 9, 3 * sizeof(double));
+  return T;
+}
+void pack(const Quadric& q, double* x) {
+  std::memcpy(x, q.R.data(), 9 * sizeof(double));
+  std::memcpy(x + 9, q.t.data(), 3 * sizeof(double));
+  std::memcpy(x + 12, q.s.data(), 3 * sizeof(double));
+}
+Quadric unpack_quadric(const double* x) {
+  Quadric q;
+  std::memcpy(q.R.data(), x, 9 * sizeof(double));
+  std::memcpy(q.t.data(), x + 9, 3 * sizeof(double));
+  std::memcpy(q.s.data(), x + 12, 3 * sizeof(double));
+  return q;
+}
+
+// Manifolds whose PlusJacobian is [I; 0]: cost functions then write their
+// tangent Jacobian into the first tangent-size ambient columns.
+class PoseManifold : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 12; }
+  int TangentSize() const override { return 6; }
+  bool Plus(const double* x, const double* d, double* y) const override {
+    pack(se3::retract(unpack_pose(x), Eigen::Map<const Vec6>(d)), y);
+    return true;
+  }
+  bool PlusJacobian(const double*, double* J) const override {
+    Eigen::Map<Eigen::Matrix<double, 12, 6, Eigen::RowMajor>> M(J);
+    M.setZero();
+    M.topRows<6>().setIdentity();
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* d) const override {
+    Eigen::Map<Vec6>{d} = se3::local(unpack_pose(x), unpack_pose(y));
+    return true;
+  }
+  bool MinusJacobian(const double*, double* J) const override {
+    Eigen::Map<Eigen::Matrix<double, 6, 12, Eigen::RowMajor>> M(J);
+    M.setZero();
+    M.leftCols<6>().setIdentity();
+    return true;
+  }
+};
+class QuadricManifold : public ceres::Manifold {
+ public:
+  int AmbientSize() const override { return 15; }
+  int TangentSize() const override { return 9; }
+  bool Plus(const double* x, const double* d, double* y) const override {
+    pack(retract(unpack_quadric(x), Eigen::Map<const Vec9>(d)), y);
+    return true;
+  }
+  bool PlusJacobian(const double*, double* J) const override {
+    Eigen::Map<Eigen::Matrix<double, 15, 9, Eigen::RowMajor>> M(J);
+    M.setZero();
+    M.topRows<9>().setIdentity();
+    return true;
+  }
+  bool Minus(const double* y, const double* x, double* d) const override {
+    Eigen::Map<Vec9>{d} = quadric_local(unpack_quadric(x), unpack_quadric(y));
+    return true;
+  }
+  bool MinusJacobian(const double*, double* J) const override {
+    Eigen::Map<Eigen::Matrix<double, 9, 15, Eigen::RowMajor>> M(J);
+    M.setZero();
+    M.leftCols<9>().setIdentity();
+    return true;
+  }
+};
+
+template <int R>
+void put_jac(double** jac, int block, int ambient, const Eigen::Matrix<double, R, Eigen::Dynamic>& Jt) {
+  if (!jac || !jac[block]) return;
+  Eigen::Map<Eigen::Matrix<double, R, Eigen::Dynamic, Eigen::RowMajor>> M(jac[block], R, ambient);
+  M.setZero();
+  M.leftCols(Jt.cols()) = Jt;
+}
+
+// Invalid projection: zero residual and Jacobian (the term is dropped, as in
+// the objslam solver).
+class BoxCost : public ceres::SizedCostFunction<4, 12, 15> {
+ public:
+  BoxCost(const Solver* s, const ObservationView& o) : s_(s), o_(o) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    BoxEval e;
+    const Status st = eval_box(unpack_pose(p[0]), unpack_quadric(p[1]), s_->intrinsics(), o_.box, o_.mask,
+                               s_->factor_params(), &e);
+    if (st != Status::kOk) e = BoxEval{};
+    Eigen::Map<Vec4>{r} = e.r;
+    put_jac<4>(jac, 0, 12, e.J_x);
+    put_jac<4>(jac, 1, 15, e.J_q);
+    return true;
+  }
+
+ private:
+  const Solver* s_;
+  ObservationView o_;
+};
+class OdomCost : public ceres::SizedCostFunction<6, 12, 12> {
+ public:
+  OdomCost(const Pose& u, const Mat6& W) : u_(u), W_(W) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    OdometryEval e;
+    if (eval_odometry(unpack_pose(p[0]), unpack_pose(p[1]), u_, W_, &e) != Status::kOk) return false;
+    Eigen::Map<Vec6>{r} = e.r;
+    put_jac<6>(jac, 0, 12, e.J_i);
+    put_jac<6>(jac, 1, 12, e.J_j);
+    return true;
+  }
+
+ private:
+  Pose u_;
+  Mat6 W_;
+};
+class PosePriorCost : public ceres::SizedCostFunction<6, 12> {
+ public:
+  PosePriorCost(const Pose& ref, const Mat6& A, const Vec6& b) : ref_(ref), A_(A), b_(b) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    Vec6 rr;
+    Mat6 J;
+    eval_pose_linear_prior(unpack_pose(p[0]), ref_, A_, b_, &rr, &J);
+    Eigen::Map<Vec6>{r} = rr;
+    put_jac<6>(jac, 0, 12, J);
+    return true;
+  }
+
+ private:
+  Pose ref_;
+  Mat6 A_;
+  Vec6 b_;
+};
+// Landmark priors: kind 0 size, 1 orientation, 2 centroid.
+class Prior3Cost : public ceres::SizedCostFunction<3, 15> {
+ public:
+  Prior3Cost(int kind, const LandmarkPriors& p) : kind_(kind), p_(p) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    Prior3Eval e;
+    const Quadric q = unpack_quadric(p[0]);
+    Status st = Status::kOk;
+    if (kind_ == 0) st = eval_size_prior(q, p_.s_hat_sorted, p_.size_sigma, &e);
+    if (kind_ == 1) st = eval_orientation_prior(q, p_.R_alpha, p_.rot_sigma, &e);
+    if (kind_ == 2) st = eval_centroid_prior(q, p_.t_alpha, p_.centroid_sigma, &e);
+    if (st != Status::kOk) e = Prior3Eval{};
+    Eigen::Map<Vec3>{r} = e.r;
+    put_jac<3>(jac, 0, 15, e.J_q);
+    return true;
+  }
+
+ private:
+  int kind_;
+  LandmarkPriors p_;
+};
+// kind 0: weak default prior, 1: marginal prior.
+class Prior9Cost : public ceres::SizedCostFunction<9, 15> {
+ public:
+  Prior9Cost(int kind, const LandmarkView& v, const SolverParams& sp) : kind_(kind), v_(v), sp_(sp) {}
+  bool Evaluate(double const* const* p, double* r, double** jac) const override {
+    Vec9 rr;
+    Mat9 J;
+    const Quadric q = unpack_quadric(p[0]);
+    if (kind_ == 0) eval_weak_prior(q, v_.initial, v_.priors, sp_, &rr, &J);
+    else eval_quadric_linear_prior(q, v_.marginal_ref, v_.marginal_A, v_.marginal_b, &rr, &J);
+    Eigen::Map<Vec9>{r} = rr;
+    put_jac<9>(jac, 0, 15, J);
+    return true;
+  }
+
+ private:
+  int kind_;
+  LandmarkView v_;
+  SolverParams sp_;
+};
+
+struct CeresResult {
+  double time_ms = 0;
+  double cost = 0;  // objslam objective (window_cost) at Ceres' final state
+  int iterations = 0;
+};
+
+CeresResult solve_with_ceres(const Solver& s, int max_iterations) {
+  const int np = s.window_size();
+  std::vector<std::array<double, 12>> P(np);
+  std::vector<std::array<double, 15>> Q(Solver::landmark_slots());
+  std::vector<bool> active(Solver::landmark_slots(), false);
+  ceres::Problem::Options po;
+  po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
+  ceres::Problem problem(po);
+  static PoseManifold pm;
+  static QuadricManifold qm;
+  auto* ordering = new ceres::ParameterBlockOrdering;
+  for (int a = 0; a < Solver::landmark_slots(); ++a) {
+    LandmarkView v;
+    if (!s.landmark_view(a, &v) || v.window_obs <= 0) continue;
+    active[a] = true;
+    pack(v.q, Q[a].data());
+    problem.AddParameterBlock(Q[a].data(), 15, &qm);
+    ordering->AddElementToGroup(Q[a].data(), 0);
+    if (v.priors.use_size) problem.AddResidualBlock(new Prior3Cost(0, v.priors), nullptr, Q[a].data());
+    if (v.priors.use_orientation) problem.AddResidualBlock(new Prior3Cost(1, v.priors), nullptr, Q[a].data());
+    if (v.priors.use_centroid) problem.AddResidualBlock(new Prior3Cost(2, v.priors), nullptr, Q[a].data());
+    if (!(v.priors.use_size && v.priors.use_orientation && v.priors.use_centroid))
+      problem.AddResidualBlock(new Prior9Cost(0, v, s.params()), nullptr, Q[a].data());
+    if (v.has_marginal) problem.AddResidualBlock(new Prior9Cost(1, v, s.params()), nullptr, Q[a].data());
+  }
+  for (int k = 0; k < np; ++k) {
+    KeyframeView kv;
+    s.window_keyframe(k, &kv);
+    pack(kv.T, P[k].data());
+    problem.AddParameterBlock(P[k].data(), 12, &pm);
+    ordering->AddElementToGroup(P[k].data(), 1);
+    if (kv.has_prior) problem.AddResidualBlock(new PosePriorCost(kv.prior_ref, kv.prior_A, kv.prior_b), nullptr, P[k].data());
+    if (kv.has_odom) problem.AddResidualBlock(new OdomCost(kv.odom, kv.odom_sqrt_info), nullptr, P[k - 1].data(), P[k].data());
+    for (int j = 0; j < kv.num_obs; ++j) {
+      ObservationView ov;
+      s.window_observation(k, j, &ov);
+      int slot = -1;
+      for (int a = 0; a < Solver::landmark_slots() && slot < 0; ++a) {
+        LandmarkView v;
+        if (active[a] && s.landmark_view(a, &v) && v.id == ov.landmark) slot = a;
+      }
+      problem.AddResidualBlock(new BoxCost(&s, ov), nullptr, P[k].data(), Q[slot].data());
+    }
+  }
+  ceres::Solver::Options opt;
+  opt.linear_solver_type = ceres::DENSE_SCHUR;
+  opt.linear_solver_ordering.reset(ordering);
+  opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
+  opt.max_num_iterations = max_iterations;
+  opt.function_tolerance = s.params().relative_cost_tol;
+  opt.num_threads = 1;
+  opt.logging_type = ceres::SILENT;
+  ceres::Solver::Summary sum;
+  const double t0 = now_ms();
+  ceres::Solve(opt, &problem, &sum);
+  CeresResult res;
+  res.time_ms = now_ms() - t0;
+  res.iterations = static_cast<int>(sum.iterations.size()) - 1;
+  std::vector<Pose> poses(np);
+  std::vector<Quadric> quads(Solver::landmark_slots());
+  for (int k = 0; k < np; ++k) poses[k] = unpack_pose(P[k].data());
+  for (int a = 0; a < Solver::landmark_slots(); ++a) {
+    LandmarkView v;
+    if (s.landmark_view(a, &v)) quads[a] = active[a] ? unpack_quadric(Q[a].data()) : v.q;
+  }
+  res.cost = s.window_cost(poses.data(), quads.data());
+  return res;
+}
+#endif
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 20000, ceres_every = 100;
+  solverbench::SceneConfig cfg;
+  for (int i = 1; i < argc; ++i) {
+    const auto arg = [&](const char* name) { return std::strcmp(argv[i], name) == 0 && i + 1 < argc; };
+    if (arg("--frames")) frames = std::atoi(argv[++i]);
+    else if (arg("--objects")) cfg.num_objects = std::atoi(argv[++i]);
+    else if (arg("--detections")) cfg.max_detections = std::atoi(argv[++i]);
+    else if (arg("--ceres-every")) ceres_every = std::atoi(argv[++i]);
+    else if (arg("--seed")) cfg.seed = static_cast<std::uint64_t>(std::atoll(argv[++i]));
+    else {
+      std::fprintf(stderr, "usage: %s [--frames N] [--objects N] [--detections N] [--ceres-every K] [--seed S]\n", argv[0]);
+      return 2;
+    }
+  }
+  if (frames < 10) frames = 10;
+  solverbench::Scene scene(cfg);
+  FactorParams fp;
+  SolverParams sp;
+  auto solver = std::make_unique<Solver>();
+  if (solver->init(Solver::Mode::kOnline, sp, fp, scene.K()) != Status::kOk) {
+    std::fprintf(stderr, "init failed\n");
+    return 1;
+  }
+  std::vector<double> c_frame, c_opt, t_frame, t_opt, ceres_rel, ceres_ratio, ceres_ms, ours_ms;
+  t_frame.reserve(frames);
+  t_opt.reserve(frames);
+  std::vector<bool> seen(cfg.num_objects, false);
+  std::array<solverbench::Observation, 64> obs;
+  long news = 0, mallocs = 0, total_det = 0, iters = 0, rejected = 0;
+  double err_sum_last = 0;
+  int err_n = 0;
+  for (int f = 0; f < frames; ++f) {
+    const Pose u = f > 0 ? scene.odometry(f) : Pose{};
+    const int n = scene.observe(f, &obs);
+    std::array<Quadric, 64> init_q;
+    std::array<LandmarkPriors, 64> pri;
+    for (int i = 0; i < n; ++i) {
+      const int o = static_cast<int>(obs[i].object);
+      if (!seen[o]) {
+        init_q[i] = scene.initial_guess(o);
+        pri[i] = scene.priors(o, fp);
+      }
+    }
+    const Mat6 W = scene.odometry_sqrt_info();
+    const Pose T0 = scene.true_pose(0);
+    const bool compare = ceres_every > 0 && f > 0 && f % ceres_every == 0;
+    const long n0 = g_news, m0 = g_mallocs;
+    g_counting = true;
+    const double t0 = now_ms(), c0 = cpu_ms();
+    const std::int64_t id = solver->add_keyframe(f, f == 0 ? T0 : solver->latest_pose() * u, u, W);
+    for (int i = 0; i < n; ++i) {
+      const int o = static_cast<int>(obs[i].object);
+      if (!seen[o]) {
+        seen[o] = true;
+        solver->add_landmark(obs[i].object, init_q[i], pri[i]);
+      }
+      solver->add_observation(id, obs[i].object, obs[i].box, obs[i].mask);
+    }
+    g_counting = false;
+    const double t_add = now_ms() - t0, c_add = cpu_ms() - c0;
+#ifdef OBJSLAM_HAVE_CERES
+    // Same window problem, same initial values, solved by Ceres first (outside the timed/counted region).
+    double c_ceres = 0, ms_ceres = 0;
+    if (compare) {
+      const double tp = now_ms();
+      const CeresResult cr = solve_with_ceres(*solver, sp.max_iterations_online);
+      c_ceres = cr.cost;
+      ms_ceres = cr.time_ms;
+      (void)tp;
+    }
+#endif
+    g_counting = true;
+    const double t1 = now_ms(), c1 = cpu_ms();
+    const SolveReport rep = solver->optimize();
+    const double t2 = now_ms(), c2 = cpu_ms();
+    g_counting = false;
+    news += g_news - n0;
+    mallocs += g_mallocs - m0;
+    t_frame.push_back(t_add + (t2 - t1));
+    t_opt.push_back(t2 - t1);
+    c_frame.push_back(c_add + (c2 - c1));
+    c_opt.push_back(c2 - c1);
+    total_det += n;
+    iters += rep.iterations;
+    rejected += rep.rejected_steps;
+#ifdef OBJSLAM_HAVE_CERES
+    if (compare) {
+      ceres_rel.push_back((c_ceres - rep.final_cost) / std::max(1e-300, rep.final_cost));
+      ceres_ratio.push_back(ms_ceres / std::max(1e-6, t2 - t1));
+      ceres_ms.push_back(ms_ceres);
+      ours_ms.push_back(t2 - t1);
+    }
+#else
+    (void)compare;
+#endif
+    if (f >= frames - frames / 10) {
+      err_sum_last += (solver->latest_pose().t - scene.true_pose(f).t).norm();
+      ++err_n;
+    }
+  }
+  const int tenth = std::max(1, frames / 10);
+  const std::vector<double> first(c_frame.begin(), c_frame.begin() + tenth);
+  const std::vector<double> last(c_frame.end() - tenth, c_frame.end());
+  std::printf("objslam-bench-solver: %d online frames, %d objects, %.2f detections/frame, window %d\n", frames,
+              cfg.num_objects, static_cast<double>(total_det) / frames, sp.window_keyframes);
+  std::printf("per-frame thread CPU time (add keyframe + observations + optimize), ms: p50 %.3f  p99 %.3f  max %.3f\n",
+              percentile(c_frame, 0.5), percentile(c_frame, 0.99), percentile(c_frame, 1.0));
+  std::printf("optimize() only, thread CPU ms: p50 %.3f  p99 %.3f  max %.3f\n", percentile(c_opt, 0.5),
+              percentile(c_opt, 0.99), percentile(c_opt, 1.0));
+  std::printf("per-frame wall time (same), ms: p50 %.3f  p99 %.3f  max %.3f\n",
+              percentile(t_frame, 0.5), percentile(t_frame, 0.99), percentile(t_frame, 1.0));
+  std::printf("optimize() only, wall ms: p50 %.3f  p99 %.3f  max %.3f\n", percentile(t_opt, 0.5), percentile(t_opt, 0.99),
+              percentile(t_opt, 1.0));
+  std::printf("thread CPU p99 first 10%%: %.3f ms, last 10%%: %.3f ms, ratio %.3f\n", percentile(first, 0.99),
+              percentile(last, 0.99), percentile(last, 0.99) / percentile(first, 0.99));
+  std::printf("mean LM iterations/frame %.2f, rejected steps/frame %.3f\n", static_cast<double>(iters) / frames,
+              static_cast<double>(rejected) / frames);
+  std::printf("heap allocations after init: operator new %ld, malloc family %ld\n", news, mallocs);
+  std::printf("memory: sizeof(Solver) %zu B + init-allocated %zu B = %.2f MB\n", sizeof(Solver),
+              solver->allocated_bytes(), static_cast<double>(sizeof(Solver) + solver->allocated_bytes()) / 1048576.0);
+  std::printf("mean position error, last 10%% of frames: %.3f m\n", err_n ? err_sum_last / err_n : 0.0);
+  const SolverCounters& c = solver->counters();
+  std::printf("counters: marginalized %llu, obs refused %llu, landmarks pruned %llu, failed factorizations %llu\n",
+              static_cast<unsigned long long>(c.keyframes_marginalized),
+              static_cast<unsigned long long>(c.observations_refused),
+              static_cast<unsigned long long>(c.landmarks_pruned),
+              static_cast<unsigned long long>(c.failed_factorizations));
+#ifdef OBJSLAM_HAVE_CERES
+  if (!ceres_rel.empty()) {
+    std::vector<double> abs_rel;
+    for (double r : ceres_rel) abs_rel.push_back(std::fabs(r));
+    std::printf("Ceres %s on %zu window problems (DENSE_SCHUR, LM, %d iterations max, 1 thread):\n",
+                CERES_VERSION_STRING, ceres_rel.size(), sp.max_iterations_online);
+    std::printf("  final cost (ceres - ours)/ours: median %.2e, median |.| %.2e, max |.| %.2e\n",
+                percentile(ceres_rel, 0.5), percentile(abs_rel, 0.5), percentile(abs_rel, 1.0));
+    std::printf("  time ceres %.3f ms vs ours %.3f ms (medians); ratio ceres/ours median %.1f\n",
+                percentile(ceres_ms, 0.5), percentile(ours_ms, 0.5), percentile(ceres_ratio, 0.5));
+  }
+#else
+  std::printf("Ceres comparison: not built (Ceres not found)\n");
+#endif
+  return 0;
+}
