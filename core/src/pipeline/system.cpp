@@ -10,20 +10,13 @@
 #include "objslam/core/factors/centroid_prior.hpp"
 #include "objslam/core/factors/orientation_prior.hpp"
 #include "objslam/core/factors/size_prior.hpp"
-#include "objslam/core/frontend/association.hpp"
-#include "objslam/core/frontend/gravity.hpp"
-#include "objslam/core/frontend/init.hpp"
-#include "objslam/core/frontend/landmarks.hpp"
+#include "objslam/core/frontend/frontend.hpp"
 #include "objslam/core/frontend/priors.hpp"
-#include "objslam/core/frontend/sort.hpp"
 
 namespace objslam {
 
 namespace {
-constexpr std::size_t kD = cap::kMaxDetections;
 constexpr std::size_t kL = cap::kMaxLandmarks;
-
-bool finite_box(const Box& b) { return b.allFinite() && b(2) > b(0) && b(3) > b(1); }
 
 /// Square-root information of an odometry covariance (tangent rho, phi);
 /// falls back to the default sigmas for a non-SPD or non-finite input.
@@ -40,27 +33,12 @@ Mat6 sqrt_info_of(const Mat6& cov, const FactorParams& fp, int frames) {
 
 struct System::Impl {
   Solver solver;
-  SortTracker sort;
-  Associator assoc;
-  LandmarkTable table;
-  GravityEstimator gravity;
-  DepthScratch scratch;
-  const PriorsTable* priors = nullptr;
-
-  // Per-frame scratch (fixed size).
-  std::array<Box, kD> boxes{};
-  std::array<Label, kD> labels{};
-  std::array<bool, kD> valid{};
-  std::array<std::int32_t, kD> det_track{};
-  std::array<std::int32_t, kD> det_index{};  ///< filtered -> input index
-  std::array<AssocDetection, kD> adets{};
-  std::array<AssocResult, kD> ares{};
-  std::array<std::int32_t, kD> matched_id{};  ///< landmark id per filtered detection, -1 = none
+  Frontend frontend;
+  FrameInput fin;
+  FrontendOutput fout;
   std::array<MapLandmark, kL> map{};
   std::size_t map_count = 0;
-  StaticVector<std::int32_t, cap::kMaxTracks> died;
-  StaticVector<std::int32_t, kL> pruned;
-  StaticVector<LandmarkMerge, kL> merges;
+  const PriorsTable* priors = nullptr;
 
   // Keyframe / odometry state.
   bool started = false;
@@ -70,14 +48,23 @@ struct System::Impl {
   Pose kf_est;                      ///< estimate of the last keyframe
   std::uint32_t kf_frame = 0;       ///< frame index of the last keyframe
   bool have_odom = false;
-  Pose last_odom;
   Pose last_est;
-  bool up_fixed = false;
   Vec3 up_default = Vec3(0, 0, 1);
-};
 
-// Died-track list capacity: a frame can kill at most every track.
-static_assert(cap::kMaxTracks >= 1, "tracks");
+  /// The solver's current landmarks as the front end's MapView.
+  MapView refresh_map() {
+    map_count = 0;
+    const LandmarkTable& t = frontend.landmarks();
+    for (std::size_t i = 0; i < t.size(); ++i) {
+      MapLandmark& ml = map[map_count];
+      if (!solver.landmark(static_cast<std::uint32_t>(t[i].id), &ml.q)) continue;
+      ml.id = t[i].id;
+      ml.label = t[i].label;
+      ++map_count;
+    }
+    return MapView{map.data(), map_count};
+  }
+};
 
 System::System() = default;
 System::~System() { delete impl_; }
@@ -90,31 +77,33 @@ Status System::init(const SystemConfig& cfg, const Intrinsics& K, const PriorsTa
   if (!impl_) impl_ = new (std::nothrow) Impl();  // the one allocation of the System (besides the solver's)
   if (!impl_) return Status::kCapacityExceeded;
   Impl& m = *impl_;
-  m.sort.reset();
-  m.table.clear();
-  m.gravity.reset();
   m.priors = priors ? priors : &PriorsTable::builtin_coco80();
   m.started = false;
   m.frame_index = 0;
   m.kf_id = -1;
-  m.map_count = 0;
+  m.have_odom = false;
   counters_ = SystemCounters{};
   cfg_.params.frontend.oracle_association = cfg.association == AssociationMode::kOracle;
   if (cfg.gravity_given) {
     const Vec3 u = cfg.gravity_up_world.normalized();
     for (int k = 0; k < 3; ++k) cfg_.params.frontend.user_up_w[k] = u(k);
   }
+  // --priors none: the front end gets no table either (monocular
+  // initialisation then uses the measurement-only size).
+  const PriorsTable* fe_priors = cfg.priors == PriorMode::kNone ? nullptr : m.priors;
+  Status st = m.frontend.init(cfg_.params.frontend, fe_priors, K);
+  if (st != Status::kOk) return st;
   const Solver::Mode mode = cfg.solve == SolveMode::kBatch ? Solver::Mode::kBatch : Solver::Mode::kOnline;
   return m.solver.init(mode, cfg_.params.solver, cfg_.params.factor, K);
 }
 
 const Solver& System::solver() const { return impl_->solver; }
 
-std::size_t System::num_landmarks() const { return impl_ ? impl_->table.size() : 0; }
+std::size_t System::num_landmarks() const { return impl_ ? impl_->frontend.landmarks().size() : 0; }
 
 bool System::landmark(std::size_t i, LandmarkInfo* out) const {
-  if (!impl_ || i >= impl_->table.size()) return false;
-  const LandmarkMeta& meta = impl_->table[i];
+  if (!impl_ || i >= impl_->frontend.landmarks().size()) return false;
+  const LandmarkMeta& meta = impl_->frontend.landmarks()[i];
   Quadric q;
   if (!impl_->solver.landmark(static_cast<std::uint32_t>(meta.id), &q)) return false;
   out->id = static_cast<std::uint32_t>(meta.id);
@@ -126,11 +115,47 @@ bool System::landmark(std::size_t i, LandmarkInfo* out) const {
   return true;
 }
 
+LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quadric* q0) const {
+  // Priors of a new landmark (paper Eq. (3)). The orientation target also
+  // re-orders the initial quadric's axes to match the gravity-aligned frame.
+  const FactorParams& fa = cfg_.params.factor;
+  LandmarkPriors pr;
+  *q0 = o.init;
+  Vec3 s_alpha = sorted3(o.s_o);
+  if (o.prior) {
+    s_alpha = o.prior->semi_axes_sorted();
+    OrientationTarget ot;
+    if (orientation_prior_target(o.prior->orientation, o.init, up, fa, &ot) == Status::kOk) {
+      q0->R = ot.R_init;
+      q0->s = ot.s;
+      if ((cfg_.priors == PriorMode::kFull || cfg_.priors == PriorMode::kOrientation) && fa.use_orientation_prior) {
+        pr.use_orientation = true;
+        pr.R_alpha = ot.R_alpha;
+        pr.rot_sigma = ot.sigma;
+      }
+    }
+    if ((cfg_.priors == PriorMode::kFull || cfg_.priors == PriorMode::kSize) && fa.use_size_prior) {
+      const SizePriorTarget st = size_prior_target(s_alpha, o.s_o, o.confidence, fa.k_s);
+      pr.use_size = true;
+      pr.s_hat_sorted = st.s_hat;
+      pr.size_sigma = st.sigma;
+    }
+  }
+  // Centroid factor from depth: a measurement (t_alpha from the depth-based
+  // initial centroid), used in every prior mode when depth gave it.
+  if (o.centroid_source == CentroidSource::kDepth && fa.use_centroid_prior) {
+    pr.use_centroid = true;
+    pr.t_alpha = o.centroid_w;
+    pr.centroid_sigma = centroid_prior_sigma(s_alpha, fa.k_t);
+  }
+  return pr;
+}
+
 Status System::track_and_associate(const SystemInput& in) {
   if (!impl_) return Status::kInvalidInput;
   Impl& m = *impl_;
-  const FrontendParams& fp = cfg_.params.frontend;
   const FactorParams& fa = cfg_.params.factor;
+  const PipelineParams& pp = cfg_.params.pipeline;
   ++counters_.frames;
   last_keyframe_ = false;
   const std::uint32_t frame = m.frame_index++;
@@ -139,7 +164,7 @@ Status System::track_and_associate(const SystemInput& in) {
   const bool odom_ok = in.odom_valid && in.odom_T_w_c.allFinite();
   if (!odom_ok) ++counters_.odometry_lost;
   Pose T_pred;
-  Pose rel_kf;  // T_kf_cur from odometry
+  Pose rel_kf;  // T_kf_cur
   if (!m.started) {
     T_pred = odom_ok ? in.odom_T_w_c : Pose::Identity();
   } else if (odom_ok && m.have_odom) {
@@ -151,112 +176,52 @@ Status System::track_and_associate(const SystemInput& in) {
     rel_kf = m.kf_est.inverse() * T_pred;
   }
   T_pred.R = so3::normalize(T_pred.R);
-
-  // --- 2. gravity -----------------------------------------------------------
-  if (in.accel_valid && in.accel_cam.allFinite() && in.accel_cam.norm() > 1e-6) {
-    m.gravity.add_accel(in.accel_cam, T_pred);
-  } else if (cfg_.use_depth && in.depth.valid() && m.gravity.want_floor(fp)) {
-    m.gravity.add_floor(in.depth, K_, T_pred, fp);
-  }
   if (!m.started) m.up_default = T_pred.R * Vec3(0, -1, 0);  // level-camera assumption (last resort)
-  GravitySource gsrc = GravitySource::kNone;
-  Vec3 up = m.gravity.up(fp, &gsrc);
-  if (gsrc == GravitySource::kAccelerometer) ++counters_.gravity_from_accel;
-  else if (gsrc == GravitySource::kFloorPlane) ++counters_.gravity_from_floor;
-  else if (cfg_.gravity_given) ++counters_.gravity_from_user;
-  else up = m.up_default;
+
+  // --- 2. front end: gravity, SORT, association, initialisation, life cycle ---
+  m.fin.t_ns = in.t_ns;
+  m.fin.detections.clear();
+  counters_.detections += in.num_detections;
+  for (std::size_t i = 0; i < in.num_detections; ++i)
+    if (!m.fin.detections.push_back(in.detections[i])) ++counters_.detections_refused;
+  m.fin.depth = cfg_.use_depth ? in.depth : DepthView{};
+  m.fin.T_w_c = T_pred;
+  m.fin.up_valid = false;
+  m.fin.accel_cam.clear();
+  if (in.accel_valid && in.accel_cam.allFinite()) m.fin.accel_cam.push_back(in.accel_cam);
+  const MapView view = m.refresh_map();
+  const Status fs = m.frontend.process(m.fin, view, &m.fout);
+  if (fs != Status::kOk) return fs;
+  Vec3 up = m.fout.up_w;
+  switch (m.fout.gravity_source) {
+    case GravitySource::kAccelerometer: ++counters_.gravity_from_accel; break;
+    case GravitySource::kFloorPlane: ++counters_.gravity_from_floor; break;
+    default:
+      if (cfg_.gravity_given) ++counters_.gravity_from_user;
+      else up = m.up_default;
+  }
   up_w_ = up;
 
-  // --- 3. detections: filter, SORT -------------------------------------------
-  std::size_t n = 0;
-  counters_.detections += in.num_detections;
-  for (std::size_t i = 0; i < in.num_detections; ++i) {
-    const Detection& d = in.detections[i];
-    const bool ok = finite_box(d.box) && std::isfinite(d.score) && d.score >= fp.min_score &&
-                    (d.box(2) - d.box(0)) >= fp.min_box_side_px && (d.box(3) - d.box(1)) >= fp.min_box_side_px &&
-                    !d.label.empty();
-    if (!ok || n >= kD) {
-      ++counters_.detections_refused;
-      continue;
-    }
-    m.boxes[n] = d.box;
-    m.labels[n] = d.label;
-    m.valid[n] = true;
-    m.det_index[n] = static_cast<std::int32_t>(i);
-    ++n;
+  // --- 3. keyframe decision ------------------------------------------------------
+  bool has_new = false, has_obs = false;
+  for (const DetectionOutcome& o : m.fout.detections) {
+    has_new |= o.action == DetectionAction::kNewLandmark;
+    has_obs |= o.action != DetectionAction::kIgnored;
   }
-  m.died.clear();
-  m.sort.step(m.boxes.data(), m.labels.data(), m.valid.data(), n, fp, m.det_track.data(), &m.died);
-  for (std::int32_t tid : m.died) m.table.unlink_track(tid);
-
-  // --- 4. current map from the solver ------------------------------------------
-  m.map_count = 0;
-  for (std::size_t i = 0; i < m.table.size(); ++i) {
-    const LandmarkMeta& meta = m.table[i];
-    MapLandmark& ml = m.map[m.map_count];
-    if (!m.solver.landmark(static_cast<std::uint32_t>(meta.id), &ml.q)) continue;
-    ml.id = meta.id;
-    ml.label = meta.label;
-    ++m.map_count;
-  }
-  const MapView view{m.map.data(), m.map_count};
-
-  // --- 5. association -------------------------------------------------------------
-  const bool depth_ok = cfg_.use_depth && in.depth.valid();
-  for (std::size_t k = 0; k < n; ++k) {
-    AssocDetection& a = m.adets[k];
-    a = AssocDetection{};
-    a.box = m.boxes[k];
-    a.label = m.labels[k];
-    a.valid = true;
-    const int ti = m.det_track[k];
-    a.track_landmark = ti >= 0 ? m.sort.tracks()[static_cast<std::size_t>(ti)].landmark_id : -1;
-    if (depth_ok) {
-      DepthStats ds;
-      if (box_depth_stats(a.box, in.depth, fp, &m.scratch, &ds) == Status::kOk) {
-        const Vec3 pc = backproject(K_, 0.5 * (a.box(0) + a.box(2)), 0.5 * (a.box(1) + a.box(3)), ds.mean);
-        a.centroid_w = T_pred * pc;
-        a.has_centroid = a.centroid_w.allFinite();
-      }
-    }
-    m.matched_id[k] = -1;
-  }
-  if (cfg_.association == AssociationMode::kOracle) {
-    for (std::size_t k = 0; k < n; ++k) {
-      const std::int32_t inst = in.detections[m.det_index[k]].instance;
-      if (inst < 0) continue;
-      for (std::size_t i = 0; i < m.table.size(); ++i)
-        if (m.table[i].instance == inst) m.matched_id[k] = m.table[i].id;
-    }
-  } else if (n > 0) {
-    m.assoc.associate(m.adets.data(), n, view, T_pred, K_, fp, m.ares.data());
-    for (std::size_t k = 0; k < n; ++k)
-      if (m.ares[k].map_index >= 0) m.matched_id[k] = m.map[static_cast<std::size_t>(m.ares[k].map_index)].id;
-  }
-
-  // --- 6. keyframe decision ---------------------------------------------------------
-  bool want_new = false;
-  for (std::size_t k = 0; k < n; ++k)
-    if (m.matched_id[k] < 0) want_new = true;
-  bool keyframe = false;
-  if (!m.started) {
-    keyframe = true;
-  } else {
+  bool keyframe = !m.started;
+  if (m.started) {
     const Pose d = m.kf_est.inverse() * T_pred;
-    const double dt = d.t.norm();
-    const double dr = so3::Log(d.R).norm();
     const std::uint32_t gap = frame - m.kf_frame;
-    keyframe = dt >= cfg_.params.pipeline.keyframe_min_trans_m || dr >= cfg_.params.pipeline.keyframe_min_rot_rad ||
-               gap >= static_cast<std::uint32_t>(cfg_.params.pipeline.keyframe_max_gap) ||
-               (want_new && gap >= static_cast<std::uint32_t>(cfg_.params.pipeline.keyframe_min_gap));
-    if (n == 0 && gap < static_cast<std::uint32_t>(cfg_.params.pipeline.keyframe_max_gap)) keyframe = false;
+    const bool moved = d.t.norm() >= pp.keyframe_min_trans_m || so3::Log(d.R).norm() >= pp.keyframe_min_rot_rad;
+    // A new landmark must enter with an observation, so it forces a keyframe.
+    keyframe = has_new || (has_obs && (moved || gap >= static_cast<std::uint32_t>(pp.keyframe_max_gap)));
   }
-
   if (keyframe) {
     const int frames_between = m.started ? static_cast<int>(frame - m.kf_frame) : 1;
     const Pose u = m.started ? m.kf_est.inverse() * T_pred : Pose::Identity();
-    const Mat6 W = sqrt_info_of(in.odom_cov, fa, frames_between);
-    const std::int64_t id = m.solver.add_keyframe(in.t_ns, T_pred, u, odom_ok ? W : W * 0.1);
+    Mat6 W = sqrt_info_of(in.odom_cov, fa, frames_between);
+    if (!odom_ok) W *= 0.01;  // no odometry: the link only keeps the system connected
+    const std::int64_t id = m.solver.add_keyframe(in.t_ns, T_pred, u, W);
     if (id < 0) {
       keyframe = false;  // refused (batch full): counted by the solver
     } else {
@@ -270,116 +235,32 @@ Status System::track_and_associate(const SystemInput& in) {
     }
   }
   m.started = true;
-  if (odom_ok) {
-    m.have_odom = true;
-    m.last_odom = in.odom_T_w_c;
-  }
+  if (odom_ok) m.have_odom = true;
+  if (!m.have_odom && odom_ok) m.kf_odom = in.odom_T_w_c;
 
-  // --- 7. observations and new landmarks ----------------------------------------------
-  for (std::size_t k = 0; k < n; ++k) {
-    const Detection& d = in.detections[m.det_index[k]];
-    const int ti = m.det_track[k];
-    Track* tr = ti >= 0 ? &m.sort.tracks()[static_cast<std::size_t>(ti)] : nullptr;
-    std::int32_t lid = m.matched_id[k];
-
-    if (lid < 0) {
-      // New-landmark candidate: only on a keyframe, from a track that has
-      // lived long enough (SORT min hits), and only when it initialises.
-      if (!keyframe) continue;
-      const bool oracle = cfg_.association == AssociationMode::kOracle;
-      if (!oracle && tr && tr->hits < fp.sort_min_hits) continue;
-      const ClassPrior* cp = m.priors->find(d.label.c_str());
-      const bool use_llm = cfg_.priors != PriorMode::kNone;
-      InitResult init;
-      Status is = Status::kNotFound;
-      if (depth_ok) {
-        is = init_from_depth(d.box, in.depth, K_, T_pred, up, fp, &m.scratch, &init);
-      } else {
-        // Monocular: triangulate the box centre from the track's first ray
-        // once there is parallax, else distance from the class size prior.
-        const Vec3 dir_c = backproject(K_, 0.5 * (d.box(0) + d.box(2)), 0.5 * (d.box(1) + d.box(3)), 1.0);
-        const Vec3 o = T_pred.t, dir = (T_pred.R * dir_c).normalized();
-        Vec3 p;
-        bool tri = false;
-        if (tr && tr->has_ray)
-          tri = triangulate_rays(tr->ray_o, tr->ray_d, o, dir, fp.tri_min_baseline_m, fp.tri_min_angle_deg, &p);
-        if (tr && !tr->has_ray) {
-          tr->has_ray = true;
-          tr->ray_o = o;
-          tr->ray_d = dir;
-        }
-        is = init_from_prior(d.box, K_, T_pred, up, use_llm ? cp : nullptr, fp, &init, tri ? &p : nullptr);
-      }
-      if (is != Status::kOk || !init.q.valid()) {
+  // --- 4. the solver's side: remove pruned/merged, add new landmarks and box factors
+  for (std::int32_t id : m.fout.pruned)
+    if (m.solver.remove_landmark(static_cast<std::uint32_t>(id)) == Status::kOk) ++counters_.landmarks_pruned;
+  for (const LandmarkMerge& g : m.fout.merged)
+    if (m.solver.remove_landmark(static_cast<std::uint32_t>(g.removed)) == Status::kOk) ++counters_.landmarks_merged;
+  counters_.landmarks_confirmed += m.fout.confirmed.size();
+  for (std::size_t i = 0; i < m.fout.detections.size(); ++i) {
+    const DetectionOutcome& o = m.fout.detections[i];
+    if (o.action == DetectionAction::kIgnored || !keyframe) continue;
+    const Detection& d = m.fin.detections[i];
+    if (o.action == DetectionAction::kNewLandmark) {
+      Quadric q0;
+      const LandmarkPriors pr = priors_of(o, up, &q0);
+      if (!o.prior) ++counters_.no_prior_class;
+      if (m.solver.add_landmark(static_cast<std::uint32_t>(o.landmark_id), q0, pr) != Status::kOk) {
         ++counters_.init_failed;
         continue;
       }
-      // Priors of the landmark (paper Eq. (3)).
-      LandmarkPriors pr;
-      Quadric q0 = init.q;
-      Vec3 s_alpha = sorted3(init.s_o);
-      if (cp) {
-        s_alpha = cp->semi_axes_sorted();
-        OrientationTarget ot;
-        if (orientation_prior_target(cp->orientation, q0, up, fa, &ot) == Status::kOk) {
-          q0.R = ot.R_init;
-          q0.s = ot.s;
-          if (cfg_.priors == PriorMode::kFull || cfg_.priors == PriorMode::kOrientation) {
-            pr.use_orientation = true;
-            pr.R_alpha = ot.R_alpha;
-            pr.rot_sigma = ot.sigma;
-          }
-        }
-        if (cfg_.priors == PriorMode::kFull || cfg_.priors == PriorMode::kSize) {
-          const SizePriorTarget st = size_prior_target(s_alpha, init.s_o, d.score, fa.k_s);
-          pr.use_size = true;
-          pr.s_hat_sorted = st.s_hat;
-          pr.size_sigma = st.sigma;
-        }
-      } else {
-        ++counters_.no_prior_class;
-      }
-      if (init.source == InitSource::kDepth && fa.use_centroid_prior) {
-        // Centroid factor from depth (always on with depth: it is a
-        // measurement, not an LLM prior).
-        pr.use_centroid = true;
-        pr.t_alpha = init.t_alpha;
-        pr.centroid_sigma = centroid_prior_sigma(s_alpha, fa.k_t);
-      }
-      std::int32_t new_id = -1;
-      if (m.table.create(d.label, frame, in.t_ns, &new_id) != Status::kOk) continue;
-      if (m.solver.add_landmark(static_cast<std::uint32_t>(new_id), q0, pr) != Status::kOk) {
-        m.table.remove(new_id);
-        continue;
-      }
       ++counters_.landmarks_created;
-      if (oracle) {
-        if (LandmarkMeta* meta = m.table.find(new_id)) meta->instance = d.instance;
-      }
-      lid = new_id;
     }
-
-    // Observation of landmark lid.
-    if (tr) {
-      tr->landmark_id = lid;
-      m.table.link_track(lid, tr->id);
-    }
-    bool just = false;
-    m.table.observe(lid, frame, in.t_ns, fp, &just);
-    if (just) ++counters_.landmarks_confirmed;
-    if (keyframe) {
-      const BoxMask mask = border_mask(d.box, K_, fa.border_margin_px);
-      if (m.solver.add_observation(m.kf_id, static_cast<std::uint32_t>(lid), d.box, mask) == Status::kOk)
-        ++counters_.observations;
-    }
-  }
-
-  // --- 8. life cycle: prune stale unconfirmed landmarks ---------------------------------
-  m.pruned.clear();
-  m.table.prune(frame, fp, &m.pruned);
-  for (std::int32_t id : m.pruned) {
-    m.solver.remove_landmark(static_cast<std::uint32_t>(id));
-    ++counters_.landmarks_pruned;
+    const BoxMask mask = border_mask(d.box, K_, fa.border_margin_px);
+    if (m.solver.add_observation(m.kf_id, static_cast<std::uint32_t>(o.landmark_id), d.box, mask) == Status::kOk)
+      ++counters_.observations;
   }
 
   anchor_kf_ = m.kf_id;
@@ -401,23 +282,6 @@ SolveReport System::optimise() {
     m.kf_est = T;
     current_pose_ = m.kf_est * anchor_rel_;
     m.last_est = current_pose_;
-  }
-  // Merge duplicates that converged together (needs the updated estimates).
-  m.map_count = 0;
-  for (std::size_t i = 0; i < m.table.size(); ++i) {
-    MapLandmark& ml = m.map[m.map_count];
-    if (!m.solver.landmark(static_cast<std::uint32_t>(m.table[i].id), &ml.q)) continue;
-    ml.id = m.table[i].id;
-    ml.label = m.table[i].label;
-    ++m.map_count;
-  }
-  m.merges.clear();
-  m.table.merge(MapView{m.map.data(), m.map_count}, cfg_.params.frontend, &m.merges);
-  for (const LandmarkMerge& g : m.merges) {
-    m.solver.remove_landmark(static_cast<std::uint32_t>(g.removed));
-    ++counters_.landmarks_merged;
-    for (Track& tr : m.sort.tracks())
-      if (tr.landmark_id == g.removed) tr.landmark_id = g.kept;
   }
   return rep;
 }

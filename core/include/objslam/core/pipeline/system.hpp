@@ -17,6 +17,7 @@
 namespace objslam {
 
 class PriorsTable;
+struct DetectionOutcome;
 
 enum class AssociationMode : std::uint8_t { kFull, kOracle };
 /// Which prior factors are used (the paper's ablation N/O/S/F, Table IV).
@@ -122,6 +123,8 @@ class System {
   struct Impl;
 
  private:
+  LandmarkPriors priors_of(const DetectionOutcome& o, const Vec3& up, Quadric* q0) const;
+
   SystemConfig cfg_;
   Intrinsics K_;
   Impl* impl_ = nullptr;
