@@ -2,10 +2,23 @@
 // targets, invalid inputs.
 #include <catch2/catch.hpp>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
+#include <new>
 
 #include "objslam/core/factors/factors.hpp"
+#include "objslam/core/geometry/iou3d.hpp"
 #include "test_geometry_support.hpp"
+
+// Counting global operator new: the per-frame calls must not allocate.
+static long g_news = 0;
+void* operator new(std::size_t n) {
+  ++g_news;
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 
 using namespace objslam;
 using objslam::test::numeric_jacobian;
@@ -368,4 +381,39 @@ TEST_CASE("orientation prior targets are gravity aligned and consistent", "[fact
   v.R = so3::Exp(Vec3(M_PI / 2, 0, 0));  // maps y to z
   REQUIRE(orientation_prior_target(1, v, Vec3(0, 0, 1), p, &t) == Status::kOk);
   REQUIRE(is_rotation(t.R_alpha));
+}
+
+TEST_CASE("factor evaluations do not allocate", "[factors][heap]") {
+  const Intrinsics K = ref_K();
+  Rng rng(37);
+  Pose T = random_pose(rng);
+  Quadric q;
+  q.R = rng.rot();
+  q.t = T * Vec3(0.5, 0.2, 3.0);
+  q.s = Vec3(0.4, 0.6, 0.5);
+  FactorParams p;
+  BoxEval be;
+  OdometryEval oe;
+  Prior3Eval pe;
+  OrientationTarget ot;
+  Box b;
+  Eigen::Matrix<double, 4, 6> Jx;
+  Eigen::Matrix<double, 4, 9> Jq;
+  const long before = g_news;
+  Status st = predict_box(T, q, K, &b, &Jx, &Jq);
+  st = eval_box(T, q, K, b + Vec4(900, 1, 2, 3), border_mask(b, K, p.border_margin_px), p, &be);
+  st = eval_odometry(T, T, Pose{}, odometry_sqrt_info(p), &oe);
+  st = eval_size_prior(q, Vec3(0.3, 0.5, 0.7), Vec3::Ones(), &pe);
+  st = eval_orientation_prior(q, Mat3::Identity(), Vec3(p.k_x, p.k_y, p.k_z), &pe);
+  st = eval_centroid_prior(q, Vec3::Zero(), Vec3::Ones(), &pe);
+  st = orientation_prior_target(2, q, Vec3(0, 0, 1), p, &ot);
+  const double v = iou3d(q, retract(q, Vec9::Constant(0.1)));
+  const long after = g_news;
+  REQUIRE(after == before);
+  REQUIRE(st == Status::kOk);
+  // Control: the counter does see allocations.
+  int* control = new int(3);
+  REQUIRE(g_news == after + 1);
+  delete control;
+  REQUIRE(v > 0.0);
 }
