@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "objslam/sim/dataset.hpp"
 #include "objslam/sim/synth.hpp"
 #include "test_support.hpp"
 
@@ -618,4 +619,38 @@ TEST_CASE("TUM trajectory replay keeps the relative motion", "[synth]") {
     REQUIRE(T.t(0) < sc.spec.room(0));
     REQUIRE(T.t(1) < sc.spec.room(1));
   }
+}
+
+TEST_CASE("the dataset loader reads a synthetic dataset without any warning", "[synth]") {
+  sy::SceneSpec spec;
+  REQUIRE(sy::named_scene("tiny", &spec));
+  objslam::sim::Diagnostics diag;
+  sy::Scene sc;
+  REQUIRE(sy::build_scene(spec, 21, &sc, &diag));
+  const std::string dir = tmp_dir("load");
+  sy::WriteOptions opt;
+  REQUIRE(sy::write_dataset(sc, dir, opt, &diag));
+  objslam::sim::LoadOptions lo;
+  lo.strict = true;
+  objslam::sim::Diagnostics ld;
+  const objslam::sim::Dataset ds = objslam::sim::load_dataset(dir, lo, ld);
+  for (const auto& d : ld.items()) INFO(d.str());
+  if (!ld.items().empty()) ld.print();
+  REQUIRE(ld.items().empty());
+  REQUIRE(ds.ok);
+  REQUIRE(ds.frames.size() == sc.gt.size());
+  REQUIRE(!ds.monocular);
+  REQUIRE(ds.camera.K.width == sc.K.width);
+  REQUIRE(ds.camera.depth_scale == sc.spec.depth_scale);
+  REQUIRE(ds.objects.size() == sc.objects.size());
+  REQUIRE(ds.accelerometer.size() == sc.gt.size());
+  const auto det_rows = rows(dir + "/detections.csv", ',', true);
+  REQUIRE(ds.detections_read == det_rows.size());
+  REQUIRE(ds.detections_unmatched == 0);
+  for (std::size_t i = 0; i < ds.frames.size(); ++i) {
+    REQUIRE(ds.frames[i].has_groundtruth);
+    REQUIRE(ds.frames[i].has_odometry);
+    REQUIRE((ds.frames[i].groundtruth.t - sc.gt[i].t).norm() < 1e-5);
+  }
+  std::filesystem::remove_all(dir);
 }
