@@ -37,3 +37,28 @@ if(NOT OBJSLAM_CORE_ONLY)
     target_compile_definitions(objslam-bench-solver PRIVATE OBJSLAM_HAVE_CERES=1)
   endif()
 endif()
+
+# libFuzzer targets for the text/JSON/PGM parsers (sim/fuzz/fuzz_*.cpp), with
+# clang: tools/fuzz.sh configures -DOBJSLAM_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++-14.
+# The sim/io sources are compiled into each target with coverage
+# instrumentation (fuzzer-no-link) + ASan/UBSan; nothing else is rebuilt.
+if(OBJSLAM_FUZZ)
+  file(GLOB _fuzz_io_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+  set(_fuzz_san -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  add_library(objslam_sim_io_fuzz OBJECT ${_fuzz_io_srcs})
+  target_include_directories(objslam_sim_io_fuzz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
+    ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/hal/include)
+  target_link_libraries(objslam_sim_io_fuzz PUBLIC Eigen3::Eigen)
+  target_compile_options(objslam_sim_io_fuzz PRIVATE -fsanitize=fuzzer-no-link,address,undefined
+    -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
+  objslam_project_flags(objslam_sim_io_fuzz)
+  file(GLOB _fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/fuzz_*.cpp)
+  foreach(_f ${_fuzz_srcs})
+    get_filename_component(_n ${_f} NAME_WE)
+    add_executable(${_n} ${_f})
+    target_link_libraries(${_n} PRIVATE objslam_sim_io_fuzz)
+    target_compile_options(${_n} PRIVATE ${_fuzz_san})
+    target_link_options(${_n} PRIVATE ${_fuzz_san})
+    objslam_project_flags(${_n})
+  endforeach()
+endif()
