@@ -25,15 +25,15 @@ using namespace objslam;
 
 namespace {
 
-double now_ms() {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
-}
-
 // CPU time of this thread (immune to preemption by other processes on a shared machine).
 double cpu_ms() {
   timespec ts;
   clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
   return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+
+double now_ms() {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();
 }
 
 double percentile(std::vector<double> v, double p) {
@@ -283,10 +283,10 @@ CeresResult solve_with_ceres(const Solver& s, int max_iterations) {
   opt.num_threads = 1;
   opt.logging_type = ceres::SILENT;
   ceres::Solver::Summary sum;
-  const double t0 = now_ms();
+  const double t0 = cpu_ms();
   ceres::Solve(opt, &problem, &sum);
   CeresResult res;
-  res.time_ms = now_ms() - t0;
+  res.time_ms = cpu_ms() - t0;
   res.iterations = static_cast<int>(sum.iterations.size()) - 1;
   std::vector<Pose> poses(np);
   std::vector<Quadric> quads(Solver::landmark_slots());
@@ -391,9 +391,9 @@ int main(int argc, char** argv) {
 #ifdef OBJSLAM_HAVE_CERES
     if (compare) {
       ceres_rel.push_back((c_ceres - rep.final_cost) / std::max(1e-300, rep.final_cost));
-      ceres_ratio.push_back(ms_ceres / std::max(1e-6, t2 - t1));
+      ceres_ratio.push_back(ms_ceres / std::max(1e-6, c2 - c1));
       ceres_ms.push_back(ms_ceres);
-      ours_ms.push_back(t2 - t1);
+      ours_ms.push_back(c2 - c1);
     }
 #else
     (void)compare;
@@ -438,7 +438,7 @@ int main(int argc, char** argv) {
                 CERES_VERSION_STRING, ceres_rel.size(), sp.max_iterations_online);
     std::printf("  final cost (ceres - ours)/ours: median %.2e, median |.| %.2e, max |.| %.2e\n",
                 percentile(ceres_rel, 0.5), percentile(abs_rel, 0.5), percentile(abs_rel, 1.0));
-    std::printf("  time ceres %.3f ms vs ours %.3f ms (medians); ratio ceres/ours median %.1f\n",
+    std::printf("  thread CPU time of Solve() %.3f ms vs our optimize() %.3f ms (medians); ratio ceres/ours median %.1f\n",
                 percentile(ceres_ms, 0.5), percentile(ours_ms, 0.5), percentile(ceres_ratio, 0.5));
   }
 #else

@@ -102,8 +102,8 @@ class Scene {
     // camera walks the 2.5 m circle between them.
     for (int i = 0; i < cfg.num_objects; ++i) {
       Quadric q;
-      const bool inner = (i % 3) == 0;
-      const double r = inner ? rng_.uniform(0.0, 1.3) : rng_.uniform(3.6, 5.0);
+      const bool inner = (i % 2) == 0;
+      const double r = inner ? rng_.uniform(0.0, 1.4) : rng_.uniform(3.5, 4.5);
       const double th = rng_.uniform(-M_PI, M_PI);
       q.s = Vec3(rng_.uniform(0.15, 0.5), rng_.uniform(0.15, 0.5), rng_.uniform(0.2, 0.6));
       q.R = yaw_rotation(rng_.uniform(-M_PI, M_PI));
@@ -120,8 +120,8 @@ class Scene {
     const double R = 2.5;
     const double a = f * cfg_.step_m / R;
     const Vec3 c(R * std::cos(a), R * std::sin(a), 1.4);
-    // Look toward the centre, sweeping +-100 degrees around it.
-    const double look = a + M_PI + (100.0 * M_PI / 180.0) * std::sin(0.05 * f);
+    // Look toward the centre, sweeping +-40 degrees around it.
+    const double look = a + M_PI + (40.0 * M_PI / 180.0) * std::sin(0.05 * f);
     return camera_pose(c, look, -0.25);
   }
 
@@ -152,7 +152,7 @@ class Scene {
       if (predict_box(T, objects_[i], K_, &b) != Status::kOk) continue;
       if (!box_valid(b) || (b(2) - b(0)) < 8.0 || (b(3) - b(1)) < 8.0) continue;
       const double z = (T.inverse() * objects_[i].t).z();
-      if (z < 0.5 || z > 7.0) continue;
+      if (z < 0.5 || z > 8.0) continue;
       cand[nc++] = {(objects_[i].t - T.t).norm(), i};
     }
     std::sort(cand.begin(), cand.begin() + nc);
