@@ -40,6 +40,11 @@ struct OrientationTarget {
 /// up vector or code.
 Status orientation_prior_target(std::uint8_t code, const Quadric& initial, const Vec3& up_world,
                                 const FactorParams& p, OrientationTarget* out);
+/// Same with the default sigmas of FactorParams.
+inline Status orientation_prior_target(std::uint8_t code, const Quadric& initial, const Vec3& up_world,
+                                       OrientationTarget* out) {
+  return orientation_prior_target(code, initial, up_world, FactorParams{}, out);
+}
 
 /// kInvalidInput for non-finite input, non-rotation R/R_alpha or sigma <= 0.
 Status eval_orientation_prior(const Quadric& q, const Mat3& R_alpha, const Vec3& sigma, Prior3Eval* out);
