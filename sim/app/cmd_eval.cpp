@@ -137,12 +137,12 @@ int run(int argc, char** argv) {
     std::vector<GtObject> gt;
     std::vector<TimedPose> traj, gt_traj;
     read_map_csv(run_dir + "/map.csv", est, quiet_diag);
-    read_objects_csv(dataset_dir + "/objects.csv", gt, quiet_diag);
+    read_gt_objects(dataset_dir + "/objects.csv", gt, quiet_diag);
     read_tum_trajectory(run_dir + "/trajectory.txt", traj, quiet_diag);
     read_tum_trajectory(dataset_dir + "/groundtruth.txt", gt_traj, quiet_diag);
     if (r.map_aligned) {
       for (auto& e : est) e = transformed(e, r.ate.alignment);
-      for (auto& p : traj) p.T = r.ate.alignment * p.T;
+      for (auto& p : traj) p.pose = r.ate.alignment * p.pose;
     }
     TopDownMap m = make_top_down(gt, est);
     m.title = run_dir;
@@ -150,11 +150,11 @@ int run(int argc, char** argv) {
     g.name = "ground-truth trajectory";
     g.has_color = true;
     g.color = Rgb{120, 120, 120};
-    for (const auto& p : gt_traj) g.xyz.push_back(p.T.t);
+    for (const auto& p : gt_traj) g.xyz.push_back(p.pose.t);
     e.name = "estimated trajectory";
     e.has_color = true;
     e.color = palette(0);
-    for (const auto& p : traj) e.xyz.push_back(p.T.t);
+    for (const auto& p : traj) e.xyz.push_back(p.pose.t);
     if (!g.xyz.empty()) m.trajectories.push_back(g);
     if (!e.xyz.empty()) m.trajectories.push_back(e);
     std::string err;

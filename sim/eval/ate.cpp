@@ -5,40 +5,10 @@
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
-#include <tuple>
 
 #include "objslam/sim/eval.hpp"
 
 namespace objslam::sim {
-
-std::vector<std::pair<std::size_t, std::size_t>> associate_timestamps(const std::vector<TimedPose>& gt,
-                                                                      const std::vector<TimedPose>& est,
-                                                                      double max_dt, double offset) {
-  // Candidates (|dt|, gt time, est time) as associate.py builds them, but
-  // found through a sorted window instead of all n*m pairs.
-  std::vector<std::tuple<double, std::size_t, std::size_t>> cand;
-  for (std::size_t j = 0; j < est.size(); ++j) {
-    const double te = est[j].t + offset;
-    auto lo = std::lower_bound(gt.begin(), gt.end(), te - max_dt,
-                               [](const TimedPose& p, double v) { return p.t < v; });
-    for (auto it = lo; it != gt.end() && it->t <= te + max_dt; ++it) {
-      const double d = std::fabs(it->t - te);
-      if (d < max_dt) cand.emplace_back(d, static_cast<std::size_t>(it - gt.begin()), j);
-    }
-  }
-  // Python sorts (diff, a, b) tuples; indices order like the (sorted) times.
-  std::sort(cand.begin(), cand.end());
-  std::vector<char> used_gt(gt.size(), 0), used_est(est.size(), 0);
-  std::vector<std::pair<std::size_t, std::size_t>> out;
-  for (const auto& [d, i, j] : cand) {
-    (void)d;
-    if (used_gt[i] || used_est[j]) continue;
-    used_gt[i] = used_est[j] = 1;
-    out.emplace_back(i, j);
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 bool horn_align(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, Pose* T) {
   *T = Pose::Identity();
@@ -64,15 +34,18 @@ bool horn_align(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, Pose
 
 AteStats ate(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, double max_dt) {
   AteStats s;
-  const auto pairs = associate_timestamps(gt, est, max_dt);
+  std::vector<std::int64_t> tg(gt.size()), te(est.size());
+  for (std::size_t i = 0; i < gt.size(); ++i) tg[i] = gt[i].t_ns;
+  for (std::size_t j = 0; j < est.size(); ++j) te[j] = est[j].t_ns;
+  const auto pairs = associate(tg, te, static_cast<std::int64_t>(std::llround(max_dt * 1e9)));
   s.pairs = pairs.size();
   if (pairs.size() < 3) return s;
   std::vector<Vec3> src, dst;
   src.reserve(pairs.size());
   dst.reserve(pairs.size());
   for (const auto& [i, j] : pairs) {
-    dst.push_back(gt[i].T.t);
-    src.push_back(est[j].T.t);
+    dst.push_back(gt[i].pose.t);
+    src.push_back(est[j].pose.t);
   }
   if (!horn_align(src, dst, &s.alignment)) return s;
   std::vector<double> err(pairs.size());

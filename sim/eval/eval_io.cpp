@@ -1,5 +1,5 @@
-// Small readers for the evaluation inputs (map.csv, map_history.csv,
-// objects.csv, TUM trajectories). Every problem is reported as file:line.
+// Readers of the run's map.csv and map_history.csv (sim/io has the dataset
+// readers: objects.csv, TUM). Every problem is reported as file:line.
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cerrno>
@@ -8,6 +8,7 @@
 #include <fstream>
 #include <map>
 
+#include "objslam/sim/atomic_file.hpp"
 #include "objslam/sim/eval.hpp"
 
 namespace objslam::sim {
@@ -223,101 +224,28 @@ bool read_map_history_csv(const std::string& path, std::vector<EstObject>& out, 
   return read_est_rows(path, true, out, diag);
 }
 
-bool read_objects_csv(const std::string& path, std::vector<GtObject>& out, Diagnostics& diag) {
-  CsvReader rd(path, diag);
-  if (!rd.open({"instance", "label", "cx", "cy", "cz", "dx", "dy", "dz", "qw", "qx", "qy", "qz"})) return false;
-  while (rd.next()) {
-    GtObject g;
-    if (!rd.integer("instance", &g.instance)) continue;
-    g.label = rd.str("label");
-    if (!read_vec(rd, "cx", "cy", "cz", &g.c) || !read_vec(rd, "dx", "dy", "dz", &g.d)) continue;
-    if (!(g.d.minCoeff() > 0)) {
-      rd.err("extents must be > 0");
-      continue;
-    }
-    if (!read_rotation(rd, &g.R)) continue;
-    out.push_back(g);
-  }
-  return true;
+GtObject to_gt_object(const ObjectRow& row) {
+  GtObject g;
+  g.instance = row.instance;
+  g.label = row.label;
+  g.c = row.c;
+  g.d = row.d;
+  g.R = row.q.normalized().toRotationMatrix();
+  return g;
 }
 
-bool read_tum_trajectory(const std::string& path, std::vector<TimedPose>& out, Diagnostics& diag) {
-  std::ifstream in(path);
-  if (!in) {
-    diag.error(path, 0, "cannot open file");
-    return false;
-  }
-  struct Row {
-    TimedPose p;
-    long line;
-  };
-  std::vector<Row> rows;
-  std::string line;
-  long n = 0;
-  while (std::getline(in, line)) {
-    ++n;
-    if (is_skippable(line)) continue;
-    std::string s = line;
-    std::replace(s.begin(), s.end(), ',', ' ');
-    std::replace(s.begin(), s.end(), '\t', ' ');
-    std::vector<std::string> f;
-    std::size_t i = 0;
-    while (i < s.size()) {
-      while (i < s.size() && s[i] == ' ') ++i;
-      std::size_t j = i;
-      while (j < s.size() && s[j] != ' ' && s[j] != '\r') ++j;
-      if (j > i) f.push_back(s.substr(i, j - i));
-      i = j + 1;
-    }
-    if (f.size() < 8) {
-      diag.error(path, n, "expected 8 fields 'timestamp tx ty tz qx qy qz qw', found " + std::to_string(f.size()));
-      continue;
-    }
-    double v[8];
-    bool good = true;
-    for (int k = 0; k < 8 && good; ++k) {
-      if (!parse_double(f[static_cast<std::size_t>(k)], &v[k])) {
-        diag.error(path, n, "field " + std::to_string(k + 1) + ": not a finite number: '" +
-                                f[static_cast<std::size_t>(k)] + "'");
-        good = false;
-      }
-    }
-    if (!good) continue;
-    Row r;
-    r.p.t = v[0];
-    r.p.T.t = Vec3(v[1], v[2], v[3]);
-    if (!quat_to_R(v[7], v[4], v[5], v[6], &r.p.T.R)) {
-      diag.error(path, n, "zero quaternion");
-      continue;
-    }
-    r.line = n;
-    rows.push_back(r);
-  }
-  std::stable_sort(rows.begin(), rows.end(), [](const Row& a, const Row& b) { return a.p.t < b.p.t; });
-  out.reserve(out.size() + rows.size());
-  for (std::size_t k = 0; k < rows.size(); ++k) {
-    if (k + 1 < rows.size() && rows[k + 1].p.t == rows[k].p.t) {
-      diag.warning(path, rows[k].line, "repeated timestamp; the later line wins");
-      continue;
-    }
-    out.push_back(rows[k].p);
-  }
+bool read_gt_objects(const std::string& path, std::vector<GtObject>& out, Diagnostics& diag) {
+  std::vector<ObjectRow> rows;
+  if (!read_objects_csv(path, rows, diag)) return false;
+  for (const auto& r : rows) out.push_back(to_gt_object(r));
   return true;
 }
 
 bool write_text_file(const std::string& path, const std::string& text, Diagnostics& diag) {
-  std::ofstream o(path, std::ios::binary);
-  if (!o) {
-    diag.error(path, 0, "cannot create file");
-    return false;
-  }
-  o << text;
-  o.close();
-  if (!o) {
-    diag.error(path, 0, "write failed");
-    return false;
-  }
-  return true;
+  std::string err;
+  if (write_file_atomic(path, text, &err)) return true;
+  diag.error(path, 0, err.empty() ? "cannot write file" : err);
+  return false;
 }
 
 }  // namespace objslam::sim

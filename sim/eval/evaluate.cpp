@@ -126,7 +126,7 @@ EvalResult evaluate(const std::string& run_dir, const std::string& dataset_dir, 
   std::vector<EstObject> est;
   std::vector<GtObject> gt;
   read_map_csv(join(run_dir, "map.csv"), est, diag);
-  read_objects_csv(join(dataset_dir, "objects.csv"), gt, diag);
+  read_gt_objects(join(dataset_dir, "objects.csv"), gt, diag);
   if (align)
     for (auto& e : est) e = transformed(e, r.ate.alignment);
   evaluate_objects(est, gt, opt, &r);

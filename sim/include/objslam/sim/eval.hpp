@@ -15,18 +15,14 @@
 
 #include "objslam/core/geometry/se3.hpp"
 #include "objslam/sim/diag.hpp"
+#include "objslam/sim/objects.hpp"
+#include "objslam/sim/tum.hpp"  // TimedPose, read_tum_trajectory, associate (sim/io)
 
 namespace objslam::sim {
 
 // ---------------------------------------------------------------------------
 // Data read from the files
 // ---------------------------------------------------------------------------
-
-/// One pose of a TUM trajectory: timestamp (s) and T_w_c.
-struct TimedPose {
-  double t = 0;
-  Pose T;
-};
 
 /// One estimated object (a row of map.csv or of map_history.csv).
 struct EstObject {
@@ -40,7 +36,8 @@ struct EstObject {
   double t = 0;                ///< map_history.csv only: snapshot time (s)
 };
 
-/// One ground-truth object (a row of objects.csv).
+/// One ground-truth object (objects.csv as read by sim/io's
+/// read_objects_csv, with the rotation as a matrix).
 struct GtObject {
   long instance = -1;
   std::string label;
@@ -48,30 +45,22 @@ struct GtObject {
   Vec3 d = Vec3::Ones();       ///< FULL extents (m), > 0
   Mat3 R = Mat3::Identity();   ///< world <- box
 };
+GtObject to_gt_object(const ObjectRow& row);
 
-/// Readers. Each returns false when the file cannot be opened or its header
-/// lacks a required column (an error naming the file); a bad row is reported
-/// as "file:line: error: ..." and skipped, so one bad line does not hide the
-/// rest. Blank lines and lines starting with '#' are ignored.
+/// map.csv / map_history.csv readers. Each returns false when the file cannot
+/// be opened or its header lacks a required column (an error naming the
+/// file); a bad row is reported as "file:line: error: ..." and skipped, so
+/// one bad line does not hide the rest. Blank lines and lines starting with
+/// '#' are ignored; columns are found by header name.
 bool read_map_csv(const std::string& path, std::vector<EstObject>& out, Diagnostics& diag);
 bool read_map_history_csv(const std::string& path, std::vector<EstObject>& out, Diagnostics& diag);
-bool read_objects_csv(const std::string& path, std::vector<GtObject>& out, Diagnostics& diag);
-/// TUM trajectory `timestamp tx ty tz qx qy qz qw` (spaces, tabs or commas);
-/// the result is sorted by time; a repeated timestamp keeps the later line
-/// (as TUM's Python tools do) with a warning.
-bool read_tum_trajectory(const std::string& path, std::vector<TimedPose>& out, Diagnostics& diag);
+/// objects.csv through sim/io's reader, converted.
+bool read_gt_objects(const std::string& path, std::vector<GtObject>& out, Diagnostics& diag);
+/// Trajectories are read with sim/io's read_tum_trajectory (tum.hpp).
 
 // ---------------------------------------------------------------------------
 // Trajectory error (TUM evaluate_ate.py semantics)
 // ---------------------------------------------------------------------------
-
-/// TUM associate.py: every (gt, est) pair with |t_gt - (t_est + offset)| <
-/// max_dt is a candidate; candidates are taken greedily by increasing time
-/// difference, each pose used at most once. Returns (gt index, est index)
-/// pairs sorted by gt time. Inputs must be sorted by time.
-std::vector<std::pair<std::size_t, std::size_t>> associate_timestamps(const std::vector<TimedPose>& gt,
-                                                                      const std::vector<TimedPose>& est,
-                                                                      double max_dt = 0.02, double offset = 0.0);
 
 /// Horn/Umeyama rigid alignment without scale: the T minimising
 /// sum |dst_i - T * src_i|^2 (SVD with the reflection fix). Returns false
@@ -86,6 +75,8 @@ struct AteStats {
 };
 AteStats ate(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, double max_dt = 0.02);
 
+/// ATE (TUM evaluate_ate.py): poses associated with sim/io's associate()
+/// (associate.py semantics, |dt| < max_dt seconds), est aligned onto gt.
 /// ATE RMSE (m) of est vs gt after aligning est onto gt; -1 when fewer than 3
 /// pairs associate. *alignment (optional) receives gt_frame <- est_frame.
 double ate_rmse(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, Pose* alignment,
@@ -187,7 +178,7 @@ EvalResult evaluate(const std::string& run_dir, const std::string& dataset_dir, 
 std::string eval_json(const EvalResult& r);
 /// CSV `id,gt_instance,label,dt_s,iou,iou_err` of every curve.
 std::string curves_csv(const EvalResult& r);
-/// Writes text to a file; false (and an error in diag) on failure.
+/// Writes text to a file atomically; false (and an error in diag) on failure.
 bool write_text_file(const std::string& path, const std::string& text, Diagnostics& diag);
 
 }  // namespace objslam::sim
