@@ -252,7 +252,9 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
     in.odom_valid = have_odom;
     if (have_odom) {
       in.odom_T_w_c = om.pose;
-      in.odom_cov = om.covariance;
+      in.odom_cov = Mat6::Zero();
+      in.odom_cov.diagonal() << Vec3::Constant(opt.odom_sigma_trans * opt.odom_sigma_trans),
+          Vec3::Constant(opt.odom_sigma_rot * opt.odom_sigma_rot);
     }
     if (imu.read(frame.t_ns, imu_sample)) {
       in.accel_valid = true;
@@ -437,6 +439,15 @@ bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consum
       return err = "--gravity must be x,y,z (the world's up direction, finite, non-zero)", false;
     opt.gravity_given = true;
     opt.gravity_up = Vec3(x, y, z).normalized();
+  } else if (a == "--odom-sigma") {
+    if (!val(v)) return false;
+    double t, r;
+    char tail;
+    if (std::sscanf(v.c_str(), "%lf,%lf%c", &t, &r, &tail) != 2 || !(t > 0) || !(r > 0) || !std::isfinite(t) ||
+        !std::isfinite(r))
+      return err = "--odom-sigma must be TRANS_M,ROT_RAD (positive)", false;
+    opt.odom_sigma_trans = t;
+    opt.odom_sigma_rot = r;
   } else if (a == "--seed") {
     if (!val(v)) return false;
     char* end = nullptr;
@@ -460,6 +471,7 @@ std::string run_options_help() {
          "  --camera fr1|fr2|fr3|FILE    intrinsics when the folder has no camera.csv\n"
          "  --detections FILE            detections file (default DIR/detections.csv)\n"
          "  --gravity x,y,z              world up direction when there is no accelerometer/floor\n"
+         "  --odom-sigma T,R             odometry noise per frame, metres and radians (default 0.005,0.005)\n"
          "  --seed N                     seed of the randomised parts (floor RANSAC)\n"
          "  --max-frames N               stop after N frames\n"
          "  --strict                     warnings (malformed lines, skipped frames) are fatal\n";

@@ -34,6 +34,11 @@ struct RunOptions {
   std::string priors_file;         ///< "" = built-in table (COCO-80 + indoor)
   bool gravity_given = false;
   Vec3 gravity_up = Vec3(0, 0, 1);
+  /// Odometry noise per frame (standard deviations; the sources give no
+  /// covariance): translation (m) and rotation (rad). The odometry factor
+  /// between keyframes k frames apart uses sqrt(k) times these.
+  double odom_sigma_trans = 0.005;
+  double odom_sigma_rot = 0.005;
   std::uint64_t seed = 1;
   bool strict = false;             ///< warnings are fatal (non-zero exit)
   int max_frames = 0;              ///< 0: all

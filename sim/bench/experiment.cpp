@@ -1,0 +1,164 @@
+// Shared building blocks of `objslam demo` and `objslam bench paper`.
+#include "objslam/sim/experiment.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+
+#include "objslam/sim/image_io.hpp"
+#include "objslam/sim/plot.hpp"
+#include "objslam/sim/synth.hpp"
+
+namespace objslam::sim {
+
+namespace {
+std::string read_all(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  if (!f) return {};
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+}  // namespace
+
+bool generate_scene(const std::string& scene, std::uint64_t seed, int frames, const std::string& dir, bool images,
+                    Diagnostics& diag) {
+  synth::SceneSpec spec;
+  if (!synth::named_scene(scene, &spec) && !synth::parse_scene_file(scene, &spec, &diag)) {
+    diag.error(scene, 0, "unknown scene (named scenes: office, fr1-like, fr2-like, fr3-like, 3rscan-like, tiny)");
+    return false;
+  }
+  if (frames > 0) spec.frames = frames;
+  synth::Scene sc;
+  if (!synth::build_scene(spec, seed, &sc, &diag)) return false;
+  const std::string text = synth::scene_text(sc);
+  if (read_all(dir + "/scene.txt") == text && !read_all(dir + "/detections.csv").empty()) return true;  // cached
+  synth::WriteOptions wo;
+  wo.images = images;
+  return synth::write_dataset(sc, dir, wo, &diag);
+}
+
+bool run_experiment(const std::string& dataset, const std::string& run_dir, Experiment* e, Diagnostics& diag) {
+  OpenCvImageLoader loader;
+  e->run_dir = run_dir;
+  e->run.checkpoint_frames = 0;
+  e->ok = run_dataset(dataset, run_dir, e->run, &loader, nullptr, diag, &e->result);
+  if (!e->ok) return false;
+  EvalOptions eo;
+  e->eval = evaluate(run_dir, dataset, eo, diag);
+  write_text_file(run_dir + "/eval.json", eval_json(e->eval), diag);
+  write_text_file(run_dir + "/iou_curves.csv", curves_csv(e->eval), diag);
+  return e->eval.ok;
+}
+
+double percentile(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  const double idx = p / 100.0 * static_cast<double>(v.size() - 1);
+  const std::size_t lo = static_cast<std::size_t>(std::floor(idx));
+  const std::size_t hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (idx - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+LatencyStats latency_stats(const RunResult& r, bool all_stages) {
+  LatencyStats s;
+  std::vector<double> v, all;
+  for (const auto& row : r.timing) {
+    double core = 0, tot = 0;
+    for (std::size_t k = 0; k < row.ms.size(); ++k) {
+      tot += row.ms[k];
+      if (all_stages || (k < r.stages.size() && (r.stages[k] == "association" || r.stages[k] == "optimisation")))
+        core += row.ms[k];
+    }
+    v.push_back(core);
+    all.push_back(tot);
+  }
+  if (v.empty()) return s;
+  double sum = 0, sum_all = 0;
+  for (double x : v) sum += x;
+  for (double x : all) sum_all += x;
+  s.mean_ms = sum / static_cast<double>(v.size());
+  s.p50_ms = percentile(v, 50);
+  s.p99_ms = percentile(v, 99);
+  s.max_ms = *std::max_element(v.begin(), v.end());
+  const std::size_t n10 = std::max<std::size_t>(1, v.size() / 10);
+  s.first10_p99_ms = percentile(std::vector<double>(v.begin(), v.begin() + static_cast<long>(n10)), 99);
+  s.last10_p99_ms = percentile(std::vector<double>(v.end() - static_cast<long>(n10), v.end()), 99);
+  const double mean_all = sum_all / static_cast<double>(all.size());
+  s.fps = mean_all > 0 ? 1000.0 / mean_all : 0;
+  return s;
+}
+
+bool plot_top_down(const std::string& png, const std::string& dataset, const Experiment& e, Diagnostics& diag) {
+  std::vector<GtObject> gt;
+  std::vector<EstObject> est;
+  read_gt_objects(dataset + "/objects.csv", gt, diag);
+  read_map_csv(e.run_dir + "/map.csv", est, diag);
+  if (e.eval.map_aligned) {
+    for (auto& o : est) o = transformed(o, e.eval.ate.alignment);
+  }
+  TopDownMap m = make_top_down(gt, est);
+  m.title = e.name + " - " + dataset;
+  PlotPolyline traj;
+  traj.name = "estimated trajectory";
+  for (const auto& row : e.result.trajectory) traj.xyz.push_back(e.eval.map_aligned ? e.eval.ate.alignment * row.T_w_c.t : row.T_w_c.t);
+  std::vector<TimedPose> gtt;
+  Diagnostics quiet;
+  if (read_tum_trajectory(dataset + "/groundtruth.txt", gtt, quiet)) {
+    PlotPolyline g;
+    g.name = "ground-truth trajectory";
+    for (const auto& p : gtt) g.xyz.push_back(p.pose.t);
+    m.trajectories.push_back(g);
+  }
+  m.trajectories.push_back(traj);
+  std::string err;
+  if (!write_top_down_png(png, m, &err)) {
+    diag.error(png, 0, err);
+    return false;
+  }
+  return true;
+}
+
+bool plot_latency(const std::string& png, const std::vector<const Experiment*>& runs, Diagnostics& diag) {
+  LinePlot p;
+  p.title = "per-frame latency (association + optimisation)";
+  p.x_label = "frame";
+  p.y_label = "ms";
+  p.y_include_zero = true;
+  for (const Experiment* e : runs) {
+    Series s;
+    s.name = e->name;
+    const auto& r = e->result;
+    // Median over blocks of 10 frames keeps the plot readable on long runs.
+    const std::size_t block = std::max<std::size_t>(1, r.timing.size() / 300);
+    for (std::size_t i = 0; i < r.timing.size(); i += block) {
+      std::vector<double> b;
+      for (std::size_t k = i; k < std::min(r.timing.size(), i + block); ++k) {
+        double v = 0;
+        for (std::size_t j = 0; j < r.timing[k].ms.size(); ++j)
+          if (r.stages[j] == "association" || r.stages[j] == "optimisation") v += r.timing[k].ms[j];
+        b.push_back(v);
+      }
+      s.x.push_back(static_cast<double>(i));
+      s.y.push_back(percentile(b, 50));
+    }
+    p.series.push_back(s);
+  }
+  std::string err;
+  if (!write_line_plot_png(png, p, &err)) {
+    diag.error(png, 0, err);
+    return false;
+  }
+  return true;
+}
+
+std::string fmt(double v, int decimals) {
+  if (!std::isfinite(v)) return "n/a";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.*f", decimals, v);
+  return b;
+}
+
+}  // namespace objslam::sim

@@ -1,0 +1,167 @@
+// Golden-output regression: small generated sequences in fixtures/golden/
+// are re-run through the full pipeline (sim runner -> System) and compared
+// with the committed map.csv / trajectory.txt. The same files are checked in
+// the aarch64 build under qemu. Regenerate with tools/regen_golden.sh (the
+// change then shows in review; this test never writes the golden files).
+#include <dirent.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "objslam/sim/runner.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+std::string read_all(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+
+std::vector<std::string> split(const std::string& s, char sep) {
+  std::vector<std::string> out;
+  std::string cur;
+  for (char c : s) {
+    if (c == sep) {
+      out.push_back(cur);
+      cur.clear();
+    } else {
+      cur += c;
+    }
+  }
+  out.push_back(cur);
+  return out;
+}
+
+std::vector<std::string> lines(const std::string& s) {
+  std::vector<std::string> out;
+  for (auto& l : split(s, '\n'))
+    if (!l.empty()) out.push_back(l);
+  return out;
+}
+
+std::vector<std::string> golden_cases() {
+  std::vector<std::string> out;
+  const std::string root = objslam::test::source_dir() + "/fixtures/golden";
+  DIR* d = ::opendir(root.c_str());
+  if (!d) return out;
+  while (dirent* e = ::readdir(d)) {
+    const std::string n = e->d_name;
+    if (n[0] == '.') continue;
+    if (objslam::test::path_exists(root + "/" + n + "/expected/map.csv")) out.push_back(root + "/" + n);
+  }
+  ::closedir(d);
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+/// Run options of a case: fixtures/golden/<case>/options.txt, one
+/// "--option value" pair (or flag) per line.
+objslam::sim::RunOptions case_options(const std::string& dir) {
+  objslam::sim::RunOptions opt;
+  opt.checkpoint_frames = 0;
+  opt.write_history = false;
+  std::vector<std::string> args{"run"};
+  std::istringstream ss(read_all(dir + "/options.txt"));
+  std::string tok;
+  while (ss >> tok) args.push_back(tok);
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  for (int i = 1; i < static_cast<int>(argv.size());) {
+    int used = 0;
+    std::string err;
+    REQUIRE(objslam::sim::parse_run_option(static_cast<int>(argv.size()), argv.data(), i, opt, &used, err));
+    REQUIRE(used > 0);
+    i += used;
+  }
+  return opt;
+}
+
+std::string temp_dir(const std::string& tag) {
+  std::string t = "/tmp/objslam_golden_" + tag + "_XXXXXX";
+  REQUIRE(::mkdtemp(t.data()) != nullptr);
+  return t;
+}
+
+/// Compares two CSV-like files cell by cell: non-numeric cells exactly,
+/// numeric cells within `tol` (absolute). `sep` is ',' or ' '.
+void compare_table(const std::string& expected_path, const std::string& actual_path, char sep, double tol) {
+  const auto e = lines(read_all(expected_path));
+  const auto a = lines(read_all(actual_path));
+  INFO("expected " << expected_path << " vs " << actual_path);
+  REQUIRE(!e.empty());
+  REQUIRE(e.size() == a.size());
+  for (std::size_t i = 0; i < e.size(); ++i) {
+    const auto ce = split(e[i], sep), ca = split(a[i], sep);
+    INFO("line " << (i + 1) << ": expected '" << e[i] << "' got '" << a[i] << "'");
+    REQUIRE(ce.size() == ca.size());
+    for (std::size_t k = 0; k < ce.size(); ++k) {
+      char* end1 = nullptr;
+      char* end2 = nullptr;
+      const double x = std::strtod(ce[k].c_str(), &end1);
+      const double y = std::strtod(ca[k].c_str(), &end2);
+      const bool num = !ce[k].empty() && *end1 == 0 && !ca[k].empty() && *end2 == 0;
+      if (num && ce[k].find('.') != std::string::npos) {
+        REQUIRE(std::fabs(x - y) <= tol);
+      } else {
+        REQUIRE(ce[k] == ca[k]);  // ids, labels, counts, integers: exact
+      }
+    }
+  }
+}
+
+}  // namespace
+
+// Per-column tolerance across architectures (x86-64 vs aarch64, both with
+// -ffp-contract=off): reals are printed with 6 decimals; libm's sin/cos/acos
+// may differ by an ulp between glibc ports, which a few LM iterations can
+// amplify to ~1e-6 in a coordinate. 1e-4 m (0.1 mm) and 1e-4 (quaternion
+// components) bound that with a wide margin while any real behaviour change
+// (a different association, an extra iteration) moves values by far more.
+static constexpr double kTolReal = 1e-4;
+
+TEST_CASE("golden sequences reproduce the committed map and trajectory", "[golden]") {
+  const auto cases = golden_cases();
+  REQUIRE(!cases.empty());
+  for (const auto& dir : cases) {
+    INFO("case " << dir);
+    const auto opt = case_options(dir);
+    const std::string out = temp_dir("run");
+    objslam::sim::Diagnostics diag;
+    objslam::sim::RunResult res;
+    const bool ok = objslam::sim::run_dataset(dir + "/dataset", out, opt, nullptr, nullptr, diag, &res);
+    INFO("error: " << res.error);
+    REQUIRE(ok);
+    REQUIRE(res.landmarks > 0);
+    compare_table(dir + "/expected/map.csv", out + "/map.csv", ',', kTolReal);
+    compare_table(dir + "/expected/trajectory.txt", out + "/trajectory.txt", ' ', kTolReal);
+  }
+}
+
+TEST_CASE("two runs produce byte-identical outputs", "[golden][determinism]") {
+  const auto cases = golden_cases();
+  REQUIRE(!cases.empty());
+  const std::string dir = cases.front();
+  const auto opt = case_options(dir);
+  std::string outs[2] = {temp_dir("a"), temp_dir("b")};
+  for (const auto& out : outs) {
+    objslam::sim::Diagnostics diag;
+    objslam::sim::RunResult res;
+    REQUIRE(objslam::sim::run_dataset(dir + "/dataset", out, opt, nullptr, nullptr, diag, &res));
+  }
+  for (const char* f : {"map.csv", "trajectory.txt", "map.ply"}) {
+    INFO(f);
+    const std::string a = read_all(outs[0] + "/" + f), b = read_all(outs[1] + "/" + f);
+    REQUIRE(!a.empty());
+    REQUIRE(a == b);
+  }
+}

@@ -1,0 +1,26 @@
+#!/usr/bin/env bash
+# Regenerates the golden regression fixtures (fixtures/golden/<case>/):
+# the dataset from the synthetic generator (PGM depth, readable without
+# OpenCV) and expected/{map.csv,trajectory.txt} from `objslam run`.
+# Review the diff (git diff fixtures/golden) and explain it in the commit.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+BUILD=${OBJSLAM_BUILD_ROOT:-$PWD/build}
+cmake -S . -B "$BUILD/native" -DCMAKE_BUILD_TYPE=Release > /dev/null
+cmake --build "$BUILD/native" -j "$(nproc)" --target objslam
+BIN="$BUILD/native/sim/objslam"
+gen() {  # case scene seed frames run-options...
+  local name=$1 scene=$2 seed=$3 frames=$4; shift 4
+  local dir=fixtures/golden/$name
+  rm -rf "$dir"
+  mkdir -p "$dir"
+  "$BIN" synth --scene "$scene" --seed "$seed" --frames "$frames" --depth-format pgm --no-rgb --out "$dir/dataset"
+  printf '%s\n' "$@" > "$dir/options.txt"
+  "$BIN" run --dataset "$dir/dataset" --out "$dir/expected.tmp" --quiet "$@"
+  mkdir -p "$dir/expected"
+  cp "$dir/expected.tmp/map.csv" "$dir/expected.tmp/trajectory.txt" "$dir/expected/"
+  rm -rf "$dir/expected.tmp"
+}
+gen tiny-rgbd tiny 7 30 --odometry file
+gen tiny-mono tiny 11 30 --odometry gt --depth off --gravity 0,0,1
+echo "golden fixtures regenerated: review with git diff --stat fixtures/golden"
