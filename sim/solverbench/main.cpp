@@ -331,6 +331,8 @@ int main(int argc, char** argv) {
   t_opt.reserve(frames);
   std::vector<bool> seen(cfg.num_objects, false);
   std::array<solverbench::Observation, 64> obs;
+  double worst_ms = 0;
+  int worst_frame = -1, worst_iters = 0, worst_obs = 0;
   long news = 0, mallocs = 0, total_det = 0, iters = 0, rejected = 0;
   double err_sum_last = 0;
   int err_n = 0;
@@ -385,6 +387,12 @@ int main(int argc, char** argv) {
     t_opt.push_back(t2 - t1);
     c_frame.push_back(c_add + (c2 - c1));
     c_opt.push_back(c2 - c1);
+    if (c2 - c1 > worst_ms) {
+      worst_ms = c2 - c1;
+      worst_frame = f;
+      worst_iters = rep.iterations;
+      worst_obs = rep.observations;
+    }
     total_det += n;
     iters += rep.iterations;
     rejected += rep.rejected_steps;
@@ -418,6 +426,8 @@ int main(int argc, char** argv) {
               percentile(t_opt, 1.0));
   std::printf("thread CPU p99 first 10%%: %.3f ms, last 10%%: %.3f ms, ratio %.3f\n", percentile(first, 0.99),
               percentile(last, 0.99), percentile(last, 0.99) / percentile(first, 0.99));
+  std::printf("slowest optimize(): frame %d, %.3f ms CPU, %d iterations, %d observations\n", worst_frame, worst_ms,
+              worst_iters, worst_obs);
   std::printf("mean LM iterations/frame %.2f, rejected steps/frame %.3f\n", static_cast<double>(iters) / frames,
               static_cast<double>(rejected) / frames);
   std::printf("heap allocations after init: operator new %ld, malloc family %ld\n", news, mallocs);
