@@ -183,6 +183,31 @@ TEST_CASE("ATE equals the RMSE of a zero-mean, alignment-neutral noise pattern",
   REQUIRE((align.R - T.inverse().R).norm() < 1e-9);
 }
 
+TEST_CASE("horn_align agrees with Eigen::umeyama (no scale) on noisy points", "[eval][ate]") {
+  std::mt19937 rng(11);
+  std::normal_distribution<double> nd(0.0, 0.2);
+  const Pose T = some_transform();
+  for (int trial = 0; trial < 20; ++trial) {
+    const std::size_t n = 3 + static_cast<std::size_t>(trial) * 7;
+    std::vector<Vec3> src, dst;
+    Eigen::Matrix3Xd S(3, n), D(3, n);
+    for (std::size_t i = 0; i < n; ++i) {
+      const Vec3 p(3.0 * nd(rng), 2.0 * nd(rng), nd(rng));
+      src.push_back(p);
+      dst.push_back(T * p + Vec3(nd(rng), nd(rng), nd(rng)) * 0.1);
+      S.col(static_cast<Eigen::Index>(i)) = src.back();
+      D.col(static_cast<Eigen::Index>(i)) = dst.back();
+    }
+    Pose A;
+    REQUIRE(horn_align(src, dst, &A));
+    const Mat4 U = Eigen::umeyama(S, D, false);
+    REQUIRE((A.R - U.topLeftCorner<3, 3>()).norm() < 1e-9);
+    REQUIRE((A.t - U.topRightCorner<3, 1>()).norm() < 1e-9);
+  }
+  Pose A;
+  REQUIRE(!horn_align({Vec3::Zero(), Vec3::Ones()}, {Vec3::Zero(), Vec3::Ones()}, &A));
+}
+
 TEST_CASE("ATE uses associate.py's window and needs 3 pairs", "[eval][ate]") {
   std::vector<TimedPose> gt(4), est(4);
   const std::int64_t tg[] = {1'000'000'000, 1'100'000'000, 1'200'000'000, 1'300'000'000};

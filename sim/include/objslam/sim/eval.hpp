@@ -73,10 +73,10 @@ struct AteStats {
   double rmse = 0, mean = 0, median = 0, max = 0;  ///< metres, after alignment
   Pose alignment;            ///< gt_frame <- est_frame
 };
-AteStats ate(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, double max_dt = 0.02);
-
 /// ATE (TUM evaluate_ate.py): poses associated with sim/io's associate()
 /// (associate.py semantics, |dt| < max_dt seconds), est aligned onto gt.
+AteStats ate(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, double max_dt = 0.02);
+
 /// ATE RMSE (m) of est vs gt after aligning est onto gt; -1 when fewer than 3
 /// pairs associate. *alignment (optional) receives gt_frame <- est_frame.
 double ate_rmse(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, Pose* alignment,
