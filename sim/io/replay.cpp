@@ -36,7 +36,16 @@ bool PnmImageLoader::load_depth(const std::string& path, DepthImage& out, std::s
 }
 
 ReplayCamera::ReplayCamera(const Dataset& ds, ImageLoader* loader, Diagnostics* diag, ReplayOptions opt)
-    : ds_(ds), loader_(loader), diag_(diag), opt_(opt) {}
+    : ds_(ds), loader_(loader), diag_(diag), opt_(opt) {
+  // Median frame period: a larger gap than 1.5 periods counts as dropped
+  // frames of the recording (CameraStats::dropped_timestamp).
+  std::vector<std::int64_t> d;
+  for (std::size_t i = 1; i < ds.frames.size(); ++i) d.push_back(ds.frames[i].t_ns - ds.frames[i - 1].t_ns);
+  if (!d.empty()) {
+    std::nth_element(d.begin(), d.begin() + static_cast<std::ptrdiff_t>(d.size() / 2), d.end());
+    median_period_ns_ = d[d.size() / 2];
+  }
+}
 
 int ReplayCamera::start() {
   if (ds_.has_images && opt_.load_colour && !loader_) return -EINVAL;
@@ -91,6 +100,10 @@ bool ReplayCamera::read(hal::RgbdFrame& frame) {
       if (diag_) diag_->warning(bad, 0, err + "; frame " + std::to_string(f.index) + " skipped");
       continue;
     }
+    if (have_prev_ && median_period_ns_ > 0 && 2 * (f.t_ns - prev_t_ns_) > 3 * median_period_ns_)
+      ++stats_.dropped_timestamp;
+    have_prev_ = true;
+    prev_t_ns_ = f.t_ns;
     frame = hal::RgbdFrame{};
     frame.t_ns = f.t_ns;
     frame.sequence = f.index;

@@ -71,6 +71,7 @@ TEST_CASE("replay: lockstep frames, skipped bad images, dataset clock") {
   REQUIRE(seq == std::vector<std::uint64_t>{0, 1, 4});
   REQUIRE(cam.stats().delivered == 3);
   REQUIRE(cam.stats().dropped_sequence == 3);
+  REQUIRE(cam.stats().dropped_timestamp == 1);  // 0.1 -> 0.4 s with a 0.1 s period
   REQUIRE(cam.skipped() == 3);
   REQUIRE(has_diag(d, t.file("depth/2.pgm") + ": warning: depth image is 9x6, camera expects 8x6; frame 2 skipped"));
   REQUIRE(has_diag(d, t.file("rgb/3.pgm") + ": warning: truncated raster"));

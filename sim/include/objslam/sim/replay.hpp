@@ -6,6 +6,9 @@
 // corrupt file, wrong size for the camera) is reported to Diagnostics
 // ("path: ...; frame skipped"), counted in CameraStats::dropped_sequence
 // (sequence = dataset frame index, so the gap is visible) and skipped.
+// A timestamp gap over 1.5 median frame periods between delivered frames
+// (frames dropped by the recording, or skipped here) counts in
+// CameraStats::dropped_timestamp.
 //
 // Image decoding is injected (ImageLoader): PnmImageLoader here decodes
 // binary PGM/PPM without OpenCV (cross-built golden tests); sim/imageio's
@@ -79,6 +82,9 @@ class ReplayCamera : public hal::Camera {
   const FrameRecord* current_ = nullptr;
   hal::CameraStats stats_;
   std::size_t skipped_ = 0;
+  std::int64_t median_period_ns_ = 0;
+  std::int64_t prev_t_ns_ = 0;
+  bool have_prev_ = false;
   ColourImage colour_;
   DepthImage depth_;
 };
