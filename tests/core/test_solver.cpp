@@ -358,7 +358,8 @@ TEST_CASE("online and batch both reduce the error against ground truth", "[solve
   solverbench::SceneConfig cfg;
   cfg.num_objects = 12;
   cfg.seed = 5;
-  const int frames = 120;
+  // (the firmware profile's batch holds only 32 keyframes)
+  const int frames = std::min(120, static_cast<int>(cap::kBatchKeyframes));
   for (Solver::Mode mode : {Solver::Mode::kOnline, Solver::Mode::kBatch}) {
     solverbench::Scene scene(cfg);
     auto s = std::make_unique<Solver>();
