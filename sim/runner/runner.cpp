@@ -471,7 +471,7 @@ std::string run_options_help() {
          "  --camera fr1|fr2|fr3|FILE    intrinsics when the folder has no camera.csv\n"
          "  --detections FILE            detections file (default DIR/detections.csv)\n"
          "  --gravity x,y,z              world up direction when there is no accelerometer/floor\n"
-         "  --odom-sigma T,R             odometry noise per frame, metres and radians (default 0.005,0.005)\n"
+         "  --odom-sigma T,R             odometry noise per frame, metres and radians (default 0.001,0.001)\n"
          "  --seed N                     seed of the randomised parts (floor RANSAC)\n"
          "  --max-frames N               stop after N frames\n"
          "  --strict                     warnings (malformed lines, skipped frames) are fatal\n";

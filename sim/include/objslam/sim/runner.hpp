@@ -37,8 +37,8 @@ struct RunOptions {
   /// Odometry noise per frame (standard deviations; the sources give no
   /// covariance): translation (m) and rotation (rad). The odometry factor
   /// between keyframes k frames apart uses sqrt(k) times these.
-  double odom_sigma_trans = 0.005;
-  double odom_sigma_rot = 0.005;
+  double odom_sigma_trans = 0.001;
+  double odom_sigma_rot = 0.001;
   std::uint64_t seed = 1;
   bool strict = false;             ///< warnings are fatal (non-zero exit)
   int max_frames = 0;              ///< 0: all

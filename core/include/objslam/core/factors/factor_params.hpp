@@ -21,7 +21,7 @@ struct FactorParams {
   double border_margin_px = 10.0;
 
   // --- size prior (Eq. (3)): Σ_s = k_s^2 diag(s_α)^2, k_s in (0.5, 2) -------
-  double k_s = 1.0;
+  double k_s = 0.5;
   // --- centroid prior: Σ_t = k_t^2 diag(s_α)^2, k_t in (0.5, 2) -------------
   double k_t = 1.0;
   // --- orientation prior: Σ_θ = diag(k_x^2, k_y^2, k_z^2) -------------------
