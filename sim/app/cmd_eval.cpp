@@ -22,7 +22,9 @@ void usage() {
       "  --gate M               max centroid distance of a match in metres (default 1.0)\n"
       "  --label-compat MODE    exact (default) | similar (synonym groups, docs/EVAL.md)\n"
       "  --align-map            move the map by the ATE alignment before matching\n"
-      "  --no-align-map         never (default: align when summary.json's \"frame\" is not \"groundtruth\")\n"
+      "  --no-align-map         never (default: not when summary.json's \"frame\" is \"groundtruth\", else\n"
+      "                         when aligning lowers the ATE by more than --align-threshold)\n"
+      "  --align-threshold M    default 0.05 m\n"
       "  --max-dt S             timestamp association window in seconds (default 0.02)\n"
       "  --curves-csv FILE      1 - IoU over time of the matched objects (needs map_history.csv)\n"
       "  --curve-objects N      curves for the N most observed matches (default 5, 0: all)\n"
@@ -81,6 +83,12 @@ int run(int argc, char** argv) {
       opt.align_map = AlignMap::kYes;
     } else if (a == "--no-align-map") {
       opt.align_map = AlignMap::kNo;
+    } else if (a == "--align-threshold") {
+      if (!parse_num(next("--align-threshold"), &v) || v < 0) {
+        std::fprintf(stderr, "eval: --align-threshold needs a non-negative number of metres\n");
+        return 2;
+      }
+      opt.align_threshold_m = v;
     } else if (a == "--max-dt") {
       if (!parse_num(next("--max-dt"), &v) || v <= 0) {
         std::fprintf(stderr, "eval: --max-dt needs a positive number of seconds\n");

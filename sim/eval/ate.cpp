@@ -49,14 +49,16 @@ AteStats ate(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt
   }
   if (!horn_align(src, dst, &s.alignment)) return s;
   std::vector<double> err(pairs.size());
-  double sq = 0, sum = 0;
+  double sq = 0, sum = 0, sq0 = 0;
   for (std::size_t k = 0; k < pairs.size(); ++k) {
     err[k] = (dst[k] - s.alignment * src[k]).norm();
     sq += err[k] * err[k];
     sum += err[k];
+    sq0 += (dst[k] - src[k]).squaredNorm();
   }
   const double n = static_cast<double>(err.size());
   s.rmse = std::sqrt(sq / n);
+  s.rmse_unaligned = std::sqrt(sq0 / n);
   s.mean = sum / n;
   s.max = *std::max_element(err.begin(), err.end());
   std::sort(err.begin(), err.end());

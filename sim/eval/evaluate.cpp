@@ -115,7 +115,7 @@ EvalResult evaluate(const std::string& run_dir, const std::string& dataset_dir, 
     align = true;
   } else if (opt.align_map == AlignMap::kAuto) {
     const std::string frame = summary_frame(join(run_dir, "summary.json"), diag);
-    align = !frame.empty() && !frame_is_gt(frame);
+    align = !frame_is_gt(frame) && r.ate.valid && r.ate.rmse_unaligned > r.ate.rmse + opt.align_threshold_m;
   }
   if (align && !r.ate.valid) {
     diag.warning(join(run_dir, "map.csv"), 0, "map alignment requested but there is no ATE alignment; map used as is");
@@ -156,6 +156,7 @@ std::string eval_json(const EvalResult& r) {
   j["ate_mean_m"] = num_or_null(r.ate.valid, r.ate.mean);
   j["ate_median_m"] = num_or_null(r.ate.valid, r.ate.median);
   j["ate_max_m"] = num_or_null(r.ate.valid, r.ate.max);
+  j["ate_unaligned_rmse_m"] = num_or_null(r.ate.valid, r.ate.rmse_unaligned);
   j["ate_pairs"] = r.ate.pairs;
   j["map_aligned"] = r.map_aligned;
   if (r.ate.valid) {

@@ -393,6 +393,7 @@ TEST_CASE("a map in the odometry frame is aligned when summary.json says so", "[
     REQUIRE(r.ok);
     REQUIRE(!r.map_aligned);
     REQUIRE(r.tp == 0);
+    REQUIRE(eval_json(r).find("\"iou3d_mean\": null") != std::string::npos);
   }
   SECTION("--align-map forces it, --no-align-map forbids it") {
     write(run + "/summary.json", "{\"frame\": \"odometry\"}\n");
@@ -406,14 +407,45 @@ TEST_CASE("a map in the odometry frame is aligned when summary.json says so", "[
     REQUIRE(r.map_aligned);
     REQUIRE(r.tp == gt.size());
   }
-  SECTION("auto without summary.json: no alignment, nothing matches") {
+  SECTION("auto without summary.json: detected from the trajectories") {
     Diagnostics diag;
     const EvalResult r = evaluate(run, ds, EvalOptions{}, diag);
-    REQUIRE(!r.map_aligned);
-    REQUIRE(r.tp == 0);
-    REQUIRE(r.fn == gt.size());
-    REQUIRE(eval_json(r).find("\"iou3d_mean\": null") != std::string::npos);
+    REQUIRE(r.map_aligned);
+    REQUIRE(r.ate.rmse_unaligned > 1.0);
+    REQUIRE(r.tp == gt.size());
   }
+}
+
+TEST_CASE("a noisy trajectory already in the ground-truth frame does not move the map", "[eval][files]") {
+  const std::string run = make_temp_dir(), ds = make_temp_dir();
+  const auto gt = scene();
+  write(ds + "/objects.csv", objects_csv(gt));
+  write(run + "/map.csv", map_csv(perfect_map(gt)));
+  write(run + "/summary.json", "{\"frame\": \"odometry\"}\n");
+  std::string tg, te;
+  std::size_t k = 0;
+  for (const auto& p : make_path(30)) {
+    tg += tum_line(p);
+    TimedPose q = p;
+    q.pose.t += Vec3(0.01 * std::sin(0.7 * static_cast<double>(k)), 0.004 * static_cast<double>(k % 3), 0.02);
+    te += tum_line(q);
+    ++k;
+  }
+  write(ds + "/groundtruth.txt", tg);
+  write(run + "/trajectory.txt", te);
+  Diagnostics diag;
+  const EvalResult r = evaluate(run, ds, EvalOptions{}, diag);
+  REQUIRE(r.ok);
+  REQUIRE(r.ate.valid);
+  REQUIRE(r.ate.rmse < r.ate.rmse_unaligned);
+  REQUIRE(r.ate.rmse_unaligned < r.ate.rmse + 0.05);
+  REQUIRE(!r.map_aligned);
+  REQUIRE(std::fabs(r.iou3d_mean - 1.0) < 1e-6);
+  EvalOptions force;
+  force.align_map = AlignMap::kYes;
+  const EvalResult f = evaluate(run, ds, force, diag);
+  REQUIRE(f.map_aligned);
+  REQUIRE(f.centroid_err_mean_m > 1e-4);  // the fitted alignment moves the objects
 }
 
 TEST_CASE("malformed map.csv is reported with file:line", "[eval][files]") {

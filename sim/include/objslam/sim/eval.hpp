@@ -71,6 +71,7 @@ struct AteStats {
   bool valid = false;        ///< false: fewer than 3 associated pairs
   std::size_t pairs = 0;
   double rmse = 0, mean = 0, median = 0, max = 0;  ///< metres, after alignment
+  double rmse_unaligned = 0;  ///< same pairs, identity alignment
   Pose alignment;            ///< gt_frame <- est_frame
 };
 /// ATE (TUM evaluate_ate.py): poses associated with sim/io's associate()
@@ -115,8 +116,9 @@ EstObject transformed(const EstObject& e, const Pose& T);
 // ---------------------------------------------------------------------------
 
 enum class AlignMap {
-  kAuto,  ///< align when OUT/summary.json's "frame" (or "trajectory_frame") is not
-          ///< "groundtruth"/"gt" (the runner writes "odometry" or "groundtruth")
+  kAuto,  ///< no when OUT/summary.json's "frame" (or "trajectory_frame") is
+          ///< "groundtruth"/"gt"; else yes iff the alignment lowers the ATE by
+          ///< more than EvalOptions::align_threshold_m (docs/EVAL.md)
   kYes,   ///< always move the map by the ATE alignment
   kNo,    ///< never
 };
@@ -126,6 +128,7 @@ struct EvalOptions {
   LabelCompat label_compat = LabelCompat::kExact;
   AlignMap align_map = AlignMap::kAuto;
   double max_dt = 0.02;                   ///< timestamp association (s)
+  double align_threshold_m = 0.05;        ///< kAuto: align iff rmse_unaligned > rmse + this
   int curve_objects = 5;                  ///< IoU-over-time curves for this many TPs (<= 0: all)
 };
 
