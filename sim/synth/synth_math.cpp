@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "objslam/sim/synth.hpp"
+#include "objslam/sim/synth_detmath.hpp"
 
 namespace objslam::sim::synth {
 
@@ -113,9 +114,10 @@ Mat3 det_exp(const Vec3& phi) {
   const double th2 = phi(0) * phi(0) + phi(1) * phi(1) + phi(2) * phi(2);
   Mat3 W;
   W << 0, -phi(2), phi(1), phi(2), 0, -phi(0), -phi(1), phi(0), 0;
-  if (th2 < 1e-12) return Mat3::Identity() + W + 0.5 * (W * W);
+  const Mat3 W2 = dm::mul(W, W);
+  if (th2 < 1e-12) return Mat3::Identity() + W + 0.5 * W2;
   const double th = std::sqrt(th2);
-  return Mat3::Identity() + (det_sin(th) / th) * W + ((1.0 - det_cos(th)) / th2) * (W * W);
+  return Mat3::Identity() + (det_sin(th) / th) * W + ((1.0 - det_cos(th)) / th2) * W2;
 }
 
 Vec4 quat_wxyz(const Mat3& R) {

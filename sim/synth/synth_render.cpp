@@ -12,6 +12,7 @@
 #include <cmath>
 
 #include "objslam/sim/synth.hpp"
+#include "objslam/sim/synth_detmath.hpp"
 
 namespace objslam::sim::synth {
 
@@ -89,8 +90,8 @@ std::vector<PlaneSurf> room_planes(const Vec3& room) {
 
 /// Camera-frame z range of an object; false if entirely behind.
 void z_range(const Object& o, const Pose& T_c_w, double* zmin, double* zmax) {
-  const Vec3 cc = T_c_w * o.c;
-  const Mat3 Rc = T_c_w.R * o.R;
+  const Vec3 cc = dm::apply(T_c_w, o.c);
+  const Mat3 Rc = dm::mul(T_c_w.R, o.R);
   double h;
   if (o.shape == Shape::kBox) {
     h = std::fabs(Rc(2, 0)) * o.half(0) + std::fabs(Rc(2, 1)) * o.half(1) + std::fabs(Rc(2, 2)) * o.half(2);
@@ -148,8 +149,8 @@ ObjRay make_ray(const Object& o, const Pose& T_w_c) {
   ObjRay r;
   r.box = o.shape == Shape::kBox;
   const Mat3 Rt = o.R.transpose();
-  r.M = Rt * T_w_c.R;
-  r.o = Rt * (T_w_c.t - o.c);
+  r.M = dm::mul(Rt, T_w_c.R);
+  r.o = dm::mul(Rt, Vec3(T_w_c.t - o.c));
   r.h = o.half;
   if (!r.box) {
     for (int k = 0; k < 3; ++k) {
@@ -173,7 +174,7 @@ double object_depth(const Object& o, const Pose& T_w_c, const Intrinsics& K, dou
 }
 
 bool projected_box(const Object& o, const Pose& T_w_c, const Intrinsics& K, Box* box) {
-  const Pose T_c_w = T_w_c.inverse();
+  const Pose T_c_w = dm::inverse(T_w_c);
   double zmin, zmax;
   z_range(o, T_c_w, &zmin, &zmax);
   if (zmin <= kNear) return false;
@@ -181,7 +182,7 @@ bool projected_box(const Object& o, const Pose& T_w_c, const Intrinsics& K, Box*
     double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
     for (int k = 0; k < 8; ++k) {
       const Vec3 pl((k & 1 ? 1 : -1) * o.half(0), (k & 2 ? 1 : -1) * o.half(1), (k & 4 ? 1 : -1) * o.half(2));
-      const Vec3 pc = T_c_w * (o.c + o.R * pl);
+      const Vec3 pc = dm::apply(T_c_w, Vec3(o.c + dm::mul(o.R, pl)));
       const double u = K.fx * pc(0) / pc(2) + K.cx, v = K.fy * pc(1) / pc(2) + K.cy;
       x0 = std::min(x0, u), x1 = std::max(x1, u), y0 = std::min(y0, v), y1 = std::max(y1, v);
     }
@@ -190,11 +191,15 @@ bool projected_box(const Object& o, const Pose& T_w_c, const Intrinsics& K, Box*
   }
   // Dual conic C = P Q* P^T with Q* = Z diag(s^2, -1) Z^T, in camera frame:
   // C = K (A - c c^T) K^T with A = Rc S^2 Rc^T, c the centre (camera frame).
-  const Mat3 Rc = T_c_w.R * o.R;
-  const Vec3 cc = T_c_w * o.c;
-  const Mat3 A = Rc * o.half.cwiseProduct(o.half).asDiagonal() * Rc.transpose();
+  const Mat3 Rc = dm::mul(T_c_w.R, o.R);
+  const Vec3 cc = dm::apply(T_c_w, o.c);
+  Mat3 RS = Rc;
+  for (int k = 0; k < 3; ++k) RS.col(k) *= o.half(k) * o.half(k);
+  Mat3 A = dm::mul(RS, Mat3(Rc.transpose()));
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j) A(i, j) -= cc(i) * cc(j);
   const Mat3 Kc = K.K();
-  const Mat3 C = Kc * (A - cc * cc.transpose()) * Kc.transpose();
+  const Mat3 C = dm::mul(dm::mul(Kc, A), Mat3(Kc.transpose()));
   // tangent lines x = u: C00 - 2u C02 + u^2 C22 = 0 (C22 < 0 in front).
   const double dx = C(0, 2) * C(0, 2) - C(0, 0) * C(2, 2);
   const double dy = C(1, 2) * C(1, 2) - C(1, 1) * C(2, 2);
@@ -229,8 +234,8 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
   const std::vector<PlaneSurf> planes = room_planes(scene.spec.room);
   const Vec3& o = T_w_c.t;
   for (std::size_t k = 0; k < planes.size(); ++k) {
-    const Vec3 nc = T_w_c.R.transpose() * planes[k].n;
-    const double num = planes[k].d - planes[k].n.dot(o);  // < 0 inside the room
+    const Vec3 nc = dm::tmul(T_w_c.R, planes[k].n);
+    const double num = planes[k].d - dm::dot(planes[k].n, o);  // < 0 inside the room
     for (int v = 0; v < H; ++v) {
       const double y = ys[static_cast<std::size_t>(v)];
       const double base = nc(1) * y + nc(2);
@@ -248,7 +253,7 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
   }
 
   // Objects, each inside its screen rectangle.
-  const Pose T_c_w = T_w_c.inverse();
+  const Pose T_c_w = dm::inverse(T_w_c);
   for (std::size_t k = 0; k < no; ++k) {
     const Object& ob = scene.objects[k];
     double zmin, zmax;
@@ -284,7 +289,7 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
   // Outputs: depth, mask, visible extents, colour.
   if (shade) out->rgb.assign(N * 3, 0);
   else out->rgb.clear();
-  const Vec3 light = Vec3(0.35, 0.25, 1.0).normalized();
+  const Vec3 light = dm::unit(Vec3(0.35, 0.25, 1.0));
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
       const std::size_t idx = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
@@ -300,13 +305,13 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
       }
       if (!shade || i == -100) continue;
       const Vec3 dc(xs[static_cast<std::size_t>(u)], ys[static_cast<std::size_t>(v)], 1.0);
-      const Vec3 dw = T_w_c.R * dc;
+      const Vec3 dw = dm::mul(T_w_c.R, dc);
       const Vec3 p = o + t * dw;
       Vec3 n, albedo;
       double tex;
       if (i >= 0) {
         const Object& ob = scene.objects[static_cast<std::size_t>(i)];
-        const Vec3 pl = ob.R.transpose() * (p - ob.c);
+        const Vec3 pl = dm::tmul(ob.R, Vec3(p - ob.c));
         Vec3 nl;
         if (ob.shape == Shape::kBox) {
           int f = 0;
@@ -320,7 +325,7 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
         } else {
           nl = pl.cwiseQuotient(ob.half.cwiseProduct(ob.half));
         }
-        n = (ob.R * nl).normalized();
+        n = dm::unit(dm::mul(ob.R, nl));
         albedo = ob.colour;
         tex = texture(pl, ob.tex_scale, ob.tex_seed);
       } else {
@@ -329,8 +334,8 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
         albedo = ps.colour;
         tex = texture(p, ps.cell, ps.seed);
       }
-      const double view = std::fabs(n.dot(dw)) / dw.norm();
-      const double lam = std::max(0.0, n.dot(light));
+      const double view = std::fabs(dm::dot(n, dw)) / dm::norm(dw);
+      const double lam = std::max(0.0, dm::dot(n, light));
       const double s = tex * (0.3 + 0.45 * lam + 0.25 * view);
       std::uint8_t* px = &out->rgb[idx * 3];
       px[0] = to8(albedo(0) * s);
@@ -417,6 +422,20 @@ std::vector<SynthDetection> detect(const Scene& scene, const Frame& frame, Rng* 
     d.score = 0.3 + 0.3 * su;
     d.instance = -1;
     out.push_back(d);
+  }
+  return out;
+}
+
+std::vector<std::uint16_t> depth_raw(const Scene& scene, const Frame& frame, std::size_t frame_index) {
+  const SceneSpec& s = scene.spec;
+  std::vector<std::uint16_t> out(frame.depth.size(), 0);
+  Rng rng(stream_seed(scene.seed, 100 + frame_index));  // stream 100 + i: depth noise of frame i
+  for (std::size_t k = 0; k < frame.depth.size(); ++k) {
+    double z = frame.depth[k];
+    if (!(z >= s.depth_min && z <= s.depth_max)) continue;
+    if (s.depth_noise > 0) z += rng.normal(0.0, s.depth_noise * z * z);
+    const double r = std::floor(z * s.depth_scale + 0.5);
+    if (r >= 1 && r <= 65535) out[k] = static_cast<std::uint16_t>(r);
   }
   return out;
 }

@@ -10,6 +10,7 @@
 
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/sim/synth.hpp"
+#include "objslam/sim/synth_detmath.hpp"
 
 namespace objslam::sim::synth {
 
@@ -35,12 +36,14 @@ Mat3 quat_to_R(double w, double x, double y, double z) {
 /// Camera rotation looking from p at target, world z up (x right, y down).
 Mat3 look_at(const Vec3& p, const Vec3& target) {
   Vec3 f = target - p;
-  if (f.norm() < 1e-9) f = Vec3(1, 0, 0);
+  if (dm::norm(f) < 1e-9) f = Vec3(1, 0, 0);
   f.normalize();
-  Vec3 r = f.cross(Vec3(0, 0, 1));
-  if (r.norm() < 1e-6) r = Vec3(1, 0, 0);
+  f = dm::unit(f);
+  Vec3 r = dm::cross(f, Vec3(0, 0, 1));
+  if (dm::norm(r) < 1e-6) r = Vec3(1, 0, 0);
+  r = dm::unit(r);
   r.normalize();
-  const Vec3 d = f.cross(r);
+  const Vec3 d = dm::cross(f, r);
   Mat3 R;
   R.col(0) = r;
   R.col(1) = d;
@@ -63,13 +66,13 @@ double footprint_radius(const Object& o) {
     ry = std::fabs(o.R(1, 0)) * o.half(0) + std::fabs(o.R(1, 1)) * o.half(1) + std::fabs(o.R(1, 2)) * o.half(2);
   } else {
     const Vec3 a = o.R.row(0).transpose().cwiseProduct(o.half), b = o.R.row(1).transpose().cwiseProduct(o.half);
-    rx = a.norm();
-    ry = b.norm();
+    rx = dm::norm(a);
+    ry = dm::norm(b);
   }
   return std::sqrt(rx * rx + ry * ry);
 }
 double bounding_radius(const Object& o) {
-  return o.shape == Shape::kBox ? o.half.norm() : o.half.maxCoeff();
+  return o.shape == Shape::kBox ? dm::norm(o.half) : o.half.maxCoeff();
 }
 
 std::string trim(const std::string& s) {
@@ -120,9 +123,20 @@ const std::vector<std::string> kDeskClasses = {"tv", "laptop", "keyboard", "mous
 const std::vector<std::string> kFloorClasses = {"chair", "chair", "couch", "potted plant", "suitcase",
                                                 "refrigerator", "chair", "bed"};
 
+/// Three uniform draws in a fixed order. (Never put several rng calls in
+/// one expression such as Vec3(rng.uniform(), rng.uniform(), ...): the order
+/// of evaluation of function arguments is unspecified and does differ
+/// between x86-64 and aarch64 builds.) lo == hi gives lo without a draw.
+Vec3 draw3(Rng& rng, double lo0, double hi0, double lo1, double hi1, double lo2, double hi2) {
+  const double a = lo0 == hi0 ? lo0 : rng.uniform(lo0, hi0);
+  const double b = lo1 == hi1 ? lo1 : rng.uniform(lo1, hi1);
+  const double c = lo2 == hi2 ? lo2 : rng.uniform(lo2, hi2);
+  return Vec3(a, b, c);
+}
+
 Vec3 class_colour(Rng& rng) {
   // Saturated but not extreme albedos, distinct per object.
-  return Vec3(rng.uniform(0.15, 0.95), rng.uniform(0.15, 0.95), rng.uniform(0.15, 0.95));
+  return draw3(rng, 0.15, 0.95, 0.15, 0.95, 0.15, 0.95);
 }
 
 }  // namespace
@@ -541,8 +555,7 @@ Object sample_object(const ClassInfo& ci, const SceneSpec& spec, Rng& rng, bool 
   Object o;
   o.label = ci.label;
   const double j = spec.size_jitter;
-  o.half = 0.5 * Vec3(ci.length * rng.uniform(1 - j, 1 + j), ci.width * rng.uniform(1 - j, 1 + j),
-                      ci.height * rng.uniform(1 - j, 1 + j));
+  o.half = 0.5 * Vec3(ci.length, ci.width, ci.height).cwiseProduct(draw3(rng, 1 - j, 1 + j, 1 - j, 1 + j, 1 - j, 1 + j));
   o.shape = rng.chance(spec.box_fraction) ? Shape::kBox : Shape::kEllipsoid;
   const Mat3 Rz = det_rot_z(rng.uniform(-kPi, kPi));
   // Orientation by class: mostly upright with a random yaw; uncertain
@@ -555,9 +568,9 @@ Object sample_object(const ClassInfo& ci, const SceneSpec& spec, Rng& rng, bool 
     const double p_tilt = ci.orientation == 2 ? 0.15 : 0.0;
     const double u = rng.uniform();
     if (u < p_lie) {
-      R = Rz * det_exp(Vec3(kPi / 2, 0, 0));  // the height axis becomes horizontal
+      R = dm::mul(Rz, det_exp(Vec3(kPi / 2, 0, 0)));  // the height axis becomes horizontal
     } else if (u < p_lie + p_tilt) {
-      R = Rz * det_exp(Vec3(rng.uniform(-0.5, 0.5), rng.uniform(-0.5, 0.5), 0));
+      R = dm::mul(Rz, det_exp(draw3(rng, -0.5, 0.5, -0.5, 0.5, 0, 0)));
     }
   }
   o.R = R;
@@ -582,7 +595,7 @@ void layout(const SceneSpec& spec, const Vec3& room, Rng& rng, std::vector<Objec
     bool ok = false;
     for (int attempt = 0; attempt < 200 && !ok; ++attempt) {
       const double spread = 0.6 + 0.25 * attempt / 50.0;
-      Vec3 c = centre + Vec3(rng.uniform(-spread, spread), rng.uniform(-spread, spread), 0);
+      Vec3 c = centre + draw3(rng, -spread, spread, -spread, spread, 0, 0);
       if (spec.desks > 1) c(0) += (k - 0.5 * (spec.desks - 1)) * 1.6;
       c(2) = vertical_half(d.shape, d.R, d.half);
       if (c(0) - r < 0.5 || c(0) + r > room(0) - 0.5 || c(1) - r < 0.5 || c(1) + r > room(1) - 0.5) continue;
@@ -619,8 +632,8 @@ void layout(const SceneSpec& spec, const Vec3& room, Rng& rng, std::vector<Objec
       const double ax = f * d.half(0) - r, ay = f * d.half(1) - r;
       if (ax <= 0 || ay <= 0) continue;
       for (int attempt = 0; attempt < 60 && !placed; ++attempt) {
-        const Vec3 local(rng.uniform(-ax, ax), rng.uniform(-ay, ay), 0);
-        Vec3 c = d.c + d.R * local;
+        const Vec3 local = draw3(rng, -ax, ax, -ay, ay, 0, 0);
+        Vec3 c = d.c + dm::mul(d.R, local);
         c(2) = top + vertical_half(o.shape, o.R, o.half);
         if (overlaps(on_desk[di], c, r, 0.02)) continue;
         o.c = c;
@@ -644,9 +657,9 @@ void layout(const SceneSpec& spec, const Vec3& room, Rng& rng, std::vector<Objec
       if (ci->label == "chair" && !desks.empty() && attempt < 100) {
         const Object& d = desks[static_cast<std::size_t>(rng.below(static_cast<int>(desks.size())))];
         const double a = rng.uniform(-kPi, kPi);
-        c = d.c + Vec3(det_cos(a), det_sin(a), 0) * (d.half.head<2>().norm() * 0.8 + r);
+        c = d.c + Vec3(det_cos(a), det_sin(a), 0) * (std::sqrt(d.half(0) * d.half(0) + d.half(1) * d.half(1)) * 0.8 + r);
       } else {
-        c = Vec3(rng.uniform(0.3, room(0) - 0.3), rng.uniform(0.3, room(1) - 0.3), 0);
+        c = draw3(rng, 0.3, room(0) - 0.3, 0.3, room(1) - 0.3, 0, 0);
       }
       c(2) = vertical_half(o.shape, o.R, o.half);
       if (c(0) - r < 0.05 || c(0) + r > room(0) - 0.05 || c(1) - r < 0.05 || c(1) + r > room(1) - 0.05) continue;
@@ -672,7 +685,7 @@ bool camera_free(const Vec3& p, const std::vector<Object>& objs, const Vec3& roo
   if (p(0) < 0.35 || p(1) < 0.35 || p(0) > room(0) - 0.35 || p(1) > room(1) - 0.35) return false;
   if (p(2) < 0.3 || p(2) > room(2) - 0.3) return false;
   for (const auto& o : objs)
-    if ((p - o.c).norm() < bounding_radius(o) + 0.35) return false;
+    if (dm::norm(Vec3(p - o.c)) < bounding_radius(o) + 0.35) return false;
   return true;
 }
 
@@ -743,12 +756,12 @@ void walk_trajectory(const SceneSpec& spec, const std::vector<Object>& objs, con
     }
     if (!ok) {  // fall back: a free point anywhere
       for (int attempt = 0; attempt < 200 && !ok; ++attempt) {
-        p = Vec3(rng.uniform(0.4, room(0) - 0.4), rng.uniform(0.4, room(1) - 0.4), rng.uniform(1.15, 1.6));
+        p = draw3(rng, 0.4, room(0) - 0.4, 0.4, room(1) - 0.4, 1.15, 1.6);
         ok = camera_free(p, objs, room);
       }
       if (!ok) p = Vec3(0.4, 0.4, std::min(1.4, room(2) - 0.35));
     }
-    if (!wp.empty()) len += (p - wp.back()).norm();
+    if (!wp.empty()) len += dm::norm(Vec3(p - wp.back()));
     wp.push_back(p);
   }
   // Dense spline samples and their arc length.
@@ -759,7 +772,7 @@ void walk_trajectory(const SceneSpec& spec, const std::vector<Object>& objs, con
     for (int j = 0; j < sub; ++j) dense.push_back(catmull_rom(wp[k - 1], wp[k], wp[k + 1], wp[k + 2], j / double(sub)));
   dense.push_back(wp[wp.size() - 2]);
   arc.push_back(0);
-  for (std::size_t k = 1; k < dense.size(); ++k) arc.push_back(arc.back() + (dense[k] - dense[k - 1]).norm());
+  for (std::size_t k = 1; k < dense.size(); ++k) arc.push_back(arc.back() + dm::norm(Vec3(dense[k] - dense[k - 1])));
   // Look-at targets.
   std::vector<Vec3> targets;
   const int nt = static_cast<int>(duration / spec.look_dwell) + 3;
@@ -783,8 +796,8 @@ void walk_trajectory(const SceneSpec& spec, const std::vector<Object>& objs, con
     p += spec.shake * Vec3(shake_at(sh, 0, t), shake_at(sh, 1, t), shake_at(sh, 2, t));
     Pose T;
     T.t = p;
-    T.R = look_at(p, look_target(targets, t, spec.look_dwell)) *
-          det_exp(2.0 * spec.shake * Vec3(shake_at(sh, 3, t), shake_at(sh, 4, t), shake_at(sh, 5, t)));
+    T.R = dm::mul(look_at(p, look_target(targets, t, spec.look_dwell)),
+                  det_exp(2.0 * spec.shake * Vec3(shake_at(sh, 3, t), shake_at(sh, 4, t), shake_at(sh, 5, t))));
     poses->push_back(T);
   }
 }
@@ -811,8 +824,8 @@ void orbit_trajectory(const SceneSpec& spec, const std::vector<Object>& objs, co
     const Vec3 target = centre + Vec3(0.25 * det_sin(0.7 * a + sh.phase[2]), 0.25 * det_cos(0.5 * a + sh.phase[3]), 0.05);
     Pose T;
     T.t = p;
-    T.R = look_at(p, target) *
-          det_exp(2.0 * spec.shake * Vec3(shake_at(sh, 3, t), shake_at(sh, 4, t), shake_at(sh, 5, t)));
+    T.R = dm::mul(look_at(p, target),
+                  det_exp(2.0 * spec.shake * Vec3(shake_at(sh, 3, t), shake_at(sh, 4, t), shake_at(sh, 5, t))));
     poses->push_back(T);
   }
 }
@@ -891,23 +904,23 @@ void make_odometry(const Scene& sc, Rng& rng, std::vector<Pose>* odo) {
   if (sc.gt.empty()) return;
   odo->push_back(sc.gt[0]);
   for (std::size_t i = 1; i < sc.gt.size(); ++i) {
-    const Pose rel = sc.gt[i - 1].inverse() * sc.gt[i];
-    const double dt = rel.t.norm();
+    const Pose rel = dm::compose(dm::inverse(sc.gt[i - 1]), sc.gt[i]);
+    const double dt = dm::norm(rel.t);
     // rotation angle from the quaternion (2 |q_xyz| ~ angle; sqrt only, no libm)
     const Vec4 q = quat_wxyz(rel.R);
-    const double da = 2.0 * q.tail<3>().norm();
+    const double da = 2.0 * dm::norm(Vec3(q(1), q(2), q(3)));
     const double st = s.odo_trans_noise * dt + s.odo_floor_trans;
     const double sr = s.odo_rot_noise * da + s.odo_floor_rot;
     Vec6 d;
     for (int k = 0; k < 3; ++k) d(k) = rng.normal(0.0, st);
     for (int k = 3; k < 6; ++k) d(k) = rng.normal(0.0, sr);
     // constant yaw drift about gravity, expressed in the previous camera frame
-    const Vec3 up_c = sc.gt[i - 1].R.transpose() * Vec3(0, 0, 1);
+    const Vec3 up_c = dm::tmul(sc.gt[i - 1].R, Vec3(0, 0, 1));
     Pose noisy = rel;
     noisy.t = rel.t + d.head<3>();
-    noisy.R = det_exp(s.odo_yaw_bias * dt * up_c) * rel.R * det_exp(d.tail<3>());
-    Pose next = odo->back() * noisy;
-    next.R = so3::normalize(next.R);
+    noisy.R = dm::mul(dm::mul(det_exp(s.odo_yaw_bias * dt * up_c), rel.R), det_exp(Vec3(d.tail<3>())));
+    Pose next = dm::compose(odo->back(), noisy);
+    next.R = dm::orthonormalize(next.R);
     odo->push_back(next);
   }
 }
@@ -971,7 +984,7 @@ bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnost
       bool hit = false;
       if (k >= spec.fixed_objects.size())
         for (const auto& T : tum_poses)
-          if ((T.t - o.c).norm() < bounding_radius(o) + 0.25) { hit = true; break; }
+          if (dm::norm(Vec3(T.t - o.c)) < bounding_radius(o) + 0.25) { hit = true; break; }
       if (!hit) kept.push_back(o);
     }
     sc.objects = kept;
@@ -987,7 +1000,7 @@ bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnost
   Rng odo_rng(stream_seed(seed, kOdometry)), acc_rng(stream_seed(seed, kAccel));
   make_odometry(sc, odo_rng, &sc.odometry);
   for (const auto& T : sc.gt) {
-    Vec3 a = T.R.transpose() * Vec3(0, 0, 9.81);
+    Vec3 a = dm::tmul(T.R, Vec3(0, 0, 9.81));
     for (int k = 0; k < 3; ++k) a(k) += acc_rng.normal(0.0, spec.accel_noise);
     sc.accel.push_back(a);
   }

@@ -15,7 +15,6 @@ namespace objslam::sim::synth {
 namespace {
 
 constexpr std::uint64_t kDetectorStream = 5;
-constexpr std::uint64_t kDepthStream = 100;
 
 struct FileCloser {
   void operator()(std::FILE* f) const {
@@ -65,20 +64,6 @@ bool write_pgm16(const std::string& path, const std::vector<std::uint16_t>& d, i
 }  // namespace
 
 std::string stamp_str(double t) { return fmt("%.6f", t); }
-
-std::vector<std::uint16_t> depth_raw(const Scene& scene, const Frame& frame, std::size_t frame_index) {
-  const SceneSpec& s = scene.spec;
-  std::vector<std::uint16_t> out(frame.depth.size(), 0);
-  Rng rng(stream_seed(scene.seed, kDepthStream + frame_index));
-  for (std::size_t k = 0; k < frame.depth.size(); ++k) {
-    double z = frame.depth[k];
-    if (!(z >= s.depth_min && z <= s.depth_max)) continue;
-    if (s.depth_noise > 0) z += rng.normal(0.0, s.depth_noise * z * z);
-    const double r = std::floor(z * s.depth_scale + 0.5);
-    if (r >= 1 && r <= 65535) out[k] = static_cast<std::uint16_t>(r);
-  }
-  return out;
-}
 
 std::string scene_text(const Scene& sc) {
   const SceneSpec& s = sc.spec;
