@@ -1,0 +1,214 @@
+// objslam::System end to end on a generated scene: zero heap allocations
+// per frame after init(), determinism, landmarks near the truth, and bad
+// input (NaN detections / odometry) never reaching the map.
+#define EIGEN_RUNTIME_NO_MALLOC
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <memory>
+#include <vector>
+
+#include "../../sim/solverbench/alloc_hook.hpp"
+#include "../../sim/solverbench/solver_scene.hpp"
+#include "objslam/core/geometry/box.hpp"
+#include "objslam/core/pipeline/system.hpp"
+
+using namespace objslam;
+
+namespace {
+
+const char* kLabels[] = {"chair", "potted plant", "suitcase", "tv", "couch"};
+
+struct FrameData {
+  std::vector<Detection> dets;
+  Pose odom;  // absolute odometry T_w_c (here: the truth)
+};
+
+std::vector<FrameData> make_frames(int n, std::uint64_t seed) {
+  solverbench::SceneConfig cfg;
+  cfg.num_objects = 12;
+  cfg.seed = seed;
+  solverbench::Scene scene(cfg);
+  solverbench::Rng rng(seed + 7);
+  std::vector<FrameData> frames;
+  for (int f = 0; f < n; ++f) {
+    FrameData fd;
+    fd.odom = scene.true_pose(f);
+    for (std::size_t j = 0; j < scene.objects().size(); ++j) {
+      Box b;
+      if (predict_box(fd.odom, scene.objects()[j], scene.K(), &b) != Status::kOk) continue;
+      if (box_area(b) < 200) continue;
+      Detection d;
+      d.box = b + Box(rng.normal() * 1.5, rng.normal() * 1.5, rng.normal() * 1.5, rng.normal() * 1.5);
+      d.label.set(kLabels[j % 5]);
+      d.score = 0.9;
+      d.instance = static_cast<std::int32_t>(j);
+      fd.dets.push_back(d);
+    }
+    frames.push_back(fd);
+  }
+  return frames;
+}
+
+SystemInput input_of(const FrameData& fd, int f) {
+  SystemInput in;
+  in.t_ns = 1'000'000'000LL + static_cast<std::int64_t>(f) * 33'333'333LL;
+  in.detections = fd.dets.data();
+  in.num_detections = fd.dets.size();
+  in.odom_valid = true;
+  in.odom_T_w_c = fd.odom;
+  in.odom_cov = Mat6::Identity() * 1e-6;
+  return in;
+}
+
+SystemConfig mono_config() {
+  SystemConfig cfg;
+  cfg.use_depth = false;
+  cfg.gravity_given = true;  // the scene's world is z-up; said explicitly, as --gravity does
+  cfg.gravity_up_world = Vec3(0, 0, 1);
+  return cfg;
+}
+
+bool map_finite(const System& s) {
+  LandmarkInfo li;
+  for (std::size_t i = 0; i < s.num_landmarks(); ++i)
+    if (s.landmark(i, &li) && !li.q.allFinite()) return false;
+  return s.current_pose().allFinite();
+}
+
+}  // namespace
+
+TEST_CASE("System: no heap allocation per frame after init", "[system][alloc]") {
+  const auto frames = make_frames(300, 3);
+  auto sys = std::make_unique<System>();
+  REQUIRE(sys->init(mono_config(), solverbench::scene_intrinsics(), nullptr) == Status::kOk);
+  // Flat depth image (3 m) to also run the depth path: box statistics,
+  // depth initialisation and the floor-plane gravity search.
+  std::vector<float> depth(640 * 480, 3.0f);
+  SystemConfig cfg_d;
+  auto sys_d = std::make_unique<System>();
+  REQUIRE(sys_d->init(cfg_d, solverbench::scene_intrinsics(), nullptr) == Status::kOk);
+
+  long news = 0, mallocs = 0;
+  for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
+    SystemInput in = input_of(frames[f], f);
+    SystemInput in_d = in;
+    in_d.depth.kind = DepthView::Kind::kMetresF32;
+    in_d.depth.data = depth.data();
+    in_d.depth.width = 640;
+    in_d.depth.height = 480;
+    in_d.depth.stride_bytes = 640 * sizeof(float);
+    g_news = 0;
+    g_mallocs = 0;
+    g_counting = true;
+    Eigen::internal::set_is_malloc_allowed(false);
+    sys->track_and_associate(in);
+    sys->optimise();
+    sys_d->track_and_associate(in_d);
+    sys_d->optimise();
+    Eigen::internal::set_is_malloc_allowed(true);
+    g_counting = false;
+    news += g_news;
+    mallocs += g_mallocs;
+  }
+  g_counting = true;
+  sys->finish();
+  g_counting = false;
+  REQUIRE(sys->counters().keyframes > 20);
+  REQUIRE(sys->counters().landmarks_created >= 5);
+  REQUIRE(news == 0);
+  REQUIRE(mallocs == 0);
+  REQUIRE(g_news == 0);
+}
+
+TEST_CASE("System: landmarks converge near the true objects (monocular, true odometry)", "[system]") {
+  solverbench::SceneConfig cfg;
+  cfg.num_objects = 12;
+  cfg.seed = 5;
+  solverbench::Scene scene(cfg);
+  const auto frames = make_frames(400, 5);
+  auto sys = std::make_unique<System>();
+  REQUIRE(sys->init(mono_config(), scene.K(), nullptr) == Status::kOk);
+  for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
+    REQUIRE(sys->track_and_associate(input_of(frames[f], f)) == Status::kOk);
+    sys->optimise();
+  }
+  sys->finish();
+  // Every confirmed landmark lies near some true object; most objects are found.
+  int confirmed = 0, near = 0;
+  std::vector<bool> found(scene.objects().size(), false);
+  LandmarkInfo li;
+  for (std::size_t i = 0; i < sys->num_landmarks(); ++i) {
+    if (!sys->landmark(i, &li) || !li.confirmed) continue;
+    ++confirmed;
+    double best = 1e9;
+    std::size_t bj = 0;
+    for (std::size_t j = 0; j < scene.objects().size(); ++j) {
+      const double d = (scene.objects()[j].t - li.q.t).norm();
+      if (d < best) {
+        best = d;
+        bj = j;
+      }
+    }
+    if (best < 0.5) {
+      ++near;
+      found[bj] = true;
+    }
+  }
+  int nfound = 0;
+  for (bool b : found) nfound += b;
+  INFO("confirmed " << confirmed << " near " << near << " found " << nfound);
+  REQUIRE(confirmed >= 6);
+  REQUIRE(near >= confirmed * 3 / 4);
+  REQUIRE(nfound >= 6);
+}
+
+TEST_CASE("System: same inputs give bit-identical maps", "[system][determinism]") {
+  const auto frames = make_frames(150, 9);
+  std::unique_ptr<System> s[2] = {std::make_unique<System>(), std::make_unique<System>()};
+  for (auto& sys : s) {
+    REQUIRE(sys->init(mono_config(), solverbench::scene_intrinsics(), nullptr) == Status::kOk);
+    for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
+      sys->track_and_associate(input_of(frames[f], f));
+      sys->optimise();
+    }
+    sys->finish();
+  }
+  REQUIRE(s[0]->num_landmarks() == s[1]->num_landmarks());
+  REQUIRE(s[0]->num_landmarks() > 0);
+  LandmarkInfo a, b;
+  for (std::size_t i = 0; i < s[0]->num_landmarks(); ++i) {
+    REQUIRE(s[0]->landmark(i, &a) == s[1]->landmark(i, &b));
+    REQUIRE(a.id == b.id);
+    REQUIRE(a.q.t == b.q.t);
+    REQUIRE(a.q.s == b.q.s);
+    REQUIRE(a.q.R == b.q.R);
+  }
+  REQUIRE(s[0]->current_pose().t == s[1]->current_pose().t);
+}
+
+TEST_CASE("System: NaN detections and lost odometry never reach the map", "[system][faults]") {
+  auto frames = make_frames(120, 11);
+  const double nan = std::nan("");
+  for (int f = 0; f < 120; f += 7) {
+    if (!frames[f].dets.empty()) frames[f].dets[0].box(1) = nan;
+    Detection d;
+    d.box = Box(10, 10, std::numeric_limits<double>::infinity(), 50);
+    d.label.set("chair");
+    d.score = 0.9;
+    frames[f].dets.push_back(d);
+  }
+  auto sys = std::make_unique<System>();
+  REQUIRE(sys->init(mono_config(), solverbench::scene_intrinsics(), nullptr) == Status::kOk);
+  for (int f = 0; f < 120; ++f) {
+    SystemInput in = input_of(frames[f], f);
+    if (f % 13 == 5) in.odom_valid = false;                   // odometry lost
+    if (f % 17 == 3) in.odom_T_w_c.t = Vec3(nan, 0, 0);        // corrupt odometry
+    sys->track_and_associate(in);
+    sys->optimise();
+    REQUIRE(map_finite(*sys));
+  }
+  sys->finish();
+  REQUIRE(map_finite(*sys));
+  REQUIRE(sys->counters().odometry_lost > 0);
+  REQUIRE(sys->num_landmarks() > 0);
+}
