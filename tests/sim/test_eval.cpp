@@ -8,10 +8,12 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "objslam/core/geometry/so3.hpp"
 #include "objslam/sim/eval.hpp"
@@ -21,10 +23,21 @@ using namespace objslam::sim;
 
 namespace {
 
+// Temporary folders, removed when the test binary exits.
+struct TempDirs {
+  std::vector<std::string> dirs;
+  ~TempDirs() {
+    std::error_code ec;
+    for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+  }
+};
+TempDirs g_temp_dirs;
+
 std::string make_temp_dir() {
   char tmpl[] = "/tmp/objslam_eval_XXXXXX";
   const char* d = ::mkdtemp(tmpl);
   REQUIRE(d != nullptr);
+  g_temp_dirs.dirs.push_back(d);
   return d;
 }
 

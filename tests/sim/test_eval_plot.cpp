@@ -2,8 +2,10 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <opencv2/imgcodecs.hpp>
 #include <string>
+#include <vector>
 
 #include "objslam/core/geometry/so3.hpp"
 #include "objslam/sim/plot.hpp"
@@ -13,10 +15,21 @@ using namespace objslam::sim;
 
 namespace {
 
+// Temporary folders, removed when the test binary exits.
+struct TempDirs {
+  std::vector<std::string> dirs;
+  ~TempDirs() {
+    std::error_code ec;
+    for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+  }
+};
+TempDirs g_temp_dirs;
+
 std::string make_temp_dir() {
   char tmpl[] = "/tmp/objslam_plot_XXXXXX";
   const char* d = ::mkdtemp(tmpl);
   REQUIRE(d != nullptr);
+  g_temp_dirs.dirs.push_back(d);
   return d;
 }
 
