@@ -9,6 +9,7 @@ OUT=${1:-out/demo}
 JOBS=${JOBS:-$(nproc)}
 BUILD=${OBJSLAM_BUILD_ROOT:-$PWD/build}
 export CCACHE_DIR=${CCACHE_DIR:-$BUILD/.ccache}
+mkdir -p "$BUILD"
 bash tools/setup.sh
 cmake -S . -B "$BUILD/native" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$BUILD/native" -j "$JOBS" --target objslam

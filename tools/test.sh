@@ -11,6 +11,7 @@ ROOT=$PWD
 JOBS=${JOBS:-$(nproc)}
 BUILD=${OBJSLAM_BUILD_ROOT:-$ROOT/build}
 export CCACHE_DIR=${CCACHE_DIR:-$BUILD/.ccache}
+mkdir -p "$BUILD"
 
 bash tools/setup.sh
 
