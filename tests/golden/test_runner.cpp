@@ -1,0 +1,174 @@
+// objslam run (sim runner): bad input is reported with file and line and
+// never loses outputs; option parsing; the outputs a run writes.
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdlib>
+#include <fstream>
+#include <sstream>
+#include <string>
+
+#include "objslam/sim/runner.hpp"
+#include "test_support.hpp"
+
+namespace {
+
+std::string read_all(const std::string& p) {
+  std::ifstream f(p, std::ios::binary);
+  std::stringstream ss;
+  ss << f.rdbuf();
+  return ss.str();
+}
+void write_all(const std::string& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
+
+std::string temp_dir() {
+  std::string t = "/tmp/objslam_runner_XXXXXX";
+  REQUIRE(::mkdtemp(t.data()) != nullptr);
+  return t;
+}
+
+/// A copy of the tiny golden dataset (text files and depth) to corrupt.
+std::string copy_dataset() {
+  const std::string src = objslam::test::source_dir() + "/fixtures/golden/tiny-rgbd/dataset";
+  const std::string dst = temp_dir() + "/ds";
+  const std::string cmd = "cp -r '" + src + "' '" + dst + "'";
+  REQUIRE(std::system(cmd.c_str()) == 0);
+  return dst;
+}
+
+bool has_message(const objslam::sim::Diagnostics& d, const std::string& file_line, const std::string& text) {
+  for (const auto& it : d.items())
+    if (it.str().find(file_line) != std::string::npos && it.str().find(text) != std::string::npos) return true;
+  return false;
+}
+
+}  // namespace
+
+TEST_CASE("run writes every output of the format", "[runner]") {
+  const std::string ds = copy_dataset(), out = temp_dir() + "/out";
+  objslam::sim::RunOptions opt;
+  objslam::sim::Diagnostics diag;
+  objslam::sim::RunResult res;
+  REQUIRE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, diag, &res));
+  for (const char* f : {"map.csv", "trajectory.txt", "timing.csv", "map.ply", "summary.json", "map_history.csv"})
+    REQUIRE(!read_all(out + "/" + f).empty());
+  REQUIRE(read_all(out + "/map.csv").rfind("id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations", 0) == 0);
+  REQUIRE(read_all(out + "/timing.csv").rfind("timestamp,odometry,detection,association,optimisation,total", 0) == 0);
+  // One trajectory pose per processed frame.
+  std::istringstream tr(read_all(out + "/trajectory.txt"));
+  std::string line;
+  std::size_t n = 0;
+  while (std::getline(tr, line))
+    if (!line.empty() && line[0] != '#') ++n;
+  REQUIRE(n == res.frames);
+  REQUIRE(read_all(out + "/summary.json").find("\"landmarks\": " + std::to_string(res.landmarks)) != std::string::npos);
+}
+
+TEST_CASE("an invalid priors table stops the run with its file:line report", "[runner][priors]") {
+  const std::string ds = copy_dataset(), out = temp_dir() + "/out";
+  const std::string table = out + ".priors.csv";
+  write_all(table, "object,length,width,height,orientation\ncup,0.1,0.1,0.1,0\nchair,-0.5,0.5,0.9,0\nbottle,0.1,0.1,0.3,7\n");
+  objslam::sim::RunOptions opt;
+  opt.priors_file = table;
+  objslam::sim::Diagnostics diag;
+  objslam::sim::RunResult res;
+  REQUIRE_FALSE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, diag, &res));
+  REQUIRE(res.error.find(table) != std::string::npos);
+  REQUIRE(has_message(diag, table + ":3", ""));
+  REQUIRE(has_message(diag, table + ":4", ""));
+  REQUIRE(read_all(out + "/map.csv").empty());  // nothing ran
+}
+
+TEST_CASE("malformed detection lines are reported with file and line; --strict makes them fatal", "[runner][faults]") {
+  const std::string ds = copy_dataset();
+  std::string det = read_all(ds + "/detections.csv");
+  // Line 3 gets a non-numeric score, and a NaN box line is appended.
+  std::istringstream ss(det);
+  std::string l, out_text;
+  int ln = 0;
+  while (std::getline(ss, l)) {
+    ++ln;
+    if (ln == 3) {
+      auto p = l.find(',', l.find(',') + 1);
+      l = l.substr(0, p) + ",high" + l.substr(l.find(',', p + 1));
+    }
+    out_text += l + "\n";
+  }
+  const int nan_line = ln + 1;
+  out_text += "1000.000000,cup,0.9,nan,1,20,20\n";
+  write_all(ds + "/detections.csv", out_text);
+
+  objslam::sim::RunOptions opt;
+  objslam::sim::Diagnostics diag;
+  objslam::sim::RunResult res;
+  const std::string out = temp_dir() + "/out";
+  REQUIRE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, diag, &res));  // warnings only
+  REQUIRE(has_message(diag, ds + "/detections.csv:3", ""));
+  REQUIRE(has_message(diag, ds + "/detections.csv:" + std::to_string(nan_line), ""));
+  REQUIRE(res.landmarks > 0);
+
+  opt.strict = true;
+  objslam::sim::Diagnostics diag2;
+  const std::string out2 = temp_dir() + "/out";
+  REQUIRE_FALSE(objslam::sim::run_dataset(ds, out2, opt, nullptr, nullptr, diag2, &res));
+}
+
+TEST_CASE("missing dataset and missing odometry are clear errors", "[runner][faults]") {
+  objslam::sim::RunOptions opt;
+  objslam::sim::Diagnostics diag;
+  objslam::sim::RunResult res;
+  REQUIRE_FALSE(objslam::sim::run_dataset("/nonexistent/objslam-ds", temp_dir() + "/o", opt, nullptr, nullptr, diag, &res));
+  REQUIRE(diag.errors() > 0);
+  REQUIRE(has_message(diag, "/nonexistent/objslam-ds", ""));
+
+  const std::string ds = copy_dataset();
+  REQUIRE(::unlink((ds + "/odometry.txt").c_str()) == 0);
+  objslam::sim::Diagnostics d2;
+  REQUIRE_FALSE(objslam::sim::run_dataset(ds, temp_dir() + "/o", opt, nullptr, nullptr, d2, &res));
+  REQUIRE(has_message(d2, ds + "/odometry.txt", "--odometry file"));
+  opt.odometry = "vo";  // no visual odometry in an OpenCV-free runner
+  REQUIRE_FALSE(objslam::sim::run_dataset(ds, temp_dir() + "/o", opt, nullptr, nullptr, d2, &res));
+  REQUIRE(res.error.find("vo") != std::string::npos);
+}
+
+TEST_CASE("a failing run keeps the outputs of an earlier run intact", "[runner][faults]") {
+  const std::string ds = copy_dataset(), out = temp_dir() + "/out";
+  objslam::sim::RunOptions opt;
+  objslam::sim::Diagnostics diag;
+  objslam::sim::RunResult res;
+  REQUIRE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, diag, &res));
+  const std::string before = read_all(out + "/map.csv");
+  REQUIRE(!before.empty());
+  opt.priors_file = "/nonexistent/priors.csv";
+  REQUIRE_FALSE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, diag, &res));
+  REQUIRE(read_all(out + "/map.csv") == before);
+}
+
+TEST_CASE("run options are parsed and bad values rejected with a message", "[runner][options]") {
+  auto parse = [](std::vector<std::string> args, objslam::sim::RunOptions& o, std::string& err) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    int used = 0;
+    const bool ok = objslam::sim::parse_run_option(static_cast<int>(argv.size()), argv.data(), 0, o, &used, err);
+    return ok ? used : -1;
+  };
+  objslam::sim::RunOptions o;
+  std::string err;
+  REQUIRE(parse({"--priors", "size"}, o, err) == 2);
+  REQUIRE(o.priors == objslam::PriorMode::kSize);
+  REQUIRE(parse({"--solver", "batch"}, o, err) == 2);
+  REQUIRE(o.solve == objslam::SolveMode::kBatch);
+  REQUIRE(parse({"--gravity", "0,0,2"}, o, err) == 2);
+  REQUIRE(o.gravity_given);
+  REQUIRE(o.gravity_up.isApprox(objslam::Vec3(0, 0, 1)));
+  REQUIRE(parse({"--every", "5"}, o, err) == 2);
+  REQUIRE(o.every == 5);
+  REQUIRE(parse({"--every", "0"}, o, err) == -1);
+  REQUIRE(err.find("--every") != std::string::npos);
+  REQUIRE(parse({"--gravity", "0,0,nan"}, o, err) == -1);
+  REQUIRE(parse({"--odometry", "imu"}, o, err) == -1);
+  REQUIRE(parse({"--priors"}, o, err) == -1);
+  REQUIRE(err.find("needs a value") != std::string::npos);
+  REQUIRE(parse({"--not-an-option"}, o, err) == 0);
+}
