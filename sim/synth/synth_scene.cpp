@@ -245,10 +245,10 @@ bool named_scene(const std::string& name, SceneSpec* out) {
     s.orbit_height = 1.35;
     s.speed = 0.35;
   } else if (name == "3rscan-like") {
-    s.room = Vec3(7.0, 6.0, 2.7);
+    s.room = Vec3(8.0, 6.5, 2.7);
     s.desks = 2;
     s.desk_objects = 8;
-    s.floor_objects = 15;  // + 2 desks = 25
+    s.floor_objects = 17;  // + 2 desks = 27 asked, ~25 placed
     s.floor_classes = {"chair", "couch", "bed", "potted plant", "suitcase", "refrigerator", "chair", "chair"};
     s.frames = 40;
     s.fps = 1.0;
@@ -416,8 +416,9 @@ bool parse_object(const std::string& rest, Object* o, std::string* err) {
   if (!tokenize(rest, &kv, err)) return false;
   bool have_label = false, have_c = false, have_d = false;
   double yaw_deg = 0;
-  bool have_q = false;
+  bool have_q = false, have_R = false;
   Vec4 q(1, 0, 0, 0);
+  Mat3 Rm = Mat3::Identity();
   for (const auto& [k, v] : kv) {
     double a[4];
     if (k == "label") {
@@ -440,6 +441,15 @@ bool parse_object(const std::string& rest, Object* o, std::string* err) {
       q = Vec4(a[0], a[1], a[2], a[3]);
       if (!(q.norm() > 1e-9)) { *err = "q must be non-zero"; return false; }
       have_q = true;
+    } else if (k == "R") {
+      double m[9];
+      if (!parse_vec(v, 9, m)) { *err = "R = r00,r01,...,r22 (row-major)"; return false; }
+      for (int i = 0; i < 9; ++i) Rm(i / 3, i % 3) = m[i];
+      if ((dm::mul(Rm, Mat3(Rm.transpose())) - Mat3::Identity()).cwiseAbs().maxCoeff() > 1e-6 || Rm.determinant() < 0) {
+        *err = "R is not a rotation";
+        return false;
+      }
+      have_R = true;
     } else if (k == "yaw") {
       if (!parse_double(v, &yaw_deg)) { *err = "yaw = degrees"; return false; }
     } else if (k == "colour" || k == "color") {
@@ -458,7 +468,7 @@ bool parse_object(const std::string& rest, Object* o, std::string* err) {
     *err = "object needs label=, c= and d=";
     return false;
   }
-  o->R = have_q ? quat_to_R(q(0), q(1), q(2), q(3)) : det_rot_z(yaw_deg * (kPi / 180.0));
+  o->R = have_R ? Rm : have_q ? quat_to_R(q(0), q(1), q(2), q(3)) : det_rot_z(yaw_deg * (kPi / 180.0));
   return true;
 }
 }  // namespace
@@ -977,23 +987,31 @@ bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnost
   if (spec.random_objects) layout(spec, room, lay, &sc.objects);
 
   if (spec.trajectory == TrajectoryKind::kTum) {
-    // Drop random objects the camera would pass through.
-    std::vector<Object> kept;
-    for (std::size_t k = 0; k < sc.objects.size(); ++k) {
-      const Object& o = sc.objects[k];
-      bool hit = false;
-      if (k >= spec.fixed_objects.size())
-        for (const auto& T : tum_poses)
-          if (dm::norm(Vec3(T.t - o.c)) < bounding_radius(o) + 0.25) { hit = true; break; }
-      if (!hit) kept.push_back(o);
-    }
-    sc.objects = kept;
     sc.gt = tum_poses;
     sc.stamps = tum_stamps;
   } else {
     if (spec.trajectory == TrajectoryKind::kOrbit) orbit_trajectory(spec, sc.objects, room, traj, &sc.gt);
     else walk_trajectory(spec, sc.objects, room, traj, &sc.gt);
     for (int i = 0; i < spec.frames; ++i) sc.stamps.push_back(spec.t0 + i / spec.fps);
+  }
+  // Drop random objects the camera would pass through (an orbit or a spline
+  // between free waypoints may still graze one); fixed objects stay, with a
+  // warning.
+  {
+    std::vector<Object> kept;
+    for (std::size_t k = 0; k < sc.objects.size(); ++k) {
+      const Object& o = sc.objects[k];
+      bool hit = false;
+      for (const auto& T : sc.gt)
+        if (dm::norm(Vec3(T.t - o.c)) < bounding_radius(o) + 0.25) {
+          hit = true;
+          break;
+        }
+      if (hit && k < spec.fixed_objects.size())
+        diag->warning("scene", 0, "the camera passes within 0.25 m of fixed object " + std::to_string(k + 1) + " (" + o.label + ")");
+      if (!hit || k < spec.fixed_objects.size()) kept.push_back(o);
+    }
+    sc.objects = kept;
   }
   for (std::size_t k = 0; k < sc.objects.size(); ++k) sc.objects[k].instance = static_cast<int>(k) + 1;
 

@@ -483,10 +483,14 @@ TEST_CASE("scene.txt reproduces the scene; .scene files report file:line", "[syn
     REQUIRE(sc2.objects[k].label == sc.objects[k].label);
     REQUIRE((sc2.objects[k].c - sc.objects[k].c).norm() == 0.0);
     REQUIRE((sc2.objects[k].half - sc.objects[k].half).norm() == 0.0);
-    REQUIRE((sc2.objects[k].R - sc.objects[k].R).norm() < 1e-15);
+    REQUIRE((sc2.objects[k].R - sc.objects[k].R).norm() == 0.0);
   }
   REQUIRE(sc2.gt.size() == sc.gt.size());
-  for (std::size_t i = 0; i < sc.gt.size(); ++i) REQUIRE((sc2.gt[i].t - sc.gt[i].t).norm() < 1e-12);
+  for (std::size_t i = 0; i < sc.gt.size(); ++i) {
+    REQUIRE((sc2.gt[i].t - sc.gt[i].t).norm() == 0.0);
+    REQUIRE((sc2.gt[i].R - sc.gt[i].R).norm() == 0.0);
+  }
+  REQUIRE(sy::scene_text(sc2) == sy::scene_text(sc));
 
   {
     std::ofstream f(dir + "/bad.scene");
