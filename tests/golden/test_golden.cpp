@@ -15,6 +15,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include "objslam/sim/runner.hpp"
 #include "test_support.hpp"
 
@@ -119,6 +121,42 @@ void compare_table(const std::string& expected_path, const std::string& actual_p
   }
 }
 
+/// map.csv compared as geometry: id, label and observations exactly; the
+/// centroid within kTolReal; the ellipsoid by its shape matrix
+/// M = R diag(a^2) R^T (entries within kTolShape). An ellipsoid has several
+/// (R, a) representations (axis order and signs); a near-tie in the
+/// gravity-aligned axis choice can pick another one on another
+/// architecture while the ellipsoid is the same.
+void compare_map(const std::string& expected_path, const std::string& actual_path, double tol_c, double tol_m) {
+  const auto e = lines(read_all(expected_path));
+  const auto a = lines(read_all(actual_path));
+  INFO("expected " << expected_path << " vs " << actual_path);
+  REQUIRE(!e.empty());
+  REQUIRE(e.size() == a.size());
+  REQUIRE(e[0] == a[0]);  // header
+  for (std::size_t i = 1; i < e.size(); ++i) {
+    const auto ce = split(e[i], ','), ca = split(a[i], ',');
+    INFO("line " << (i + 1) << ": expected '" << e[i] << "' got '" << a[i] << "'");
+    REQUIRE(ce.size() == ca.size());
+    REQUIRE(ce.size() >= 13);
+    REQUIRE(ce[0] == ca[0]);    // id
+    REQUIRE(ce[1] == ca[1]);    // label
+    REQUIRE(ce[12] == ca[12]);  // observations
+    for (std::size_t k = 13; k < ce.size(); ++k) REQUIRE(ce[k] == ca[k]);  // instance
+    auto num = [](const std::vector<std::string>& c, int k) { return std::strtod(c[static_cast<std::size_t>(k)].c_str(), nullptr); };
+    for (int k = 2; k < 5; ++k) REQUIRE(std::fabs(num(ce, k) - num(ca, k)) <= tol_c);
+    auto shape = [&](const std::vector<std::string>& c) {
+      const Eigen::Quaterniond q(num(c, 8), num(c, 9), num(c, 10), num(c, 11));
+      const Eigen::Matrix3d R = q.normalized().toRotationMatrix();
+      const Eigen::Vector3d ax(num(c, 5), num(c, 6), num(c, 7));
+      return Eigen::Matrix3d(R * ax.cwiseProduct(ax).asDiagonal() * R.transpose());
+    };
+    const Eigen::Matrix3d Me = shape(ce), Ma = shape(ca);
+    INFO("shape matrices differ by " << (Me - Ma).cwiseAbs().maxCoeff());
+    REQUIRE((Me - Ma).cwiseAbs().maxCoeff() <= tol_m);
+  }
+}
+
 }  // namespace
 
 // Per-column tolerance across architectures (x86-64 vs aarch64, both with
@@ -128,6 +166,8 @@ void compare_table(const std::string& expected_path, const std::string& actual_p
 // components) bound that with a wide margin while any real behaviour change
 // (a different association, an extra iteration) moves values by far more.
 static constexpr double kTolReal = 1e-4;
+// Shape matrix entries (m^2): 1e-5 is a 0.1 mm change of a 5 cm semi-axis.
+static constexpr double kTolShape = 1e-5;
 
 TEST_CASE("golden sequences reproduce the committed map and trajectory", "[golden]") {
   const auto cases = golden_cases();
@@ -142,7 +182,7 @@ TEST_CASE("golden sequences reproduce the committed map and trajectory", "[golde
     INFO("error: " << res.error);
     REQUIRE(ok);
     REQUIRE(res.landmarks > 0);
-    compare_table(dir + "/expected/map.csv", out + "/map.csv", ',', kTolReal);
+    compare_map(dir + "/expected/map.csv", out + "/map.csv", kTolReal, kTolShape);
     compare_table(dir + "/expected/trajectory.txt", out + "/trajectory.txt", ' ', kTolReal);
   }
 }
