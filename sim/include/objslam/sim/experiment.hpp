@@ -44,4 +44,41 @@ bool plot_latency(const std::string& png, const std::vector<const Experiment*>& 
 /// Markdown table row helpers.
 std::string fmt(double v, int decimals = 3);
 
+// ---------------------------------------------------------------------------
+// `objslam bench paper` (sim/bench/paper.cpp): the paper's experiments on the
+// synthetic analogues of its data (and on ../shared real data when present).
+// ---------------------------------------------------------------------------
+struct PaperBenchOptions {
+  std::string out = "out/bench";  ///< DIR: report.md, *.csv, *.png, data/, runs/, real/
+  bool quick = false;             ///< smoke configuration (see seeds, frames_scale)
+  int seeds = 0;                  ///< Table III seeds; 0: 20 (quick: 3)
+  double frames_scale = 0;        ///< scales every scene's frames; 0: 1 (quick: 0.2)
+  /// Real-data root holding data/tum_fr3_cabinet and data/tum_fr2_desk;
+  /// "" or absent: the real-data runs are skipped (with a line in the report).
+  std::string shared_dir;
+  /// Visual odometry for the fr3_cabinet `--odometry vo` run (the caller
+  /// owns it: platform::RgbdOdometry); nullptr: that run is skipped.
+  hal::OdometrySource* vo = nullptr;
+  // The scenes (defaults: the paper's; tests use "tiny").
+  std::vector<std::string> tum_scenes = {"fr1-like", "fr2-like", "fr3-like"};
+  std::vector<std::string> ablation_scenes = {"fr2-like", "fr3-like"};
+  std::string sparse_scene = "3rscan-like";
+  std::string long_scene = "fr3-like";
+  int long_frames = 0;            ///< long latency run; 0: 2400 (quick: 600); frames_scale not applied
+  std::FILE* log = nullptr;       ///< progress lines; nullptr: silent
+};
+
+struct PaperBenchResult {
+  bool ok = false;                 ///< every run succeeded
+  std::size_t runs = 0, failed = 0;
+  double wall_s = 0;
+  std::string report;              ///< report.md text
+  std::vector<std::string> files;  ///< written files (relative to out)
+};
+
+/// Runs every experiment, writes the report, CSVs and plots into opt.out.
+/// Problems go to diag; false when the output folder cannot be written or a
+/// run failed (the report then names the failed runs).
+bool run_paper_bench(const PaperBenchOptions& opt, Diagnostics& diag, PaperBenchResult* result);
+
 }  // namespace objslam::sim

@@ -1,0 +1,1042 @@
+// `objslam bench paper`: the paper's experiments (Tables I-IV, runtime,
+// priors evaluation) on synthetic analogues of its data, plus the real
+// sequences in ../shared when present. Every number in the report and the
+// CSVs is computed here from a run (RunResult, evaluate()), never typed in;
+// the paper's figures are quoted beside them as text.
+//
+// Layout of OUT:
+//   report.md, table1.csv ... table4.csv, table3_runs.csv, runtime.csv,
+//   latency.csv, latency_long.csv, priors_eval.csv, priors_eval_categories.csv,
+//   real.csv, *.png
+//   data/<scene>-s<seed>-f<frames>[-noimg]/   generated datasets (cached: a
+//                                             second bench reuses them)
+//   runs/<group>/<scene>-s<seed>/<config>/    run outputs + eval.json
+//   real/<sequence>/                          imported real datasets, real/runs/
+#include <sys/utsname.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cmath>
+#include <cstdarg>
+#include <cstdio>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "objslam/core/frontend/priors.hpp"
+#include "objslam/sim/detections.hpp"
+#include "objslam/sim/experiment.hpp"
+#include "objslam/sim/image_io.hpp"
+#include "objslam/sim/importers.hpp"
+#include "objslam/sim/llm_eval.hpp"
+#include "objslam/sim/objects.hpp"
+#include "objslam/sim/plot.hpp"
+#include "objslam/sim/synth.hpp"
+
+namespace objslam::sim {
+namespace {
+
+namespace fs = std::filesystem;
+using Clock = std::chrono::steady_clock;
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+double seconds_since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+/// CSV number: %.6f, empty when undefined (not finite).
+std::string num(double v) {
+  if (!std::isfinite(v)) return "";
+  char b[64];
+  std::snprintf(b, sizeof b, "%.6f", v);
+  return b;
+}
+std::string num(std::size_t v) { return std::to_string(v); }
+
+struct CsvTable {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  std::string text() const {
+    std::string s;
+    auto line = [&s](const std::vector<std::string>& cells) {
+      for (std::size_t i = 0; i < cells.size(); ++i) {
+        if (i) s += ',';
+        const bool quote = cells[i].find_first_of(",\"") != std::string::npos;
+        if (!quote) {
+          s += cells[i];
+          continue;
+        }
+        s += '"';
+        for (char c : cells[i]) s += c == '"' ? std::string("\"\"") : std::string(1, c);
+        s += '"';
+      }
+      s += '\n';
+    };
+    line(header);
+    for (const auto& r : rows) line(r);
+    return s;
+  }
+};
+
+double mean_of(const std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  double s = 0;
+  for (double x : v) s += x;
+  return s / static_cast<double>(v.size());
+}
+/// Sample standard deviation (n - 1); 0 for one value, NaN for none.
+double std_of(const std::vector<double>& v) {
+  if (v.empty()) return kNaN;
+  if (v.size() == 1) return 0;
+  const double m = mean_of(v);
+  double s = 0;
+  for (double x : v) s += (x - m) * (x - m);
+  return std::sqrt(s / static_cast<double>(v.size() - 1));
+}
+
+const char* prior_name(PriorMode m) {
+  switch (m) {
+    case PriorMode::kNone: return "none";
+    case PriorMode::kOrientation: return "orientation";
+    case PriorMode::kSize: return "size";
+    case PriorMode::kFull: return "full";
+  }
+  return "?";
+}
+const char* prior_letter(PriorMode m) {
+  switch (m) {
+    case PriorMode::kNone: return "N";
+    case PriorMode::kOrientation: return "O";
+    case PriorMode::kSize: return "S";
+    case PriorMode::kFull: return "F";
+  }
+  return "?";
+}
+constexpr std::array<PriorMode, 4> kAllPriors = {PriorMode::kNone, PriorMode::kOrientation, PriorMode::kSize,
+                                                 PriorMode::kFull};
+
+/// Per-stage statistics of a run's timing rows (plus "total").
+struct StageStat {
+  std::string stage;
+  double mean = 0, p50 = 0, p99 = 0, max = 0;
+};
+std::vector<StageStat> stage_stats(const RunResult& r) {
+  std::vector<StageStat> out;
+  const std::size_t n = r.stages.size();
+  for (std::size_t k = 0; k <= n; ++k) {
+    std::vector<double> v;
+    for (const auto& row : r.timing) {
+      double x = 0;
+      if (k < n) {
+        x = k < row.ms.size() ? row.ms[k] : 0;
+      } else {
+        for (double m : row.ms) x += m;
+      }
+      v.push_back(x);
+    }
+    StageStat s;
+    s.stage = k < n ? r.stages[k] : "total";
+    s.mean = mean_of(v);
+    s.p50 = percentile(v, 50);
+    s.p99 = percentile(v, 99);
+    s.max = v.empty() ? 0 : *std::max_element(v.begin(), v.end());
+    out.push_back(s);
+  }
+  return out;
+}
+
+std::vector<TimedPose> to_timed(const std::vector<TrajectoryRow>& rows) {
+  std::vector<TimedPose> v;
+  v.reserve(rows.size());
+  for (const auto& r : rows) {
+    TimedPose p;
+    p.t_ns = r.t_ns;
+    p.pose = r.T_w_c;
+    v.push_back(p);
+  }
+  return v;
+}
+
+double mean_observations(const RunResult& r) {
+  if (r.map.empty()) return kNaN;
+  double s = 0;
+  for (const auto& m : r.map) s += m.observations;
+  return s / static_cast<double>(r.map.size());
+}
+
+std::string machine_description() {
+  std::string cpu = "unknown CPU";
+  std::ifstream f("/proc/cpuinfo");
+  std::string line;
+  while (std::getline(f, line)) {
+    if (line.rfind("model name", 0) == 0) {
+      const auto p = line.find(':');
+      if (p != std::string::npos) cpu = line.substr(p + 2);
+      break;
+    }
+  }
+  struct utsname u {};
+  std::string os = "unknown OS";
+  if (::uname(&u) == 0) os = std::string(u.sysname) + " " + u.release + " " + u.machine;
+  const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
+  return cpu + ", " + std::to_string(n) + " logical CPU(s) online, " + os;
+}
+
+std::string utc_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm {};
+  gmtime_r(&t, &tm);
+  char b[64];
+  std::strftime(b, sizeof b, "%Y-%m-%d %H:%M UTC", &tm);
+  return b;
+}
+
+std::string ms_or_na(bool ok, double v, int dec = 3) { return ok ? fmt(v, dec) : std::string("n/a"); }
+
+// ---------------------------------------------------------------------------
+// The bench
+// ---------------------------------------------------------------------------
+
+/// One scene of Tables I/II/IV: a dataset and up to four prior modes.
+struct SceneRuns {
+  std::string scene, dataset;
+  int frames = 0;
+  std::size_t gt_objects = 0;
+  double odom_ate = kNaN;
+  std::size_t odom_pairs = 0;
+  std::array<Experiment, 4> runs;  ///< indexed by PriorMode
+  std::array<bool, 4> have{};
+  std::array<bool, 4> ok{};
+  bool in_table1 = false, in_ablation = false;
+};
+
+struct SparseRun {
+  std::uint64_t seed = 0;
+  std::string dataset;
+  SolveMode solve = SolveMode::kOnline;
+  PriorMode priors = PriorMode::kNone;
+  Experiment e;
+  bool ok = false;
+};
+
+struct RealRun {
+  std::string sequence, odometry, note;
+  bool ran = false, ok = false;
+  Experiment e;
+  double ate = kNaN;
+  std::size_t ate_pairs = 0;
+};
+
+class Bench {
+ public:
+  Bench(const PaperBenchOptions& opt, Diagnostics& diag, PaperBenchResult* res)
+      : opt_(opt), diag_(diag), res_(res), out_(opt.out) {}
+
+  bool run();
+
+ private:
+  void log(const char* format, ...) __attribute__((format(printf, 2, 3))) {
+    if (!opt_.log) return;
+    std::va_list ap;
+    va_start(ap, format);
+    std::fprintf(opt_.log, "[bench %6.1fs] ", seconds_since(t0_));
+    std::vfprintf(opt_.log, format, ap);
+    std::fprintf(opt_.log, "\n");
+    std::fflush(opt_.log);
+    va_end(ap);
+  }
+  bool write(const std::string& rel, const std::string& text) {
+    const bool ok = write_text_file(out_ + "/" + rel, text, diag_);
+    if (ok) res_->files.push_back(rel);
+    return ok;
+  }
+  void fail(const std::string& what) {
+    failures_.push_back(what);
+    log("FAILED: %s", what.c_str());
+  }
+  int scaled(int frames, int minimum) const {
+    return std::max(minimum, static_cast<int>(std::lround(static_cast<double>(frames) * scale_)));
+  }
+  int default_frames(const std::string& scene) const {
+    synth::SceneSpec spec;
+    return synth::named_scene(scene, &spec) ? spec.frames : 300;
+  }
+  /// Generates (or reuses) a dataset; "" on failure.
+  std::string dataset(const std::string& scene, std::uint64_t seed, int frames, bool images) {
+    const std::string rel = "data/" + scene + "-s" + std::to_string(seed) + "-f" + std::to_string(frames) +
+                            (images ? "" : "-noimg");
+    const std::string dir = out_ + "/" + rel;
+    const auto t = Clock::now();
+    if (!generate_scene(scene, seed, frames, dir, images, diag_)) {
+      fail("generate " + rel);
+      return "";
+    }
+    log("dataset %s ready (%.1f s)", rel.c_str(), seconds_since(t));
+    return dir;
+  }
+  /// Runs one configuration; evaluates it when the dataset has ground truth.
+  bool run_one(const std::string& ds, const std::string& rel_run, Experiment* e, hal::OdometrySource* ext,
+               bool with_eval) {
+    OpenCvImageLoader loader;
+    e->run_dir = out_ + "/" + rel_run;
+    e->run.checkpoint_frames = 0;
+    e->run.progress = false;
+    e->run.quiet = true;
+    const auto t = Clock::now();
+    ++res_->runs;
+    e->ok = run_dataset(ds, e->run_dir, e->run, &loader, ext, diag_, &e->result);
+    if (!e->ok) {
+      fail("run " + rel_run + ": " + e->result.error);
+      return false;
+    }
+    if (with_eval) {
+      EvalOptions eo;
+      eo.curve_objects = 0;  // every TP: the IoU-error plots average over all of them
+      e->eval = evaluate(e->run_dir, ds, eo, diag_);
+      write_text_file(e->run_dir + "/eval.json", eval_json(e->eval), diag_);
+      write_text_file(e->run_dir + "/iou_curves.csv", curves_csv(e->eval), diag_);
+      if (!e->eval.ok) {
+        fail("evaluate " + rel_run);
+        e->ok = false;
+        return false;
+      }
+    }
+    log("run %s: %zu frames, %zu landmarks (%.1f s)", rel_run.c_str(), e->result.frames, e->result.landmarks,
+        seconds_since(t));
+    return true;
+  }
+  std::string rel(const std::string& path) const {
+    const std::string p = out_ + "/";
+    return path.rfind(p, 0) == 0 ? path.substr(p.size()) : path;
+  }
+  std::string rel(const Experiment& e) const { return rel(e.run_dir); }
+
+  void tum_tables();
+  void sparse_table();
+  void long_run();
+  void priors_eval();
+  void real_data();
+  void plots();
+  std::string report() const;
+
+  const PaperBenchOptions& opt_;
+  Diagnostics& diag_;
+  PaperBenchResult* res_;
+  std::string out_;
+  Clock::time_point t0_ = Clock::now();
+  double scale_ = 1;
+  int seeds_ = 20, long_frames_ = 2400, sparse_frames_ = 40;
+  std::vector<std::string> failures_;
+  std::vector<SceneRuns> scenes_;
+  std::vector<SparseRun> sparse_;
+  std::vector<std::string> sparse_datasets_;
+  Experiment long_;
+  bool long_ok_ = false;
+  std::string long_ds_;
+  std::vector<std::pair<std::string, PriorsEval>> priors_;
+  std::vector<RealRun> real_;
+  std::string real_skipped_;
+  std::map<std::string, double> section_s_;
+};
+
+// --- Tables I, II, IV -------------------------------------------------------
+void Bench::tum_tables() {
+  const auto t = Clock::now();
+  std::vector<std::string> names = opt_.tum_scenes;
+  for (const auto& s : opt_.ablation_scenes)
+    if (std::find(names.begin(), names.end(), s) == names.end()) names.push_back(s);
+  for (const auto& name : names) {
+    SceneRuns sr;
+    sr.scene = name;
+    sr.in_table1 = std::find(opt_.tum_scenes.begin(), opt_.tum_scenes.end(), name) != opt_.tum_scenes.end();
+    sr.in_ablation =
+        std::find(opt_.ablation_scenes.begin(), opt_.ablation_scenes.end(), name) != opt_.ablation_scenes.end();
+    sr.frames = scaled(default_frames(name), 20);
+    sr.dataset = dataset(name, 1, sr.frames, true);
+    if (sr.dataset.empty()) {
+      scenes_.push_back(std::move(sr));
+      continue;
+    }
+    // The odometry input's own ATE (same alignment as the runs' ATE).
+    {
+      std::vector<TimedPose> odo, gt;
+      Diagnostics quiet;
+      if (read_tum_trajectory(sr.dataset + "/odometry.txt", odo, quiet) &&
+          read_tum_trajectory(sr.dataset + "/groundtruth.txt", gt, quiet)) {
+        const AteStats a = ate(odo, gt);
+        if (a.valid) {
+          sr.odom_ate = a.rmse;
+          sr.odom_pairs = a.pairs;
+        }
+      }
+    }
+    for (PriorMode m : kAllPriors) {
+      const bool needed = m == PriorMode::kNone || m == PriorMode::kFull || sr.in_ablation;
+      if (!needed) continue;
+      const std::size_t k = static_cast<std::size_t>(m);
+      Experiment& e = sr.runs[k];
+      e.name = name + ": " + (m == PriorMode::kFull ? std::string("ours (priors full)") : std::string("priors ") + prior_name(m));
+      e.run.odometry = "file";
+      e.run.association = AssociationMode::kFull;
+      e.run.solve = SolveMode::kOnline;
+      e.run.priors = m;
+      sr.have[k] = true;
+      sr.ok[k] = run_one(sr.dataset, "runs/tum/" + name + "-s1/" + prior_name(m), &e, nullptr, true);
+      if (sr.ok[k]) sr.gt_objects = e.eval.tp + e.eval.fn;
+    }
+    scenes_.push_back(std::move(sr));
+  }
+
+  CsvTable t1{{"scene", "seed", "frames", "gt_objects", "priors", "tp", "fp", "fn", "precision", "recall", "iou3d",
+               "centroid_err_m", "size_err_m", "ate_rmse_m", "odometry_ate_rmse_m", "landmarks", "keyframes",
+               "run_dir", "dataset"},
+              {}};
+  CsvTable t2{{"scene", "priors", "gt_objects", "tp", "fp", "fn", "precision", "recall", "run_dir"}, {}};
+  CsvTable t4{{"scene", "ablation", "priors", "tp", "fp", "fn", "iou3d", "centroid_err_m", "size_err_m",
+               "ate_rmse_m", "run_dir"},
+              {}};
+  for (const auto& sr : scenes_) {
+    for (PriorMode m : kAllPriors) {
+      const std::size_t k = static_cast<std::size_t>(m);
+      if (!sr.ok[k]) continue;
+      const Experiment& e = sr.runs[k];
+      const EvalResult& r = e.eval;
+      const bool table1_mode = m == PriorMode::kNone || m == PriorMode::kFull;
+      if (sr.in_table1 && table1_mode) {
+        t1.rows.push_back({sr.scene, "1", std::to_string(sr.frames), num(sr.gt_objects), prior_name(m), num(r.tp),
+                           num(r.fp), num(r.fn), num(r.precision), num(r.recall),
+                           r.tp ? num(r.iou3d_mean) : "", r.tp ? num(r.centroid_err_mean_m) : "",
+                           r.tp ? num(r.size_err_mean_m) : "", r.ate.valid ? num(r.ate.rmse) : "",
+                           num(sr.odom_ate), num(e.result.landmarks), num(e.result.keyframes), rel(e),
+                           rel(sr.dataset)});
+        t2.rows.push_back({sr.scene, prior_name(m), num(sr.gt_objects), num(r.tp), num(r.fp), num(r.fn),
+                           num(r.precision), num(r.recall), rel(e)});
+      }
+      if (sr.in_ablation)
+        t4.rows.push_back({sr.scene, prior_letter(m), prior_name(m), num(r.tp), num(r.fp), num(r.fn),
+                           r.tp ? num(r.iou3d_mean) : "", r.tp ? num(r.centroid_err_mean_m) : "",
+                           r.tp ? num(r.size_err_mean_m) : "", r.ate.valid ? num(r.ate.rmse) : "", rel(e)});
+    }
+  }
+  write("table1.csv", t1.text());
+  write("table2.csv", t2.text());
+  write("table4.csv", t4.text());
+  section_s_["tum"] = seconds_since(t);
+}
+
+// --- Table III --------------------------------------------------------------
+void Bench::sparse_table() {
+  const auto t = Clock::now();
+  for (int s = 1; s <= seeds_; ++s) {
+    const std::uint64_t seed = static_cast<std::uint64_t>(s);
+    const std::string ds = dataset(opt_.sparse_scene, seed, sparse_frames_, true);
+    if (ds.empty()) continue;
+    sparse_datasets_.push_back(ds);
+    for (SolveMode solve : {SolveMode::kOnline, SolveMode::kBatch}) {
+      for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
+        SparseRun sr;
+        sr.seed = seed;
+        sr.dataset = ds;
+        sr.solve = solve;
+        sr.priors = m;
+        sr.e.name = std::string(solve == SolveMode::kOnline ? "online" : "batch") + " priors " + prior_name(m);
+        sr.e.run.odometry = "gt";
+        sr.e.run.association = AssociationMode::kOracle;
+        sr.e.run.solve = solve;
+        sr.e.run.priors = m;
+        sr.ok = run_one(ds,
+                        "runs/sparse/" + opt_.sparse_scene + "-s" + std::to_string(s) + "/" +
+                            (solve == SolveMode::kOnline ? "online" : "batch") + "-" + prior_name(m),
+                        &sr.e, nullptr, true);
+        sparse_.push_back(std::move(sr));
+      }
+    }
+  }
+  CsvTable runs{{"scene", "seed", "solver", "priors", "tp", "fp", "fn", "iou3d", "centroid_err_m", "size_err_m",
+                 "run_dir", "dataset"},
+                {}};
+  CsvTable agg{{"solver", "priors", "seeds", "seeds_with_tp", "tp", "fp", "fn", "iou3d_mean", "iou3d_std",
+                "centroid_err_mean_m", "centroid_err_std_m", "size_err_mean_m", "size_err_std_m"},
+               {}};
+  for (const auto& sr : sparse_) {
+    if (!sr.ok) continue;
+    const EvalResult& r = sr.e.eval;
+    runs.rows.push_back({opt_.sparse_scene, std::to_string(sr.seed), sr.solve == SolveMode::kOnline ? "online" : "batch",
+                         prior_name(sr.priors), num(r.tp), num(r.fp), num(r.fn), r.tp ? num(r.iou3d_mean) : "",
+                         r.tp ? num(r.centroid_err_mean_m) : "", r.tp ? num(r.size_err_mean_m) : "", rel(sr.e),
+                         rel(sr.dataset)});
+  }
+  for (SolveMode solve : {SolveMode::kOnline, SolveMode::kBatch}) {
+    for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
+      std::vector<double> iou, cen, siz;
+      std::size_t n = 0, tp = 0, fp = 0, fn = 0;
+      for (const auto& sr : sparse_) {
+        if (!sr.ok || sr.solve != solve || sr.priors != m) continue;
+        ++n;
+        tp += sr.e.eval.tp;
+        fp += sr.e.eval.fp;
+        fn += sr.e.eval.fn;
+        if (sr.e.eval.tp == 0) continue;
+        iou.push_back(sr.e.eval.iou3d_mean);
+        cen.push_back(sr.e.eval.centroid_err_mean_m);
+        siz.push_back(sr.e.eval.size_err_mean_m);
+      }
+      agg.rows.push_back({solve == SolveMode::kOnline ? "online" : "batch", prior_name(m), num(n), num(iou.size()),
+                          num(tp), num(fp), num(fn), num(mean_of(iou)), num(std_of(iou)), num(mean_of(cen)),
+                          num(std_of(cen)), num(mean_of(siz)), num(std_of(siz))});
+    }
+  }
+  write("table3_runs.csv", runs.text());
+  write("table3.csv", agg.text());
+  section_s_["sparse"] = seconds_since(t);
+}
+
+// --- Long run: latency over the sequence ------------------------------------
+void Bench::long_run() {
+  const auto t = Clock::now();
+  long_ds_ = dataset(opt_.long_scene, 1, long_frames_, false);
+  if (long_ds_.empty()) return;
+  long_.name = "long run (" + opt_.long_scene + ", " + std::to_string(long_frames_) + " frames, monocular)";
+  long_.run.odometry = "file";
+  long_.run.depth = false;
+  long_ok_ = run_one(long_ds_, "runs/long/" + opt_.long_scene + "-s1/full", &long_, nullptr, true);
+  if (long_ok_) {
+    CsvTable lat{{"frame", "timestamp", "core_ms", "total_ms"}, {}};
+    for (std::size_t i = 0; i < long_.result.timing.size(); ++i) {
+      const auto& row = long_.result.timing[i];
+      double core = 0, tot = 0;
+      for (std::size_t k = 0; k < row.ms.size(); ++k) {
+        tot += row.ms[k];
+        if (k < long_.result.stages.size() &&
+            (long_.result.stages[k] == "association" || long_.result.stages[k] == "optimisation"))
+          core += row.ms[k];
+      }
+      char ts[32];
+      std::snprintf(ts, sizeof ts, "%.6f", static_cast<double>(row.t_ns) * 1e-9);
+      lat.rows.push_back({std::to_string(i), ts, num(core), num(tot)});
+    }
+    write("latency_long.csv", lat.text());
+  }
+  section_s_["long"] = seconds_since(t);
+}
+
+// --- Priors evaluation (issue 9) ---------------------------------------------
+void Bench::priors_eval() {
+  const PriorsTable& table = PriorsTable::builtin_coco80();
+  auto eval_group = [&](const std::string& group, const std::vector<std::string>& datasets) {
+    std::vector<ObjectRow> rows;
+    for (const auto& ds : datasets) {
+      std::vector<ObjectRow> r;
+      if (read_objects_csv(ds + "/objects.csv", r, diag_)) rows.insert(rows.end(), r.begin(), r.end());
+    }
+    if (rows.empty()) return;
+    PriorsEval pe;
+    if (evaluate_priors(table, rows, group + " objects.csv", pe, diag_)) priors_.emplace_back(group, pe);
+  };
+  std::vector<std::string> tum;
+  for (const auto& sr : scenes_)
+    if (!sr.dataset.empty()) tum.push_back(sr.dataset);
+  eval_group(opt_.sparse_scene, sparse_datasets_);
+  eval_group("TUM-like", tum);
+  CsvTable t{{"group", "objects", "unmatched", "mre", "volume_exceed_share", "orientation_strict",
+              "orientation_weighted"},
+             {}};
+  CsvTable c{{"group", "label", "n", "mre"}, {}};
+  for (const auto& [g, pe] : priors_) {
+    t.rows.push_back({g, num(pe.objects), num(pe.unmatched), num(pe.mre), num(pe.volume_exceed_share),
+                      num(pe.orientation_strict), num(pe.orientation_weighted)});
+    for (const auto& [label, ce] : pe.per_category) c.rows.push_back({g, label, num(ce.n), num(ce.mre)});
+  }
+  write("priors_eval.csv", t.text());
+  write("priors_eval_categories.csv", c.text());
+}
+
+// --- Real data ----------------------------------------------------------------
+void Bench::real_data() {
+  const auto t = Clock::now();
+  const std::string root = opt_.shared_dir;
+  std::error_code ec;
+  if (root.empty() || !fs::is_directory(root + "/data", ec)) {
+    real_skipped_ = root.empty() ? std::string("no shared data folder given")
+                                 : "`" + root + "/data` is absent";
+    log("real data skipped: %s", real_skipped_.c_str());
+    write("real.csv", "sequence,odometry,frames,keyframes,landmarks,obs_per_landmark,ate_rmse_m,ate_pairs,"
+                      "ms_per_frame_mean,ms_per_frame_p99,fps,run_dir\n");
+    return;
+  }
+  auto link = [&](const std::string& src, const std::string& dst) {
+    std::error_code e2;
+    if (fs::exists(fs::symlink_status(dst, e2)) || !fs::exists(src, e2)) return;
+    const fs::path target = fs::absolute(src, e2);
+    if (fs::is_directory(target, e2)) fs::create_directory_symlink(target, dst, e2);
+    else fs::create_symlink(target, dst, e2);
+    if (e2) diag_.warning(dst, 0, "cannot link to " + target.string() + ": " + e2.message());
+  };
+  auto finish = [&](RealRun& rr, const std::string& ds) {
+    if (!rr.ok) return;
+    std::vector<TimedPose> gt;
+    Diagnostics quiet;
+    if (read_tum_trajectory(ds + "/groundtruth.txt", gt, quiet)) {
+      const AteStats a = ate(to_timed(rr.e.result.trajectory), gt);
+      if (a.valid) {
+        rr.ate = a.rmse;
+        rr.ate_pairs = a.pairs;
+      }
+    }
+  };
+
+  // (a) fr3_cabinet: EllipsoidSLAM boxes, real RGB-D.
+  const std::string cab_src = root + "/data/tum_fr3_cabinet";
+  if (fs::is_directory(cab_src, ec)) {
+    const std::string ds = out_ + "/real/fr3_cabinet";
+    fs::create_directories(ds, ec);
+    ImportOptions io;
+    io.image_width = 640;
+    io.image_height = 480;
+    std::vector<DetectionRow> rows;
+    std::string err;
+    const bool imported = stem_times_from_rgb_list(cab_src + "/rgb.txt", io.stem_times, diag_) &&
+                          import_ellipsoid(cab_src + "/bbox", io, rows, diag_) &&
+                          write_detections_csv(ds + "/detections.csv", rows, &err);
+    for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "rgb", "depth"})
+      link(cab_src + "/" + f, ds + "/" + f);
+    if (!imported) {
+      fail("import fr3_cabinet " + err);
+    } else {
+      for (const bool vo : {false, true}) {
+        RealRun rr;
+        rr.sequence = "fr3_cabinet";
+        rr.odometry = vo ? "vo" : "gt";
+        rr.e.name = "fr3_cabinet --odometry " + rr.odometry;
+        rr.e.run.odometry = rr.odometry;
+        rr.e.run.camera = "fr3";
+        if (!vo) {
+          rr.e.run.gravity_given = true;  // ground truth is z-up: gravity only for this run
+          rr.e.run.gravity_up = Vec3(0, 0, 1);
+          rr.note = "--gravity 0,0,1";
+        } else {
+          rr.note = "gravity from the floor (no accelerometer)";
+        }
+        if (vo && !opt_.vo) {
+          rr.note = "skipped: no visual odometry given";
+          real_.push_back(std::move(rr));
+          continue;
+        }
+        rr.ran = true;
+        rr.ok = run_one(ds, "real/runs/fr3_cabinet-" + rr.odometry, &rr.e, vo ? opt_.vo : nullptr, false);
+        finish(rr, ds);
+        real_.push_back(std::move(rr));
+      }
+    }
+  } else {
+    RealRun rr;
+    rr.sequence = "fr3_cabinet";
+    rr.note = "skipped: " + cab_src + " absent";
+    real_.push_back(std::move(rr));
+  }
+
+  // (b) fr2_desk: OA-SLAM's YOLOv5 detections, no images: monocular.
+  const std::string desk_src = root + "/data/tum_fr2_desk";
+  if (fs::is_directory(desk_src, ec)) {
+    const std::string ds = out_ + "/real/fr2_desk";
+    fs::create_directories(ds, ec);
+    ImportOptions io;
+    io.image_width = 640;
+    io.image_height = 480;
+    std::vector<DetectionRow> rows;
+    std::string err;
+    const bool imported = import_oaslam(desk_src + "/detections_yolov5_oaslam.json", io, rows, diag_) &&
+                          write_detections_csv(ds + "/detections.csv", rows, &err);
+    link(desk_src + "/groundtruth.txt", ds + "/groundtruth.txt");
+    RealRun rr;
+    rr.sequence = "fr2_desk";
+    rr.odometry = "gt";
+    rr.note = "monocular, --gravity 0,0,1";
+    rr.e.name = "fr2_desk --odometry gt";
+    rr.e.run.odometry = "gt";
+    rr.e.run.camera = "fr2";
+    rr.e.run.depth = false;
+    rr.e.run.gravity_given = true;
+    rr.e.run.gravity_up = Vec3(0, 0, 1);
+    if (!imported) {
+      fail("import fr2_desk " + err);
+    } else {
+      rr.ran = true;
+      rr.ok = run_one(ds, "real/runs/fr2_desk-gt", &rr.e, nullptr, false);
+      finish(rr, ds);
+    }
+    real_.push_back(std::move(rr));
+  } else {
+    RealRun rr;
+    rr.sequence = "fr2_desk";
+    rr.note = "skipped: " + desk_src + " absent";
+    real_.push_back(std::move(rr));
+  }
+
+  CsvTable rt{{"sequence", "odometry", "frames", "keyframes", "landmarks", "obs_per_landmark", "ate_rmse_m",
+               "ate_pairs", "ms_per_frame_mean", "ms_per_frame_p99", "fps", "run_dir"},
+              {}};
+  for (const auto& rr : real_) {
+    if (!rr.ok) continue;
+    const LatencyStats ls = latency_stats(rr.e.result, true);
+    rt.rows.push_back({rr.sequence, rr.odometry, num(rr.e.result.frames), num(rr.e.result.keyframes),
+                      num(rr.e.result.landmarks), num(mean_observations(rr.e.result)), num(rr.ate),
+                      num(rr.ate_pairs), num(ls.mean_ms), num(ls.p99_ms), num(ls.fps), rel(rr.e)});
+  }
+  write("real.csv", rt.text());
+  section_s_["real"] = seconds_since(t);
+}
+
+// --- Plots ----------------------------------------------------------------------
+void Bench::plots() {
+  auto png = [&](const std::string& rel_png, bool ok) {
+    if (ok) res_->files.push_back(rel_png);
+  };
+  std::vector<const Experiment*> lat_runs;
+  for (const auto& sr : scenes_) {
+    for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
+      const std::size_t k = static_cast<std::size_t>(m);
+      if (!sr.ok[k]) continue;
+      const std::string f = "topdown_" + sr.scene + "_" + prior_name(m) + ".png";
+      png(f, plot_top_down(out_ + "/" + f, sr.dataset, sr.runs[k], diag_));
+    }
+    const std::size_t kn = static_cast<std::size_t>(PriorMode::kNone), kf = static_cast<std::size_t>(PriorMode::kFull);
+    if (sr.ok[kf] && sr.in_table1) lat_runs.push_back(&sr.runs[kf]);
+    if (sr.ok[kn] && sr.ok[kf]) {
+      LinePlot p;
+      p.title = "3D IoU error over time, " + sr.scene + " (mean +- std over matched objects)";
+      p.x_label = "seconds since the object's first snapshot";
+      p.y_label = "1 - IoU";
+      p.y_include_zero = true;
+      Series a = mean_std_series(sr.runs[kn].eval.curves, 0.5);
+      a.name = "without priors";
+      Series b = mean_std_series(sr.runs[kf].eval.curves, 0.5);
+      b.name = "ours (priors full)";
+      p.series = {a, b};
+      std::string err;
+      const std::string f = "iou_error_" + sr.scene + ".png";
+      const bool ok = write_line_plot_png(out_ + "/" + f, p, &err);
+      if (!ok) diag_.error(out_ + "/" + f, 0, err);
+      png(f, ok);
+    }
+  }
+  if (!lat_runs.empty()) png("latency_tum.png", plot_latency(out_ + "/latency_tum.png", lat_runs, diag_));
+  if (long_ok_) {
+    png("latency_long.png", plot_latency(out_ + "/latency_long.png", {&long_}, diag_));
+    png("topdown_long.png", plot_top_down(out_ + "/topdown_long.png", long_ds_, long_, diag_));
+  }
+  for (const auto& sr : sparse_) {
+    if (!sr.ok || sr.seed != 1) continue;
+    const std::string f = "topdown_" + opt_.sparse_scene + "_s1_" +
+                          (sr.solve == SolveMode::kOnline ? "online" : "batch") + "_" + prior_name(sr.priors) + ".png";
+    png(f, plot_top_down(out_ + "/" + f, sr.dataset, sr.e, diag_));
+  }
+  for (const auto& rr : real_) {
+    if (!rr.ok) continue;
+    Diagnostics quiet;  // no objects.csv for real data
+    const std::string f = "topdown_real_" + rr.sequence + "_" + rr.odometry + ".png";
+    png(f, plot_top_down(out_ + "/" + f, out_ + "/real/" + rr.sequence, rr.e, quiet));
+  }
+}
+
+// --- Report ----------------------------------------------------------------------
+std::string Bench::report() const {
+  std::string md = "# objslam bench paper\n\n";
+  md += "Date: " + utc_now() + ". Machine: " + machine_description() + ". Single-threaded runs, wall-clock timing.\n\n";
+  char cfg[512];
+  std::snprintf(cfg, sizeof cfg,
+                "Configuration: %s, frames scale %.3g, Table III seeds %d (%d frames each), long run %d frames. "
+                "Total bench time %.0f s.\n\n",
+                opt_.quick ? "--quick" : "default", scale_, seeds_, sparse_frames_, long_frames_,
+                seconds_since(t0_));
+  md += cfg;
+  md += "**The data differ from the paper's.** All object scenes are synthetic analogues (`objslam synth`: named "
+        "scenes `fr1-like`, `fr2-like`, `fr3-like`, `3rscan-like`) with simulated detector noise, misses, label "
+        "confusion and false positives, and a drifting `odometry.txt`; the paper used real TUM RGB-D / 3RScan "
+        "sequences with YOLO detections. The paper's figures are quoted beside ours only as an orientation. "
+        "Metrics: docs/EVAL.md (TP: label-exact match within 1 m of centroid distance, Hungarian; 3D IoU, "
+        "centroid and size error are means over TPs; ATE after Horn alignment).\n\n";
+  if (!failures_.empty()) {
+    md += "**Failed steps** (see the diagnostics):\n";
+    for (const auto& f : failures_) md += "- " + f + "\n";
+    md += "\n";
+  }
+
+  // Table I
+  md += "## Table I analogue: full pipeline on TUM-like scenes\n\n";
+  md += "Tracker (SORT) + LSAP association, online solver, depth on, odometry from the scene's drifting "
+        "`odometry.txt` (`--odometry file`), seed 1. *Odometry ATE* is the ATE of the `odometry.txt` input itself "
+        "(the reference the pipeline starts from). Paper (TUM, ours): 3D IoU 0.242 / 0.378 / 0.326, centroid "
+        "error 0.077 / 0.062 / 0.048 m on fr1 / fr2 / fr3.\n\n";
+  md += "| scene | frames | priors | 3D IoU | centroid err (m) | size err (m) | ATE (m) | odometry ATE (m) | "
+        "paper 3D IoU | paper centroid (m) |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  auto paper_tum = [](const std::string& scene, bool iou) -> std::string {
+    if (scene == "fr1-like") return iou ? "0.242" : "0.077";
+    if (scene == "fr2-like") return iou ? "0.378" : "0.062";
+    if (scene == "fr3-like") return iou ? "0.326" : "0.048";
+    return "-";
+  };
+  for (const auto& sr : scenes_) {
+    if (!sr.in_table1) continue;
+    for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
+      const std::size_t k = static_cast<std::size_t>(m);
+      if (!sr.ok[k]) {
+        md += "| " + sr.scene + " | " + std::to_string(sr.frames) + " | " + prior_name(m) + " | failed | | | | | | |\n";
+        continue;
+      }
+      const EvalResult& r = sr.runs[k].eval;
+      const bool full = m == PriorMode::kFull;
+      md += "| " + sr.scene + " | " + std::to_string(sr.frames) + " | " + (full ? "full (ours)" : "none") + " | " +
+            ms_or_na(r.tp > 0, r.iou3d_mean) + " | " + ms_or_na(r.tp > 0, r.centroid_err_mean_m) + " | " +
+            ms_or_na(r.tp > 0, r.size_err_mean_m) + " | " + ms_or_na(r.ate.valid, r.ate.rmse, 4) + " | " +
+            fmt(sr.odom_ate, 4) + " | " + (full ? paper_tum(sr.scene, true) : "-") + " | " +
+            (full ? paper_tum(sr.scene, false) : "-") + " |\n";
+    }
+  }
+  md += "\nCSV: `table1.csv` (with run folders; each holds `eval.json`).\n\n";
+
+  // Table II
+  md += "## Table II analogue: TP / FP / FN per scene\n\n";
+  md += "| scene | GT objects | priors | TP | FP | FN | precision | recall |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& sr : scenes_) {
+    if (!sr.in_table1) continue;
+    for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
+      const std::size_t k = static_cast<std::size_t>(m);
+      if (!sr.ok[k]) continue;
+      const EvalResult& r = sr.runs[k].eval;
+      md += "| " + sr.scene + " | " + std::to_string(sr.gt_objects) + " | " + prior_name(m) + " | " +
+            std::to_string(r.tp) + " | " + std::to_string(r.fp) + " | " + std::to_string(r.fn) + " | " +
+            fmt(r.precision) + " | " + fmt(r.recall) + " |\n";
+    }
+  }
+  md += "\nFP counts every confirmed landmark without a ground-truth match (duplicates, detector false positives, "
+        "confused labels). The paper's Table II counts 29 ground-truth objects in fr2; its other counts are not "
+        "comparable with synthetic scenes. CSV: `table2.csv`.\n\n";
+
+  // Table III
+  md += "## Table III analogue: sparse " + opt_.sparse_scene + " scenes, oracle association, ground-truth odometry\n\n";
+  md += "`--odometry gt --association oracle`, " + std::to_string(sparse_frames_) +
+        " frames at 1 Hz per scene, seeds 1.." + std::to_string(seeds_) +
+        "; mean +- sample std over seeds of each run's mean over TPs (runs without a TP are left out of the "
+        "means; TP/FP/FN are totals). Paper (3RScan, online): centroid 0.223 -> 0.090 m, size 0.318 -> 0.095 m, "
+        "3D IoU 0.320 -> 0.430 (without priors -> ours).\n\n";
+  md += "| solver | priors | seeds (with TP) | TP / FP / FN | 3D IoU | centroid err (m) | size err (m) | paper "
+        "(IoU / centroid / size) |\n|---|---|---|---|---|---|---|---|\n";
+  for (SolveMode solve : {SolveMode::kOnline, SolveMode::kBatch}) {
+    for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
+      std::vector<double> iou, cen, siz;
+      std::size_t n = 0, tp = 0, fp = 0, fn = 0;
+      for (const auto& sr : sparse_) {
+        if (!sr.ok || sr.solve != solve || sr.priors != m) continue;
+        ++n;
+        tp += sr.e.eval.tp;
+        fp += sr.e.eval.fp;
+        fn += sr.e.eval.fn;
+        if (sr.e.eval.tp == 0) continue;
+        iou.push_back(sr.e.eval.iou3d_mean);
+        cen.push_back(sr.e.eval.centroid_err_mean_m);
+        siz.push_back(sr.e.eval.size_err_mean_m);
+      }
+      std::string paper = "-";
+      if (solve == SolveMode::kOnline) paper = m == PriorMode::kNone ? "0.320 / 0.223 / 0.318" : "0.430 / 0.090 / 0.095";
+      md += std::string("| ") + (solve == SolveMode::kOnline ? "online" : "batch") + " | " +
+            (m == PriorMode::kFull ? "full (ours)" : "none") + " | " + std::to_string(n) + " (" +
+            std::to_string(iou.size()) + ") | " + std::to_string(tp) + " / " + std::to_string(fp) + " / " +
+            std::to_string(fn) + " | " + fmt(mean_of(iou)) + " +- " + fmt(std_of(iou)) + " | " + fmt(mean_of(cen)) +
+            " +- " + fmt(std_of(cen)) + " | " + fmt(mean_of(siz)) + " +- " + fmt(std_of(siz)) + " | " + paper +
+            " |\n";
+    }
+  }
+  md += "\nCSV: `table3.csv` (aggregated), `table3_runs.csv` (every seed).\n\n";
+
+  // Table IV
+  md += "## Table IV analogue: ablation of the priors (N / O / S / F)\n\n";
+  md += "N: no priors, O: orientation prior only, S: size prior only, F: all priors (size, orientation, "
+        "centroid). Same runs and configuration as Table I.\n\n";
+  md += "| scene | ablation | TP | FP | FN | 3D IoU | centroid err (m) | size err (m) | ATE (m) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& sr : scenes_) {
+    if (!sr.in_ablation) continue;
+    for (PriorMode m : kAllPriors) {
+      const std::size_t k = static_cast<std::size_t>(m);
+      if (!sr.ok[k]) continue;
+      const EvalResult& r = sr.runs[k].eval;
+      md += "| " + sr.scene + " | " + prior_letter(m) + " | " + std::to_string(r.tp) + " | " + std::to_string(r.fp) +
+            " | " + std::to_string(r.fn) + " | " + ms_or_na(r.tp > 0, r.iou3d_mean) + " | " +
+            ms_or_na(r.tp > 0, r.centroid_err_mean_m) + " | " + ms_or_na(r.tp > 0, r.size_err_mean_m) + " | " +
+            ms_or_na(r.ate.valid, r.ate.rmse, 4) + " |\n";
+    }
+  }
+  md += "\nCSV: `table4.csv`.\n\n";
+
+  // Runtime
+  md += "## Runtime\n\n";
+  md += "Per-frame wall-clock time of each stage (ms) from `timing.csv` of the runs (ours, priors full). "
+        "*odometry* includes reading and decoding the images for the dataset replay; *detection* is the replay "
+        "of detections.csv; *fps* = 1000 / mean total.\n\n";
+  md += "| run | frames | stage | mean (ms) | p50 (ms) | p99 (ms) | max (ms) |\n|---|---|---|---|---|---|---|\n";
+  std::vector<std::pair<std::string, const Experiment*>> timed;
+  for (const auto& sr : scenes_) {
+    const std::size_t kf = static_cast<std::size_t>(PriorMode::kFull);
+    if (sr.ok[kf] && sr.in_table1) timed.emplace_back(sr.scene + " (RGB-D)", &sr.runs[kf]);
+  }
+  if (long_ok_) timed.emplace_back(opt_.long_scene + " long (monocular)", &long_);
+  for (const auto& [name, e] : timed) {
+    for (const auto& s : stage_stats(e->result))
+      md += "| " + name + " | " + std::to_string(e->result.frames) + " | " + s.stage + " | " + fmt(s.mean) + " | " +
+            fmt(s.p50) + " | " + fmt(s.p99) + " | " + fmt(s.max) + " |\n";
+  }
+  md += "\nLatency of the core (association + optimisation) over the sequence: p99 over the first 10% vs the last "
+        "10% of the frames. The paper's system slowed from 20 Hz to 2.5 Hz as its graph grew (8x); a bounded "
+        "window must keep the ratio near 1.\n\n";
+  md += "| run | frames | core mean (ms) | core p99 (ms) | first 10% p99 (ms) | last 10% p99 (ms) | last/first | "
+        "all-stage fps |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [name, e] : timed) {
+    const LatencyStats ls = latency_stats(e->result);
+    md += "| " + name + " | " + std::to_string(e->result.frames) + " | " + fmt(ls.mean_ms) + " | " + fmt(ls.p99_ms) +
+          " | " + fmt(ls.first10_p99_ms) + " | " + fmt(ls.last10_p99_ms) + " | " +
+          fmt(ls.first10_p99_ms > 0 ? ls.last10_p99_ms / ls.first10_p99_ms : kNaN, 2) + " | " + fmt(ls.fps, 1) +
+          " |\n";
+  }
+  md += "\nThe long run uses a scene generated without images (`--no-images`), hence monocular (`--depth off` "
+        "implied): rendering 2400 RGB-D frames would dominate the bench's time, and the core's per-frame work "
+        "(association, optimisation) does not depend on where the detections come from. CSV: `runtime.csv`, "
+        "`latency.csv`, `latency_long.csv` (per frame); plots `latency_long.png`, `latency_tum.png`.\n\n";
+
+  // Priors
+  md += "## Priors evaluation (shipped COCO-80 table vs the generated objects)\n\n";
+  synth::SceneSpec spec;
+  synth::named_scene(opt_.sparse_scene, &spec);
+  md += "The synthetic objects' sizes are drawn around the same table (each dimension uniform in prior x [1 - j, 1 + j], "
+        "j = " + fmt(spec.size_jitter, 2) + "), so this mostly checks the evaluation machinery, not the LLM. Paper: MRE 35.2% (3RScan) / 30.8% (TUM); "
+        "orientation strict 64.8% / 66.7%, weighted 68.9% / 77.8%.\n\n";
+  md += "| objects of | objects | MRE | volume > prior | orientation strict | orientation weighted | paper MRE | "
+        "paper strict / weighted |\n|---|---|---|---|---|---|---|---|\n";
+  for (const auto& [g, pe] : priors_) {
+    const bool rscan = g == opt_.sparse_scene;
+    md += "| " + g + " | " + std::to_string(pe.objects) + " | " + fmt(100 * pe.mre, 1) + "% | " +
+          fmt(100 * pe.volume_exceed_share, 1) + "% | " + fmt(100 * pe.orientation_strict, 1) + "% | " +
+          fmt(100 * pe.orientation_weighted, 1) + "% | " + (rscan ? "35.2%" : "30.8%") + " | " +
+          (rscan ? "64.8% / 68.9%" : "66.7% / 77.8%") + " |\n";
+  }
+  md += "\nPer category (MRE):\n\n| objects of | label | n | MRE |\n|---|---|---|---|\n";
+  for (const auto& [g, pe] : priors_)
+    for (const auto& [label, ce] : pe.per_category)
+      md += "| " + g + " | " + label + " | " + std::to_string(ce.n) + " | " + fmt(100 * ce.mre, 1) + "% |\n";
+  md += "\nCSV: `priors_eval.csv`, `priors_eval_categories.csv`.\n\n";
+
+  // Real data
+  md += "## Real data (../shared)\n\n";
+  if (!real_skipped_.empty()) {
+    md += "Skipped: " + real_skipped_ + ".\n\n";
+  } else {
+    md += "No ground-truth objects exist for these sequences: object metrics are n/a. ATE against the TUM ground "
+          "truth (Horn-aligned); with `--odometry gt` it only shows what the optimisation does to the given poses. "
+          "fr3_cabinet: EllipsoidSLAM's boxes (imported with `import_ellipsoid`), 58 real RGB-D frames, camera "
+          "fr3; gravity `--gravity 0,0,1` only in the ground-truth-odometry run (the VO run's world is the first "
+          "camera, so its up direction comes from the floor). fr2_desk: OA-SLAM's YOLOv5 detections "
+          "(`import_oaslam`), 2965 frames without images, camera fr2, monocular initialisation, `--odometry gt "
+          "--gravity 0,0,1`.\n\n";
+    md += "| sequence | odometry | note | frames | keyframes | landmarks | obs / landmark | ATE (m) | ms / frame "
+          "(mean) | ms / frame (p99) | fps |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+    for (const auto& rr : real_) {
+      if (!rr.ok) {
+        md += "| " + rr.sequence + " | " + (rr.odometry.empty() ? "-" : rr.odometry) + " | " +
+              (rr.ran ? "failed" : rr.note) + " | | | | | | | | |\n";
+        continue;
+      }
+      const LatencyStats ls = latency_stats(rr.e.result, true);
+      md += "| " + rr.sequence + " | " + rr.odometry + " | " + rr.note + " | " + std::to_string(rr.e.result.frames) +
+            " | " + std::to_string(rr.e.result.keyframes) + " | " + std::to_string(rr.e.result.landmarks) + " | " +
+            fmt(mean_observations(rr.e.result), 1) + " | " + fmt(rr.ate, 4) + " | " + fmt(ls.mean_ms) + " | " +
+            fmt(ls.p99_ms) + " | " + fmt(ls.fps, 1) + " |\n";
+    }
+    md += "\nCSV: `real.csv`.\n\n";
+  }
+
+  // Files
+  md += "## Files\n\n";
+  md += "Plots: `topdown_<scene>_<priors>.png` (ground-truth boxes, estimated ellipses, trajectories), "
+        "`iou_error_<scene>.png` (1 - 3D IoU over time since each object's first snapshot, mean +- std over the "
+        "matched objects, with and without priors), `latency_tum.png`, `latency_long.png`. Runs: `runs/`, "
+        "datasets: `data/` (generated, reused by a later bench with the same settings).\n";
+  return md;
+}
+
+bool Bench::run() {
+  std::error_code ec;
+  fs::create_directories(out_, ec);
+  if (ec || !fs::is_directory(out_, ec)) {
+    diag_.error(out_, 0, "cannot create the output folder");
+    return false;
+  }
+  scale_ = opt_.frames_scale > 0 ? opt_.frames_scale : (opt_.quick ? 0.2 : 1.0);
+  seeds_ = opt_.seeds > 0 ? opt_.seeds : (opt_.quick ? 3 : 20);
+  long_frames_ = opt_.long_frames > 0 ? opt_.long_frames : (opt_.quick ? 600 : 2400);
+  sparse_frames_ = scaled(default_frames(opt_.sparse_scene), 20);
+
+  log("Tables I, II, IV (scale %.3g)", scale_);
+  tum_tables();
+  log("Table III (%d seeds, %d frames)", seeds_, sparse_frames_);
+  sparse_table();
+  log("long latency run (%d frames)", long_frames_);
+  long_run();
+  log("priors evaluation");
+  priors_eval();
+  log("real data");
+  real_data();
+
+  // Runtime CSVs (ours runs + long + real).
+  {
+    CsvTable st{{"run", "frames", "stage", "mean_ms", "p50_ms", "p99_ms", "max_ms", "run_dir"}, {}};
+    CsvTable la{{"run", "frames", "core_mean_ms", "core_p50_ms", "core_p99_ms", "core_max_ms", "first10_p99_ms",
+                 "last10_p99_ms", "last_over_first", "fps", "run_dir"},
+                {}};
+    std::vector<std::pair<std::string, const Experiment*>> timed;
+    for (const auto& sr : scenes_) {
+      const std::size_t kf = static_cast<std::size_t>(PriorMode::kFull);
+      if (sr.ok[kf]) timed.emplace_back(sr.scene, &sr.runs[kf]);
+    }
+    if (long_ok_) timed.emplace_back(opt_.long_scene + "-long", &long_);
+    for (const auto& rr : real_)
+      if (rr.ok) timed.emplace_back(rr.sequence + "-" + rr.odometry, &rr.e);
+    for (const auto& [name, e] : timed) {
+      for (const auto& s : stage_stats(e->result))
+        st.rows.push_back({name, num(e->result.frames), s.stage, num(s.mean), num(s.p50), num(s.p99), num(s.max),
+                           rel(*e)});
+      const LatencyStats ls = latency_stats(e->result);
+      la.rows.push_back({name, num(e->result.frames), num(ls.mean_ms), num(ls.p50_ms), num(ls.p99_ms),
+                         num(ls.max_ms), num(ls.first10_p99_ms), num(ls.last10_p99_ms),
+                         num(ls.first10_p99_ms > 0 ? ls.last10_p99_ms / ls.first10_p99_ms : kNaN), num(ls.fps),
+                         rel(*e)});
+    }
+    write("runtime.csv", st.text());
+    write("latency.csv", la.text());
+  }
+  log("plots");
+  plots();
+  res_->report = report();
+  write("report.md", res_->report);
+  res_->failed = failures_.size();
+  res_->wall_s = seconds_since(t0_);
+  res_->ok = failures_.empty();
+  log("done in %.1f s: %s/report.md", res_->wall_s, out_.c_str());
+  return res_->ok;
+}
+
+}  // namespace
+
+bool run_paper_bench(const PaperBenchOptions& opt, Diagnostics& diag, PaperBenchResult* result) {
+  PaperBenchResult local;
+  PaperBenchResult* res = result ? result : &local;
+  *res = PaperBenchResult{};
+  Bench b(opt, diag, res);
+  return b.run();
+}
+
+}  // namespace objslam::sim
