@@ -150,6 +150,34 @@ std::vector<StageStat> stage_stats(const RunResult& r) {
   return out;
 }
 
+/// Per-frame core time (association + optimisation), as latency_stats().
+std::vector<double> core_ms(const RunResult& r) {
+  std::vector<double> v;
+  for (const auto& row : r.timing) {
+    double x = 0;
+    for (std::size_t k = 0; k < row.ms.size() && k < r.stages.size(); ++k)
+      if (r.stages[k] == "association" || r.stages[k] == "optimisation") x += row.ms[k];
+    v.push_back(x);
+  }
+  return v;
+}
+
+/// The sequence cut into 10 consecutive parts: (first frame, frames, mean, p99) of each.
+struct Decile {
+  std::size_t first = 0, n = 0;
+  double mean = 0, p99 = 0;
+};
+std::vector<Decile> deciles(const std::vector<double>& v) {
+  std::vector<Decile> out;
+  if (v.size() < 10) return out;
+  for (std::size_t d = 0; d < 10; ++d) {
+    const std::size_t a = v.size() * d / 10, b = v.size() * (d + 1) / 10;
+    const std::vector<double> part(v.begin() + static_cast<long>(a), v.begin() + static_cast<long>(b));
+    out.push_back({a, b - a, mean_of(part), percentile(part, 99)});
+  }
+  return out;
+}
+
 std::vector<TimedPose> to_timed(const std::vector<TrajectoryRow>& rows) {
   std::vector<TimedPose> v;
   v.reserve(rows.size());
@@ -521,6 +549,12 @@ void Bench::long_run() {
       lat.rows.push_back({std::to_string(i), ts, num(core), num(tot)});
     }
     write("latency_long.csv", lat.text());
+    CsvTable dec{{"part", "first_frame", "frames", "core_mean_ms", "core_p99_ms"}, {}};
+    const auto parts = deciles(core_ms(long_.result));
+    for (std::size_t d = 0; d < parts.size(); ++d)
+      dec.rows.push_back({std::to_string(d + 1), num(parts[d].first), num(parts[d].n), num(parts[d].mean),
+                          num(parts[d].p99)});
+    write("latency_deciles.csv", dec.text());
   }
   section_s_["long"] = seconds_since(t);
 }
@@ -903,10 +937,21 @@ std::string Bench::report() const {
           fmt(ls.first10_p99_ms > 0 ? ls.last10_p99_ms / ls.first10_p99_ms : kNaN, 2) + " | " + fmt(ls.fps, 1) +
           " |\n";
   }
+  if (long_ok_) {
+    const auto parts = deciles(core_ms(long_.result));
+    md += "\nCore time of the long run in ten consecutive parts of the sequence (graph growing from left to right):"
+          "\n\n| part | frames | mean (ms) | p99 (ms) |\n|---|---|---|---|\n";
+    for (std::size_t d = 0; d < parts.size(); ++d)
+      md += "| " + std::to_string(d + 1) + " | " + std::to_string(parts[d].first) + "-" +
+            std::to_string(parts[d].first + parts[d].n - 1) + " | " + fmt(parts[d].mean) + " | " + fmt(parts[d].p99) +
+            " |\n";
+    md += "\nFrame times are wall-clock on a machine shared with other jobs (2 cores), so single-frame p99 values "
+          "carry scheduling noise; the first part also holds fewer landmarks while the map fills.\n";
+  }
   md += "\nThe long run uses a scene generated without images (`--no-images`), hence monocular (`--depth off` "
         "implied): rendering 2400 RGB-D frames would dominate the bench's time, and the core's per-frame work "
         "(association, optimisation) does not depend on where the detections come from. CSV: `runtime.csv`, "
-        "`latency.csv`, `latency_long.csv` (per frame); plots `latency_long.png`, `latency_tum.png`.\n\n";
+        "`latency.csv`, `latency_long.csv` (per frame), `latency_deciles.csv`; plots `latency_long.png`, `latency_tum.png`.\n\n";
 
   // Priors
   md += "## Priors evaluation (shipped COCO-80 table vs the generated objects)\n\n";

@@ -118,7 +118,7 @@ TEST_CASE("bench paper: minimal configuration writes a report whose numbers come
   REQUIRE(res.runs == 4 + 8 + 1);
 
   for (const char* f : {"report.md", "table1.csv", "table2.csv", "table3.csv", "table3_runs.csv", "table4.csv",
-                        "runtime.csv", "latency.csv", "latency_long.csv", "priors_eval.csv",
+                        "runtime.csv", "latency.csv", "latency_long.csv", "latency_deciles.csv", "priors_eval.csv",
                         "priors_eval_categories.csv", "real.csv", "topdown_tiny_full.png", "topdown_tiny_none.png",
                         "iou_error_tiny.png", "latency_long.png", "latency_tum.png"}) {
     INFO(f);
@@ -256,7 +256,24 @@ TEST_CASE("bench paper: minimal configuration writes a report whose numbers come
   }
   const auto lat_long = read_csv(out + "/latency_long.csv");
   REQUIRE(lat_long.size() == 60);
-  for (const auto& row : lat_long) REQUIRE(number(row, "total_ms") >= number(row, "core_ms"));
+  double long_core_sum = 0;
+  for (const auto& row : lat_long) {
+    REQUIRE(number(row, "total_ms") >= number(row, "core_ms"));
+    long_core_sum += number(row, "core_ms");
+  }
+  // Ten consecutive parts covering every frame; their frame-weighted means
+  // give back the overall mean.
+  const auto dec = read_csv(out + "/latency_deciles.csv");
+  REQUIRE(dec.size() == 10);
+  double covered = 0, weighted = 0;
+  for (const auto& row : dec) {
+    REQUIRE(number(row, "first_frame") == covered);
+    covered += number(row, "frames");
+    weighted += number(row, "frames") * number(row, "core_mean_ms");
+    REQUIRE(number(row, "core_p99_ms") >= 0);
+  }
+  REQUIRE(covered == 60);
+  REQUIRE(weighted == Approx(long_core_sum).margin(1e-4));
   const auto stages = read_csv(out + "/runtime.csv");
   REQUIRE(stages.size() >= 2 * 5);  // odometry, detection, association, optimisation, total per run
   for (const auto& row : stages) REQUIRE(number(row, "p99_ms") >= 0);
