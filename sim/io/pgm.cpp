@@ -55,7 +55,8 @@ bool decode_pnm(const std::uint8_t* d, std::size_t n, PnmImage& out, std::string
     return false;
   }
   ++i;  // exactly one whitespace byte before the raster
-  if (w <= 0 || h <= 0 || w > 32768 || h > 32768 || w * h * channels > (1L << 28)) {
+  if (w <= 0 || h <= 0 || w > 32768 || h > 32768 ||
+      static_cast<long long>(w) * h * channels > (1LL << 28)) {
     err = "invalid image size " + std::to_string(w) + "x" + std::to_string(h);
     return false;
   }
