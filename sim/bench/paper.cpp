@@ -304,6 +304,7 @@ class Bench {
       fail("generate " + rel);
       return "";
     }
+    gen_s_ += seconds_since(t);
     log("dataset %s ready (%.1f s)", rel.c_str(), seconds_since(t));
     return dir;
   }
@@ -370,6 +371,7 @@ class Bench {
   std::vector<RealRun> real_;
   std::string real_skipped_;
   std::map<std::string, double> section_s_;
+  double gen_s_ = 0;  ///< time spent generating (or checking cached) datasets
 };
 
 // --- Tables I, II, IV -------------------------------------------------------
@@ -781,13 +783,13 @@ void Bench::plots() {
 // --- Report ----------------------------------------------------------------------
 std::string Bench::report() const {
   std::string md = "# objslam bench paper\n\n";
-  md += "Date: " + utc_now() + ". Machine: " + machine_description() + ". Single-threaded runs, wall-clock timing.\n\n";
+  md += "Date: " + utc_now() + ". Machine: " + machine_description() + ". Runs one after another in one thread; wall-clock timing.\n\n";
   char cfg[512];
   std::snprintf(cfg, sizeof cfg,
                 "Configuration: %s, frames scale %.3g, Table III seeds %d (%d frames each), long run %d frames. "
-                "Total bench time %.0f s.\n\n",
+                "Total bench time %.0f s, of which %.0f s generating datasets (a later bench reuses them).\n\n",
                 opt_.quick ? "--quick" : "default", scale_, seeds_, sparse_frames_, long_frames_,
-                seconds_since(t0_));
+                seconds_since(t0_), gen_s_);
   md += cfg;
   md += "**The data differ from the paper's.** All object scenes are synthetic analogues (`objslam synth`: named "
         "scenes `fr1-like`, `fr2-like`, `fr3-like`, `3rscan-like`) with simulated detector noise, misses, label "
@@ -958,7 +960,8 @@ std::string Bench::report() const {
   synth::SceneSpec spec;
   synth::named_scene(opt_.sparse_scene, &spec);
   md += "The synthetic objects' sizes are drawn around the same table (each dimension uniform in prior x [1 - j, 1 + j], "
-        "j = " + fmt(spec.size_jitter, 2) + "), so this mostly checks the evaluation machinery, not the LLM. Paper: MRE 35.2% (3RScan) / 30.8% (TUM); "
+        "j = " + fmt(spec.size_jitter, 2) + ", so an expected MRE of about j / 2 = " + fmt(50 * spec.size_jitter, 1) +
+        "%), so this mostly checks the evaluation machinery, not the LLM. Paper: MRE 35.2% (3RScan) / 30.8% (TUM); "
         "orientation strict 64.8% / 66.7%, weighted 68.9% / 77.8%.\n\n";
   md += "| objects of | objects | MRE | volume > prior | orientation strict | orientation weighted | paper MRE | "
         "paper strict / weighted |\n|---|---|---|---|---|---|---|---|\n";
