@@ -14,7 +14,11 @@ gen() {  # case scene seed frames run-options...
   local dir=fixtures/golden/$name
   rm -rf "$dir"
   mkdir -p "$dir"
-  "$BIN" synth --scene "$scene" --seed "$seed" --frames "$frames" --depth-format pgm --no-rgb --out "$dir/dataset"
+  "$BIN" synth --scene "$scene" --seed "$seed" --frames "$frames" --depth-format pgm --quiet --out "$dir/dataset"
+  # The pipeline reads no colour unless --odometry vo: keep rgb.txt (it
+  # defines the frames) but not the PNGs, so the fixture stays small and
+  # readable without OpenCV (depth is 16-bit PGM).
+  rm -rf "$dir/dataset/rgb"
   printf '%s\n' "$@" > "$dir/options.txt"
   "$BIN" run --dataset "$dir/dataset" --out "$dir/expected.tmp" --quiet "$@"
   mkdir -p "$dir/expected"
