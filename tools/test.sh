@@ -33,6 +33,7 @@ ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:ha
 step "aarch64 cross build (core, hal, sim_io, golden)"
 cmake -S . -B "$BUILD/aarch64" -DCMAKE_TOOLCHAIN_FILE=toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release > "$BUILD/aarch64.configure.log" 2>&1 || { cat "$BUILD/aarch64.configure.log"; exit 1; }
 cmake --build "$BUILD/aarch64" -j "$JOBS"
+bash tools/check_core.sh "$BUILD/aarch64" aarch64-linux-gnu-nm
 step "aarch64 tests under qemu-aarch64"
 ctest --test-dir "$BUILD/aarch64" --output-on-failure -j "$JOBS"
 echo
