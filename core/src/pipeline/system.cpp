@@ -99,6 +99,10 @@ Status System::init(const SystemConfig& cfg, const Intrinsics& K, const PriorsTa
 
 const Solver& System::solver() const { return impl_->solver; }
 
+std::size_t System::footprint_bytes() const {
+  return sizeof(System) + (impl_ ? sizeof(Impl) + impl_->solver.allocated_bytes() : 0);
+}
+
 std::size_t System::num_landmarks() const { return impl_ ? impl_->frontend.landmarks().size() : 0; }
 
 bool System::landmark(std::size_t i, LandmarkInfo* out) const {

@@ -119,6 +119,9 @@ class System {
   const SystemCounters& counters() const { return counters_; }
   const Solver& solver() const;
   Vec3 gravity_up_world() const { return up_w_; }
+  /// Bytes allocated by init(): the front end + solver object and the
+  /// solver's buffers (static footprint of the core at run time).
+  std::size_t footprint_bytes() const;
 
   struct Impl;
 

@@ -1,0 +1,107 @@
+// objslam-bench-system: per-frame time of the whole core path a robot runs
+// each frame - front end (SORT, LSAP association, initialisation, life
+// cycle) + online optimisation - on a generated office scene (30 objects,
+// ~10 detections per frame, odometry with noise, monocular: landmarks from
+// the class prior, then triangulated), over a long sequence. A benchmark
+// program, not a test. Thread CPU time per frame (the machine is shared).
+//
+//   objslam-bench-system [--frames N] [--seed S]
+#include <time.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <memory>
+#include <vector>
+
+#include "alloc_hook.hpp"
+#include "objslam/core/pipeline/system.hpp"
+#include "solver_scene.hpp"
+
+using namespace objslam;
+
+namespace {
+double thread_ms() {
+  timespec ts;
+  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
+}
+double pct(std::vector<double> v, double p) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(p / 100.0 * static_cast<double>(v.size() - 1))];
+}
+const char* kLabels[] = {"chair", "potted plant", "suitcase", "tv", "couch", "bottle", "cup", "book"};
+}  // namespace
+
+int main(int argc, char** argv) {
+  int frames = 20000;
+  std::uint64_t seed = 1;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
+    else if (!std::strcmp(argv[i], "--seed")) seed = std::strtoull(argv[i + 1], nullptr, 10);
+  }
+  solverbench::SceneConfig cfg;
+  cfg.num_objects = 30;
+  cfg.max_detections = 10;
+  cfg.seed = seed;
+  solverbench::Scene scene(cfg);
+
+  SystemConfig sc;
+  sc.use_depth = false;
+  sc.gravity_given = true;
+  auto sys = std::make_unique<System>();
+  if (sys->init(sc, scene.K(), nullptr) != Status::kOk) {
+    std::fprintf(stderr, "init failed\n");
+    return 1;
+  }
+  std::array<solverbench::Observation, 64> obs;
+  std::vector<Detection> dets(64);
+  std::vector<double> ms;
+  ms.reserve(static_cast<std::size_t>(frames));
+  Pose odom = scene.true_pose(0);
+  long allocs = 0;
+  double dets_total = 0;
+  for (int f = 0; f < frames; ++f) {
+    if (f > 0) odom = odom * scene.odometry(f);
+    const int n = scene.observe(f, &obs);
+    for (int k = 0; k < n; ++k) {
+      dets[static_cast<std::size_t>(k)].box = obs[static_cast<std::size_t>(k)].box;
+      dets[static_cast<std::size_t>(k)].label.set(kLabels[obs[static_cast<std::size_t>(k)].object % 8]);
+      dets[static_cast<std::size_t>(k)].score = 0.9;
+    }
+    dets_total += n;
+    SystemInput in;
+    in.t_ns = static_cast<std::int64_t>(f) * 33'333'333LL;
+    in.detections = dets.data();
+    in.num_detections = static_cast<std::size_t>(n);
+    in.odom_valid = true;
+    in.odom_T_w_c = odom;
+    in.odom_cov = Mat6::Identity() * 1e-6;
+    g_news = 0;
+    g_mallocs = 0;
+    g_counting = true;
+    const double t0 = thread_ms();
+    sys->track_and_associate(in);
+    sys->optimise();
+    const double t1 = thread_ms();
+    g_counting = false;
+    allocs += g_news + g_mallocs;
+    ms.push_back(t1 - t0);
+  }
+  const std::size_t n10 = std::max<std::size_t>(1, ms.size() / 10);
+  const std::vector<double> first(ms.begin(), ms.begin() + static_cast<long>(n10));
+  const std::vector<double> last(ms.end() - static_cast<long>(n10), ms.end());
+  std::printf("objslam-bench-system: %d frames, %.2f detections/frame, %zu landmarks, %llu keyframes\n", frames,
+              dets_total / frames, sys->num_landmarks(), static_cast<unsigned long long>(sys->counters().keyframes));
+  std::printf("per-frame (association + optimisation, thread CPU ms): p50 %.3f  p99 %.3f  max %.3f\n", pct(ms, 50),
+              pct(ms, 99), *std::max_element(ms.begin(), ms.end()));
+  std::printf("first 10%%: p50 %.3f p99 %.3f   last 10%%: p50 %.3f p99 %.3f   ratio p99 last/first %.2f\n",
+              pct(first, 50), pct(first, 99), pct(last, 50), pct(last, 99), pct(last, 99) / pct(first, 99));
+  std::printf("heap allocations after init: %ld\n", allocs);
+  std::printf("memory: %zu B allocated once at init (front end + solver state %zu B, solver buffers %zu B)\n",
+              sys->footprint_bytes(), sys->footprint_bytes() - sys->solver().allocated_bytes(),
+              sys->solver().allocated_bytes());
+  return allocs == 0 ? 0 : 1;
+}
