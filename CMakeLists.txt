@@ -31,6 +31,10 @@ if(CCACHE_PROGRAM)
 endif()
 
 include(cmake/ObjslamHelpers.cmake)
+# 64-bit file offsets and inode numbers on 32-bit targets (armhf): without it
+# stat()/readdir() fail with EOVERFLOW on large file systems (and under qemu
+# on a 64-bit host).
+add_compile_definitions(_FILE_OFFSET_BITS=64)
 
 # ---------------------------------------------------------------------------
 # Dependencies: Debian 12 packages only (tools/setup.sh installs them).
