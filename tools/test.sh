@@ -4,6 +4,7 @@
 #   2. native under AddressSanitizer + UndefinedBehaviorSanitizer - all suites;
 #   3. aarch64 cross build - core, hal, sim_io and golden suites, run by CTest
 #      under qemu-aarch64 against the same golden files.
+#   4. libFuzzer on the text/JSON parsers for a bounded time (tools/fuzz.sh).
 # Exit status is non-zero when any suite fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -30,6 +31,9 @@ step "sanitizer tests"
 ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir "$BUILD/asan" --output-on-failure -j "$JOBS" -LE nosan
 
+step "fuzzing the CSV/JSON/TUM/PGM parsers (libFuzzer, 15 s each)"
+FUZZ_BUILD_DIR="$BUILD/fuzz" JOBS="$JOBS" bash tools/fuzz.sh 15
+
 step "aarch64 cross build (core, hal, sim_io, golden)"
 cmake -S . -B "$BUILD/aarch64" -DCMAKE_TOOLCHAIN_FILE=toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release > "$BUILD/aarch64.configure.log" 2>&1 || { cat "$BUILD/aarch64.configure.log"; exit 1; }
 cmake --build "$BUILD/aarch64" -j "$JOBS"
@@ -37,4 +41,4 @@ bash tools/check_core.sh "$BUILD/aarch64" aarch64-linux-gnu-nm
 step "aarch64 tests under qemu-aarch64"
 ctest --test-dir "$BUILD/aarch64" --output-on-failure -j "$JOBS"
 echo
-echo "all suites passed: native, native ASan+UBSan, aarch64 under qemu"
+echo "all suites passed: native, native ASan+UBSan, fuzzers, aarch64 under qemu"
