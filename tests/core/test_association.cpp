@@ -76,6 +76,7 @@ TEST_CASE("associator matches by IoU, label similarity and depth centroid") {
 
   // A dissimilar label over the cup: gated out when labels must be similar, matched when not.
   d[2].label.set("car");
+  p.assoc_require_similar_label = true;  // the default is false (label votes handle confusion)
   REQUIRE(as->associate(d, 3, mv, T, K, p, r) == Status::kOk);
   REQUIRE(r[2].map_index == -1);
   p.assoc_require_similar_label = false;

@@ -99,3 +99,24 @@ TEST_CASE("landmark table capacity is a counted refusal") {
   REQUIRE(t->events().refused == 1);
   REQUIRE(t->size() == cap::kMaxLandmarks);
 }
+
+TEST_CASE("a landmark's label is the majority of its observations' labels") {
+  FrontendParams p;
+  LandmarkTable t;
+  t.clear();
+  std::int32_t id = -1;
+  REQUIRE(t.create(Label("cup"), 0, 0, &id) == Status::kOk);
+  const Label cup("cup"), bottle("bottle"), vase("vase");
+  REQUIRE(t.observe(id, 0, 0, p, nullptr, &cup) == Status::kOk);
+  REQUIRE(t.observe(id, 1, 1, p, nullptr, &bottle) == Status::kOk);
+  REQUIRE(t.find(id)->label == cup);  // tie: the current label stays
+  REQUIRE(t.observe(id, 2, 2, p, nullptr, &bottle) == Status::kOk);
+  REQUIRE(t.find(id)->label == bottle);  // 2 bottle vs 1 cup
+  REQUIRE(t.observe(id, 3, 3, p, nullptr, &vase) == Status::kOk);
+  REQUIRE(t.find(id)->label == bottle);
+  REQUIRE(t.find(id)->observations == 4);
+  // No label: counted as an observation, no vote.
+  REQUIRE(t.observe(id, 4, 4, p) == Status::kOk);
+  REQUIRE(t.find(id)->observations == 5);
+  REQUIRE(t.find(id)->label == bottle);
+}

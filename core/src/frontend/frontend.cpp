@@ -70,7 +70,7 @@ bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up
     return false;
   }
   bool conf = false;
-  table_.observe(id, frame_, in.t_ns, p_, &conf);
+  table_.observe(id, frame_, in.t_ns, p_, &conf, &d.label);
   o->action = DetectionAction::kNewLandmark;
   o->reason = IgnoreReason::kNone;
   o->landmark_id = id;
@@ -192,7 +192,8 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
     o.weight = w;
     o.prior = priors_ ? priors_->find(in.detections[i].label.c_str()) : nullptr;
     bool conf = false;
-    if (table_.observe(lm_id, frame_, in.t_ns, p_, &conf) == Status::kOk && conf) out->confirmed.push_back(lm_id);
+    if (table_.observe(lm_id, frame_, in.t_ns, p_, &conf, &in.detections[i].label) == Status::kOk && conf)
+      out->confirmed.push_back(lm_id);
     if (t.landmark_id >= 0 && t.landmark_id != lm_id) ++counters_.track_switches;
     if (t.landmark_id == lm_id) ++counters_.track_kept;
     t.landmark_id = lm_id;

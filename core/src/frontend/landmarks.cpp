@@ -40,11 +40,33 @@ const LandmarkMeta* LandmarkTable::find(std::int32_t id) const {
 }
 
 Status LandmarkTable::observe(std::int32_t id, std::uint32_t frame, std::int64_t t_ns, const FrontendParams& p,
-                              bool* just_confirmed) {
+                              bool* just_confirmed, const Label* label) {
   if (just_confirmed) *just_confirmed = false;
   LandmarkMeta* m = find(id);
   if (!m) return Status::kNotFound;
   ++m->observations;
+  if (label && !label->empty()) {
+    LabelVote* v = nullptr;
+    for (LabelVote& x : m->votes)
+      if (x.label == *label) v = &x;
+    if (!v && m->votes.full()) {
+      // Replace the weakest other label (deterministic: the first of the least counted).
+      std::size_t w = 0;
+      for (std::size_t k = 1; k < m->votes.size(); ++k)
+        if (m->votes[k].count < m->votes[w].count) w = k;
+      m->votes[w] = LabelVote{*label, 0};
+      v = &m->votes[w];
+    }
+    if (!v) {
+      v = m->votes.emplace_back();
+      v->label = *label;
+    }
+    ++v->count;
+    std::uint32_t cur = 0;
+    for (const LabelVote& x : m->votes)
+      if (x.label == m->label) cur = x.count;
+    if (v->count > cur) m->label = v->label;
+  }
   m->last_frame = frame;
   m->last_t_ns = t_ns;
   if (!m->confirmed && static_cast<int>(m->observations) >= p.confirm_observations) {

@@ -46,8 +46,12 @@ struct FrontendParams {
   double assoc_max_dist_m = 0.5;
   /// Gate: a match needs at least this total weight. Range [0.1, 2].
   double assoc_min_weight = 0.6;
-  /// Require psi = 1 (similar labels) for any match. true / false.
-  bool assoc_require_similar_label = true;
+  /// Require psi = 1 (similar labels) for any match. true / false. Default false, as in the
+  /// paper's Eq. (4) where psi only adds weight: a detector's label confusion (cup/bottle, mouse/
+  /// cell phone) then matches the landmark that is there instead of creating a duplicate, and the
+  /// landmark's label is the majority of its observations' labels (landmarks.hpp). Measured on the
+  /// synthetic office scene (seed 1): FP 9 -> 0 at equal TP.
+  bool assoc_require_similar_label = false;
   /// Bonus added to the weight of a track's current landmark, so the LSAP must disagree by more
   /// than this to move a track to another landmark. Range [0, 2].
   double assoc_track_bonus = 0.5;

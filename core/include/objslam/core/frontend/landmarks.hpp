@@ -21,6 +21,14 @@
 namespace objslam {
 
 inline constexpr std::size_t kMaxTrackLinks = 4;
+/// Distinct labels counted per landmark for its majority label.
+inline constexpr std::size_t kMaxLabelVotes = 4;
+
+/// One label's count of observations (majority vote of a landmark's label).
+struct LabelVote {
+  Label label;
+  std::uint32_t count = 0;
+};
 
 struct LandmarkMeta {
   std::int32_t id = -1;
@@ -31,6 +39,10 @@ struct LandmarkMeta {
   bool confirmed = false;
   std::int32_t instance = -1;  ///< oracle mode: the ground-truth instance
   StaticVector<std::int32_t, kMaxTrackLinks> tracks;  ///< SORT track ids linked (most recent kept)
+  /// Labels of the detections associated with it; `label` is the most
+  /// frequent (ties keep the current one), so a detector's occasional label
+  /// confusion neither renames a landmark nor creates a duplicate.
+  StaticVector<LabelVote, kMaxLabelVotes> votes;
   std::int32_t merge_partner = -1;
   std::uint32_t merge_streak = 0;
 };
@@ -51,8 +63,10 @@ class LandmarkTable {
   LandmarkMeta* find(std::int32_t id);
   const LandmarkMeta* find(std::int32_t id) const;
   /// One more observation; *just_confirmed true when it confirmed the landmark.
+  /// label (optional): the observing detection's label, counted in the
+  /// landmark's majority vote.
   Status observe(std::int32_t id, std::uint32_t frame, std::int64_t t_ns, const FrontendParams& p,
-                 bool* just_confirmed = nullptr);
+                 bool* just_confirmed = nullptr, const Label* label = nullptr);
   void link_track(std::int32_t id, std::int32_t track_id);
   void unlink_track(std::int32_t track_id);
   /// Removes stale unconfirmed landmarks, appending their ids to *pruned.
