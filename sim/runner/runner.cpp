@@ -295,7 +295,13 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
       std::string err;
       if (!write_outputs(out_dir, opt, res, history, nullptr, err)) diag.error(out_dir, 0, err);
     }
-    if (opt.progress) progress_bar(seen, n_total);
+    if (opt.progress) {
+      progress_bar(seen, n_total);
+    } else if (!opt.quiet && n_total >= 500 && seen % (n_total / 10) == 0) {
+      // Not a terminal: a plain line every 10 % of a long run.
+      std::printf("objslam run: %zu/%zu frames\n", seen, n_total);
+      std::fflush(stdout);
+    }
   }
   camera.stop();
   if (opt.progress) progress_bar(n_total, n_total);
