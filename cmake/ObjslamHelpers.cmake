@@ -10,8 +10,13 @@ set(OBJSLAM_WARNINGS -Wall -Wextra -Werror -Wshadow -Wdouble-promotion)
 set(OBJSLAM_FP_FLAGS -ffp-contract=off)
 
 if(OBJSLAM_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  # -fno-sanitize=vptr: the vptr check needs RTTI, which core and hal are built without.
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=vptr -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address,undefined)
+  # The tests' counting operator new/delete replacements (malloc/free inside)
+  # trip GCC 12's -Wmismatched-new-delete once the sanitizers' inlining shows
+  # both sides; the pairing is correct by construction.
+  add_compile_options(-Wno-mismatched-new-delete)
 endif()
 
 function(objslam_project_flags target)

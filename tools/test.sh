@@ -28,7 +28,12 @@ step "sanitizer build (ASan + UBSan)"
 cmake -S . -B "$BUILD/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOBJSLAM_SANITIZE=ON > "$BUILD/asan.configure.log" 2>&1 || { cat "$BUILD/asan.configure.log"; exit 1; }
 cmake --build "$BUILD/asan" -j "$JOBS"
 step "sanitizer tests"
-ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+# alloc_dealloc_mismatch=0: several suites replace operator new/delete with
+# counting versions on malloc/free (the allocation-free proofs); LSan
+# suppressions cover third-party libraries only (tools/lsan.supp).
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:alloc_dealloc_mismatch=0 \
+LSAN_OPTIONS=suppressions=$ROOT/tools/lsan.supp:fast_unwind_on_malloc=0 \
+UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
   ctest --test-dir "$BUILD/asan" --output-on-failure -j "$JOBS" -LE nosan
 
 step "fuzzing the CSV/JSON/TUM/PGM parsers (libFuzzer, 15 s each)"
