@@ -28,10 +28,18 @@ Eigen::Matrix<double, M, N> numeric_jacobian(const X& x, F f, Retract retract, d
   Eigen::Matrix<double, M, N> J;
   for (int k = 0; k < N; ++k) {
     Eigen::Matrix<double, N, 1> d = Eigen::Matrix<double, N, 1>::Zero();
-    d(k) = h;
-    const Eigen::Matrix<double, M, 1> fp = f(retract(x, d));
-    const Eigen::Matrix<double, M, 1> fm = f(retract(x, Eigen::Matrix<double, N, 1>(-d)));
-    J.col(k) = (fp - fm) / (2.0 * h);
+    // Central differences at h and h/2 combined by Richardson extrapolation
+    // (error O(h^4) instead of O(h^2)): the numeric twin must be accurate
+    // enough that the comparison tests the analytic Jacobian, on x86-64 and
+    // on aarch64 (whose Eigen kernels round differently, with FMA).
+    auto central = [&](double step) {
+      d.setZero();
+      d(k) = step;
+      const Eigen::Matrix<double, M, 1> fp = f(retract(x, d));
+      const Eigen::Matrix<double, M, 1> fm = f(retract(x, Eigen::Matrix<double, N, 1>(-d)));
+      return Eigen::Matrix<double, M, 1>((fp - fm) / (2.0 * step));
+    };
+    J.col(k) = (4.0 * central(0.5 * h) - central(h)) / 3.0;
   }
   return J;
 }
