@@ -7,13 +7,13 @@
 #include "objslam/sim/csv.hpp"
 
 namespace objslam::sim {
-
-bool OpenCvImageLoader::load_colour(const std::string& path, ColourImage& out, std::string& err) {
+namespace {
+/// Reads and decodes an image file as stored (IMREAD_UNCHANGED); false with err.
+bool decode(const std::string& path, cv::Mat& m, std::string& err) {
   if (!path_exists(path)) {
     err = "cannot open";
     return false;
   }
-  cv::Mat m;
   try {
     m = cv::imread(path, cv::IMREAD_UNCHANGED);
   } catch (const cv::Exception& e) {
@@ -24,6 +24,13 @@ bool OpenCvImageLoader::load_colour(const std::string& path, ColourImage& out, s
     err = "cannot decode image (corrupt or unsupported)";
     return false;
   }
+  return true;
+}
+}  // namespace
+
+bool OpenCvImageLoader::load_colour(const std::string& path, ColourImage& out, std::string& err) {
+  cv::Mat m;
+  if (!decode(path, m, err)) return false;
   if (m.depth() != CV_8U) {
     err = "colour image is not 8-bit";
     return false;
@@ -48,21 +55,8 @@ bool OpenCvImageLoader::load_colour(const std::string& path, ColourImage& out, s
 }
 
 bool OpenCvImageLoader::load_depth(const std::string& path, DepthImage& out, std::string& err) {
-  if (!path_exists(path)) {
-    err = "cannot open";
-    return false;
-  }
   cv::Mat m;
-  try {
-    m = cv::imread(path, cv::IMREAD_UNCHANGED);
-  } catch (const cv::Exception& e) {
-    err = std::string("cannot decode: ") + e.what();
-    return false;
-  }
-  if (m.empty()) {
-    err = "cannot decode image (corrupt or unsupported)";
-    return false;
-  }
+  if (!decode(path, m, err)) return false;
   if (m.type() != CV_16UC1) {
     err = "depth image is not single-channel 16-bit";
     return false;
