@@ -8,9 +8,8 @@
 
 #include "objslam/platform/rgbd_odometry.hpp"
 #include "objslam/sim/command.hpp"
-#include "objslam/sim/eval.hpp"
+#include "objslam/sim/experiment.hpp"
 #include "objslam/sim/image_io.hpp"
-#include "objslam/sim/plot.hpp"
 #include "objslam/sim/runner.hpp"
 
 namespace objslam::sim {
@@ -69,28 +68,9 @@ int cmd_run(int argc, char** argv) {
   // A top-down picture of every run: the estimated ellipsoids and
   // trajectory, with the ground-truth boxes and trajectory when the dataset
   // has them (drawn only; nothing of the ground truth enters the run).
-  {
-    std::vector<GtObject> gt;
-    std::vector<EstObject> est;
-    Diagnostics quiet;
-    read_map_csv(out + "/map.csv", est, quiet);
-    read_gt_objects(dataset + "/objects.csv", gt, quiet);
-    TopDownMap m = make_top_down(gt, est);
-    m.title = "objslam run: " + dataset;
-    PlotPolyline traj;
-    traj.name = "estimated trajectory";
-    for (const auto& row : res.trajectory) traj.xyz.push_back(row.T_w_c.t);
-    std::vector<TimedPose> gtt;
-    if (read_tum_trajectory(dataset + "/groundtruth.txt", gtt, quiet)) {
-      PlotPolyline g;
-      g.name = "ground-truth trajectory";
-      for (const auto& p : gtt) g.xyz.push_back(p.pose.t);
-      m.trajectories.push_back(g);
-    }
-    m.trajectories.push_back(traj);
-    std::string err;
-    if (!write_top_down_png(out + "/topdown.png", m, &err)) std::fprintf(stderr, "objslam run: topdown.png: %s\n", err.c_str());
-  }
+  Diagnostics plot_diag;
+  plot_run_top_down(out + "/topdown.png", "objslam run: " + dataset, dataset, out, res.trajectory, nullptr, plot_diag);
+  plot_diag.print(stderr);
   if (!opt.quiet)
     std::printf("objslam run: %zu frames, %zu keyframes, %zu landmarks -> %s/{map.csv,trajectory.txt,map.ply,timing.csv,summary.json,topdown.png}\n",
                 res.frames, res.keyframes, res.landmarks, out.c_str());

@@ -91,27 +91,29 @@ LatencyStats latency_stats(const RunResult& r, bool all_stages) {
   return s;
 }
 
-bool plot_top_down(const std::string& png, const std::string& dataset, const Experiment& e, Diagnostics& diag) {
+bool plot_run_top_down(const std::string& png, const std::string& title, const std::string& dataset,
+                       const std::string& run_dir, const std::vector<TrajectoryRow>& trajectory,
+                       const Pose* alignment, Diagnostics& diag) {
   std::vector<GtObject> gt;
   std::vector<EstObject> est;
-  read_gt_objects(dataset + "/objects.csv", gt, diag);
-  read_map_csv(e.run_dir + "/map.csv", est, diag);
-  if (e.eval.map_aligned) {
-    for (auto& o : est) o = transformed(o, e.eval.ate.alignment);
+  Diagnostics quiet;  // a dataset without objects.csv / groundtruth.txt is drawn without them
+  read_gt_objects(dataset + "/objects.csv", gt, quiet);
+  read_map_csv(run_dir + "/map.csv", est, diag);
+  if (alignment) {
+    for (auto& o : est) o = transformed(o, *alignment);
   }
   TopDownMap m = make_top_down(gt, est);
-  m.title = e.name + " - " + dataset;
-  PlotPolyline traj;
-  traj.name = "estimated trajectory";
-  for (const auto& row : e.result.trajectory) traj.xyz.push_back(e.eval.map_aligned ? e.eval.ate.alignment * row.T_w_c.t : row.T_w_c.t);
+  m.title = title;
   std::vector<TimedPose> gtt;
-  Diagnostics quiet;
   if (read_tum_trajectory(dataset + "/groundtruth.txt", gtt, quiet)) {
     PlotPolyline g;
     g.name = "ground-truth trajectory";
     for (const auto& p : gtt) g.xyz.push_back(p.pose.t);
     m.trajectories.push_back(g);
   }
+  PlotPolyline traj;
+  traj.name = "estimated trajectory";
+  for (const auto& row : trajectory) traj.xyz.push_back(alignment ? *alignment * row.T_w_c.t : row.T_w_c.t);
   m.trajectories.push_back(traj);
   std::string err;
   if (!write_top_down_png(png, m, &err)) {
@@ -119,6 +121,11 @@ bool plot_top_down(const std::string& png, const std::string& dataset, const Exp
     return false;
   }
   return true;
+}
+
+bool plot_top_down(const std::string& png, const std::string& dataset, const Experiment& e, Diagnostics& diag) {
+  return plot_run_top_down(png, e.name + " - " + dataset, dataset, e.run_dir, e.result.trajectory,
+                           e.eval.map_aligned ? &e.eval.ate.alignment : nullptr, diag);
 }
 
 bool plot_latency(const std::string& png, const std::vector<const Experiment*>& runs, Diagnostics& diag) {

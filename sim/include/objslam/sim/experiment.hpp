@@ -39,6 +39,12 @@ double percentile(std::vector<double> v, double p);
 /// Plots of a run: top-down map (ground truth boxes, estimated ellipses, the
 /// estimated and ground-truth trajectories), per-frame latency over the sequence.
 bool plot_top_down(const std::string& png, const std::string& dataset, const Experiment& e, Diagnostics& diag);
+/// The same for any run folder: its map.csv and `trajectory`, ground-truth
+/// boxes and trajectory when the dataset has them (drawn only), everything
+/// estimated moved by `alignment` when given.
+bool plot_run_top_down(const std::string& png, const std::string& title, const std::string& dataset,
+                       const std::string& run_dir, const std::vector<TrajectoryRow>& trajectory,
+                       const Pose* alignment, Diagnostics& diag);
 bool plot_latency(const std::string& png, const std::vector<const Experiment*>& runs, Diagnostics& diag);
 
 /// Markdown table row helpers.
