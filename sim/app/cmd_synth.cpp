@@ -1,5 +1,7 @@
-// `objslam synth`: write a synthetic RGB-D dataset (docs/SYNTH.md).
+// `objslam synth`: write a synthetic RGB-D dataset (docs/SYNTH.md);
+// `objslam synth drift`: a drifting odometry from a TUM trajectory.
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -12,9 +14,112 @@ namespace {
 
 namespace sy = objslam::sim::synth;
 
+void drift_usage() {
+  std::printf(
+      "usage: objslam synth drift --trajectory groundtruth.txt --out odometry.txt [options]\n"
+      "  Composes the trajectory's frame-to-frame motions (consecutive rows, gaps\n"
+      "  included) from its first pose, each step's translation scaled by 1 + scale,\n"
+      "  plus a yaw about world z of yaw-per-m x step length and Gaussian noise\n"
+      "  (docs/SYNTH.md, \"Drifting odometry\"). Output: TUM, same timestamps.\n"
+      "  --trajectory F      input TUM trajectory (timestamp tx ty tz qx qy qz qw)\n"
+      "  --out F             output TUM trajectory (written atomically)\n"
+      "  --scale S           relative translation error per step (default 0.02)\n"
+      "  --yaw-per-m K       rad of yaw drift per metre travelled (default 0.02)\n"
+      "  --noise-trans M     translation noise per axis and step, m (default 0.0005)\n"
+      "  --noise-rot RAD     rotation noise per axis and step, rad (default 0.0005)\n"
+      "  --seed N            noise seed (default 1)\n"
+      "  --skip-bad-lines    malformed input lines are warnings and skipped (default: errors)\n"
+      "  --quiet             no summary line\n");
+}
+
+bool parse_real(const char* v, double* out) {
+  char* end = nullptr;
+  const double x = std::strtod(v, &end);
+  if (!*v || *end || !std::isfinite(x)) return false;
+  *out = x;
+  return true;
+}
+
+int run_drift(int argc, char** argv) {
+  std::string in, out;
+  sy::DriftOptions opt;
+  bool quiet = false;
+  for (int i = 1; i < argc; ++i) {
+    const std::string a = argv[i];
+    auto next = [&](const char* what) -> const char* {
+      if (i + 1 >= argc) {
+        std::fprintf(stderr, "synth drift: %s needs a value\n", what);
+        std::exit(2);
+      }
+      return argv[++i];
+    };
+    auto real = [&](const char* what, double* dst, bool non_negative) {
+      const char* v = next(what);
+      if (!parse_real(v, dst) || (non_negative && *dst < 0)) {
+        std::fprintf(stderr, "synth drift: %s needs a %snumber, got '%s'\n", what, non_negative ? "non-negative " : "",
+                     v);
+        std::exit(2);
+      }
+    };
+    if (a == "--help" || a == "-h") {
+      drift_usage();
+      return 0;
+    } else if (a == "--trajectory") {
+      in = next("--trajectory");
+    } else if (a == "--out") {
+      out = next("--out");
+    } else if (a == "--scale") {
+      real("--scale", &opt.scale, false);
+      if (!(opt.scale > -1.0)) {
+        std::fprintf(stderr, "synth drift: --scale must be > -1\n");
+        return 2;
+      }
+    } else if (a == "--yaw-per-m") {
+      real("--yaw-per-m", &opt.yaw_per_m, false);
+    } else if (a == "--noise-trans") {
+      real("--noise-trans", &opt.noise_trans, true);
+    } else if (a == "--noise-rot") {
+      real("--noise-rot", &opt.noise_rot, true);
+    } else if (a == "--seed") {
+      const char* v = next("--seed");
+      char* end = nullptr;
+      opt.seed = std::strtoull(v, &end, 10);
+      if (!*v || *end || *v == '-') {
+        std::fprintf(stderr, "synth drift: --seed needs a non-negative integer, got '%s'\n", v);
+        return 2;
+      }
+    } else if (a == "--skip-bad-lines") {
+      opt.skip_bad_lines = true;
+    } else if (a == "--quiet") {
+      quiet = true;
+    } else {
+      std::fprintf(stderr, "synth drift: unknown option '%s'\n", a.c_str());
+      drift_usage();
+      return 2;
+    }
+  }
+  if (in.empty() || out.empty()) {
+    std::fprintf(stderr, "synth drift: --trajectory F and --out F are required\n");
+    drift_usage();
+    return 2;
+  }
+  objslam::sim::Diagnostics diag;
+  sy::DriftSummary sum;
+  const bool ok = sy::drift_file(in, out, opt, &diag, &sum);
+  diag.print();
+  if (!ok) return 1;
+  if (!quiet)
+    std::printf("synth drift: %zu poses, %.3f m of path, scale %g, yaw %g rad/m, noise %g m / %g rad, seed %llu: "
+                "last pose %.3f m off -> %s\n",
+                sum.poses, sum.path_m, opt.scale, opt.yaw_per_m, opt.noise_trans, opt.noise_rot,
+                static_cast<unsigned long long>(opt.seed), sum.end_error_m, out.c_str());
+  return 0;
+}
+
 void usage() {
   std::printf(
       "usage: objslam synth [--scene NAME|FILE] [--seed N] --out DIR [options]\n"
+      "       objslam synth drift --trajectory F --out F [options]  (drifting odometry; drift --help)\n"
       "  --scene NAME|FILE   named scene (default office) or a .scene file\n");
   std::printf("                      named:");
   for (const auto& n : sy::scene_names()) std::printf(" %s", n.c_str());
@@ -32,6 +137,7 @@ void usage() {
 }
 
 int run(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "drift") == 0) return run_drift(argc - 1, argv + 1);
   std::string scene = "office", out, depth_format = "png", shape;
   std::uint64_t seed = 1;
   std::vector<std::pair<std::string, std::string>> sets;

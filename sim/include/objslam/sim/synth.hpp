@@ -25,6 +25,8 @@
 #include "objslam/core/geometry/se3.hpp"
 #include "objslam/core/types.hpp"
 #include "objslam/sim/diag.hpp"
+#include "objslam/sim/tum.hpp"
+#include "objslam/sim/writers.hpp"
 
 namespace objslam::sim::synth {
 
@@ -53,7 +55,7 @@ class Rng {
 
 /// Seed of an independent random stream (splitmix64 of seed and stream id).
 /// Streams: 1 layout, 2 trajectory, 3 odometry, 4 accelerometer,
-/// 5 detector, 100 + i depth noise of frame i.
+/// 5 detector, 6 drift noise (synth drift), 100 + i depth noise of frame i.
 std::uint64_t stream_seed(std::uint64_t seed, std::uint64_t stream);
 
 /// Bit-reproducible sin/cos/log (range reduction + polynomials, no libm).
@@ -238,5 +240,42 @@ std::string scene_text(const Scene& scene);
 /// Raw 16-bit depth image of a frame (units of 1/depth_scale metres, 0 =
 /// invalid) with the depth noise model of the scene (stream 100 + frame).
 std::vector<std::uint16_t> depth_raw(const Scene& scene, const Frame& frame, std::size_t frame_index);
+
+// ---------------------------------------------------------------------------
+// Drifting odometry from a trajectory (`objslam synth drift`, sim/synth/drift.cpp)
+// ---------------------------------------------------------------------------
+/// Per step i (rows i-1 -> i of the input, in file order, gaps included):
+///   dT = G_{i-1}^-1 G_i = (dR, dt),  d = |dt|,  u = R_{G,i-1}^T e_z (world up)
+///   D.t = (1 + scale) dt + n_t,            n_t ~ N(0, noise_trans^2 I)
+///   D.R = exp(yaw_per_m d u) dR exp(n_r),  n_r ~ N(0, noise_rot^2 I)
+///   O_0 = G_0,  O_i = O_{i-1} D  (rotation re-orthonormalised).
+/// Without noise the heading error after a path of length L is yaw_per_m L
+/// about world z and every step's length is (1 + scale) d (docs/SYNTH.md).
+struct DriftOptions {
+  double scale = 0.02;          ///< relative translation error of every step
+  double yaw_per_m = 0.02;      ///< rad of extra yaw about world up per metre travelled
+  double noise_trans = 0.0005;  ///< m, per axis and step
+  double noise_rot = 0.0005;    ///< rad, per axis and step
+  std::uint64_t seed = 1;       ///< noise stream 6 of this seed
+  bool skip_bad_lines = false;  ///< malformed input lines: warnings (skipped) instead of errors
+};
+
+/// The drifting trajectory of `gt` (same timestamps, same order).
+std::vector<TrajectoryRow> drift_trajectory(const std::vector<TimedPose>& gt, const DriftOptions& opt);
+
+/// Statistics of a drift_file call (for the summary line).
+struct DriftSummary {
+  std::size_t poses = 0;
+  double path_m = 0;        ///< ground-truth path length (sum of step lengths)
+  double end_error_m = 0;   ///< |O_N.t - G_N.t| of the last pose
+};
+
+/// Reads a TUM trajectory (`in`), writes its drifting odometry as TUM
+/// (`out`, atomically). Malformed lines are errors "in:line: ..." (or, with
+/// skip_bad_lines, warnings and skipped); a duplicated or out-of-order
+/// timestamp is a warning (the row is skipped, as the TUM reader does for
+/// every consumer); an empty trajectory is an error.
+bool drift_file(const std::string& in, const std::string& out, const DriftOptions& opt, Diagnostics* diag,
+                DriftSummary* summary = nullptr);
 
 }  // namespace objslam::sim::synth
