@@ -128,16 +128,43 @@ std::vector<double> nice_ticks(double lo, double hi, int n) {
   return t;
 }
 
-TopDownMap make_top_down(const std::vector<GtObject>& gt, const std::vector<EstObject>& est) {
+TopDownMap make_top_down(const std::vector<GtObject>& gt, const std::vector<EstObject>& est, bool label_ids) {
   TopDownMap m;
   for (const auto& g : gt) m.boxes.push_back({Pose{g.R, g.c}, 0.5 * g.d, g.label});
-  for (const auto& e : est) m.ellipsoids.push_back({Pose{e.R, e.c}, e.a, e.label + "#" + std::to_string(e.id)});
+  for (const auto& e : est)
+    m.ellipsoids.push_back({Pose{e.R, e.c}, e.a, label_ids ? e.label + "#" + std::to_string(e.id) : e.label});
   return m;
 }
 
-bool write_top_down_png(const std::string& path, const TopDownMap& map, std::string* err) {
-  if (!check_size(map.width, map.height, err)) return false;
-  cv::Mat img(map.height, map.width, CV_8UC3, kWhite);
+bool write_top_down_png(const std::string& path, const TopDownMap& map_in, std::string* err, std::size_t* left_out) {
+  if (!check_size(map_in.width, map_in.height, err)) return false;
+  if (map_in.fixed_view && !(map_in.view_x1 > map_in.view_x0 && map_in.view_y1 > map_in.view_y0)) {
+    if (err) *err = "empty fixed view";
+    return false;
+  }
+  cv::Mat img(map_in.height, map_in.width, CV_8UC3, kWhite);
+  // A fixed view leaves out what is centred outside it.
+  TopDownMap map = map_in;
+  if (left_out) *left_out = 0;
+  if (map.fixed_view) {
+    auto inside = [&](const Vec3& c) {
+      return c.x() >= map.view_x0 && c.x() <= map.view_x1 && c.y() >= map.view_y0 && c.y() <= map.view_y1;
+    };
+    std::vector<PlotBox> b;
+    std::vector<PlotEllipsoid> e;
+    std::size_t n_out = 0;
+    for (const auto& x : map_in.boxes) {
+      if (inside(x.T.t)) b.push_back(x);
+      else ++n_out;
+    }
+    for (const auto& x : map_in.ellipsoids) {
+      if (inside(x.T.t)) e.push_back(x);
+      else ++n_out;
+    }
+    if (left_out) *left_out = n_out;
+    map.boxes = b;
+    map.ellipsoids = e;
+  }
 
   // Everything to draw, in world x-y.
   std::vector<std::vector<Eigen::Vector2d>> boxes, ells, trajs;
@@ -161,6 +188,7 @@ bool write_top_down_png(const std::string& path, const TopDownMap& map, std::str
       }
   if (!(xmax >= xmin)) xmin = ymin = -1.0, xmax = ymax = 1.0;
   xmin -= map.margin_m, xmax += map.margin_m, ymin -= map.margin_m, ymax += map.margin_m;
+  if (map.fixed_view) xmin = map.view_x0, xmax = map.view_x1, ymin = map.view_y0, ymax = map.view_y1;
   if (xmax - xmin < 1e-3) xmin -= 0.5, xmax += 0.5;
   if (ymax - ymin < 1e-3) ymin -= 0.5, ymax += 0.5;
 
@@ -195,7 +223,10 @@ bool write_top_down_png(const std::string& path, const TopDownMap& map, std::str
   text(img, "y [m]", {4, top - 4 > 12 ? top - 4 : 12}, 0.45, kBlack);
   if (!map.title.empty()) text(img, map.title, {left, 26}, 0.6, kBlack, 1);
 
-  // Trajectories, then boxes, then ellipses (estimates on top).
+  // Trajectories, then boxes, then ellipses (estimates on top), drawn on a
+  // copy whose plot area alone is copied back (lines clipped to the plot).
+  cv::Mat frame = img;
+  img = frame.clone();
   for (std::size_t i = 0; i < trajs.size(); ++i) {
     const auto& t = map.trajectories[i];
     const cv::Scalar c = bgr(t.has_color ? t.color : palette(i));
@@ -214,8 +245,52 @@ bool write_top_down_png(const std::string& path, const TopDownMap& map, std::str
     polyline(img, to_px(v, ells[i]), true, kEllipseColour, 2);
     const cv::Point2f c = v.px(map.ellipsoids[i].T.t.head<2>());
     cv::drawMarker(img, c, kEllipseColour, cv::MARKER_CROSS, 8, 1, cv::LINE_AA);
-    text(img, map.ellipsoids[i].label, {cvRound(c.x) + 5, cvRound(c.y) - 5}, 0.4, kEllipseColour);
   }
+  // Ellipse labels last, each where it overlaps no label placed before it
+  // (candidates on rings around the centre, nearest first; a leader line when
+  // it had to move away), on a white background so that lines do not cross it.
+  std::vector<cv::Rect> placed;
+  for (std::size_t i = 0; i < ells.size(); ++i) {
+    const std::string& s = map.ellipsoids[i].label;
+    if (s.empty()) continue;
+    const cv::Point2f cf = v.px(map.ellipsoids[i].T.t.head<2>());
+    const cv::Point c(cvRound(cf.x), cvRound(cf.y));
+    const cv::Size ts = text_size(s, map.label_scale);
+    const int w = ts.width + 4, h = ts.height + 6;
+    cv::Rect best(c.x + 5, c.y - 5 - h + 3, w, h);  // the classic spot: right of and above the centre
+    bool moved = false;
+    if (map.avoid_label_overlap) {
+      auto overlap = [&](const cv::Rect& r) {
+        int a = 0;
+        for (const auto& q : placed) a += (r & q).area();
+        if (!area.contains(r.tl()) || !area.contains(r.br() - cv::Point(1, 1))) a += w * h;  // outside the plot
+        return a;
+      };
+      int best_a = overlap(best);
+      for (int ring = 0; ring < 6 && best_a > 0; ++ring) {
+        const int d = 6 + ring * (h + 2);
+        const cv::Rect cand[] = {{c.x + d, c.y - h / 2, w, h},          {c.x - d - w, c.y - h / 2, w, h},
+                                 {c.x - w / 2, c.y - d - h, w, h},      {c.x - w / 2, c.y + d, w, h},
+                                 {c.x + d, c.y - d - h, w, h},          {c.x - d - w, c.y - d - h, w, h},
+                                 {c.x + d, c.y + d, w, h},              {c.x - d - w, c.y + d, w, h}};
+        for (const auto& r : cand) {
+          const int a = overlap(r);
+          if (a < best_a) best_a = a, best = r, moved = true;
+          if (a == 0) break;
+        }
+      }
+    }
+    placed.push_back(best);
+    if (moved) {
+      const cv::Point q(std::clamp(c.x, best.x, best.x + best.width), std::clamp(c.y, best.y, best.y + best.height));
+      cv::line(img, c, q, kGrey, 1, cv::LINE_AA);
+    }
+    cv::rectangle(img, best, kWhite, cv::FILLED);
+    text(img, s, {best.x + 2, best.y + h - 4}, map.label_scale, kEllipseColour);
+  }
+  img(area).copyTo(frame(area));
+  img = frame;
+  cv::rectangle(img, area, kGrey, 1);
 
   // Legend (top left inside the plot).
   int ly = top + 18;

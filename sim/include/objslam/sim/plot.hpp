@@ -47,12 +47,21 @@ struct TopDownMap {
   std::vector<PlotPolyline> trajectories;
   int width = 1000, height = 800;
   double margin_m = 0.3;  ///< around everything drawn
+  /// Fixed world extent (x0, x1, y0, y1) instead of "everything drawn";
+  /// ellipses and boxes centred outside it are left out (counted in
+  /// write_top_down_png's *left_out), lines are clipped to the plot.
+  bool fixed_view = false;
+  double view_x0 = 0, view_x1 = 1, view_y0 = 0, view_y1 = 1;
+  double label_scale = 0.4;         ///< font scale of the ellipse labels
+  bool avoid_label_overlap = true;  ///< move ellipse labels off each other (leader line when moved)
 };
 /// False (and *err) when the size is unusable or the PNG cannot be written.
-bool write_top_down_png(const std::string& path, const TopDownMap& map, std::string* err = nullptr);
+bool write_top_down_png(const std::string& path, const TopDownMap& map, std::string* err = nullptr,
+                        std::size_t* left_out = nullptr);
 
-/// Convenience: boxes from objects.csv, ellipsoids from map.csv rows.
-TopDownMap make_top_down(const std::vector<GtObject>& gt, const std::vector<EstObject>& est);
+/// Convenience: boxes from objects.csv, ellipsoids from map.csv rows,
+/// labelled "label#id" (label_ids) or just the class name.
+TopDownMap make_top_down(const std::vector<GtObject>& gt, const std::vector<EstObject>& est, bool label_ids = true);
 
 struct Series {
   std::string name;
