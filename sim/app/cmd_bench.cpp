@@ -34,6 +34,8 @@ void usage() {
       "  --shared DIR       real data root with data/tum_fr3_cabinet, data/tum_fr2_desk\n"
       "                     (default %s; absent: those runs are skipped)\n"
       "  --no-real          skip the real-data runs\n"
+      "  --only-real        only the real-data runs (no Tables I-IV, long run, priors evaluation)\n"
+      "  --real-seeds N     fr2_desk drifting-odometry seeds 1..N (default 5; --quick 1)\n"
       "  --quiet            no progress lines\n",
       default_shared_dir().c_str());
 }
@@ -62,9 +64,12 @@ int cmd_bench(int argc, char** argv) {
       opt.quick = true;
     } else if (a == "--no-real") {
       opt.shared_dir.clear();
+    } else if (a == "--only-real") {
+      opt.only_real = true;
     } else if (a == "--quiet") {
       opt.log = nullptr;
-    } else if (a == "--out" || a == "--shared" || a == "--seeds" || a == "--frames-scale" || a == "--long-frames") {
+    } else if (a == "--out" || a == "--shared" || a == "--seeds" || a == "--frames-scale" || a == "--long-frames" ||
+               a == "--real-seeds") {
       const char* v = value(a.c_str());
       if (!v) return 2;
       char* end = nullptr;
@@ -84,7 +89,7 @@ int cmd_bench(int argc, char** argv) {
           std::fprintf(stderr, "objslam bench: %s must be an integer in [1, 100000]\n", a.c_str());
           return 2;
         }
-        (a == "--seeds" ? opt.seeds : opt.long_frames) = static_cast<int>(n);
+        (a == "--seeds" ? opt.seeds : a == "--real-seeds" ? opt.real_seeds : opt.long_frames) = static_cast<int>(n);
       }
     } else {
       std::fprintf(stderr, "objslam bench: unknown option '%s'\n", a.c_str());

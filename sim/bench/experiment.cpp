@@ -93,7 +93,7 @@ LatencyStats latency_stats(const RunResult& r, bool all_stages) {
 
 bool plot_run_top_down(const std::string& png, const std::string& title, const std::string& dataset,
                        const std::string& run_dir, const std::vector<TrajectoryRow>& trajectory,
-                       const Pose* alignment, Diagnostics& diag) {
+                       const Pose* alignment, Diagnostics& diag, const TopDownStyle& style) {
   std::vector<GtObject> gt;
   std::vector<EstObject> est;
   Diagnostics quiet;  // a dataset without objects.csv / groundtruth.txt is drawn without them
@@ -102,8 +102,11 @@ bool plot_run_top_down(const std::string& png, const std::string& title, const s
   if (alignment) {
     for (auto& o : est) o = transformed(o, *alignment);
   }
-  TopDownMap m = make_top_down(gt, est);
+  TopDownMap m = make_top_down(gt, est, style.label_ids);
   m.title = title;
+  m.width = style.width;
+  m.height = style.height;
+  m.label_scale = style.label_scale;
   std::vector<TimedPose> gtt;
   if (read_tum_trajectory(dataset + "/groundtruth.txt", gtt, quiet)) {
     PlotPolyline g;
@@ -115,6 +118,29 @@ bool plot_run_top_down(const std::string& png, const std::string& title, const s
   traj.name = "estimated trajectory";
   for (const auto& row : trajectory) traj.xyz.push_back(alignment ? *alignment * row.T_w_c.t : row.T_w_c.t);
   m.trajectories.push_back(traj);
+  if (style.view_around_trajectory_m > 0) {
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const auto& t : m.trajectories)
+      for (const auto& p : t.xyz) {
+        if (!p.allFinite()) continue;
+        x0 = std::min(x0, p.x()), x1 = std::max(x1, p.x()), y0 = std::min(y0, p.y()), y1 = std::max(y1, p.y());
+      }
+    if (x1 >= x0) {
+      m.fixed_view = true;
+      m.view_x0 = x0 - style.view_around_trajectory_m, m.view_x1 = x1 + style.view_around_trajectory_m;
+      m.view_y0 = y0 - style.view_around_trajectory_m, m.view_y1 = y1 + style.view_around_trajectory_m;
+    }
+  }
+  if (m.fixed_view) {
+    std::size_t outside = 0;
+    for (const auto& e : m.ellipsoids) {
+      const Vec3& c = e.T.t;
+      outside += !(c.x() >= m.view_x0 && c.x() <= m.view_x1 && c.y() >= m.view_y0 && c.y() <= m.view_y1);
+    }
+    if (outside > 0)
+      m.title += " (" + std::to_string(outside) + " centred > " + fmt(style.view_around_trajectory_m, 1) +
+                 " m outside the camera path's extent not drawn)";
+  }
   std::string err;
   if (!write_top_down_png(png, m, &err)) {
     diag.error(png, 0, err);

@@ -7,11 +7,12 @@
 // Layout of OUT:
 //   report.md, table1.csv ... table4.csv, table3_runs.csv, runtime.csv,
 //   latency.csv, latency_long.csv, priors_eval.csv, priors_eval_categories.csv,
-//   real.csv, *.png
+//   real.csv, real_fr2.csv, real_fr2_classes.csv, *.png
 //   data/<scene>-s<seed>-f<frames>[-noimg]/   generated datasets (cached: a
 //                                             second bench reuses them)
 //   runs/<group>/<scene>-s<seed>/<config>/    run outputs + eval.json
 //   real/<sequence>/                          imported real datasets, real/runs/
+//   real/fr2_desk-odom-gt/, real/fr2_desk-drift-s<k>/  fr2_desk with an odometry.txt
 #include <sys/utsname.h>
 #include <unistd.h>
 
@@ -31,6 +32,7 @@
 #include <vector>
 
 #include "objslam/core/frontend/priors.hpp"
+#include "objslam/sim/csv.hpp"
 #include "objslam/sim/detections.hpp"
 #include "objslam/sim/experiment.hpp"
 #include "objslam/sim/image_io.hpp"
@@ -260,6 +262,34 @@ struct RealRun {
   std::size_t ate_pairs = 0;
 };
 
+/// One fr2_desk run of the real-data odometry study (real_fr2.csv).
+struct Fr2Run {
+  PriorMode priors = PriorMode::kFull;
+  std::string odometry;  ///< "gt" (--odometry gt), "file-gt" (groundtruth.txt as odometry.txt), "drift"
+  std::uint64_t seed = 0;  ///< drift seed (0: none)
+  std::string dataset;
+  bool ran = false, ok = false;
+  Experiment e;
+  double odom_ate = kNaN, ate = kNaN;  ///< of the odometry given, of the output trajectory (m)
+  std::size_t odom_pairs = 0, ate_pairs = 0;
+  long long merges = -1;               ///< summary.json counters.landmarks_merged (-1: not found)
+  double within_4m = kNaN;             ///< share of landmarks within 4 m of the nearest camera position
+  std::map<std::string, int> per_class;
+  std::string key() const {
+    return odometry + (seed ? "-s" + std::to_string(seed) : std::string()) + "-" + prior_name(priors);
+  }
+};
+
+/// Odometry ATE below this (0.1 mm) is "exact": no output/odometry ratio.
+constexpr double kExactOdometryAte = 1e-4;
+/// The paper's Table II count of ground-truth objects in fr2.
+constexpr int kPaperFr2Objects = 29;
+/// Output ATE / odometry ATE; NaN when the odometry is exact or either is missing.
+double fr2_ratio(const Fr2Run& r) {
+  if (!std::isfinite(r.ate) || !std::isfinite(r.odom_ate) || r.odom_ate < kExactOdometryAte) return kNaN;
+  return r.ate / r.odom_ate;
+}
+
 class Bench {
  public:
   Bench(const PaperBenchOptions& opt, Diagnostics& diag, PaperBenchResult* res)
@@ -352,6 +382,7 @@ class Bench {
   void real_data();
   void plots();
   std::string report() const;
+  std::string fr2_report() const;
 
   const PaperBenchOptions& opt_;
   Diagnostics& diag_;
@@ -370,6 +401,9 @@ class Bench {
   std::vector<std::pair<std::string, PriorsEval>> priors_;
   std::vector<RealRun> real_;
   std::string real_skipped_;
+  void fr2_desk(const std::string& src);
+  std::vector<Fr2Run> fr2_;
+  std::vector<std::uint64_t> fr2_seeds_;
   std::map<std::string, double> section_s_;
   double gen_s_ = 0;  ///< time spent generating (or checking cached) datasets
 };
@@ -603,6 +637,10 @@ void Bench::real_data() {
     log("real data skipped: %s", real_skipped_.c_str());
     write("real.csv", "sequence,odometry,frames,keyframes,landmarks,obs_per_landmark,ate_rmse_m,ate_pairs,"
                       "ms_per_frame_mean,ms_per_frame_p99,fps,run_dir\n");
+    write("real_fr2.csv", "sequence,priors,odometry,seed,frames,keyframes,landmarks,paper_objects,merges,"
+                          "within_4m_share,odometry_ate_m,odometry_ate_pairs,ate_rmse_m,ate_pairs,ate_ratio,"
+                          "ms_per_frame_mean,dataset,run_dir\n");
+    write("real_fr2_classes.csv", "priors,odometry,seed,label,landmarks,run_dir\n");
     return;
   }
   auto link = [&](const std::string& src, const std::string& dst) {
@@ -676,43 +714,10 @@ void Bench::real_data() {
     real_.push_back(std::move(rr));
   }
 
-  // (b) fr2_desk: OA-SLAM's YOLOv5 detections, no images: monocular.
-  const std::string desk_src = root + "/data/tum_fr2_desk";
-  if (fs::is_directory(desk_src, ec)) {
-    const std::string ds = out_ + "/real/fr2_desk";
-    fs::create_directories(ds, ec);
-    ImportOptions io;
-    io.image_width = 640;
-    io.image_height = 480;
-    std::vector<DetectionRow> rows;
-    std::string err;
-    const bool imported = import_oaslam(desk_src + "/detections_yolov5_oaslam.json", io, rows, diag_) &&
-                          write_detections_csv(ds + "/detections.csv", rows, &err);
-    link(desk_src + "/groundtruth.txt", ds + "/groundtruth.txt");
-    RealRun rr;
-    rr.sequence = "fr2_desk";
-    rr.odometry = "gt";
-    rr.note = "monocular, --gravity 0,0,1";
-    rr.e.name = "fr2_desk --odometry gt";
-    rr.e.run.odometry = "gt";
-    rr.e.run.camera = "fr2";
-    rr.e.run.depth = false;
-    rr.e.run.gravity_given = true;
-    rr.e.run.gravity_up = Vec3(0, 0, 1);
-    if (!imported) {
-      fail("import fr2_desk " + err);
-    } else {
-      rr.ran = true;
-      rr.ok = run_one(ds, "real/runs/fr2_desk-gt", &rr.e, nullptr, false);
-      finish(rr, ds);
-    }
-    real_.push_back(std::move(rr));
-  } else {
-    RealRun rr;
-    rr.sequence = "fr2_desk";
-    rr.note = "skipped: " + desk_src + " absent";
-    real_.push_back(std::move(rr));
-  }
+  // (b) fr2_desk: OA-SLAM's YOLOv5 detections, no images: monocular; the
+  // odometry study (Bench::fr2_desk) adds its runs to fr2_ and the
+  // ground-truth-odometry, priors-full one to real_.
+  fr2_desk(root + "/data/tum_fr2_desk");
 
   CsvTable rt{{"sequence", "odometry", "frames", "keyframes", "landmarks", "obs_per_landmark", "ate_rmse_m",
                "ate_pairs", "ms_per_frame_mean", "ms_per_frame_p99", "fps", "run_dir"},
@@ -726,6 +731,203 @@ void Bench::real_data() {
   }
   write("real.csv", rt.text());
   section_s_["real"] = seconds_since(t);
+}
+
+// --- fr2_desk: real boxes, landmarks and odometry ------------------------------
+// Runs with priors full and none, each with (a) --odometry gt, (b) the ground
+// truth given as odometry.txt (--odometry file), (c) drifting odometry from
+// `synth drift` (scale 0.02, yaw 0.02 rad/m, seeds 1..5; --quick: seed 1).
+// Datasets: real/fr2_desk (detections.csv, groundtruth.txt), real/fr2_desk-odom-gt
+// and real/fr2_desk-drift-s<k> (links to those two plus their odometry.txt).
+void Bench::fr2_desk(const std::string& src) {
+  std::error_code ec;
+  if (!fs::is_directory(src, ec)) {
+    RealRun rr;
+    rr.sequence = "fr2_desk";
+    rr.note = "skipped: " + src + " absent";
+    real_.push_back(std::move(rr));
+    return;
+  }
+  auto link = [&](const std::string& target_path, const std::string& dst) {
+    std::error_code e2;
+    if (fs::exists(fs::symlink_status(dst, e2)) || !fs::exists(target_path, e2)) return;
+    const fs::path target = fs::absolute(target_path, e2);
+    fs::create_symlink(target, dst, e2);
+    if (e2) diag_.warning(dst, 0, "cannot link to " + target.string() + ": " + e2.message());
+  };
+  const std::string ds = out_ + "/real/fr2_desk";
+  fs::create_directories(ds, ec);
+  ImportOptions io;
+  io.image_width = 640;
+  io.image_height = 480;
+  std::vector<DetectionRow> rows;
+  std::string err;
+  const bool imported = import_oaslam(src + "/detections_yolov5_oaslam.json", io, rows, diag_) &&
+                        write_detections_csv(ds + "/detections.csv", rows, &err);
+  link(src + "/groundtruth.txt", ds + "/groundtruth.txt");
+  if (!imported) {
+    fail("import fr2_desk " + err);
+    RealRun rr;
+    rr.sequence = "fr2_desk";
+    rr.odometry = "gt";
+    rr.ran = true;
+    real_.push_back(std::move(rr));
+    return;
+  }
+  std::vector<TimedPose> gt;
+  {
+    Diagnostics gd;
+    if (!read_tum_trajectory(ds + "/groundtruth.txt", gt, gd) || gt.empty()) {
+      gd.print();
+      fail("read fr2_desk groundtruth.txt");
+      return;
+    }
+  }
+  // Datasets with an odometry.txt: the detections and ground truth linked.
+  auto odom_dataset = [&](const std::string& name) {
+    const std::string d = out_ + "/real/" + name;
+    fs::create_directories(d, ec);
+    link(ds + "/detections.csv", d + "/detections.csv");
+    link(src + "/groundtruth.txt", d + "/groundtruth.txt");
+    return d;
+  };
+  const std::string ds_file = odom_dataset("fr2_desk-odom-gt");
+  {
+    std::error_code e2;
+    fs::copy_file(src + "/groundtruth.txt", ds_file + "/odometry.txt", fs::copy_options::overwrite_existing, e2);
+    if (e2) fail("copy fr2_desk groundtruth.txt as odometry.txt: " + e2.message());
+  }
+  fr2_seeds_.clear();
+  const int nseeds = opt_.real_seeds > 0 ? opt_.real_seeds : (opt_.quick ? 1 : 5);
+  for (int k = 1; k <= nseeds; ++k) fr2_seeds_.push_back(static_cast<std::uint64_t>(k));
+  std::map<std::uint64_t, std::string> ds_drift;
+  for (const std::uint64_t seed : fr2_seeds_) {
+    const std::string d = odom_dataset("fr2_desk-drift-s" + std::to_string(seed));
+    synth::DriftOptions dopt;  // scale 0.02, yaw 0.02 rad/m, 0.5 mm / 0.5 mrad per step
+    dopt.scale = 0.02;
+    dopt.yaw_per_m = 0.02;
+    dopt.seed = seed;
+    Diagnostics dd;  // the reader's warnings (fr2_desk repeats a timestamp) are the loader's too: shown once
+    if (synth::drift_file(src + "/groundtruth.txt", d + "/odometry.txt", dopt, &dd)) {
+      ds_drift[seed] = d;
+    } else {
+      for (const auto& x : dd.items()) diag_.error(x.file, x.line, x.message);
+      fail("synth drift seed " + std::to_string(seed) + " for fr2_desk");
+    }
+  }
+
+  auto configure = [&](Fr2Run& r) {
+    r.e.run.odometry = r.odometry == "gt" ? "gt" : "file";
+    r.e.run.priors = r.priors;
+    r.e.run.camera = "fr2";
+    r.e.run.depth = false;
+    r.e.run.gravity_given = true;
+    r.e.run.gravity_up = Vec3(0, 0, 1);
+    r.e.run.max_frames = opt_.real_max_frames;
+    r.e.name = "fr2_desk --odometry " + r.e.run.odometry + (r.odometry == "file-gt" ? " (ground truth)" : "") +
+               (r.seed ? " (drift seed " + std::to_string(r.seed) + ")" : "") + " --priors " + prior_name(r.priors);
+  };
+  auto measure = [&](Fr2Run& r) {
+    const RunResult& res = r.e.result;
+    const std::vector<TimedPose> est = to_timed(res.trajectory);
+    const AteStats a = ate(est, gt);
+    if (a.valid) r.ate = a.rmse, r.ate_pairs = a.pairs;
+    // The odometry's own ATE at the run's frames (the rows the loader matched).
+    std::vector<TimedPose> odo;
+    if (r.odometry == "gt") {
+      odo = gt;
+    } else {
+      Diagnostics od;
+      read_tum_trajectory(r.dataset + "/odometry.txt", odo, od);
+    }
+    std::vector<std::int64_t> te, to;
+    for (const auto& p : est) te.push_back(p.t_ns);
+    for (const auto& p : odo) to.push_back(p.t_ns);
+    std::vector<TimedPose> odo_at_frames;
+    for (const auto& [i, j] : associate(te, to)) odo_at_frames.push_back(odo[j]);
+    const AteStats ao = ate(odo_at_frames, gt);
+    if (ao.valid) r.odom_ate = ao.rmse, r.odom_pairs = ao.pairs;
+    // Merges: summary.json counters.landmarks_merged.
+    JsonValue doc;
+    std::string jerr, text;
+    Diagnostics jd;
+    if (read_text_file(r.e.run_dir + "/summary.json", text, jd) && parse_json(text, doc, jerr)) {
+      const JsonValue* c = doc.get("counters");
+      const JsonValue* m = c ? c->get("landmarks_merged") : nullptr;
+      if (m && m->type == JsonValue::Type::kNumber) r.merges = static_cast<long long>(m->number);
+    }
+    if (r.merges < 0) diag_.warning(r.e.run_dir + "/summary.json", 0, "no counters.landmarks_merged");
+    // Landmarks near the camera path, per-class counts (confirmed landmarks = map.csv rows).
+    std::size_t near = 0;
+    for (const auto& m : res.map) {
+      ++r.per_class[m.label];
+      double best = std::numeric_limits<double>::infinity();
+      for (const auto& p : res.trajectory) best = std::min(best, (p.T_w_c.t - m.c).norm());
+      if (best <= 4.0) ++near;
+    }
+    if (!res.map.empty()) r.within_4m = static_cast<double>(near) / static_cast<double>(res.map.size());
+  };
+
+  for (PriorMode pm : {PriorMode::kFull, PriorMode::kNone}) {
+    std::vector<Fr2Run> runs;
+    Fr2Run a;
+    a.priors = pm;
+    a.odometry = "gt";
+    a.dataset = ds;
+    runs.push_back(a);
+    Fr2Run b = a;
+    b.odometry = "file-gt";
+    b.dataset = ds_file;
+    runs.push_back(b);
+    for (const auto& [seed, d] : ds_drift) {
+      Fr2Run c = a;
+      c.odometry = "drift";
+      c.seed = seed;
+      c.dataset = d;
+      runs.push_back(c);
+    }
+    for (auto& r : runs) {
+      configure(r);
+      r.ran = true;
+      r.ok = run_one(r.dataset, "real/runs/fr2_desk-" + r.key(), &r.e, nullptr, false);
+      if (r.ok) measure(r);
+      fr2_.push_back(std::move(r));
+    }
+  }
+  // The overview table (real.csv) keeps one fr2_desk row: ground truth, priors full.
+  for (const auto& r : fr2_) {
+    if (r.odometry != "gt" || r.priors != PriorMode::kFull) continue;
+    RealRun rr;
+    rr.sequence = "fr2_desk";
+    rr.odometry = "gt";
+    rr.note = "monocular, --gravity 0,0,1";
+    rr.ran = r.ran;
+    rr.ok = r.ok;
+    rr.e = r.e;
+    rr.ate = r.ate;
+    rr.ate_pairs = r.ate_pairs;
+    real_.push_back(std::move(rr));
+  }
+
+  CsvTable t{{"sequence", "priors", "odometry", "seed", "frames", "keyframes", "landmarks", "paper_objects", "merges",
+              "within_4m_share", "odometry_ate_m", "odometry_ate_pairs", "ate_rmse_m", "ate_pairs", "ate_ratio",
+              "ms_per_frame_mean", "dataset", "run_dir"},
+             {}};
+  CsvTable c{{"priors", "odometry", "seed", "label", "landmarks", "run_dir"}, {}};
+  for (const auto& r : fr2_) {
+    if (!r.ok) continue;
+    const LatencyStats ls = latency_stats(r.e.result, true);
+    t.rows.push_back({"fr2_desk", prior_name(r.priors), r.odometry, r.seed ? std::to_string(r.seed) : "",
+                      num(r.e.result.frames), num(r.e.result.keyframes), num(r.e.result.map.size()),
+                      std::to_string(kPaperFr2Objects), r.merges >= 0 ? std::to_string(r.merges) : "",
+                      num(r.within_4m), num(r.odom_ate), num(r.odom_pairs), num(r.ate), num(r.ate_pairs),
+                      num(fr2_ratio(r)), num(ls.mean_ms), rel(r.dataset), rel(r.e)});
+    for (const auto& [label, n] : r.per_class)
+      c.rows.push_back({prior_name(r.priors), r.odometry, r.seed ? std::to_string(r.seed) : "", label,
+                        std::to_string(n), rel(r.e)});
+  }
+  write("real_fr2.csv", t.text());
+  write("real_fr2_classes.csv", c.text());
 }
 
 // --- Plots ----------------------------------------------------------------------
@@ -772,8 +974,24 @@ void Bench::plots() {
                           (sr.solve == SolveMode::kOnline ? "online" : "batch") + "_" + prior_name(sr.priors) + ".png";
     png(f, plot_top_down(out_ + "/" + f, sr.dataset, sr.e, diag_));
   }
+  for (const auto& r : fr2_) {
+    // The ground-truth-odometry runs, landmarks labelled with their class.
+    if (!r.ok || r.odometry != "gt") continue;
+    Diagnostics quiet;  // no objects.csv for real data
+    TopDownStyle style;
+    style.width = 1600;
+    style.height = 1200;
+    style.label_ids = false;
+    style.label_scale = 0.45;
+    style.view_around_trajectory_m = 1.0;
+    const std::string f = std::string("topdown_real_fr2_desk_gt_") + prior_name(r.priors) + ".png";
+    png(f, plot_run_top_down(out_ + "/" + f,
+                             "fr2_desk, real YOLOv5 boxes, --odometry gt --priors " + std::string(prior_name(r.priors)) +
+                                 ": " + std::to_string(r.e.result.map.size()) + " landmarks",
+                             r.dataset, r.e.run_dir, r.e.result.trajectory, nullptr, quiet, style));
+  }
   for (const auto& rr : real_) {
-    if (!rr.ok) continue;
+    if (!rr.ok || rr.sequence == "fr2_desk") continue;  // fr2_desk: drawn above
     Diagnostics quiet;  // no objects.csv for real data
     const std::string f = "topdown_real_" + rr.sequence + "_" + rr.odometry + ".png";
     png(f, plot_top_down(out_ + "/" + f, out_ + "/real/" + rr.sequence, rr.e, quiet));
@@ -988,8 +1206,8 @@ std::string Bench::report() const {
           "fr3_cabinet: EllipsoidSLAM's boxes (imported with `import_ellipsoid`), 58 real RGB-D frames, camera "
           "fr3; gravity `--gravity 0,0,1` only in the ground-truth-odometry run (the VO run's world is the first "
           "camera, so its up direction comes from the floor). fr2_desk: OA-SLAM's YOLOv5 detections "
-          "(`import_oaslam`), 2965 frames without images, camera fr2, monocular initialisation, `--odometry gt "
-          "--gravity 0,0,1`.\n\n";
+          "(`import_oaslam`), 2965 frames without images, camera fr2, monocular initialisation, `--gravity 0,0,1`; "
+          "this table holds its `--odometry gt --priors full` run, the next section all of them.\n\n";
     md += "| sequence | odometry | note | frames | keyframes | landmarks | obs / landmark | ATE (m) | ms / frame "
           "(mean) | ms / frame (p99) | fps |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (const auto& rr : real_) {
@@ -1005,6 +1223,7 @@ std::string Bench::report() const {
             fmt(ls.p99_ms) + " | " + fmt(ls.fps, 1) + " |\n";
     }
     md += "\nCSV: `real.csv`.\n\n";
+    md += fr2_report();
   }
 
   // Files
@@ -1013,6 +1232,95 @@ std::string Bench::report() const {
         "`iou_error_<scene>.png` (1 - 3D IoU over time since each object's first snapshot, mean +- std over the "
         "matched objects, with and without priors), `latency_tum.png`, `latency_long.png`. Runs: `runs/`, "
         "datasets: `data/` (generated, reused by a later bench with the same settings).\n";
+  return md;
+}
+
+std::string Bench::fr2_report() const {
+  std::string md = "### fr2_desk: landmarks and odometry (real YOLOv5 boxes, monocular)\n\n";
+  if (fr2_.empty()) return md + "Not run (see above).\n\n";
+  std::string seeds;
+  for (const auto s : fr2_seeds_) seeds += (seeds.empty() ? "" : ",") + std::to_string(s);
+  md += "Camera fr2, `--depth off --gravity 0,0,1`, priors full and none, with three odometry inputs: *gt* "
+        "(`--odometry gt`), *file-gt* (the ground truth copied to `odometry.txt`, `--odometry file`: must match *gt*) "
+        "and *drift* (`objslam synth drift --scale 0.02 --yaw-per-m 0.02 --seed N`, 0.5 mm / 0.5 mrad noise per "
+        "step, seeds " + seeds + ", `--odometry file`). *Landmarks*: confirmed landmarks (map.csv rows) against the "
+        "paper's " + std::to_string(kPaperFr2Objects) + " ground-truth objects in fr2 (its Table II; the objects "
+        "themselves are not public, so no TP/FP). *Merges*: summary.json `counters.landmarks_merged`. *Within 4 m*: "
+        "share of landmarks whose centre is at most 4 m from the nearest camera position of the run's trajectory "
+        "(landmarks far from every view are typically monocular depth failures). *Odometry ATE*: the odometry given "
+        "to the run, at the run's frames; *ATE*: the run's `trajectory.txt`; both vs `groundtruth.txt`, Horn-aligned "
+        "(rigid, no scale); *ratio* = ATE / odometry ATE (n/a for exact odometry).\n\n";
+  md += "| priors | odometry | seed | frames | landmarks (paper 29) | merges | within 4 m | odometry ATE (m) | ATE (m) "
+        "| ratio |\n|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& r : fr2_) {
+    const std::string seed = r.seed ? std::to_string(r.seed) : "-";
+    if (!r.ok) {
+      md += std::string("| ") + prior_name(r.priors) + " | " + r.odometry + " | " + seed + " | failed | | | | | | |\n";
+      continue;
+    }
+    md += std::string("| ") + prior_name(r.priors) + " | " + r.odometry + " | " + seed + " | " +
+          std::to_string(r.e.result.frames) + " | " + std::to_string(r.e.result.map.size()) + " | " +
+          (r.merges >= 0 ? std::to_string(r.merges) : std::string("n/a")) + " | " +
+          (std::isfinite(r.within_4m) ? fmt(100 * r.within_4m, 1) + "%" : std::string("n/a")) + " | " +
+          ms_or_na(std::isfinite(r.odom_ate), r.odom_ate, 4) + " | " + ms_or_na(std::isfinite(r.ate), r.ate, 4) +
+          " | " + ms_or_na(std::isfinite(fr2_ratio(r)), fr2_ratio(r), 2) + " |\n";
+  }
+  // Drift: mean +- std over seeds.
+  md += "\nDrifting odometry over seeds " + seeds + " (mean +- sample std; *better* = seeds whose output ATE is below "
+        "the odometry's):\n\n| priors | seeds | landmarks | odometry ATE (m) | ATE (m) | ratio | better |\n"
+        "|---|---|---|---|---|---|---|\n";
+  for (PriorMode pm : {PriorMode::kFull, PriorMode::kNone}) {
+    std::vector<double> lm, oa, a, ra;
+    std::size_t better = 0;
+    for (const auto& r : fr2_) {
+      if (!r.ok || r.priors != pm || r.odometry != "drift") continue;
+      lm.push_back(static_cast<double>(r.e.result.map.size()));
+      if (std::isfinite(r.odom_ate)) oa.push_back(r.odom_ate);
+      if (std::isfinite(r.ate)) a.push_back(r.ate);
+      if (std::isfinite(fr2_ratio(r))) {
+        ra.push_back(fr2_ratio(r));
+        if (fr2_ratio(r) < 1) ++better;
+      }
+    }
+    md += std::string("| ") + prior_name(pm) + " | " + std::to_string(lm.size()) + " | " + fmt(mean_of(lm), 1) +
+          " +- " + fmt(std_of(lm), 1) + " | " + fmt(mean_of(oa), 4) + " +- " + fmt(std_of(oa), 4) + " | " +
+          fmt(mean_of(a), 4) + " +- " + fmt(std_of(a), 4) + " | " + fmt(mean_of(ra), 2) + " +- " + fmt(std_of(ra), 2) +
+          " | " + std::to_string(better) + " / " + std::to_string(ra.size()) + " |\n";
+  }
+  // Per-class counts: the gt runs and the first drift seed.
+  std::vector<const Fr2Run*> cols;
+  for (const auto& r : fr2_)
+    if (r.ok && (r.odometry == "gt" || (r.odometry == "drift" && !fr2_seeds_.empty() && r.seed == fr2_seeds_[0])))
+      cols.push_back(&r);
+  std::map<std::string, int> labels;
+  for (const auto* r : cols)
+    for (const auto& [l, n] : r->per_class) labels[l] += n;
+  md += "\nLandmarks per class (confirmed; `real_fr2_classes.csv` has every run):\n\n| class |";
+  std::string sep = "|---|";
+  for (const auto* r : cols) {
+    md += std::string(" ") + r->odometry + (r->seed ? " s" + std::to_string(r->seed) : std::string()) + ", " +
+          prior_name(r->priors) + " |";
+    sep += "---|";
+  }
+  md += "\n" + sep + "\n";
+  for (const auto& [l, total] : labels) {
+    md += "| " + l + " |";
+    for (const auto* r : cols) {
+      const auto it = r->per_class.find(l);
+      md += " " + std::to_string(it == r->per_class.end() ? 0 : it->second) + " |";
+    }
+    md += "\n";
+  }
+  md += "| **total** |";
+  for (const auto* r : cols) md += " " + std::to_string(r->e.result.map.size()) + " |";
+  md += "\n\n";
+  for (const auto& r : fr2_)
+    if (r.ok && r.odometry == "gt")
+      md += std::string("![fr2_desk --odometry gt --priors ") + prior_name(r.priors) + "](topdown_real_fr2_desk_gt_" +
+            prior_name(r.priors) + ".png)\n\n";
+  md += "CSV: `real_fr2.csv` (one row per run), `real_fr2_classes.csv`; plots `topdown_real_fr2_desk_gt_full.png`, "
+        "`topdown_real_fr2_desk_gt_none.png` (top-down map, landmark ellipses labelled with their class, ground-truth "
+        "trajectory); datasets `real/fr2_desk*/`, runs `real/runs/fr2_desk-*`.\n\n";
   return md;
 }
 
@@ -1028,14 +1336,16 @@ bool Bench::run() {
   long_frames_ = opt_.long_frames > 0 ? opt_.long_frames : (opt_.quick ? 600 : 2400);
   sparse_frames_ = scaled(default_frames(opt_.sparse_scene), 20);
 
-  log("Tables I, II, IV (scale %.3g)", scale_);
-  tum_tables();
-  log("Table III (%d seeds, %d frames)", seeds_, sparse_frames_);
-  sparse_table();
-  log("long latency run (%d frames)", long_frames_);
-  long_run();
-  log("priors evaluation");
-  priors_eval();
+  if (!opt_.only_real) {
+    log("Tables I, II, IV (scale %.3g)", scale_);
+    tum_tables();
+    log("Table III (%d seeds, %d frames)", seeds_, sparse_frames_);
+    sparse_table();
+    log("long latency run (%d frames)", long_frames_);
+    long_run();
+    log("priors evaluation");
+    priors_eval();
+  }
   log("real data");
   real_data();
 

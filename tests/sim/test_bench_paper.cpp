@@ -19,6 +19,8 @@
 #include "objslam/sim/importers.hpp"
 #include "objslam/sim/llm_eval.hpp"
 #include "objslam/sim/objects.hpp"
+#include "objslam/sim/synth.hpp"
+#include "objslam/sim/tum.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;
@@ -300,5 +302,133 @@ TEST_CASE("bench paper: minimal configuration writes a report whose numbers come
 
   // Real data skipped: header only.
   REQUIRE(read_csv(out + "/real.csv").empty());
+  REQUIRE(fs::is_regular_file(out + "/real_fr2.csv"));
+  REQUIRE(read_csv(out + "/real_fr2.csv").empty());
+  REQUIRE(read_csv(out + "/real_fr2_classes.csv").empty());
+  REQUIRE(report.find("### fr2_desk") == std::string::npos);
+  fs::remove_all(out);
+}
+
+TEST_CASE("bench paper: fr2_desk odometry study reports what its runs wrote", "[bench][real]") {
+  OBJSLAM_REQUIRE_SHARED();
+  const std::string out =
+      (fs::temp_directory_path() / ("objslam_test_bench_real_" + std::to_string(::getpid()))).string();
+  fs::remove_all(out);
+  PaperBenchOptions opt;
+  opt.out = out;
+  opt.only_real = true;
+  opt.real_seeds = 2;
+  opt.real_max_frames = 700;
+  opt.shared_dir = objslam::test::shared_dir();
+  Diagnostics diag;
+  PaperBenchResult res;
+  const bool ok = run_paper_bench(opt, diag, &res);
+  INFO([&] {
+    std::string s;
+    for (const auto& d : diag.items()) s += d.str() + "\n";
+    return s;
+  }());
+  REQUIRE(ok);
+  // fr3_cabinet gt (no VO given) + 2 priors x (gt, file-gt, drift seeds 1 and 2).
+  REQUIRE(res.runs == 1 + 2 * 4);
+
+  std::vector<TimedPose> gt;
+  Diagnostics d0;
+  REQUIRE(read_tum_trajectory(opt.shared_dir + "/data/tum_fr2_desk/groundtruth.txt", gt, d0));
+  const auto rows = read_csv(out + "/real_fr2.csv");
+  REQUIRE(rows.size() == 8);
+  const auto classes = read_csv(out + "/real_fr2_classes.csv");
+  std::map<std::string, std::map<std::string, std::string>> by_key;
+  for (const auto& row : rows) {
+    const std::string key = row.at("odometry") + row.at("seed") + "-" + row.at("priors");
+    INFO(key);
+    by_key[key] = row;
+    const std::string run_dir = out + "/" + row.at("run_dir");
+    const std::string ds = out + "/" + row.at("dataset");
+    REQUIRE(number(row, "paper_objects") == 29);
+    REQUIRE(number(row, "frames") == 700);
+    // Landmarks = map.csv rows, per-class counts add up to them.
+    std::vector<EstObject> map;
+    Diagnostics d1;
+    REQUIRE(read_map_csv(run_dir + "/map.csv", map, d1));
+    REQUIRE(number(row, "landmarks") == static_cast<double>(map.size()));
+    REQUIRE(!map.empty());
+    std::map<std::string, int> per_class;
+    for (const auto& m : map) ++per_class[m.label];
+    std::map<std::string, int> listed;
+    for (const auto& c : classes)
+      if (c.at("run_dir") == row.at("run_dir")) listed[c.at("label")] = static_cast<int>(number(c, "landmarks"));
+    REQUIRE(listed == per_class);
+    // Merges from summary.json.
+    JsonValue doc;
+    std::string err;
+    REQUIRE(parse_json(slurp(run_dir + "/summary.json"), doc, err));
+    const JsonValue* counters = doc.get("counters");
+    REQUIRE(counters != nullptr);
+    REQUIRE(number(row, "merges") == json_number(*counters, "landmarks_merged"));
+    // ATE of trajectory.txt; the odometry's at the same frames; the ratio.
+    std::vector<TimedPose> traj, odo;
+    REQUIRE(read_tum_trajectory(run_dir + "/trajectory.txt", traj, d1));
+    const AteStats a = ate(traj, gt);
+    REQUIRE(a.valid);
+    REQUIRE(number(row, "ate_rmse_m") == Approx(a.rmse).margin(1e-5));
+    if (row.at("odometry") == "gt") {
+      odo = gt;
+    } else {
+      REQUIRE(read_tum_trajectory(ds + "/odometry.txt", odo, d1));
+    }
+    std::vector<std::int64_t> te, to;
+    for (const auto& p : traj) te.push_back(p.t_ns);
+    for (const auto& p : odo) to.push_back(p.t_ns);
+    std::vector<TimedPose> at_frames;
+    for (const auto& [i, j] : associate(te, to)) at_frames.push_back(odo[j]);
+    const AteStats ao = ate(at_frames, gt);
+    REQUIRE(ao.valid);
+    REQUIRE(number(row, "odometry_ate_m") == Approx(ao.rmse).margin(1e-6));
+    if (row.at("odometry") == "drift") {
+      REQUIRE(ao.rmse > 0.005);  // the drift shows
+      REQUIRE(number(row, "ate_ratio") == Approx(a.rmse / ao.rmse).epsilon(1e-3));
+    } else {
+      REQUIRE(ao.rmse < 1e-4);
+      REQUIRE(row.at("ate_ratio").empty());  // n/a for exact odometry
+    }
+    // Share of landmarks within 4 m of the nearest camera position.
+    std::size_t near = 0;
+    for (const auto& m : map) {
+      double best = 1e300;
+      for (const auto& p : traj) best = std::min(best, (p.pose.t - m.c).norm());
+      near += best <= 4.0;
+    }
+    REQUIRE(number(row, "within_4m_share") == Approx(static_cast<double>(near) / map.size()).margin(1e-3));
+  }
+  for (const char* k : {"gt-full", "gt-none", "file-gt-full", "file-gt-none", "drift1-full", "drift2-full",
+                        "drift1-none", "drift2-none"})
+    REQUIRE(by_key.count(k) == 1);
+  // The drift datasets' odometry.txt is `synth drift`'s output for that seed.
+  for (int seed : {1, 2}) {
+    synth::DriftOptions o;
+    o.seed = static_cast<std::uint64_t>(seed);
+    const std::string again = out + "/again.txt";
+    Diagnostics d2;
+    REQUIRE(synth::drift_file(opt.shared_dir + "/data/tum_fr2_desk/groundtruth.txt", again, o, &d2));
+    REQUIRE(slurp(again) == slurp(out + "/real/fr2_desk-drift-s" + std::to_string(seed) + "/odometry.txt"));
+  }
+  REQUIRE(slurp(out + "/real/fr2_desk-odom-gt/odometry.txt") ==
+          slurp(opt.shared_dir + "/data/tum_fr2_desk/groundtruth.txt"));
+  const std::string report = slurp(out + "/report.md");
+  REQUIRE(report.find("### fr2_desk: landmarks and odometry") != std::string::npos);
+  REQUIRE(report.find("topdown_real_fr2_desk_gt_full.png") != std::string::npos);
+  for (const char* f : {"topdown_real_fr2_desk_gt_full.png", "topdown_real_fr2_desk_gt_none.png", "real.csv"}) {
+    INFO(f);
+    REQUIRE(fs::file_size(out + "/" + f) > 0);
+  }
+  // real.csv keeps one fr2_desk row: the gt / full run.
+  std::size_t fr2_rows = 0;
+  for (const auto& row : read_csv(out + "/real.csv"))
+    if (row.at("sequence") == "fr2_desk") {
+      ++fr2_rows;
+      REQUIRE(row.at("run_dir") == by_key.at("gt-full").at("run_dir"));
+    }
+  REQUIRE(fr2_rows == 1);
   fs::remove_all(out);
 }

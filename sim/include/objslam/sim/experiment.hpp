@@ -39,12 +39,22 @@ double percentile(std::vector<double> v, double p);
 /// Plots of a run: top-down map (ground truth boxes, estimated ellipses, the
 /// estimated and ground-truth trajectories), per-frame latency over the sequence.
 bool plot_top_down(const std::string& png, const std::string& dataset, const Experiment& e, Diagnostics& diag);
+/// Look of plot_run_top_down: image size, ellipse labels "label#id" or the
+/// class name only, label font scale.
+struct TopDownStyle {
+  int width = 1000, height = 800;
+  bool label_ids = true;
+  double label_scale = 0.4;
+  /// > 0: the view is the trajectories' extent plus this margin (m); map
+  /// objects centred outside it are left out and counted in the title.
+  double view_around_trajectory_m = 0;
+};
 /// The same for any run folder: its map.csv and `trajectory`, ground-truth
 /// boxes and trajectory when the dataset has them (drawn only), everything
 /// estimated moved by `alignment` when given.
 bool plot_run_top_down(const std::string& png, const std::string& title, const std::string& dataset,
                        const std::string& run_dir, const std::vector<TrajectoryRow>& trajectory,
-                       const Pose* alignment, Diagnostics& diag);
+                       const Pose* alignment, Diagnostics& diag, const TopDownStyle& style = TopDownStyle{});
 bool plot_latency(const std::string& png, const std::vector<const Experiment*>& runs, Diagnostics& diag);
 
 /// Markdown table row helpers.
@@ -71,6 +81,12 @@ struct PaperBenchOptions {
   std::string sparse_scene = "3rscan-like";
   std::string long_scene = "fr3-like";
   int long_frames = 0;            ///< long latency run; 0: 2400 (quick: 600); frames_scale not applied
+  /// fr2_desk odometry study: drift seeds 1..real_seeds (0: 5, quick: 1);
+  /// real_max_frames > 0 cuts its runs (tests); only_real: skip Tables I-IV,
+  /// the long run and the priors evaluation (tests of the real-data part).
+  int real_seeds = 0;
+  int real_max_frames = 0;
+  bool only_real = false;
   std::FILE* log = nullptr;       ///< progress lines; nullptr: silent
 };
 
