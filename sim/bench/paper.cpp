@@ -31,6 +31,7 @@
 #include <string>
 #include <vector>
 
+#include "objslam/core/capacity.hpp"
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/sim/csv.hpp"
 #include "objslam/sim/detections.hpp"
@@ -637,7 +638,7 @@ void Bench::real_data() {
     log("real data skipped: %s", real_skipped_.c_str());
     write("real.csv", "sequence,odometry,frames,keyframes,landmarks,obs_per_landmark,ate_rmse_m,ate_pairs,"
                       "ms_per_frame_mean,ms_per_frame_p99,fps,run_dir\n");
-    write("real_fr2.csv", "sequence,priors,odometry,seed,frames,keyframes,landmarks,paper_objects,merges,"
+    write("real_fr2.csv", "sequence,priors,odometry,seed,frames,keyframes,landmarks,landmark_capacity,paper_objects,merges,"
                           "within_4m_share,odometry_ate_m,odometry_ate_pairs,ate_rmse_m,ate_pairs,ate_ratio,"
                           "ms_per_frame_mean,dataset,run_dir\n");
     write("real_fr2_classes.csv", "priors,odometry,seed,label,landmarks,run_dir\n");
@@ -909,7 +910,8 @@ void Bench::fr2_desk(const std::string& src) {
     real_.push_back(std::move(rr));
   }
 
-  CsvTable t{{"sequence", "priors", "odometry", "seed", "frames", "keyframes", "landmarks", "paper_objects", "merges",
+  CsvTable t{{"sequence", "priors", "odometry", "seed", "frames", "keyframes", "landmarks", "landmark_capacity",
+              "paper_objects", "merges",
               "within_4m_share", "odometry_ate_m", "odometry_ate_pairs", "ate_rmse_m", "ate_pairs", "ate_ratio",
               "ms_per_frame_mean", "dataset", "run_dir"},
              {}};
@@ -919,7 +921,7 @@ void Bench::fr2_desk(const std::string& src) {
     const LatencyStats ls = latency_stats(r.e.result, true);
     t.rows.push_back({"fr2_desk", prior_name(r.priors), r.odometry, r.seed ? std::to_string(r.seed) : "",
                       num(r.e.result.frames), num(r.e.result.keyframes), num(r.e.result.map.size()),
-                      std::to_string(kPaperFr2Objects), r.merges >= 0 ? std::to_string(r.merges) : "",
+                      num(cap::kMaxLandmarks), std::to_string(kPaperFr2Objects), r.merges >= 0 ? std::to_string(r.merges) : "",
                       num(r.within_4m), num(r.odom_ate), num(r.odom_pairs), num(r.ate), num(r.ate_pairs),
                       num(fr2_ratio(r)), num(ls.mean_ms), rel(r.dataset), rel(r.e)});
     for (const auto& [label, n] : r.per_class)
@@ -1249,7 +1251,9 @@ std::string Bench::fr2_report() const {
         "share of landmarks whose centre is at most 4 m from the nearest camera position of the run's trajectory "
         "(landmarks far from every view are typically monocular depth failures). *Odometry ATE*: the odometry given "
         "to the run, at the run's frames; *ATE*: the run's `trajectory.txt`; both vs `groundtruth.txt`, Horn-aligned "
-        "(rigid, no scale); *ratio* = ATE / odometry ATE (n/a for exact odometry).\n\n";
+        "(rigid, no scale); *ratio* = ATE / odometry ATE (n/a for exact odometry). *(capacity)*: the map holds "
+        "its maximum of " + std::to_string(cap::kMaxLandmarks) + " landmarks (`cap::kMaxLandmarks`), so the count "
+        "says the map filled up, not how many objects were found.\n\n";
   md += "| priors | odometry | seed | frames | landmarks (paper 29) | merges | within 4 m | odometry ATE (m) | ATE (m) "
         "| ratio |\n|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : fr2_) {
@@ -1259,7 +1263,8 @@ std::string Bench::fr2_report() const {
       continue;
     }
     md += std::string("| ") + prior_name(r.priors) + " | " + r.odometry + " | " + seed + " | " +
-          std::to_string(r.e.result.frames) + " | " + std::to_string(r.e.result.map.size()) + " | " +
+          std::to_string(r.e.result.frames) + " | " + std::to_string(r.e.result.map.size()) +
+          (r.e.result.map.size() >= cap::kMaxLandmarks ? " (capacity)" : "") + " | " +
           (r.merges >= 0 ? std::to_string(r.merges) : std::string("n/a")) + " | " +
           (std::isfinite(r.within_4m) ? fmt(100 * r.within_4m, 1) + "%" : std::string("n/a")) + " | " +
           ms_or_na(std::isfinite(r.odom_ate), r.odom_ate, 4) + " | " + ms_or_na(std::isfinite(r.ate), r.ate, 4) +

@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "objslam/core/capacity.hpp"
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/sim/eval.hpp"
 #include "objslam/sim/experiment.hpp"
@@ -346,6 +347,8 @@ TEST_CASE("bench paper: fr2_desk odometry study reports what its runs wrote", "[
     const std::string run_dir = out + "/" + row.at("run_dir");
     const std::string ds = out + "/" + row.at("dataset");
     REQUIRE(number(row, "paper_objects") == 29);
+    REQUIRE(number(row, "landmark_capacity") == static_cast<double>(cap::kMaxLandmarks));
+    REQUIRE(number(row, "landmarks") <= number(row, "landmark_capacity"));
     REQUIRE(number(row, "frames") == 700);
     // Landmarks = map.csv rows, per-class counts add up to them.
     std::vector<EstObject> map;
