@@ -53,8 +53,9 @@ struct CoreBridge::Impl {
 };
 CoreBridge::CoreBridge() : impl_(std::make_unique<Impl>()) {}
 CoreBridge::~CoreBridge() = default;
-bool CoreBridge::init(const Intrinsics& K, std::string* error) {
+bool CoreBridge::init(const Intrinsics& K, bool odometry_expected, std::string* error) {
   SystemConfig cfg;
+  cfg.odometry_expected = odometry_expected;
   const Status s = impl_->sys.init(cfg, K, nullptr);
   if (s != Status::kOk) {
     if (error) *error = std::string("core init failed: ") + to_string(s);
@@ -102,7 +103,7 @@ struct CoreBridge::Impl {
 };
 CoreBridge::CoreBridge() : impl_(std::make_unique<Impl>()) {}
 CoreBridge::~CoreBridge() = default;
-bool CoreBridge::init(const Intrinsics&, std::string*) { return true; }
+bool CoreBridge::init(const Intrinsics&, bool, std::string*) { return true; }
 bool CoreBridge::track(const CoreFrame& f) {
   if (f.odom.valid) impl_->pose = f.odom.pose;
   return true;

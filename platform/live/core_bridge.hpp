@@ -23,7 +23,9 @@ class CoreBridge {
   CoreBridge();
   ~CoreBridge();
   /// Allocates the core once. False with a message on failure.
-  bool init(const Intrinsics& K, std::string* error);
+  /// odometry_expected: there is an odometry source (SystemConfig); false
+  /// for a monocular camera alone (the map is built with the camera held).
+  bool init(const Intrinsics& K, bool odometry_expected, std::string* error);
   /// Stage 1 (tracking, association, initialisation) and stage 2 (solve),
   /// separate so the caller can time them.
   bool track(const CoreFrame& f);

@@ -254,7 +254,11 @@ int main(int argc, char** argv) {
     }
     if (!core_ready) {
       std::string err;
-      if (!core.init(frame.intrinsics, &err)) {
+      // Odometry comes from the RGB-D VO; a monocular camera has none, and the
+      // map is then built with the camera held.
+      if (!frame.depth.valid())
+        std::fprintf(stderr, "objslam-live: warning: no odometry (monocular): the map is built with the camera held fixed\n");
+      if (!core.init(frame.intrinsics, frame.depth.valid(), &err)) {
         std::fprintf(stderr, "objslam-live: %s\n", err.c_str());
         return 1;
       }

@@ -6,6 +6,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -208,6 +210,21 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
   cfg.gravity_given = opt.gravity_given;
   cfg.gravity_up_world = opt.gravity_up;
   cfg.params.frontend.gravity_seed = opt.seed;
+  if (const char* e = std::getenv("OBJSLAM_DIAG")) {  // DIAG-TEMP
+    std::string d(e);
+    if (d.find("nopose") != std::string::npos) cfg.params.solver.objects_act_on_poses = false;
+    if (d.find("nomature") != std::string::npos) cfg.params.solver.mature_min_observations = 0, cfg.params.solver.mature_min_parallax_deg = 0;
+    if (d.find("nogate") != std::string::npos) cfg.params.factor.box_pose_gate_chi2 = 1e30;
+    if (d.find("norel") != std::string::npos) cfg.params.factor.sigma_rel = 0;
+    auto num = [&](const char* k, double* v) { auto p = d.find(k); if (p != std::string::npos) *v = std::atof(d.c_str() + p + std::strlen(k)); };
+    num("ks=", &cfg.params.factor.k_s); num("kt=", &cfg.params.factor.k_t); num("par=", &cfg.params.solver.mature_min_parallax_deg);
+    double o = -1; num("obs=", &o); if (o >= 0) cfg.params.solver.mature_min_observations = static_cast<int>(o);
+    num("rel=", &cfg.params.factor.sigma_rel); num("spx=", &cfg.params.factor.sigma_px); num("gate=", &cfg.params.factor.box_pose_gate_chi2);
+    num("kx=", &cfg.params.factor.k_x); cfg.params.factor.k_y = cfg.params.factor.k_x;
+    double w = -1; num("win=", &w); if (w > 0) cfg.params.solver.window_keyframes = static_cast<int>(w);
+    auto& pp = cfg.params.pipeline; num("ktm=", &pp.odom_noise_trans_per_m); num("krm=", &pp.odom_noise_rot_per_m); num("krr=", &pp.odom_noise_rot_per_rad); num("ftf=", &pp.odom_noise_trans_floor); num("frf=", &pp.odom_noise_rot_floor);
+    double mg = -1; num("marg=", &mg); if (mg >= 0) cfg.params.solver.marginalize = mg > 0.5;
+  }
   auto sys = std::make_unique<System>();
   const Status st = sys->init(cfg, ds.camera.K, priors);
   if (st != Status::kOk) {
@@ -252,6 +269,9 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
     in.odom_valid = have_odom;
     if (have_odom) {
       in.odom_T_w_c = om.pose;
+      // --odom-sigma: a per-frame constant covariance; otherwise the core's
+      // motion-proportional noise model (PipelineParams, docs/PIPELINE.md).
+      in.odom_cov_given = opt.odom_sigma_given;
       in.odom_cov = Mat6::Zero();
       in.odom_cov.diagonal() << Vec3::Constant(opt.odom_sigma_trans * opt.odom_sigma_trans),
           Vec3::Constant(opt.odom_sigma_rot * opt.odom_sigma_rot);
@@ -280,9 +300,13 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
     }
 
     res.timing.push_back(TimingRow{frame.t_ns, {t_odom, t_det, t_assoc, t_opt}});
-    res.trajectory.push_back(TrajectoryRow{frame.t_ns, sys->current_pose()});
-    anchors.push_back(sys->anchor_keyframe());
-    anchor_rel.push_back(sys->anchor_relative());
+    // Frames before the first odometry and frames held in an odometry gap
+    // have no pose of their own: they are counted in summary.json, not written.
+    if (sys->pose_valid()) {
+      res.trajectory.push_back(TrajectoryRow{frame.t_ns, sys->current_pose()});
+      anchors.push_back(sys->anchor_keyframe());
+      anchor_rel.push_back(sys->anchor_relative());
+    }
     ++res.frames;
 
     const double ts = static_cast<double>(frame.t_ns) * 1e-9;
@@ -346,6 +370,11 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
       .add("no_prior_class", static_cast<std::int64_t>(c.no_prior_class))
       .add("init_failed", static_cast<std::int64_t>(c.init_failed))
       .add("odometry_lost", static_cast<std::int64_t>(c.odometry_lost))
+      .add("frames_before_odometry", static_cast<std::int64_t>(c.frames_before_odometry))
+      .add("odometry_gaps", static_cast<std::int64_t>(c.odometry_gaps))
+      .add("frames_held", static_cast<std::int64_t>(c.frames_held))
+      .add("gaps_bridged", static_cast<std::int64_t>(c.gaps_bridged))
+      .add("odometry_resets", static_cast<std::int64_t>(c.odometry_resets))
       .add("gravity_from_accel", static_cast<std::int64_t>(c.gravity_from_accel))
       .add("gravity_from_floor", static_cast<std::int64_t>(c.gravity_from_floor))
       .add("gravity_from_user", static_cast<std::int64_t>(c.gravity_from_user))
@@ -454,6 +483,7 @@ bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consum
       return err = "--odom-sigma must be TRANS_M,ROT_RAD (positive)", false;
     opt.odom_sigma_trans = t;
     opt.odom_sigma_rot = r;
+    opt.odom_sigma_given = true;
   } else if (a == "--seed") {
     if (!val(v)) return false;
     char* end = nullptr;
@@ -477,7 +507,8 @@ std::string run_options_help() {
          "  --camera fr1|fr2|fr3|FILE    intrinsics when the folder has no camera.csv\n"
          "  --detections FILE            detections file (default DIR/detections.csv)\n"
          "  --gravity x,y,z              world up direction when there is no accelerometer/floor\n"
-         "  --odom-sigma T,R             odometry noise per frame, metres and radians (default 0.001,0.001)\n"
+         "  --odom-sigma T,R             odometry noise per frame, metres and radians (default: 2 % of the\n"
+         "                               motion and 0.02 rad/m, see docs/PIPELINE.md)\n"
          "  --seed N                     seed of the randomised parts (floor RANSAC)\n"
          "  --max-frames N               stop after N frames\n"
          "  --strict                     warnings (malformed lines, skipped frames) are fatal\n";

@@ -17,6 +17,7 @@ namespace objslam {
 
 namespace {
 constexpr std::size_t kL = cap::kMaxLandmarks;
+double sq(double x) { return x * x; }
 
 /// Square-root information of an odometry covariance (tangent rho, phi);
 /// falls back to the default sigmas for a non-SPD or non-finite input.
@@ -28,6 +29,21 @@ Mat6 sqrt_info_of(const Mat6& cov, const FactorParams& fp, int frames) {
   // cov = L L^T  ->  info = L^-T L^-1, sqrt info W = L^-1 (so W^T W = info).
   const Mat6 Linv = llt.matrixL().solve(Mat6::Identity());
   return Linv * scale;
+}
+/// Square-root information of one keyframe step from the motion-proportional
+/// odometry noise model (PipelineParams, diagonal in (rho, phi)).
+Mat6 sqrt_info_of_motion(const Pose& u, const PipelineParams& pp, int frames) {
+  const double n = static_cast<double>(frames < 1 ? 1 : frames);
+  const double d = u.t.norm(), th = so3::Log(u.R).norm();
+  const double st = std::sqrt(sq(pp.odom_noise_trans_per_m * d) + n * sq(pp.odom_noise_trans_floor));
+  const double sr =
+      std::sqrt(sq(pp.odom_noise_rot_per_m * d + pp.odom_noise_rot_per_rad * th) + n * sq(pp.odom_noise_rot_floor));
+  Mat6 W = Mat6::Zero();
+  for (int k = 0; k < 3; ++k) {
+    W(k, k) = 1.0 / st;
+    W(3 + k, 3 + k) = 1.0 / sr;
+  }
+  return W;
 }
 }  // namespace
 
@@ -47,7 +63,8 @@ struct System::Impl {
   Pose kf_odom;                     ///< odometry pose at the last keyframe
   Pose kf_est;                      ///< estimate of the last keyframe
   std::uint32_t kf_frame = 0;       ///< frame index of the last keyframe
-  bool have_odom = false;
+  bool in_gap = false;              ///< odometry lost since the last frame with it
+  bool weak_next_link = false;      ///< the next keyframe's odometry link is unknown (reset)
   Pose last_est;
   Vec3 up_default = Vec3(0, 0, 1);
 
@@ -81,7 +98,9 @@ Status System::init(const SystemConfig& cfg, const Intrinsics& K, const PriorsTa
   m.started = false;
   m.frame_index = 0;
   m.kf_id = -1;
-  m.have_odom = false;
+  m.in_gap = false;
+  m.weak_next_link = false;
+  pose_valid_ = false;
   counters_ = SystemCounters{};
   cfg_.params.frontend.oracle_association = cfg.association == AssociationMode::kOracle;
   if (cfg.gravity_given) {
@@ -165,17 +184,45 @@ Status System::track_and_associate(const SystemInput& in) {
   const std::uint32_t frame = m.frame_index++;
 
   // --- 1. pose prediction from odometry -------------------------------------
+  // The prediction is the last keyframe's estimate composed with the
+  // odometry delta since that keyframe, T_kf^odom^-1 T_cur^odom. Keyframes
+  // are only taken on frames with odometry, so T_kf^odom is always a real
+  // reading: after a gap the same formula bridges it with the delta across
+  // the gap, and no odometry factor is ever built from a held pose.
   const bool odom_ok = in.odom_valid && in.odom_T_w_c.allFinite();
   if (!odom_ok) ++counters_.odometry_lost;
+  if (cfg_.odometry_expected && !odom_ok) {
+    last_keyframe_ = false;
+    pose_valid_ = false;
+    if (!m.started) {
+      ++counters_.frames_before_odometry;  // anchored when odometry first arrives
+    } else {
+      if (!m.in_gap) ++counters_.odometry_gaps;
+      m.in_gap = true;
+      ++counters_.frames_held;  // hold and flag: the held pose is not output
+    }
+    return Status::kOk;
+  }
+  if (cfg_.odometry_expected && m.started && in.odom_reset) {
+    // New odometry frame: re-anchor it on the last estimate; the motion since
+    // the last keyframe is unknown, so its link is weak.
+    m.kf_odom = in.odom_T_w_c * (m.kf_est.inverse() * m.last_est).inverse();
+    m.weak_next_link = true;
+    ++counters_.odometry_resets;
+  } else if (m.in_gap) {
+    ++counters_.gaps_bridged;
+  }
+  m.in_gap = false;
+  pose_valid_ = true;
   Pose T_pred;
   Pose rel_kf;  // T_kf_cur
   if (!m.started) {
     T_pred = odom_ok ? in.odom_T_w_c : Pose::Identity();
-  } else if (odom_ok && m.have_odom) {
+  } else if (odom_ok) {
     rel_kf = m.kf_odom.inverse() * in.odom_T_w_c;
     T_pred = m.kf_est * rel_kf;
   } else {
-    // Odometry lost: hold the last estimate (no motion model in the core).
+    // No odometry source at all: the camera is held (counted as lost).
     T_pred = m.last_est;
     rel_kf = m.kf_est.inverse() * T_pred;
   }
@@ -223,8 +270,10 @@ Status System::track_and_associate(const SystemInput& in) {
   if (keyframe) {
     const int frames_between = m.started ? static_cast<int>(frame - m.kf_frame) : 1;
     const Pose u = m.started ? m.kf_est.inverse() * T_pred : Pose::Identity();
-    Mat6 W = sqrt_info_of(in.odom_cov, fa, frames_between);
-    if (!odom_ok) W *= 0.01;  // no odometry: the link only keeps the system connected
+    Mat6 W = in.odom_cov_given ? sqrt_info_of(in.odom_cov, fa, frames_between)
+                               : sqrt_info_of_motion(u, pp, frames_between);
+    // No odometry source, or a reset source: the link only keeps the system connected.
+    if (!odom_ok || m.weak_next_link) W *= 0.01;
     const std::int64_t id = m.solver.add_keyframe(in.t_ns, T_pred, u, W);
     if (id < 0) {
       keyframe = false;  // refused (batch full): counted by the solver
@@ -233,14 +282,13 @@ Status System::track_and_associate(const SystemInput& in) {
       m.kf_frame = frame;
       m.kf_est = T_pred;
       if (odom_ok) m.kf_odom = in.odom_T_w_c;
+      m.weak_next_link = false;
       rel_kf = Pose::Identity();
       ++counters_.keyframes;
       last_keyframe_ = true;
     }
   }
   m.started = true;
-  if (odom_ok) m.have_odom = true;
-  if (!m.have_odom && odom_ok) m.kf_odom = in.odom_T_w_c;
 
   // --- 4. the solver's side: remove pruned/merged, add new landmarks and box factors
   for (std::int32_t id : m.fout.pruned)

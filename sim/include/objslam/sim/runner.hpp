@@ -39,6 +39,8 @@ struct RunOptions {
   /// between keyframes k frames apart uses sqrt(k) times these.
   double odom_sigma_trans = 0.001;
   double odom_sigma_rot = 0.001;
+  /// --odom-sigma given: constant per-frame covariance instead of the core's motion model.
+  bool odom_sigma_given = false;
   std::uint64_t seed = 1;
   bool strict = false;             ///< warnings are fatal (non-zero exit)
   int max_frames = 0;              ///< 0: all

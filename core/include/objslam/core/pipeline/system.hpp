@@ -34,6 +34,16 @@ struct SystemConfig {
   /// accelerometer nor a floor fit is available (--gravity).
   bool gravity_given = false;
   Vec3 gravity_up_world = Vec3(0, 0, 1);
+  /// The caller has an odometry source (the normal case). Then the system
+  /// starts at the first frame with valid odometry (its pose anchors the map
+  /// in the odometry frame; earlier frames are skipped and counted), and a
+  /// frame without odometry after the start is held: no front end, no
+  /// keyframe, no pose output (pose_valid() false). When odometry returns the
+  /// gap is bridged by the odometry delta across it (the source is continuous
+  /// in its own frame unless SystemInput::odom_reset says otherwise).
+  /// false: there is no odometry at all (a monocular camera alone); the map
+  /// is built with the camera held at the identity.
+  bool odometry_expected = true;
 };
 
 /// What the caller hands over each frame (all views caller-owned).
@@ -44,7 +54,15 @@ struct SystemInput {
   DepthView depth;                      ///< kind kNone: monocular
   bool odom_valid = false;              ///< false: odometry lost this frame
   Pose odom_T_w_c;                      ///< absolute pose in the odometry frame
+  /// Per-frame covariance of the odometry (tangent rho, phi), used only when
+  /// odom_cov_given; otherwise the PipelineParams odometry noise model
+  /// (proportional to the motion) weighs the keyframe links.
+  bool odom_cov_given = false;
   Mat6 odom_cov = Mat6::Identity() * 1e-4;
+  /// The odometry source re-initialised (its frame changed, e.g. a visual
+  /// odometry that lost track and restarted): the motion across the gap is
+  /// unknown, so the first keyframe after it gets only a weak link.
+  bool odom_reset = false;
   bool accel_valid = false;
   Vec3 accel_cam = Vec3::Zero();        ///< specific force in the camera frame
 };
@@ -68,6 +86,11 @@ struct SystemCounters {
   std::uint64_t frames = 0;
   std::uint64_t keyframes = 0;
   std::uint64_t odometry_lost = 0;        ///< frames without a valid odometry
+  std::uint64_t frames_before_odometry = 0;  ///< skipped: no odometry yet (the start is anchored later)
+  std::uint64_t odometry_gaps = 0;        ///< runs of frames without odometry after the start
+  std::uint64_t frames_held = 0;          ///< frames inside those gaps (pose held, not output)
+  std::uint64_t gaps_bridged = 0;         ///< gaps closed by the odometry delta across them
+  std::uint64_t odometry_resets = 0;      ///< odom_reset inputs (weak link instead of a bridge)
   std::uint64_t detections = 0;           ///< detections handed in
   std::uint64_t detections_refused = 0;   ///< beyond cap::kMaxDetections or invalid
   std::uint64_t observations = 0;         ///< box factors added
@@ -105,6 +128,9 @@ class System {
 
   /// T_w_c estimate of the last frame.
   Pose current_pose() const { return current_pose_; }
+  /// false when the last frame has no pose of its own: before the first
+  /// odometry, or held inside an odometry gap (SystemConfig::odometry_expected).
+  bool pose_valid() const { return pose_valid_; }
   bool last_was_keyframe() const { return last_keyframe_; }
   /// Keyframe the last frame is anchored to and the relative pose
   /// T_kf_frame (from odometry), so that callers can re-anchor frames after
@@ -133,6 +159,7 @@ class System {
   Impl* impl_ = nullptr;
   SystemCounters counters_;
   Pose current_pose_;
+  bool pose_valid_ = false;
   bool last_keyframe_ = false;
   std::int64_t anchor_kf_ = -1;
   Pose anchor_rel_;
