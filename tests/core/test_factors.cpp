@@ -160,7 +160,7 @@ TEST_CASE("box factor Jacobians, robust scaling and mask", "[factors][box][jacob
     auto rw = [&](const Pose& Tp, const Quadric& qp) {
       Box b;
       REQUIRE(predict_box(Tp, qp, K, &b) == Status::kOk);
-      Vec4 r = (measured - b) / p.sigma_px;
+      Vec4 r = (measured - b).cwiseQuotient(box_side_sigma(measured, p));
       for (int k = 0; k < 4; ++k) {
         if (!mask.use[static_cast<std::size_t>(k)]) r(k) = 0.0;
       }
@@ -224,7 +224,8 @@ TEST_CASE("size prior: target, permutation and Jacobian", "[factors][size][jacob
     const Vec3 sigma = rng.vec(0.1, 1.0);
     Prior3Eval e;
     REQUIRE(eval_size_prior(q, s_hat, sigma, &e) == Status::kOk);
-    const Vec3 expect = (sorted3(q.s) - s_hat).cwiseQuotient(sigma);
+    Vec3 expect;
+    for (int k = 0; k < 3; ++k) expect(k) = std::log(sorted3(q.s)(k) / s_hat(k)) / std::log1p(sigma(k) / s_hat(k));
     REQUIRE((e.r - expect).cwiseAbs().maxCoeff() < 1e-12);
     const auto N = numeric_jacobian<3, 9>(q, [&](const Quadric& qp) {
       Prior3Eval o;
@@ -241,6 +242,22 @@ TEST_CASE("size prior: target, permutation and Jacobian", "[factors][size][jacob
   REQUIRE(perm[2] == 2);
   Prior3Eval e;
   REQUIRE(eval_size_prior(Quadric{}, Vec3::Ones(), Vec3(1, 0, 1), &e) == Status::kInvalidInput);
+  // Near the target the log form is the paper's linear residual to first order;
+  // a collapsing axis costs without bound (the linear form stopped at 2).
+  Quadric q;
+  q.s = Vec3(0.101, 0.2, 0.3);
+  REQUIRE(eval_size_prior(q, Vec3(0.1, 0.2, 0.3), Vec3(0.05, 0.1, 0.15), &e) == Status::kOk);
+  REQUIRE(e.r(0) == Approx(0.001 / 0.05).epsilon(0.25));
+  double last = 0;
+  for (double f : {0.5, 0.25, 0.1, 0.01, 0.001}) {
+    q.s = Vec3(0.1 * f, 0.2, 0.3);
+    REQUIRE(eval_size_prior(q, Vec3(0.1, 0.2, 0.3), Vec3(0.05, 0.1, 0.15), &e) == Status::kOk);
+    REQUIRE(e.cost > last);
+    last = e.cost;
+  }
+  REQUIRE(last > 50.0 * 2.0);
+  q.s = Vec3(0.0, 0.2, 0.3);
+  REQUIRE(eval_size_prior(q, Vec3(0.1, 0.2, 0.3), Vec3(0.05, 0.1, 0.15), &e) == Status::kInvalidInput);
 }
 
 TEST_CASE("centroid prior: residual and Jacobian", "[factors][centroid][jacobian]") {

@@ -55,7 +55,7 @@ bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up
   const ClassPrior* prior = priors_ ? priors_->find(d.label.c_str()) : nullptr;
   InitResult r;
   Status s = Status::kNotFound;
-  if (in.depth.valid()) s = init_from_depth(d.box, in.depth, K_, in.T_w_c, up, p_, &scratch_, &r);
+  if (in.depth.valid()) s = init_from_depth(d.box, in.depth, K_, in.T_w_c, up, p_, &scratch_, &r, prior);
   if (s != Status::kOk) {
     const Vec3* c = o->centroid_source == CentroidSource::kTriangulated ? &o->centroid_w : nullptr;
     s = init_from_prior(d.box, K_, in.T_w_c, up, prior, p_, &r, c);
@@ -166,7 +166,8 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
     DepthStats st;
     if (in.depth.valid() && box_depth_stats(b, in.depth, p_, &scratch_, &st) == Status::kOk) {
       o.centroid_source = CentroidSource::kDepth;
-      o.centroid_w = in.T_w_c * backproject(K_, uc, vc, st.mean);
+      const ClassPrior* pr = priors_ ? priors_->find(in.detections[i].label.c_str()) : nullptr;
+      o.centroid_w = in.T_w_c * backproject(K_, uc, vc, depth_centroid_distance(st, b, K_, pr, p_));
     }
     const Vec3 ray_o = in.T_w_c.t, ray_d = in.T_w_c.R * backproject(K_, uc, vc, 1.0);
     if (!t.has_ray) {

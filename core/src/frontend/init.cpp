@@ -124,20 +124,40 @@ Mat3 gravity_rectified_rotation(const Mat3& R_w_c, const Vec3& up_w) {
 
 static bool up_ok(const Vec3& up) { return up.allFinite() && up.norm() > 1e-9; }
 
+double depth_centroid_distance(const DepthStats& st, const Box& box, const Intrinsics& K, const ClassPrior* prior,
+                               const FrontendParams& p, double* s_depth) {
+  const double m = p.min_semi_axis_m;
+  const double sw = std::fmax(m, 0.5 * (box[2] - box[0]) * st.mean / K.fx);
+  const bool have_prior = prior && prior->length > 0 && prior->width > 0 && prior->height > 0;
+  const double sd_shape = have_prior ? 0.5 * std::fmin(prior->length, prior->width) : sw;
+  const double sd = std::fmax(m, std::fmax(st.mean - st.min, sd_shape));
+  if (s_depth) *s_depth = sd;
+  return st.min + sd;
+}
+
 Status init_from_depth(const Box& box, const DepthView& depth, const Intrinsics& K, const Pose& T_w_c,
-                       const Vec3& up_w, const FrontendParams& p, DepthScratch* scratch, InitResult* out) {
+                       const Vec3& up_w, const FrontendParams& p, DepthScratch* scratch, InitResult* out,
+                       const ClassPrior* prior) {
   if (!out || !box_ok(box) || !intr_ok(K) || !T_w_c.allFinite() || !up_ok(up_w)) return Status::kInvalidInput;
   if (box_touches_border(box, K, p.border_margin_px)) return Status::kOutsideImage;
   DepthStats st;
   const Status s = box_depth_stats(box, depth, p, scratch, &st);
   if (s != Status::kOk) return s;
-  const double z = st.mean;
+  // Depth sees the object's front surface only: its mean lies between the
+  // front and the centre. The depth semi-axis is the larger of the visible
+  // relief (mean - min) and the object's expected depth extent (the smaller
+  // horizontal half-extent of its class prior, else the box's half width),
+  // and the centroid sits that far behind the nearest surface point. Taking
+  // the surface mean as the centroid put large objects half their depth too
+  // near (demo: the refrigerator 0.5 m in front of its box and 4.8 cm thick).
+  const double zs = st.mean;
   const double uc = 0.5 * (box[0] + box[2]), vc = 0.5 * (box[1] + box[3]);
-  const Vec3 pc = backproject(K, uc, vc, z);
   const double m = p.min_semi_axis_m;
-  const double sw = std::fmax(m, 0.5 * (box[2] - box[0]) * z / K.fx);
-  const double sh = std::fmax(m, 0.5 * (box[3] - box[1]) * z / K.fy);
-  const double sd = std::fmax(m, z - st.min);
+  const double sw = std::fmax(m, 0.5 * (box[2] - box[0]) * zs / K.fx);
+  const double sh = std::fmax(m, 0.5 * (box[3] - box[1]) * zs / K.fy);
+  double sd = 0;
+  const double z = depth_centroid_distance(st, box, K, prior, p, &sd);
+  const Vec3 pc = backproject(K, uc, vc, z);
   InitResult r;
   r.q.R = gravity_rectified_rotation(T_w_c.R, up_w);
   r.q.t = T_w_c * pc;

@@ -5,6 +5,14 @@
 
 namespace objslam {
 
+Vec4 box_side_sigma(const Box& measured, const FactorParams& p) {
+  const double rel = std::isfinite(p.sigma_rel) && p.sigma_rel > 0.0 ? p.sigma_rel : 0.0;
+  const double w = std::fabs(measured(2) - measured(0)), h = std::fabs(measured(3) - measured(1));
+  const double sx = std::sqrt(p.sigma_px * p.sigma_px + rel * rel * w * w);
+  const double sy = std::sqrt(p.sigma_px * p.sigma_px + rel * rel * h * h);
+  return Vec4(sx, sy, sx, sy);
+}
+
 Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured, const BoxMask& mask,
                 const FactorParams& p, BoxEval* out) {
   if (!measured.allFinite() || !(p.sigma_px > 0.0) || !std::isfinite(p.sigma_px)) return Status::kInvalidInput;
@@ -13,16 +21,18 @@ Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const 
   Eigen::Matrix<double, 4, 9> Bq;
   const Status st = predict_box(T_w_c, q, K, &beta, &Bx, &Bq);
   if (st != Status::kOk) return st;
-  const double inv_sigma = 1.0 / p.sigma_px;
+  const Vec4 sigma = box_side_sigma(measured, p);
   BoxEval o;
   o.predicted = beta;
   for (int k = 0; k < 4; ++k) {
     if (!mask.use[static_cast<std::size_t>(k)]) continue;
+    const double inv_sigma = 1.0 / sigma(k);
     o.r(k) = (measured(k) - beta(k)) * inv_sigma;
     o.J_x.row(k) = -inv_sigma * Bx.row(k);
     o.J_q.row(k) = -inv_sigma * Bq.row(k);
   }
-  const RobustValue rv = robust_value(p.box_kernel, p.box_kernel_width, o.r.squaredNorm());
+  o.chi2 = o.r.squaredNorm();
+  const RobustValue rv = robust_value(p.box_kernel, p.box_kernel_width, o.chi2);
   o.cost = rv.cost;
   o.r *= rv.sqrt_w;
   o.J_x *= rv.sqrt_w;

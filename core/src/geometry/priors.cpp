@@ -59,16 +59,21 @@ SizePriorTarget size_prior_target(const Vec3& s_alpha, const Vec3& s_o, double p
 }
 
 Status eval_size_prior(const Quadric& q, const Vec3& s_hat_sorted, const Vec3& sigma, Prior3Eval* out) {
-  if (!q.allFinite() || !s_hat_sorted.allFinite() || !sigma_ok(sigma)) return Status::kInvalidInput;
+  if (!q.allFinite() || !s_hat_sorted.allFinite() || !sigma_ok(sigma) || !(q.s.minCoeff() > 0.0) ||
+      !(s_hat_sorted.minCoeff() > 0.0))
+    return Status::kInvalidInput;
   const std::array<int, 3> perm = sort_permutation(q.s);
-  Vec3 r;
+  // Log-normal form (see size_prior.hpp): a semi-axis is a scale quantity,
+  // and the cost grows without bound as it collapses towards 0.
+  Vec3 r, lambda;
   Eigen::Matrix<double, 3, 9> J = Eigen::Matrix<double, 3, 9>::Zero();
   for (int k = 0; k < 3; ++k) {
     const int i = perm[static_cast<std::size_t>(k)];
-    r(k) = q.s(i) - s_hat_sorted(k);
-    J(k, 6 + i) = 1.0;
+    lambda(k) = std::log1p(sigma(k) / s_hat_sorted(k));
+    r(k) = std::log(q.s(i) / s_hat_sorted(k));
+    J(k, 6 + i) = 1.0 / q.s(i);
   }
-  const Prior3Eval o = finish(r, sigma, J);
+  const Prior3Eval o = finish(r, lambda, J);
   if (!finite(o)) return Status::kInvalidInput;
   if (out) *out = o;
   return Status::kOk;

@@ -75,7 +75,16 @@ struct LmSlot {
   std::uint32_t n_obs_total = 0;
   int window_obs = 0;
   std::uint64_t added_seq = 0;
+  // Maturity (SolverParams::mature_*): the first observing camera centre and
+  // the largest parallax seen at the landmark's centroid.
+  bool mature = false;
+  bool has_first_cam = false;
+  Vec3 first_cam = Vec3::Zero();
+  double parallax_rad = 0;
 };
+
+/// Whether a landmark's box factors act on poses: mature and switched on.
+inline bool acts_on_poses(const LmSlot& l, const SolverParams& sp) { return sp.objects_act_on_poses && l.mature; }
 
 struct MargScratch {
   Mat69 Hxl = Mat69::Zero();
@@ -225,6 +234,7 @@ struct Solver::Impl {
   std::array<MargScratch, kObsPerKf> marg;
   StaticVector<int, kLm> active;
   int lin_cur = 0;
+  int gated = 0;  ///< box terms kept off the poses by the chi^2 gate in the last linearize()
   std::uint64_t lm_seq = 0;
 
   ~Impl() {
@@ -445,6 +455,26 @@ Status Solver::remove_landmark(std::uint32_t id) {
   return Status::kOk;
 }
 
+namespace {
+// Maturity of a landmark after an observation from camera centre `cam`.
+void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
+  if (!l.has_first_cam) {
+    l.has_first_cam = true;
+    l.first_cam = cam;
+  } else {
+    const Vec3 a = l.first_cam - l.q.t, b = cam - l.q.t;
+    const double na = a.norm(), nb = b.norm();
+    if (na > 1e-9 && nb > 1e-9) {
+      const double c = std::fmax(-1.0, std::fmin(1.0, a.dot(b) / (na * nb)));
+      l.parallax_rad = std::fmax(l.parallax_rad, std::acos(c));
+    }
+  }
+  if (!l.mature && static_cast<int>(l.n_obs_total) >= sp.mature_min_observations &&
+      (l.pr.use_centroid || l.parallax_rad * 180.0 / M_PI >= sp.mature_min_parallax_deg))
+    l.mature = true;
+}
+}  // namespace
+
 Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, const Box& measured,
                                const BoxMask& mask) {
   if (!initialized_ || n_kf_ == 0) {
@@ -486,6 +516,7 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
   ++l.n_obs_total;
   ++l.window_obs;
   if (keyframe > l.last_seen) l.last_seen = keyframe;
+  update_maturity(l, s.T.t, sp_);
   ++counters_.observations_added;
   return Status::kOk;
 }
@@ -537,9 +568,13 @@ void Solver::marginalize_oldest() {
       ok[j] = eval_box(k0.T, l.q, K_, o[j].z, o[j].mask, fp_, &e) == Status::kOk;
       if (!ok[j]) continue;
       MargScratch& m = im.marg[j];
-      H00.noalias() += e.J_x.transpose() * e.J_x;
-      g0.noalias() += e.J_x.transpose() * e.r;
-      m.Hxl.noalias() = e.J_x.transpose() * e.J_q;
+      if (acts_on_poses(l, sp_) && e.chi2 <= fp_.box_pose_gate_chi2) {
+        H00.noalias() += e.J_x.transpose() * e.J_x;
+        g0.noalias() += e.J_x.transpose() * e.r;
+        m.Hxl.noalias() = e.J_x.transpose() * e.J_q;
+      } else {
+        m.Hxl.setZero();  // the landmark is conditioned on the held pose
+      }
       m.Hll.noalias() = e.J_q.transpose().lazyProduct(e.J_q);
       m.gl.noalias() = e.J_q.transpose() * e.r;
     }
@@ -698,6 +733,7 @@ double Solver::linearize(int b, bool trial) {
     L.g.setZero();
   }
   double cost = 0;
+  im.gated = 0;
   for (int k = 0; k < n_kf_; ++k) {
     const int slot = kf_slot(k);
     const KfSlot& s = im.kf[slot];
@@ -742,9 +778,17 @@ double Solver::linearize(int b, bool trial) {
         continue;
       }
       LmLin& L = im.lm_lin[b][o[j].lm];
-      P.H.noalias() += e.J_x.transpose() * e.J_x;
-      P.g.noalias() += e.J_x.transpose() * e.r;
-      ol[j].H_pl.noalias() = e.J_x.transpose() * e.J_q;
+      // Immature landmarks and chi^2-gated boxes refine the landmark only:
+      // their pose Jacobian is left out of the normal equations, so they
+      // cannot move the camera (SolverParams maturity, FactorParams gate).
+      if (acts_on_poses(l, sp_) && e.chi2 <= fp_.box_pose_gate_chi2) {
+        P.H.noalias() += e.J_x.transpose() * e.J_x;
+        P.g.noalias() += e.J_x.transpose() * e.r;
+        ol[j].H_pl.noalias() = e.J_x.transpose() * e.J_q;
+      } else {
+        ol[j].H_pl.setZero();
+        if (acts_on_poses(l, sp_)) ++im.gated;
+      }
       L.H.noalias() += e.J_q.transpose().lazyProduct(e.J_q);
       L.g.noalias() += e.J_q.transpose() * e.r;
       ol[j].cost = e.cost;
@@ -988,6 +1032,8 @@ SolveReport Solver::optimize() {
   }
   rep.final_cost = cost;
   rep.final_lambda = lambda;
+  rep.pose_gated_observations = im.gated;
+  for (int a : im.active) rep.immature_landmarks += im.lm[a].mature ? 0 : 1;
   if (!any_solved && rep.failed_factorizations > 0) rep.status = Status::kIllConditioned;
   // Dropped terms at the final state.
   for (int k = 0; k < n_kf_; ++k) {
@@ -1088,6 +1134,8 @@ bool Solver::landmark_view(int slot, LandmarkView* out) const {
   out->marginal_ref = l.marg_ref;
   out->marginal_A = l.marg_A;
   out->marginal_b = l.marg_b;
+  out->mature = l.mature;
+  out->parallax_deg = l.parallax_rad * 180.0 / M_PI;
   int n = 0;
   for (int k = 0; k < n_kf_; ++k) {
     const int s = kf_slot(k);
@@ -1095,6 +1143,11 @@ bool Solver::landmark_view(int slot, LandmarkView* out) const {
   }
   out->window_obs = n;
   return true;
+}
+
+bool Solver::landmark_mature(std::uint32_t id) const {
+  const int li = impl_ ? find_landmark(id) : -1;
+  return li >= 0 && impl_->lm[li].mature;
 }
 
 bool Solver::pose(std::int64_t keyframe, Pose* out) const {

@@ -1,7 +1,8 @@
 #pragma once
 // Factor 2, bounding box (paper Eq. (2)): measured box b_ij of quadric q_j in
 // keyframe x_i,
-//     r_w = (b_ij - β(x_i, q_j)) / σ_px,   masked sides set to 0 (rows of J too),
+//     r_w = (b_ij - β(x_i, q_j)) / σ_k,   masked sides set to 0 (rows of J too),
+// σ_k per side from the measured box (box_side_sigma),
 // robust kernel p.box_kernel of width p.box_kernel_width on |r_w|, then IRLS:
 //     r = sqrt(w) r_w,  J = sqrt(w) dr_w/d(x, q),  cost = 0.5 ρ(|r_w|^2).
 // β is predict_box (with truncation at the image border, exact Jacobians).
@@ -16,8 +17,14 @@ struct BoxEval {
   Eigen::Matrix<double, 4, 6> J_x = Eigen::Matrix<double, 4, 6>::Zero();  ///< w.r.t. T_w_c (rho, phi), right
   Eigen::Matrix<double, 4, 9> J_q = Eigen::Matrix<double, 4, 9>::Zero();  ///< w.r.t. (dtheta, dt, ds)
   double cost = 0;
+  double chi2 = 0;              ///< |r_w|^2 before the kernel
   Box predicted = Box::Zero();  ///< β(x, q) (informative)
 };
+
+/// Per-side standard deviations of a measured box (FactorParams::sigma_px,
+/// sigma_rel): sides (xmin, ymin, xmax, ymax) use the box width, height,
+/// width, height.
+Vec4 box_side_sigma(const Box& measured, const FactorParams& p);
 
 /// On an invalid projection returns the status of predict_box and leaves *out
 /// untouched (the solver drops the term for that iteration); never writes NaN.

@@ -11,8 +11,20 @@ enum class RobustKernel : std::uint8_t { kNone, kHuber, kCauchy };
 
 struct FactorParams {
   // --- bounding-box factor (Eq. (2)) -------------------------------------
-  /// Pixel standard deviation of a measured box side.
+  /// Pixel standard deviation of a measured box side: sigma_k =
+  /// sqrt(sigma_px^2 + (sigma_rel * side)^2), side the measured box's width
+  /// (x sides) or height (y sides). A detector's box error grows with the
+  /// box (YOLO's localisation error is a fraction of the box, and so is the
+  /// mismatch between an object's box and its ellipsoid's projected box), so
+  /// a fixed pixel sigma over-weights large boxes: on fr2_desk's real YOLOv5
+  /// boxes the residuals of the fitted landmarks scale with the box side.
   double sigma_px = 4.0;
+  double sigma_rel = 0.05;
+  /// A box residual whose whitened squared norm (before the kernel) exceeds
+  /// this does not act on the camera pose in that solve iteration (it still
+  /// refines the landmark): chi^2 with 4 dof at 0.999 is 18.5. An
+  /// inconsistent observation is a front-end error, not pose error.
+  double box_pose_gate_chi2 = 18.5;
   /// Robust kernel on the whitened 4-vector and its width (whitened units).
   RobustKernel box_kernel = RobustKernel::kHuber;
   double box_kernel_width = 2.0;

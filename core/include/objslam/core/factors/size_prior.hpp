@@ -1,5 +1,13 @@
 #pragma once
-// Factor 3, size prior (paper Eq. (3)):  r = (P_s s - ŝ_α) / σ,
+// Factor 3, size prior (paper Eq. (3)) in log-normal form:
+//     r_k = log((P_s s)_k / ŝ_α,k) / λ_k,   λ_k = log(1 + σ_k / ŝ_α,k),
+// which equals the paper's (P_s s - ŝ_α) / σ to first order at the target but
+// cannot be satisfied by a collapsing axis: the linear form costs a semi-axis
+// shrunk to 0 only (ŝ/σ)^2/2 = 2 (k_s = 0.5), so a few box factors that are
+// indifferent to an unobserved axis flattened it to 1 mm (demo's potted
+// plant, 0.0009 m; fr2_desk landmarks below 1 mm); the log form costs 0.25 ŝ
+// already 5.9 and 0.01 ŝ 129.
+//
 // P_s sorts the semi-axes ascending (permutation chosen at the current s, ties
 // broken by index, so it is deterministic); ŝ_α = p s_α + (1 - p) s_o with
 // s_α = sorted(length, width, height)/2 from the priors table, s_o the sorted
@@ -25,7 +33,7 @@ struct SizePriorTarget {
 /// Both inputs are sorted ascending by this function (callers may pass any order).
 SizePriorTarget size_prior_target(const Vec3& s_alpha, const Vec3& s_o, double p, double k_s);
 
-/// kInvalidInput for non-finite input or sigma <= 0.
+/// kInvalidInput for non-finite input, sigma <= 0 or a semi-axis <= 0.
 Status eval_size_prior(const Quadric& q, const Vec3& s_hat_sorted, const Vec3& sigma, Prior3Eval* out);
 
 }  // namespace objslam

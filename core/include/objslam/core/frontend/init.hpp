@@ -6,10 +6,12 @@
 // depth_max_samples <= kMaxDepthSamples pixels, into a caller-owned fixed
 // DepthScratch); invalid depths (0, NaN, outside [depth_min_m, depth_max_m])
 // are dropped; an interquartile-range filter keeps [Q1 - k IQR, Q3 + k IQR].
-// With z̄ the mean and z_min the minimum of the kept depths:
-//   centroid  t = T_w_c * (z̄ K^-1 (u_c, v_c, 1)),  (u_c, v_c) the box centre
+// With z̄ the mean and z_min the minimum of the kept depths (the visible
+// front surface):
 //   s_width  = (xmax - xmin) / 2 * z̄ / fx,   s_height = (ymax - ymin) / 2 * z̄ / fy
-//   s_depth  = z̄ - z_min
+//   s_depth  = max(z̄ - z_min, d),  d = min(length, width) / 2 of the class
+//              prior (else s_width): the expected depth extent
+//   centroid  t = T_w_c * ((z_min + s_depth) K^-1 (u_c, v_c, 1)),  (u_c, v_c) the box centre
 // (each semi-axis at least min_semi_axis_m). Boxes within border_margin_px of
 // the image border are refused (the object is cut off): kOutsideImage.
 //
@@ -85,11 +87,17 @@ inline Vec3 backproject(const Intrinsics& K, double u, double v, double z) {
   return Vec3((u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z);
 }
 
+/// Distance of an object's centroid along the box-centre ray from the depth
+/// statistics of its box (the front surface): z_min + s_depth (see above).
+double depth_centroid_distance(const DepthStats& st, const Box& box, const Intrinsics& K, const ClassPrior* prior,
+                               const FrontendParams& p, double* s_depth = nullptr);
+
 /// RGB-D initialisation. Errors: kInvalidInput (bad box/pose/intrinsics/up),
 /// kOutsideImage (box touches the border margin), kNotFound (too few valid
 /// depths). On error *out is untouched.
 Status init_from_depth(const Box& box, const DepthView& depth, const Intrinsics& K, const Pose& T_w_c,
-                       const Vec3& up_w, const FrontendParams& p, DepthScratch* scratch, InitResult* out);
+                       const Vec3& up_w, const FrontendParams& p, DepthScratch* scratch, InitResult* out,
+                       const ClassPrior* prior = nullptr);
 
 /// Monocular initialisation from the class prior (nullptr: measurement-only size).
 /// With centroid_w != nullptr the centroid is that point (triangulated) and the

@@ -70,6 +70,8 @@ struct SolveReport {
   double final_lambda = 0;
   int poses = 0, landmarks = 0, observations = 0;  ///< active in this solve
   int dropped_terms = 0;        ///< box/prior terms with non-kOk status at the final state
+  int immature_landmarks = 0;   ///< active landmarks not yet acting on poses (SolverParams maturity)
+  int pose_gated_observations = 0;  ///< box terms kept off the poses by the chi^2 gate (last linearisation)
   /// Costs after each accepted step (first = initial_cost).
   StaticVector<double, cap::kMaxCostHistory> cost_history;
   /// Landmarks whose information is (near) singular; more are only counted.
@@ -119,6 +121,8 @@ struct LandmarkView {
   Mat9 marginal_A = Mat9::Zero();
   Vec9 marginal_b = Vec9::Zero();
   int window_obs = 0;
+  bool mature = false;        ///< acts on poses (SolverParams::mature_*)
+  double parallax_deg = 0;    ///< largest ray angle at the centroid between its observing cameras
 };
 
 /// Quadric chart used by the linear priors: (Log(R0^T R), t - t0, s - s0).
@@ -168,6 +172,8 @@ class Solver {
 
   bool pose(std::int64_t keyframe, Pose* out) const;
   bool landmark(std::uint32_t id, Quadric* out) const;
+  /// Whether the landmark acts on poses yet (false also for an unknown id).
+  bool landmark_mature(std::uint32_t id) const;
   Pose latest_pose() const;
   std::int64_t latest_keyframe() const { return next_kf_id_ - 1; }
   const SolverCounters& counters() const { return counters_; }
