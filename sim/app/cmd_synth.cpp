@@ -25,8 +25,8 @@ void drift_usage() {
       "  --out F             output TUM trajectory (written atomically)\n"
       "  --scale S           relative translation error per step (default 0.02)\n"
       "  --yaw-per-m K       rad of yaw drift per metre travelled (default 0.02)\n"
-      "  --noise-trans M     translation noise per axis and step, m (default 0.0005)\n"
-      "  --noise-rot RAD     rotation noise per axis and step, rad (default 0.0005)\n"
+      "  --noise-trans F     translation noise per axis, fraction of the step length (default 0.005)\n"
+      "  --noise-rot R       rotation noise per axis, rad per metre of the step (default 0.005)\n"
       "  --seed N            noise seed (default 1)\n"
       "  --skip-bad-lines    malformed input lines are warnings and skipped (default: errors)\n"
       "  --quiet             no summary line\n");

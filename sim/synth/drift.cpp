@@ -28,8 +28,11 @@ std::vector<TrajectoryRow> drift_trajectory(const std::vector<TimedPose>& gt, co
     const double d = dm::norm(rel.t);
     // Draws in a fixed order, one per statement (never two in one expression).
     Vec3 nt, nr;
-    for (int k = 0; k < 3; ++k) nt(k) = opt.noise_trans * rng.normal();
-    for (int k = 0; k < 3; ++k) nr(k) = opt.noise_rot * rng.normal();
+    // Noise per metre of the step, so that it does not depend on the rate of
+    // the ground truth (fr2_desk's 100 Hz rows made a per-row noise a 7 cm,
+    // 72 mrad random walk).
+    for (int k = 0; k < 3; ++k) nt(k) = opt.noise_trans * d * rng.normal();
+    for (int k = 0; k < 3; ++k) nr(k) = opt.noise_rot * d * rng.normal();
     // World up (z of the ground truth's frame) in the previous camera frame.
     const Vec3 up_c = dm::tmul(prev.R, Vec3(0, 0, 1));
     const double yaw = opt.yaw_per_m * d;

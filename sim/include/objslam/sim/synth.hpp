@@ -246,16 +246,16 @@ std::vector<std::uint16_t> depth_raw(const Scene& scene, const Frame& frame, std
 // ---------------------------------------------------------------------------
 /// Per step i (rows i-1 -> i of the input, in file order, gaps included):
 ///   dT = G_{i-1}^-1 G_i = (dR, dt),  d = |dt|,  u = R_{G,i-1}^T e_z (world up)
-///   D.t = (1 + scale) dt + n_t,            n_t ~ N(0, noise_trans^2 I)
-///   D.R = exp(yaw_per_m d u) dR exp(n_r),  n_r ~ N(0, noise_rot^2 I)
+///   D.t = (1 + scale) dt + n_t,            n_t ~ N(0, (noise_trans d)^2 I)
+///   D.R = exp(yaw_per_m d u) dR exp(n_r),  n_r ~ N(0, (noise_rot d)^2 I)
 ///   O_0 = G_0,  O_i = O_{i-1} D  (rotation re-orthonormalised).
 /// Without noise the heading error after a path of length L is yaw_per_m L
 /// about world z and every step's length is (1 + scale) d (docs/SYNTH.md).
 struct DriftOptions {
   double scale = 0.02;          ///< relative translation error of every step
   double yaw_per_m = 0.02;      ///< rad of extra yaw about world up per metre travelled
-  double noise_trans = 0.0005;  ///< m, per axis and step
-  double noise_rot = 0.0005;    ///< rad, per axis and step
+  double noise_trans = 0.005;   ///< per axis, as a fraction of the step length d
+  double noise_rot = 0.005;     ///< rad per metre of the step, per axis
   std::uint64_t seed = 1;       ///< noise stream 6 of this seed
   bool skip_bad_lines = false;  ///< malformed input lines: warnings (skipped) instead of errors
 };
