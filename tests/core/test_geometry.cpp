@@ -128,6 +128,7 @@ TEST_CASE("reference 2: unit sphere from (0,0,-3) and the box residual", "[geome
   REQUIRE((b - Box(134.38447, 54.38447, 505.61553, 425.61553)).cwiseAbs().maxCoeff() < 1e-5);
   FactorParams p;
   p.sigma_px = 1.0;
+  p.sigma_rel = 0.0;  // the reference's residual is in pixels
   p.box_kernel = RobustKernel::kNone;
   BoxEval e;
   const Box measured(15.2, 18.5, 120.5, 230.2);

@@ -99,13 +99,31 @@ TEST_CASE("RGB-D initialisation recovers the known centroid and size") {
   InitResult r;
   REQUIRE(init_from_depth(box, sc->view, K, T, up, p, scratch.get(), &r) == Status::kOk);
   REQUIRE(r.source == InitSource::kDepth);
+  // The depth mean (2.2) is the visible surface; without a class prior the
+  // depth semi-axis is the larger of the relief (mean - min = 0.2) and the
+  // box's half width at the surface, and the centroid lies that far behind
+  // the nearest surface point (min = 2.0).
+  const double sw = 60.0 * 2.2 / K.fx;
+  const double sd = std::fmax(0.2, sw);
+  REQUIRE(sd > 0.2);  // this box: the half width decides
   const double z = r.distance;
-  REQUIRE(z == Approx(2.2).margin(0.01));
-  const Vec3 pc_true((160.0 - K.cx) / K.fx * 2.2, (120.0 - K.cy) / K.fy * 2.2, 2.2);
+  REQUIRE(z == Approx(2.0 + sd).margin(0.01));
+  const Vec3 pc_true((160.0 - K.cx) / K.fx * z, (120.0 - K.cy) / K.fy * z, z);
   REQUIRE((r.q.t - T * pc_true).norm() < 0.02);
-  REQUIRE(r.q.s[0] == Approx(60.0 * 2.2 / K.fx).epsilon(0.01));  // width
+  REQUIRE(r.q.s[0] == Approx(sw).epsilon(0.01));                  // width
   REQUIRE(r.q.s[2] == Approx(40.0 * 2.2 / K.fy).epsilon(0.01));  // height
-  REQUIRE(r.q.s[1] == Approx(0.2).margin(0.01));                 // mean - min depth
+  REQUIRE(r.q.s[1] == Approx(sd).margin(0.01));                  // depth semi-axis
+  // With a class prior the expected depth extent is its smaller horizontal
+  // half-extent: a 1.0 x 0.8 m footprint puts the centroid 0.4 m behind.
+  ClassPrior cp;
+  cp.length = 1.0;
+  cp.width = 0.8;
+  cp.height = 0.5;
+  InitResult rp;
+  REQUIRE(init_from_depth(box, sc->view, K, T, up, p, scratch.get(), &rp, &cp) == Status::kOk);
+  REQUIRE(rp.distance == Approx(2.4).margin(0.01));
+  REQUIRE(rp.q.s[1] == Approx(0.4).margin(0.01));
+  REQUIRE((rp.t_alpha - rp.q.t).norm() == 0.0);
   REQUIRE(r.s_o == r.q.s);
   REQUIRE(r.t_alpha == r.q.t);
   require_gravity_rectified(r.q.R, up);

@@ -194,6 +194,11 @@ void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mod
   sp.max_iterations_online = 100;
   sp.relative_cost_tol = 1e-12;
   sp.step_tol = 1e-12;
+  // Full pose-landmark coupling from the first observation: these problems
+  // check the Schur/LM arithmetic against a dense reference of the whole
+  // objective (maturity and the chi^2 gate have their own test).
+  sp.mature_min_observations = 0;
+  sp.mature_min_parallax_deg = 0;
   REQUIRE(s->init(mode, sp, fp, K) == Status::kOk);
   truth->true_poses.clear();
   truth->true_quads.clear();
@@ -296,6 +301,7 @@ TEST_CASE("dense Cholesky matches Eigen LLT", "[solver]") {
 TEST_CASE("batch Schur/LM reaches the brute-force dense GN minimum, cost monotone", "[solver]") {
   FactorParams fp;
   fp.box_kernel = RobustKernel::kNone;
+  fp.box_pose_gate_chi2 = 1e300;
   for (std::uint64_t seed = 1; seed <= 4; ++seed) {
     auto s = std::make_unique<Solver>();
     SmallProblem t;
@@ -621,4 +627,105 @@ TEST_CASE("bit-identical results for identical inputs", "[solver]") {
   }
   REQUIRE(runs[0].size() == runs[1].size());
   REQUIRE(std::memcmp(runs[0].data(), runs[1].data(), runs[0].size() * sizeof(double)) == 0);
+}
+
+namespace {
+// Three exact keyframes on a 1 m baseline (exact odometry) and one landmark
+// whose boxes are those of a quadric 0.5 m beside where the landmark starts:
+// the only way for the boxes to act on the poses is through the coupling.
+std::vector<Pose> maturity_problem(Solver* s, const SolverParams& sp, const FactorParams& fp, int obs_per_kf) {
+  const Intrinsics K = solverbench::scene_intrinsics();
+  REQUIRE(s->init(Solver::Mode::kBatch, sp, fp, K) == Status::kOk);
+  std::vector<Pose> T;
+  for (int k = 0; k < 3; ++k) {
+    const Vec3 c(-0.5 + 0.5 * k, 0, 1.4);
+    const Vec3 d = Vec3(0, 4, 1.0) - c;
+    T.push_back(solverbench::camera_pose(c, std::atan2(d.y(), d.x()), std::atan2(d.z(), d.head<2>().norm())));
+    const Pose u = k > 0 ? T[k - 1].inverse() * T[k] : Pose{};
+    REQUIRE(s->add_keyframe(1000 * k, T[k], u, Mat6::Identity() * 50.0) == k);
+  }
+  Quadric truth;
+  truth.s = Vec3(0.3, 0.3, 0.4);
+  truth.t = Vec3(0.5, 4.0, 1.0);
+  Quadric q0 = truth;
+  q0.t = Vec3(0.0, 4.0, 1.0);
+  q0.s = Vec3(0.2, 0.2, 0.3);
+  REQUIRE(s->add_landmark(7, q0, LandmarkPriors{}) == Status::kOk);
+  for (int k = 0; k < 3; ++k) {
+    Box b;
+    REQUIRE(predict_box(T[k], truth, K, &b) == Status::kOk);
+    for (int r = 0; r < obs_per_kf; ++r) REQUIRE(s->add_observation(k, 7, b, BoxMask{}) == Status::kOk);
+  }
+  return T;
+}
+double max_pose_change(const Solver& s, const std::vector<Pose>& T) {
+  double m = 0;
+  for (int k = 0; k < 3; ++k) {
+    Pose p;
+    REQUIRE(s.pose(k, &p));
+    m = std::fmax(m, (p.t - T[k].t).norm() + (p.R - T[k].R).norm());
+  }
+  return m;
+}
+}  // namespace
+
+TEST_CASE("an immature landmark is solved with the poses held; a mature one couples", "[solver][maturity]") {
+  FactorParams fp;
+  fp.box_kernel = RobustKernel::kNone;
+  fp.box_pose_gate_chi2 = 1e300;
+  SolverParams sp;
+  sp.mature_min_observations = 5;  // 3 observations: immature
+  sp.mature_min_parallax_deg = 0;
+  auto s = std::make_unique<Solver>();
+  const std::vector<Pose> T = maturity_problem(s.get(), sp, fp, 1);
+  REQUIRE_FALSE(s->landmark_mature(7));
+  const SolveReport rep = s->optimize();
+  REQUIRE(rep.immature_landmarks == 1);
+  REQUIRE(rep.accepted_steps > 0);
+  Quadric q;
+  REQUIRE(s->landmark(7, &q));
+  REQUIRE((q.t - Vec3(0.5, 4.0, 1.0)).norm() < 0.05);  // the landmark still converges
+  REQUIRE(max_pose_change(*s, T) < 1e-12);            // ... and the exact poses did not move
+  // The same problem with a landmark that counts as mature moves the poses
+  // (the gauge holds only the first: the pull of the early, wrong landmark
+  // estimate reaches the others).
+  sp.mature_min_observations = 1;
+  auto s2 = std::make_unique<Solver>();
+  const std::vector<Pose> T2 = maturity_problem(s2.get(), sp, fp, 1);
+  REQUIRE(s2->landmark_mature(7));
+  s2->optimize();
+  REQUIRE(max_pose_change(*s2, T2) > 1e-6);
+  // Parallax: with a required 30 degrees (the 1 m baseline at 4 m gives ~14)
+  // the landmark stays immature however often it is seen.
+  sp.mature_min_parallax_deg = 30;
+  auto s3 = std::make_unique<Solver>();
+  maturity_problem(s3.get(), sp, fp, 1);
+  REQUIRE_FALSE(s3->landmark_mature(7));
+}
+
+TEST_CASE("a box far outside its chi^2 gate refines the landmark but not the pose", "[solver][gate]") {
+  FactorParams fp;
+  fp.box_kernel = RobustKernel::kNone;
+  SolverParams sp;
+  sp.mature_min_observations = 1;
+  sp.mature_min_parallax_deg = 0;
+  auto s = std::make_unique<Solver>();
+  fp.box_pose_gate_chi2 = 1e-9;  // every non-zero residual is gated
+  const std::vector<Pose> T = maturity_problem(s.get(), sp, fp, 1);
+  const SolveReport rep = s->optimize();
+  REQUIRE(rep.accepted_steps > 0);
+  REQUIRE(max_pose_change(*s, T) < 1e-12);
+}
+
+TEST_CASE("box sigma grows with the box side", "[factors][box]") {
+  FactorParams p;
+  p.sigma_px = 4.0;
+  p.sigma_rel = 0.05;
+  const Vec4 s = box_side_sigma(Box(0, 0, 200, 60), p);
+  REQUIRE(s(0) == Approx(std::sqrt(16.0 + 100.0)));
+  REQUIRE(s(2) == Approx(std::sqrt(16.0 + 100.0)));
+  REQUIRE(s(1) == Approx(5.0));
+  REQUIRE(s(3) == Approx(5.0));
+  p.sigma_rel = 0;
+  REQUIRE(box_side_sigma(Box(0, 0, 200, 60), p) == Vec4::Constant(4.0));
 }
