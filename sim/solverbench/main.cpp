@@ -190,7 +190,7 @@ class Prior3Cost : public ceres::SizedCostFunction<3, 15> {
     Prior3Eval e;
     const Quadric q = unpack_quadric(p[0]);
     Status st = Status::kOk;
-    if (kind_ == 0) st = eval_size_prior(q, p_.s_hat_sorted, p_.size_sigma, &e);
+    if (kind_ == 0) st = eval_size_prior(q, p_.s_hat_sorted, p_.size_sigma, &e, p_.size_up_axis);
     if (kind_ == 1) st = eval_orientation_prior(q, p_.R_alpha, p_.rot_sigma, &e);
     if (kind_ == 2) st = eval_centroid_prior(q, p_.t_alpha, p_.centroid_sigma, &e);
     if (st != Status::kOk) e = Prior3Eval{};

@@ -434,3 +434,33 @@ TEST_CASE("factor evaluations do not allocate", "[factors][heap]") {
   delete control;
   REQUIRE(v > 0.0);
 }
+
+TEST_CASE("gravity-aligned size prior: axis 2 goes with the height", "[factors][size]") {
+  // A refrigerator-like prior (0.35, 0.35 horizontal, 0.875 up) and a
+  // quadric whose unobserved depth axis grew to 1.0 while its height is
+  // 0.63: sorting all three would match 1.0 with the height.
+  const SizePriorTarget t = size_prior_target_up(Vec3(0.35, 0.35, 0.875), Vec3(0.35, 0.35, 0.875), 1.0, 0.5);
+  REQUIRE(t.s_hat == Vec3(0.35, 0.35, 0.875));
+  REQUIRE(size_prior_target_up(Vec3(0.5, 0.2, 0.9), Vec3(0.5, 0.2, 0.9), 1.0, 0.5).s_hat == Vec3(0.2, 0.5, 0.9));
+  Quadric q;
+  q.s = Vec3(0.21, 1.0, 0.63);
+  Prior3Eval up, sorted;
+  REQUIRE(eval_size_prior(q, t.s_hat, t.sigma, &up, true) == Status::kOk);
+  REQUIRE(eval_size_prior(q, t.s_hat, t.sigma, &sorted, false) == Status::kOk);
+  REQUIRE(up.r(2) == Approx(std::log(0.63 / 0.875) / std::log1p(0.5)));
+  REQUIRE(up.r(1) == Approx(std::log(1.0 / 0.35) / std::log1p(0.5)));
+  REQUIRE(up.cost > 2.0 * sorted.cost);  // the grown depth axis is what costs now
+  // Jacobian of the up form.
+  Rng rng(35);
+  for (int i = 0; i < 50; ++i) {
+    const Quadric qr = random_quadric(rng);
+    Prior3Eval e;
+    REQUIRE(eval_size_prior(qr, t.s_hat, t.sigma, &e, true) == Status::kOk);
+    const auto N = numeric_jacobian<3, 9>(qr, [&](const Quadric& qp) {
+      Prior3Eval o;
+      REQUIRE(eval_size_prior(qp, t.s_hat, t.sigma, &o, true) == Status::kOk);
+      return Vec3(o.r);
+    }, retract_quadric);
+    REQUIRE(rel_err(e.J_q, N) < kTol);
+  }
+}

@@ -95,7 +95,7 @@ struct DenseProblem {
         add(e.r, Jf, e.cost);
       };
       Prior3Eval e;
-      if (v.priors.use_size) add3(eval_size_prior(Q[a], v.priors.s_hat_sorted, v.priors.size_sigma, &e), e);
+      if (v.priors.use_size) add3(eval_size_prior(Q[a], v.priors.s_hat_sorted, v.priors.size_sigma, &e, v.priors.size_up_axis), e);
       if (v.priors.use_orientation) add3(eval_orientation_prior(Q[a], v.priors.R_alpha, v.priors.rot_sigma, &e), e);
       if (v.priors.use_centroid) add3(eval_centroid_prior(Q[a], v.priors.t_alpha, v.priors.centroid_sigma, &e), e);
       if (!(v.priors.use_size && v.priors.use_orientation && v.priors.use_centroid)) {
@@ -433,11 +433,63 @@ TEST_CASE("online and batch both reduce the error against ground truth", "[solve
   }
 }
 
+namespace {
+// Replays the 6 keyframes of a batch problem through an online solver.
+std::unique_ptr<Solver> replay_online(const Solver& s, const SolverParams& sp, const FactorParams& fp) {
+  auto on = std::make_unique<Solver>();
+  REQUIRE(on->init(Solver::Mode::kOnline, sp, fp, s.intrinsics()) == Status::kOk);
+  for (int a = 0; a < Solver::landmark_slots(); ++a) {
+    LandmarkView v;
+    if (s.landmark_view(a, &v)) REQUIRE(on->add_landmark(v.id, v.q, v.priors) == Status::kOk);
+  }
+  for (int k = 0; k < s.window_size(); ++k) {
+    KeyframeView kv;
+    REQUIRE(s.window_keyframe(k, &kv));
+    REQUIRE(on->add_keyframe(kv.t_ns, kv.T, kv.odom, kv.odom_sqrt_info) == k);
+    for (int j = 0; j < kv.num_obs; ++j) {
+      ObservationView ov;
+      REQUIRE(s.window_observation(k, j, &ov));
+      REQUIRE(on->add_observation(k, ov.landmark, ov.box, ov.mask) == Status::kOk);
+    }
+    on->optimize();
+  }
+  return on;
+}
+}  // namespace
+
+TEST_CASE("keyframes leaving the window keep their boxes as fixed-pose factors, the oldest folded when full",
+          "[solver]") {
+  FactorParams fp;
+  auto s = std::make_unique<Solver>();
+  SmallProblem t;
+  build_small(s.get(), 3, 6, 3, Solver::Mode::kBatch, fp, &t);
+  SolverParams sp;
+  sp.window_keyframes = 3;  // 3 of the 6 keyframes leave
+  for (int cap_n : {8, 2}) {
+    sp.fixed_observations = cap_n;
+    auto on = replay_online(*s, sp, fp);
+    int seen = 0;
+    for (int a = 0; a < Solver::landmark_slots(); ++a) {
+      LandmarkView v;
+      if (!on->landmark_view(a, &v)) continue;
+      ++seen;
+      // build_small: every landmark is seen from every keyframe.
+      REQUIRE(v.fixed_obs == std::min(3, cap_n));
+      REQUIRE(v.has_marginal == (cap_n < 3));  // overflow folded into the marginal prior
+      REQUIRE(v.q.allFinite());
+    }
+    REQUIRE(seen == 3);
+    // The fixed factors are part of the objective the solver minimises.
+    REQUIRE(std::isfinite(on->window_cost(nullptr, nullptr)));
+  }
+}
+
 TEST_CASE("marginalisation keeps information as priors", "[solver]") {
   FactorParams fp;
   auto s = std::make_unique<Solver>();
   SolverParams sp;
   sp.window_keyframes = 3;
+  sp.fixed_observations = 0;  // every box into the marginal priors
   SmallProblem t;
   // Build with a wide window first to get the data, then replay online.
   build_small(s.get(), 3, 6, 3, Solver::Mode::kBatch, fp, &t);

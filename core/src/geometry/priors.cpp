@@ -58,11 +58,27 @@ SizePriorTarget size_prior_target(const Vec3& s_alpha, const Vec3& s_o, double p
   return t;
 }
 
-Status eval_size_prior(const Quadric& q, const Vec3& s_hat_sorted, const Vec3& sigma, Prior3Eval* out) {
+SizePriorTarget size_prior_target_up(const Vec3& s_alpha_hhu, const Vec3& s_o_hhu, double p, double k_s) {
+  const double w = std::isfinite(p) ? std::fmin(1.0, std::fmax(0.0, p)) : 0.0;
+  auto layout = [](const Vec3& v) {
+    return v(0) <= v(1) ? Vec3(v(0), v(1), v(2)) : Vec3(v(1), v(0), v(2));
+  };
+  const Vec3 sa = layout(s_alpha_hhu), so = layout(s_o_hhu);
+  SizePriorTarget t;
+  t.s_hat = w * sa + (1.0 - w) * so;
+  t.sigma = k_s * sa;
+  return t;
+}
+
+Status eval_size_prior(const Quadric& q, const Vec3& s_hat_sorted, const Vec3& sigma, Prior3Eval* out,
+                       bool up_axis) {
   if (!q.allFinite() || !s_hat_sorted.allFinite() || !sigma_ok(sigma) || !(q.s.minCoeff() > 0.0) ||
       !(s_hat_sorted.minCoeff() > 0.0))
     return Status::kInvalidInput;
-  const std::array<int, 3> perm = sort_permutation(q.s);
+  std::array<int, 3> perm = sort_permutation(q.s);
+  if (up_axis) {
+    perm = q.s(0) <= q.s(1) ? std::array<int, 3>{0, 1, 2} : std::array<int, 3>{1, 0, 2};
+  }
   // Log-normal form (see size_prior.hpp): a semi-axis is a scale quantity,
   // and the cost grows without bound as it collapses towards 0.
   Vec3 r, lambda;

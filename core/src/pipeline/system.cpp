@@ -148,6 +148,7 @@ LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quad
   if (o.prior) {
     s_alpha = o.prior->semi_axes_sorted();
     OrientationTarget ot;
+    bool oriented = false;
     if (orientation_prior_target(o.prior->orientation, o.init, up, fa, &ot) == Status::kOk) {
       q0->R = ot.R_init;
       q0->s = ot.s;
@@ -155,11 +156,20 @@ LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quad
         pr.use_orientation = true;
         pr.R_alpha = ot.R_alpha;
         pr.rot_sigma = ot.sigma;
+        oriented = true;
       }
     }
     if ((cfg_.priors == PriorMode::kFull || cfg_.priors == PriorMode::kSize) && fa.use_size_prior) {
-      const SizePriorTarget st = size_prior_target(s_alpha, o.s_o, o.confidence, fa.k_s);
+      // With axis 2 held along up and a class whose vertical extent is known
+      // (vertical / horizontal), the height goes with axis 2 and only the
+      // horizontal axes are sorted (size_prior_target_up).
+      const bool up_form = oriented && o.prior->orientation != static_cast<std::uint8_t>(OrientationCode::kUncertain);
+      const SizePriorTarget st =
+          up_form ? size_prior_target_up(0.5 * Vec3(o.prior->length, o.prior->width, o.prior->height), ot.s,
+                                         o.confidence, fa.k_s)
+                  : size_prior_target(s_alpha, o.s_o, o.confidence, fa.k_s);
       pr.use_size = true;
+      pr.size_up_axis = up_form;
       pr.s_hat_sorted = st.s_hat;
       pr.size_sigma = st.sigma;
     }

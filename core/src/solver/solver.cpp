@@ -20,7 +20,16 @@ constexpr int kLm = static_cast<int>(cap::kMaxLandmarks);
 constexpr int kHistory = static_cast<int>(cap::kBatchKeyframes);
 
 // Landmark terms (per landmark, each valid or dropped per linearisation).
-enum : int { kTermSize = 0, kTermOrient, kTermCentroid, kTermWeak, kTermMarg, kNumLmTerms };
+enum : int { kTermSize = 0, kTermOrient, kTermCentroid, kTermWeak, kTermMarg, kTermFixed, kNumLmTerms };
+constexpr int kFixed = static_cast<int>(cap::kFixedObsPerLandmark);
+
+/// A box observation whose keyframe left the window, kept as a landmark-only
+/// factor at that keyframe's final pose (SolverParams::fixed_observations).
+struct FixedObs {
+  Pose T;
+  Box z = Box::Zero();
+  BoxMask mask;
+};
 
 struct ObsData {
   int lm = -1;  ///< landmark slot
@@ -81,6 +90,9 @@ struct LmSlot {
   bool has_first_cam = false;
   Vec3 first_cam = Vec3::Zero();
   double parallax_rad = 0;
+  // Ring of fixed-pose observations (oldest at fixed_head).
+  std::array<FixedObs, kFixed> fixed{};
+  int n_fixed = 0, fixed_head = 0;
 };
 
 /// Whether a landmark's box factors act on poses: mature and switched on.
@@ -473,6 +485,10 @@ void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
       (l.pr.use_centroid || l.parallax_rad * 180.0 / M_PI >= sp.mature_min_parallax_deg))
     l.mature = true;
 }
+// Moves a frozen landmark to the minimum of its own terms (defined below).
+void settle_frozen(LmSlot& l, const SolverParams& sp, const Intrinsics& K, const FactorParams& fp);
+// Adds a 9x9 information term (tangent at l.q) to the landmark's marginal prior.
+void add_marginal(LmSlot& l, const Mat9& Ha, const Vec9& ga, const SolverParams& sp);
 }  // namespace
 
 Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, const Box& measured,
@@ -560,10 +576,16 @@ void Solver::marginalize_oldest() {
         g1.noalias() = e.J_j.transpose() * e.r;
       }
     }
-    // Box factors of k0.
+    // Box factors of k0. With fixed_observations > 0 each one stays in the
+    // problem as a landmark-only factor at k0's final pose (re-linearised at
+    // every solve) instead of entering the marginal priors, so it takes no
+    // part in marginalising k0 either; the landmark's oldest fixed factor is
+    // folded into its marginal prior when the ring is full.
     std::array<bool, kObsPerKf> ok{};
     for (int j = 0; j < k0.n_obs; ++j) {
-      const LmSlot& l = im.lm[o[j].lm];
+      LmSlot& lk = im.lm[o[j].lm];
+      if (keep_fixed(&lk, k0.T, &o[j])) continue;
+      const LmSlot& l = lk;
       BoxEval e;
       ok[j] = eval_box(k0.T, l.q, K_, o[j].z, o[j].mask, fp_, &e) == Status::kOk;
       if (!ok[j]) continue;
@@ -609,6 +631,60 @@ void Solver::marginalize_oldest() {
         Vec9 ga = m.gl;
         ga.noalias() -= m.Hxl.transpose() * v0;
         if (!Ha.allFinite() || !ga.allFinite()) continue;
+        add_marginal(l, Ha, ga, sp_);
+      }
+    }
+  }
+  if (have_next) {
+    KfSlot& k1 = im.kf[s1];
+    if (!new_prior_done) {
+      k1.has_prior = true;
+      k1.prior_ref = k1.T;
+      k1.prior_A = gauge_A(sp_);
+      k1.prior_b.setZero();
+    }
+    k1.has_odom = false;
+  }
+  for (int j = 0; j < k0.n_obs; ++j) {
+    LmSlot& l = im.lm[o[j].lm];
+    if (--l.window_obs == 0 && (l.has_marg || l.n_fixed > 0)) settle_frozen(l, sp_, K_, fp_);
+  }
+  k0 = KfSlot{};
+  head_ = (head_ + 1) % kf_cap_;
+  --n_kf_;
+  ++counters_.keyframes_marginalized;
+}
+
+bool Solver::keep_fixed(void* slot, const Pose& T, const void* obs) {
+  if (!sp_.marginalize || sp_.fixed_observations <= 0) return false;
+  LmSlot& l = *static_cast<LmSlot*>(slot);
+  const ObsData& od = *static_cast<const ObsData*>(obs);
+  const int cap_n = sp_.fixed_observations < kFixed ? sp_.fixed_observations : kFixed;
+  if (l.n_fixed >= cap_n) {
+    // Full: the oldest fixed factor goes into the marginal prior, linearised
+    // at the landmark's current estimate (its pose is fixed: no Schur term).
+    FixedObs& old = l.fixed[static_cast<std::size_t>(l.fixed_head)];
+    BoxEval e;
+    if (eval_box(old.T, l.q, K_, old.z, old.mask, fp_, &e) == Status::kOk) {
+      const Mat9 Ha = e.J_q.transpose().lazyProduct(e.J_q);
+      const Vec9 ga = e.J_q.transpose() * e.r;
+      if (Ha.allFinite() && ga.allFinite()) add_marginal(l, Ha, ga, sp_);
+    }
+    l.fixed_head = (l.fixed_head + 1) % kFixed;
+    --l.n_fixed;
+  }
+  FixedObs& f = l.fixed[static_cast<std::size_t>((l.fixed_head + l.n_fixed) % kFixed)];
+  f.T = T;
+  f.z = od.z;
+  f.mask = od.mask;
+  ++l.n_fixed;
+  return true;
+}
+
+namespace {
+void add_marginal(LmSlot& l, const Mat9& Ha, const Vec9& ga, const SolverParams& sp_) {
+  {
+    {
         if (!l.has_marg) {
           l.has_marg = true;
           l.marg_ref = l.q;
@@ -625,25 +701,10 @@ void Solver::marginalize_oldest() {
           l.marg_g += gc - Hc * d01;
         }
         sqrt_form<9>(l.marg_H, l.marg_g, sp_.marginal_eig_floor, &l.marg_A, &l.marg_b);
-      }
     }
   }
-  if (have_next) {
-    KfSlot& k1 = im.kf[s1];
-    if (!new_prior_done) {
-      k1.has_prior = true;
-      k1.prior_ref = k1.T;
-      k1.prior_A = gauge_A(sp_);
-      k1.prior_b.setZero();
-    }
-    k1.has_odom = false;
-  }
-  for (int j = 0; j < k0.n_obs; ++j) --im.lm[o[j].lm].window_obs;
-  k0 = KfSlot{};
-  head_ = (head_ + 1) % kf_cap_;
-  --n_kf_;
-  ++counters_.keyframes_marginalized;
 }
+}  // namespace
 
 // ----------------------------------------------------------------------------
 // Linearisation
@@ -653,7 +714,8 @@ namespace {
 
 // Prior terms of one landmark at q: costs/validity per term, and optionally
 // the normal-equation contributions.
-void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, LmLin* L, bool accumulate) {
+void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, const Intrinsics& K,
+                    const FactorParams& fp, LmLin* L, bool accumulate) {
   for (int t = 0; t < kNumLmTerms; ++t) {
     L->cost[t] = 0;
     L->valid[t] = false;
@@ -678,7 +740,7 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, L
   };
   if (l.pr.use_size) {
     Prior3Eval e;
-    add3(kTermSize, eval_size_prior(q, l.pr.s_hat_sorted, l.pr.size_sigma, &e), e);
+    add3(kTermSize, eval_size_prior(q, l.pr.s_hat_sorted, l.pr.size_sigma, &e, l.pr.size_up_axis), e);
   }
   if (l.pr.use_orientation) {
     Prior3Eval e;
@@ -699,6 +761,66 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, L
     Mat9 J;
     eval_quadric_linear_prior(q, l.marg_ref, l.marg_A, l.marg_b, &r, &J);
     add9(kTermMarg, r, J);
+  }
+  if (l.n_fixed > 0) {
+    // Fixed-pose box factors: one term, valid only when every one of them
+    // evaluates (so that costs of two states compare the same factors).
+    Mat9 H = Mat9::Zero();
+    Vec9 g = Vec9::Zero();
+    double c = 0;
+    bool all = true;
+    for (int k = 0; k < l.n_fixed && all; ++k) {
+      const FixedObs& f = l.fixed[static_cast<std::size_t>((l.fixed_head + k) % kFixed)];
+      BoxEval e;
+      all = eval_box(f.T, q, K, f.z, f.mask, fp, &e) == Status::kOk;
+      if (!all) break;
+      c += e.cost;
+      if (accumulate) {
+        H.noalias() += e.J_q.transpose().lazyProduct(e.J_q);
+        g.noalias() += e.J_q.transpose() * e.r;
+      }
+    }
+    if (all && std::isfinite(c) && H.allFinite() && g.allFinite()) {
+      L->valid[kTermFixed] = true;
+      L->cost[kTermFixed] = c;
+      if (accumulate) {
+        L->H += H;
+        L->g += g;
+      }
+    }
+  }
+}
+
+void settle_frozen(LmSlot& l, const SolverParams& sp_, const Intrinsics& K, const FactorParams& fp) {
+  // A landmark that just lost its last window observation is frozen: the
+  // window solve no longer moves it. Its information is now its LLM priors
+  // plus the marginal prior of its observations, so it is moved to the
+  // minimum of those (a few Gauss-Newton steps on its 9x9 block, cost
+  // non-increasing) instead of staying wherever the last window iteration
+  // left it. Measured on the sparse 3rscan-like scenes (20 frames at 1 Hz):
+  // landmarks seen in 2-3 frames froze unconverged and the online 3D IoU
+  // stayed at 0.81x the batch's.
+  LmLin L;
+  for (int it = 0; it < sp_.frozen_settle_iterations; ++it) {
+    L.H.setZero();
+    L.g.setZero();
+    landmark_terms(l, l.q, sp_, K, fp, &L, true);
+    double c0 = 0;
+    for (int t = 0; t < kNumLmTerms; ++t) c0 += L.valid[t] ? L.cost[t] : 0.0;
+    const Eigen::LLT<Mat9> llt(L.H);
+    if (llt.info() != Eigen::Success) return;
+    const Vec9 dx = -llt.solve(L.g);
+    if (!dx.allFinite()) return;
+    const Quadric qn = retract(l.q, dx);
+    if (!qn.allFinite() || !qn.valid()) return;
+    LmLin Ln;
+    landmark_terms(l, qn, sp_, K, fp, &Ln, false);
+    double c1 = 0;
+    for (int t = 0; t < kNumLmTerms; ++t) c1 += Ln.valid[t] ? Ln.cost[t] : 0.0;
+    if (!(c1 < c0)) return;
+    l.q = qn;
+    l.q_trial = qn;
+    if (dx.cwiseAbs().maxCoeff() < sp_.step_tol) return;
   }
 }
 
@@ -799,7 +921,7 @@ double Solver::linearize(int b, bool trial) {
   for (int a : im.active) {
     LmLin& L = im.lm_lin[b][a];
     const LmSlot& l = im.lm[a];
-    landmark_terms(l, trial ? l.q_trial : l.q, sp_, &L, true);
+    landmark_terms(l, trial ? l.q_trial : l.q, sp_, K_, fp_, &L, true);
     for (int t = 0; t < kNumLmTerms; ++t)
       if (L.valid[t]) cost += L.cost[t];
   }
@@ -1084,7 +1206,7 @@ double Solver::window_cost(const Pose* poses, const Quadric* quadrics) const {
     const LmSlot& l = im.lm[a];
     if (!l.used || l.window_obs <= 0) continue;
     LmLin L;
-    landmark_terms(l, Q(a), sp_, &L, false);
+    landmark_terms(l, Q(a), sp_, K_, fp_, &L, false);
     for (int t = 0; t < kNumLmTerms; ++t)
       if (L.valid[t]) cost += L.cost[t];
   }
@@ -1136,6 +1258,7 @@ bool Solver::landmark_view(int slot, LandmarkView* out) const {
   out->marginal_b = l.marg_b;
   out->mature = l.mature;
   out->parallax_deg = l.parallax_rad * 180.0 / M_PI;
+  out->fixed_obs = l.n_fixed;
   int n = 0;
   for (int k = 0; k < n_kf_; ++k) {
     const int s = kf_slot(k);

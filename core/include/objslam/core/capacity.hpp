@@ -61,6 +61,9 @@ inline constexpr std::size_t kMaxObsPerKeyframe = kMaxDetections;
 /// Box observations of one landmark in one solve: at most one per keyframe,
 /// so at most one per keyframe of the largest (batch) problem.
 inline constexpr std::size_t kMaxObsPerLandmark = kBatchKeyframes;
+/// Box observations per landmark kept at the fixed poses of keyframes that
+/// left the online window (SolverParams::fixed_observations).
+inline constexpr std::size_t kFixedObsPerLandmark = OBJSLAM_CAP_DEFAULT(8, 4);
 /// Ill-conditioned landmark ids listed in one SolveReport (more are counted).
 inline constexpr std::size_t kMaxReportedIds = 16;
 /// Accepted-step costs kept in one SolveReport.

@@ -33,7 +33,20 @@ struct SizePriorTarget {
 /// Both inputs are sorted ascending by this function (callers may pass any order).
 SizePriorTarget size_prior_target(const Vec3& s_alpha, const Vec3& s_o, double p, double k_s);
 
+/// Gravity-aligned form, for a landmark whose axis 2 is held along world up
+/// by the orientation prior and whose class knows its vertical extent (codes
+/// vertical / horizontal): axis 2 is compared with the prior's height and
+/// only the two horizontal axes are sorted. Inputs are (horizontal,
+/// horizontal, up) in any horizontal order; the result holds the horizontal
+/// targets ascending, then the height. Sorting all three let an unobserved
+/// depth axis take the height's slot: the demo's refrigerator, seen from one
+/// side, grew a 1.0 m horizontal semi-axis (prior 0.35, height 0.875).
+SizePriorTarget size_prior_target_up(const Vec3& s_alpha_hhu, const Vec3& s_o_hhu, double p, double k_s);
+
 /// kInvalidInput for non-finite input, sigma <= 0 or a semi-axis <= 0.
-Status eval_size_prior(const Quadric& q, const Vec3& s_hat_sorted, const Vec3& sigma, Prior3Eval* out);
+/// up_axis: the gravity-aligned form (targets from size_prior_target_up):
+/// quadric axis 2 goes with entry 2, axes 0 and 1 are sorted.
+Status eval_size_prior(const Quadric& q, const Vec3& s_hat_sorted, const Vec3& sigma, Prior3Eval* out,
+                       bool up_axis = false);
 
 }  // namespace objslam

@@ -50,6 +50,9 @@ namespace objslam {
 struct LandmarkPriors {
   bool use_size = false, use_orientation = false, use_centroid = false;
   Vec3 s_hat_sorted = Vec3::Ones();   ///< ascending, see size_prior_target
+  /// Gravity-aligned size prior (size_prior_target_up): axis 2 against the
+  /// height, entry 2 of s_hat_sorted / size_sigma.
+  bool size_up_axis = false;
   Vec3 size_sigma = Vec3::Ones();
   Mat3 R_alpha = Mat3::Identity();    ///< see orientation_prior_target
   Vec3 rot_sigma = Vec3::Ones();
@@ -121,6 +124,7 @@ struct LandmarkView {
   Mat9 marginal_A = Mat9::Zero();
   Vec9 marginal_b = Vec9::Zero();
   int window_obs = 0;
+  int fixed_obs = 0;          ///< box factors kept at the fixed poses of keyframes that left the window
   bool mature = false;        ///< acts on poses (SolverParams::mature_*)
   double parallax_deg = 0;    ///< largest ray angle at the centroid between its observing cameras
 };
@@ -204,6 +208,9 @@ class Solver {
   int kf_slot(int k) const;  ///< window position -> storage slot
   int find_landmark(std::uint32_t id) const;
   void marginalize_oldest();
+  /// Keeps a leaving keyframe's observation (ObsData*) of landmark slot
+  /// (LmSlot*) as a fixed-pose factor; false when that is switched off.
+  bool keep_fixed(void* landmark_slot, const Pose& T, const void* observation);
   bool prune_one();
   void build_active();
   double linearize(int buf, bool trial);

@@ -60,6 +60,24 @@ struct SolverParams {
   /// false: box factors never act on poses (mapping on a trusted trajectory).
   bool objects_act_on_poses = true;
 
+  /// Online: a keyframe leaving the window leaves each of its box
+  /// observations in the problem as a landmark-only factor at its final
+  /// (then fixed) pose, up to this many per landmark (at most
+  /// cap::kFixedObsPerLandmark); beyond, the oldest is folded into the
+  /// landmark's marginal prior. Unlike the marginal prior (a Gaussian frozen
+  /// at the landmark's estimate when the keyframe left) these are
+  /// re-linearised at every solve, which matters for landmarks seen early
+  /// from few views. 0 (default): all go into the marginal prior
+  /// (block-diagonal marginalisation only). Measured (docs/SOLVER.md), the
+  /// fixed-pose design was worse on every run compared: fr2_desk real boxes,
+  /// ATE 0.027 -> 0.038 m with ground-truth odometry and 0.069 -> 0.102 m with
+  /// drifting odometry (the fixed poses hold the drift); sparse 3rscan-like
+  /// online IoU 0.367 -> 0.352.
+  int fixed_observations = 0;
+  /// Gauss-Newton steps on a landmark's own terms (priors + marginal prior)
+  /// when it leaves the window (frozen). 0 disables. Range [0, 20].
+  int frozen_settle_iterations = 5;
+
   // --- window ------------------------------------------------------------------
   /// Keyframes in the online window (2..cap::kWindowKeyframes).
   int window_keyframes = static_cast<int>(cap::kWindowKeyframes);
