@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <cstdlib>
-#include <cstring>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
@@ -15,6 +14,7 @@
 #include <sstream>
 
 #include "objslam/core/frontend/priors.hpp"
+#include "objslam/core/params.hpp"
 #include "objslam/sim/atomic_file.hpp"
 
 namespace objslam::sim {
@@ -210,21 +210,16 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
   cfg.gravity_given = opt.gravity_given;
   cfg.gravity_up_world = opt.gravity_up;
   cfg.params.frontend.gravity_seed = opt.seed;
-  if (const char* e = std::getenv("OBJSLAM_DIAG")) {  // DIAG-TEMP
-    std::string d(e);
-    if (d.find("nopose") != std::string::npos) cfg.params.solver.objects_act_on_poses = false;
-    if (d.find("nomature") != std::string::npos) cfg.params.solver.mature_min_observations = 0, cfg.params.solver.mature_min_parallax_deg = 0;
-    if (d.find("nogate") != std::string::npos) cfg.params.factor.box_pose_gate_chi2 = 1e30;
-    if (d.find("norel") != std::string::npos) cfg.params.factor.sigma_rel = 0;
-    auto num = [&](const char* k, double* v) { auto p = d.find(k); if (p != std::string::npos) *v = std::atof(d.c_str() + p + std::strlen(k)); };
-    num("ks=", &cfg.params.factor.k_s); num("kt=", &cfg.params.factor.k_t); num("par=", &cfg.params.solver.mature_min_parallax_deg);
-    double o = -1; num("obs=", &o); if (o >= 0) cfg.params.solver.mature_min_observations = static_cast<int>(o);
-    num("rel=", &cfg.params.factor.sigma_rel); num("spx=", &cfg.params.factor.sigma_px); num("gate=", &cfg.params.factor.box_pose_gate_chi2);
-    num("kx=", &cfg.params.factor.k_x); cfg.params.factor.k_y = cfg.params.factor.k_x;
-    double w = -1; num("win=", &w); if (w > 0) cfg.params.solver.window_keyframes = static_cast<int>(w);
-    auto& pp = cfg.params.pipeline; num("ktm=", &pp.odom_noise_trans_per_m); num("krm=", &pp.odom_noise_rot_per_m); num("krr=", &pp.odom_noise_rot_per_rad); num("ftf=", &pp.odom_noise_trans_floor); num("frf=", &pp.odom_noise_rot_floor);
-    double mg = -1; num("marg=", &mg); if (mg >= 0) cfg.params.solver.marginalize = mg > 0.5;
+  for (const auto& kv : opt.params) {
+    const Status ps = set_param(&cfg.params, kv.first.c_str(), kv.second);
+    if (ps != Status::kOk) {
+      res.error = "--param " + kv.first + ": " +
+                  (ps == Status::kNotFound ? std::string("unknown parameter (objslam run --help lists them)")
+                                           : std::string("invalid value for this parameter"));
+      return false;
+    }
   }
+
   auto sys = std::make_unique<System>();
   const Status st = sys->init(cfg, ds.camera.K, priors);
   if (st != Status::kOk) {
@@ -474,6 +469,17 @@ bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consum
       return err = "--gravity must be x,y,z (the world's up direction, finite, non-zero)", false;
     opt.gravity_given = true;
     opt.gravity_up = Vec3(x, y, z).normalized();
+  } else if (a == "--param") {
+    if (i + 1 >= argc) return err = "--param needs KEY=VALUE", false;
+    const std::string kv = argv[i + 1];
+    const auto eq = kv.find('=');
+    char* end = nullptr;
+    const double x = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
+    if (eq == std::string::npos || eq == 0 || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(x))
+      return err = "--param must be KEY=VALUE with a number (e.g. factor.k_s=0.5)", false;
+    opt.params.emplace_back(kv.substr(0, eq), x);
+    *consumed = 2;
+    return true;
   } else if (a == "--odom-sigma") {
     if (!val(v)) return false;
     double t, r;
@@ -496,6 +502,20 @@ bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consum
   return true;
 }
 
+static std::string param_list_help() {
+  std::string h;
+  std::string line = "                              ";
+  for (std::size_t i = 0; i < param_count(); ++i) {
+    const std::string n = std::string(" ") + param_name(i);
+    if (line.size() + n.size() > 110) {
+      h += line + "\n";
+      line = "                              ";
+    }
+    line += n;
+  }
+  return h + line + "\n";
+}
+
 std::string run_options_help() {
   return "  --odometry gt|file|vo        odometry source (default file: odometry.txt)\n"
          "  --association full|oracle    tracker + LSAP (default) or the detections' instance column\n"
@@ -511,7 +531,9 @@ std::string run_options_help() {
          "                               motion and 0.02 rad/m, see docs/PIPELINE.md)\n"
          "  --seed N                     seed of the randomised parts (floor RANSAC)\n"
          "  --max-frames N               stop after N frames\n"
-         "  --strict                     warnings (malformed lines, skipped frames) are fatal\n";
+         "  --strict                     warnings (malformed lines, skipped frames) are fatal\n"
+         "  --param KEY=VALUE            set a core parameter (repeatable; docs/PIPELINE.md), one of:\n" +
+         param_list_help();
 }
 
 }  // namespace objslam::sim

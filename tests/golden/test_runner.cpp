@@ -8,7 +8,9 @@
 #include <fstream>
 #include <sstream>
 #include <string>
+#include <vector>
 
+#include "objslam/core/params.hpp"
 #include "objslam/sim/runner.hpp"
 #include "test_support.hpp"
 
@@ -171,4 +173,100 @@ TEST_CASE("run options are parsed and bad values rejected with a message", "[run
   REQUIRE(parse({"--priors"}, o, err) == -1);
   REQUIRE(err.find("needs a value") != std::string::npos);
   REQUIRE(parse({"--not-an-option"}, o, err) == 0);
+}
+
+namespace {
+// Rows of a TUM file without comments.
+std::vector<std::string> tum_rows(const std::string& text) {
+  std::vector<std::string> rows;
+  std::istringstream in(text);
+  std::string line;
+  while (std::getline(in, line))
+    if (!line.empty() && line[0] != '#') rows.push_back(line);
+  return rows;
+}
+objslam::Vec3 position(const std::string& row) {
+  std::istringstream in(row);
+  double t = 0, x = 0, y = 0, z = 0;
+  in >> t >> x >> y >> z;
+  return objslam::Vec3(x, y, z);
+}
+}  // namespace
+
+TEST_CASE("odometry that starts late and drops out: anchored, held, bridged, counted", "[runner][odometry]") {
+  // Reference: the tiny sequence with its full odometry (30 frames).
+  const std::string ref_ds = copy_dataset(), ref_out = temp_dir() + "/out";
+  objslam::sim::RunOptions opt;
+  objslam::sim::Diagnostics d0;
+  objslam::sim::RunResult r0;
+  REQUIRE(objslam::sim::run_dataset(ref_ds, ref_out, opt, nullptr, nullptr, d0, &r0));
+  const std::vector<std::string> ref_traj = tum_rows(read_all(ref_out + "/trajectory.txt"));
+  REQUIRE(ref_traj.size() == 30);
+  // The same with odometry missing for the first 3 frames and frames 12..16.
+  const std::string ds = copy_dataset(), out = temp_dir() + "/out";
+  const std::vector<std::string> odo = tum_rows(read_all(ds + "/odometry.txt"));
+  REQUIRE(odo.size() == 30);
+  std::string cut;
+  for (std::size_t i = 0; i < odo.size(); ++i)
+    if (i >= 3 && !(i >= 12 && i <= 16)) cut += odo[i] + "\n";
+  write_all(ds + "/odometry.txt", cut);
+  objslam::sim::Diagnostics d1;
+  objslam::sim::RunResult r1;
+  REQUIRE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, d1, &r1));
+  REQUIRE(r1.counters.frames_before_odometry == 3);
+  REQUIRE(r1.counters.frames_held == 5);
+  REQUIRE(r1.counters.odometry_gaps == 1);
+  REQUIRE(r1.counters.gaps_bridged == 1);
+  const std::string summary = read_all(out + "/summary.json");
+  REQUIRE(summary.find("\"frames_held\": 5") != std::string::npos);
+  REQUIRE(summary.find("\"gaps_bridged\": 1") != std::string::npos);
+  // Frames without a pose of their own are not written.
+  const std::vector<std::string> traj = tum_rows(read_all(out + "/trajectory.txt"));
+  REQUIRE(traj.size() == 30 - 3 - 5);
+  // The map is anchored at the first odometry (frame 3), and the pose after
+  // the gap follows the odometry delta across it: it stays near the
+  // reference run's pose of the same frame (the held pose was 5 frames of
+  // motion behind, and the former prediction counted motion twice).
+  REQUIRE(traj.front().substr(0, 12) == ref_traj[3].substr(0, 12));
+  const std::size_t after = 12 - 3;  // row of frame 17 in the cut run
+  REQUIRE(traj[after].substr(0, 12) == ref_traj[17].substr(0, 12));
+  REQUIRE((position(traj[after]) - position(ref_traj[17])).norm() < 0.02);
+  REQUIRE((position(ref_traj[17]) - position(ref_traj[11])).norm() > 0.03);  // the gap spans real motion
+}
+
+TEST_CASE("--param sets core parameters by name; unknown names and ill-typed values are refused", "[runner][options]") {
+  auto parse = [](std::vector<std::string> args, objslam::sim::RunOptions& o, std::string& err) {
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    int used = 0;
+    const bool ok = objslam::sim::parse_run_option(static_cast<int>(argv.size()), argv.data(), 0, o, &used, err);
+    return ok ? used : -1;
+  };
+  objslam::sim::RunOptions o;
+  std::string err;
+  REQUIRE(parse({"--param", "factor.k_s=1.5"}, o, err) == 2);
+  REQUIRE(parse({"--param", "solver.window_keyframes=8"}, o, err) == 2);
+  REQUIRE(o.params.size() == 2);
+  REQUIRE(parse({"--param", "factor.k_s"}, o, err) == -1);
+  REQUIRE(parse({"--param", "factor.k_s=abc"}, o, err) == -1);
+  REQUIRE(err.find("KEY=VALUE") != std::string::npos);
+  objslam::Params p;
+  REQUIRE(objslam::set_param(&p, "factor.k_s", 1.5) == objslam::Status::kOk);
+  REQUIRE(p.factor.k_s == 1.5);
+  REQUIRE(objslam::set_param(&p, "solver.window_keyframes", 8) == objslam::Status::kOk);
+  REQUIRE(p.solver.window_keyframes == 8);
+  REQUIRE(objslam::set_param(&p, "solver.objects_act_on_poses", 0) == objslam::Status::kOk);
+  REQUIRE_FALSE(p.solver.objects_act_on_poses);
+  REQUIRE(objslam::set_param(&p, "solver.window_keyframes", 2.5) == objslam::Status::kInvalidInput);
+  REQUIRE(objslam::set_param(&p, "solver.marginalize", 2) == objslam::Status::kInvalidInput);
+  REQUIRE(objslam::set_param(&p, "no.such", 1) == objslam::Status::kNotFound);
+  for (std::size_t i = 0; i < objslam::param_count(); ++i) REQUIRE(objslam::param_name(i) != nullptr);
+  // A run with an unknown parameter stops with the name in its error.
+  const std::string ds = copy_dataset(), out = temp_dir() + "/out";
+  objslam::sim::RunOptions bad;
+  bad.params.emplace_back("factor.no_such", 1.0);
+  objslam::sim::Diagnostics diag;
+  objslam::sim::RunResult res;
+  REQUIRE_FALSE(objslam::sim::run_dataset(ds, out, bad, nullptr, nullptr, diag, &res));
+  REQUIRE(res.error.find("factor.no_such") != std::string::npos);
 }

@@ -11,6 +11,7 @@
 // aarch64 under qemu.
 #include <cstdint>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "objslam/core/pipeline/system.hpp"
@@ -41,6 +42,8 @@ struct RunOptions {
   double odom_sigma_rot = 0.001;
   /// --odom-sigma given: constant per-frame covariance instead of the core's motion model.
   bool odom_sigma_given = false;
+  /// --param KEY=VALUE, applied in order to the core's Params (set_param).
+  std::vector<std::pair<std::string, double>> params;
   std::uint64_t seed = 1;
   bool strict = false;             ///< warnings are fatal (non-zero exit)
   int max_frames = 0;              ///< 0: all
