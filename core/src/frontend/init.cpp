@@ -130,6 +130,10 @@ double depth_centroid_distance(const DepthStats& st, const Box& box, const Intri
   const double sw = std::fmax(m, 0.5 * (box[2] - box[0]) * st.mean / K.fx);
   const bool have_prior = prior && prior->length > 0 && prior->width > 0 && prior->height > 0;
   const double sd_shape = have_prior ? 0.5 * std::fmin(prior->length, prior->width) : sw;
+  if (!p.depth_centroid_behind_surface) {
+    if (s_depth) *s_depth = std::fmax(m, st.mean - st.min);
+    return st.mean;
+  }
   const double sd = std::fmax(m, std::fmax(st.mean - st.min, sd_shape));
   if (s_depth) *s_depth = sd;
   return st.min + sd;

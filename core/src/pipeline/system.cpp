@@ -163,7 +163,7 @@ LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quad
       // With axis 2 held along up and a class whose vertical extent is known
       // (vertical / horizontal), the height goes with axis 2 and only the
       // horizontal axes are sorted (size_prior_target_up).
-      const bool up_form = oriented && o.prior->orientation != static_cast<std::uint8_t>(OrientationCode::kUncertain);
+      const bool up_form = fa.size_prior_up_axis && oriented && o.prior->orientation != static_cast<std::uint8_t>(OrientationCode::kUncertain);
       const SizePriorTarget st =
           up_form ? size_prior_target_up(0.5 * Vec3(o.prior->length, o.prior->width, o.prior->height), ot.s,
                                          o.confidence, fa.k_s)

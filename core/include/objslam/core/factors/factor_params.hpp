@@ -34,6 +34,9 @@ struct FactorParams {
 
   // --- size prior (Eq. (3)): Σ_s = k_s^2 diag(s_α)^2, k_s in (0.5, 2) -------
   double k_s = 0.5;
+  /// With the orientation prior on, a vertical/horizontal class's height goes
+  /// with the up axis (size_prior_target_up); false: all axes sorted.
+  bool size_prior_up_axis = true;
   // --- centroid prior: Σ_t = k_t^2 diag(s_α)^2, k_t in (0.5, 2) -------------
   double k_t = 1.0;
   // --- orientation prior: Σ_θ = diag(k_x^2, k_y^2, k_z^2) -------------------

@@ -70,6 +70,9 @@ struct FrontendParams {
   /// Depth values outside [min, max] are treated as invalid. Ranges [0.05, 1] m and [2, 20] m.
   double depth_min_m = 0.1;
   double depth_max_m = 10.0;
+  /// Depth sees the front surface: place the centroid behind it by the
+  /// expected depth semi-axis (init.hpp). false: the surface mean (former).
+  bool depth_centroid_behind_surface = true;
   /// Smallest initial semi-axis. Range [0.005, 0.1] m.
   double min_semi_axis_m = 0.02;
   /// Size assumed (full extent, each axis) for a class without a prior and without depth. Range [0.1, 1] m.
