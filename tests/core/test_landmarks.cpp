@@ -10,22 +10,32 @@ using namespace objslam;
 TEST_CASE("landmarks are confirmed after N observations and pruned when stale") {
   auto t = std::make_unique<LandmarkTable>();
   FrontendParams p;
-  p.confirm_observations = 3;
+  p.confirm_min_obs_depth = 3;
   p.prune_unconfirmed_after_frames = 10;
   std::int32_t a = -1, b = -1;
   REQUIRE(t->create(Label("chair"), 1, 100, &a) == Status::kOk);
   REQUIRE(t->create(Label("cup"), 1, 100, &b) == Status::kOk);
   REQUIRE(a != b);
-  bool conf = false;
+  MapLandmark m[2];
+  m[0].id = a;
+  m[0].q.t = Vec3(0, 0, 2);
+  m[0].q.s = Vec3(0.3, 0.3, 0.3);
+  m[1] = m[0];
+  m[1].id = b;
+  StaticVector<std::int32_t, cap::kMaxLandmarks> confirmed, pruned;
   for (std::uint32_t f = 1; f <= 3; ++f) {
-    REQUIRE(t->observe(a, f, 100 * f, p, &conf) == Status::kOk);
-    REQUIRE(conf == (f == 3));
+    REQUIRE(t->observe(a, f, 100 * f) == Status::kOk);
+    // Depth-supported views from the origin along +z: the rule of confirm_min_obs_depth.
+    REQUIRE(t->add_view(a, Vec3(0.05 * f, 0, 0), Vec3(0, 0, 1), 0.1, true, f, p) == Status::kOk);
+    confirmed.clear();
+    t->confirm(MapView{m, 1}, p, &confirmed, &pruned);
+    REQUIRE(confirmed.size() == (f == 3 ? 1u : 0u));
   }
   REQUIRE(t->find(a)->confirmed);
-  REQUIRE(t->observe(b, 1, 100, p, &conf) == Status::kOk);
+  REQUIRE(t->observe(b, 1, 100) == Status::kOk);
   REQUIRE_FALSE(t->find(b)->confirmed);
-  REQUIRE(t->observe(99, 1, 0, p) == Status::kNotFound);
-  StaticVector<std::int32_t, cap::kMaxLandmarks> pruned;
+  REQUIRE(t->observe(99, 1, 0) == Status::kNotFound);
+  REQUIRE(pruned.empty());
   t->prune(11, p, &pruned);
   REQUIRE(pruned.empty());
   t->prune(12, p, &pruned);
@@ -46,8 +56,8 @@ TEST_CASE("duplicate landmarks are merged after converging together") {
   std::int32_t id[4];
   const char* labels[4] = {"chair", "chair", "cup", "truck"};
   for (int k = 0; k < 4; ++k) REQUIRE(t->create(Label(labels[k]), 0, 0, &id[k]) == Status::kOk);
-  for (int k = 0; k < 5; ++k) REQUIRE(t->observe(id[1], static_cast<std::uint32_t>(k), 0, p) == Status::kOk);
-  REQUIRE(t->observe(id[0], 0, 0, p) == Status::kOk);
+  for (int k = 0; k < 5; ++k) REQUIRE(t->observe(id[1], static_cast<std::uint32_t>(k), 0) == Status::kOk);
+  REQUIRE(t->observe(id[0], 0, 0) == Status::kOk);
   t->link_track(id[0], 7);
   MapLandmark m[4];
   for (int k = 0; k < 4; ++k) {
@@ -107,16 +117,16 @@ TEST_CASE("a landmark's label is the majority of its observations' labels") {
   std::int32_t id = -1;
   REQUIRE(t.create(Label("cup"), 0, 0, &id) == Status::kOk);
   const Label cup("cup"), bottle("bottle"), vase("vase");
-  REQUIRE(t.observe(id, 0, 0, p, nullptr, &cup) == Status::kOk);
-  REQUIRE(t.observe(id, 1, 1, p, nullptr, &bottle) == Status::kOk);
+  REQUIRE(t.observe(id, 0, 0, &cup) == Status::kOk);
+  REQUIRE(t.observe(id, 1, 1, &bottle) == Status::kOk);
   REQUIRE(t.find(id)->label == cup);  // tie: the current label stays
-  REQUIRE(t.observe(id, 2, 2, p, nullptr, &bottle) == Status::kOk);
+  REQUIRE(t.observe(id, 2, 2, &bottle) == Status::kOk);
   REQUIRE(t.find(id)->label == bottle);  // 2 bottle vs 1 cup
-  REQUIRE(t.observe(id, 3, 3, p, nullptr, &vase) == Status::kOk);
+  REQUIRE(t.observe(id, 3, 3, &vase) == Status::kOk);
   REQUIRE(t.find(id)->label == bottle);
   REQUIRE(t.find(id)->observations == 4);
   // No label: counted as an observation, no vote.
-  REQUIRE(t.observe(id, 4, 4, p) == Status::kOk);
+  REQUIRE(t.observe(id, 4, 4) == Status::kOk);
   REQUIRE(t.find(id)->observations == 5);
   REQUIRE(t.find(id)->label == bottle);
 }

@@ -6,6 +6,41 @@
 
 namespace objslam {
 
+double class_min_score(const char* label, const FrontendParams& p) {
+  const char* e = p.class_min_score;
+  if (!e || !label) return p.min_score;
+  while (*e) {
+    const char* start = e;
+    while (*e && *e != ':' && *e != ';') ++e;
+    const std::size_t n = static_cast<std::size_t>(e - start);
+    double v = -1;
+    if (*e == ':') {
+      ++e;
+      // Decimal number "0.65" (no locale, no heap).
+      double x = 0, scale = 0;
+      bool digits = false;
+      for (; (*e >= '0' && *e <= '9') || *e == '.'; ++e) {
+        if (*e == '.') {
+          if (scale > 0) break;
+          scale = 1;
+          continue;
+        }
+        digits = true;
+        if (scale > 0) scale *= 0.1, x += (*e - '0') * scale;
+        else x = 10 * x + (*e - '0');
+      }
+      if (digits) v = x;
+      while (*e && *e != ';') ++e;
+    }
+    bool eq = true;
+    std::size_t k = 0;
+    for (; k < n && label[k]; ++k) eq = eq && label[k] == start[k];
+    if (eq && k == n && label[k] == 0 && v >= 0) return v;
+    if (*e == ';') ++e;
+  }
+  return p.min_score;
+}
+
 const char* to_string(IgnoreReason r) {
   switch (r) {
     case IgnoreReason::kNone: return "none";
@@ -69,8 +104,7 @@ bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up
     ignore(o, IgnoreReason::kLandmarkCapacity);
     return false;
   }
-  bool conf = false;
-  table_.observe(id, frame_, in.t_ns, p_, &conf, &d.label);
+  table_.observe(id, frame_, in.t_ns, &d.label);
   o->action = DetectionAction::kNewLandmark;
   o->reason = IgnoreReason::kNone;
   o->landmark_id = id;
@@ -139,7 +173,7 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
       boxes_[i] = Box(0, 0, 1, 1);
       continue;
     }
-    if (!(d.score >= p_.min_score)) {
+    if (!(d.score >= class_min_score(d.label.c_str(), p_))) {
       ignore(o, IgnoreReason::kLowScore);
       continue;
     }
@@ -170,6 +204,9 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
       o.centroid_w = in.T_w_c * backproject(K_, uc, vc, depth_centroid_distance(st, b, K_, pr, p_));
     }
     const Vec3 ray_o = in.T_w_c.t, ray_d = in.T_w_c.R * backproject(K_, uc, vc, 1.0);
+    ray_o_[i] = ray_o;
+    ray_d_[i] = ray_d;
+    half_angle_[i] = std::atan(0.5 * std::hypot((b[2] - b[0]) / K_.fx, (b[3] - b[1]) / K_.fy));
     if (!t.has_ray) {
       t.has_ray = true;
       t.ray_o = ray_o;
@@ -192,9 +229,7 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
     o.landmark_id = lm_id;
     o.weight = w;
     o.prior = priors_ ? priors_->find(in.detections[i].label.c_str()) : nullptr;
-    bool conf = false;
-    if (table_.observe(lm_id, frame_, in.t_ns, p_, &conf, &in.detections[i].label) == Status::kOk && conf)
-      out->confirmed.push_back(lm_id);
+    table_.observe(lm_id, frame_, in.t_ns, &in.detections[i].label);
     if (t.landmark_id >= 0 && t.landmark_id != lm_id) ++counters_.track_switches;
     if (t.landmark_id == lm_id) ++counters_.track_kept;
     t.landmark_id = lm_id;
@@ -281,7 +316,29 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
     }
   }
 
-  // 6. Life cycle.
+  // 6. Life cycle: views and co-visibility of this frame's landmarks, the
+  // evidence rule (confirm or prune on geometry), stale pruning, merging.
+  for (std::size_t i = 0; i < n; ++i) {
+    const DetectionOutcome& o = out->detections[i];
+    if (o.action == DetectionAction::kIgnored || o.landmark_id < 0) continue;
+    table_.add_view(o.landmark_id, ray_o_[i], ray_d_[i], half_angle_[i], o.centroid_source == CentroidSource::kDepth,
+                    frame_, p_);
+    for (std::size_t k = 0; k < i; ++k) {
+      const DetectionOutcome& ok = out->detections[k];
+      if (ok.action == DetectionAction::kIgnored || ok.landmark_id < 0) continue;
+      // Two boxes over one image region (a double detection of one object) are no evidence of two objects.
+      const Box& bi = boxes_[i];
+      const Box& bk = boxes_[k];
+      const double iw = std::fmin(bi[2], bk[2]) - std::fmax(bi[0], bk[0]);
+      const double ih = std::fmin(bi[3], bk[3]) - std::fmax(bi[1], bk[1]);
+      const double inter = iw > 0 && ih > 0 ? iw * ih : 0.0;
+      const double ai = (bi[2] - bi[0]) * (bi[3] - bi[1]), ak = (bk[2] - bk[0]) * (bk[3] - bk[1]);
+      const double smaller = std::fmin(ai, ak);
+      if (smaller > 0 && inter / smaller >= p_.covis_max_box_overlap) continue;
+      table_.co_observed(o.landmark_id, ok.landmark_id);
+    }
+  }
+  table_.confirm(map, p_, &out->confirmed, &out->pruned);
   table_.prune(frame_, p_, &out->pruned);
   for (std::int32_t id : out->pruned) {
     for (Track& t : tracks)

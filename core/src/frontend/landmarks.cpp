@@ -3,11 +3,57 @@
 #include <cmath>
 
 #include "objslam/core/frontend/embeddings.hpp"
+#include "objslam/core/frontend/init.hpp"
+#include "objslam/core/geometry/iou3d.hpp"
 
 namespace objslam {
 
+namespace {
+
+constexpr double kDegToRad = M_PI / 180.0;
+
+double ray_angle(const Vec3& a, const Vec3& b) {
+  return std::acos(std::fmax(-1.0, std::fmin(1.0, a.dot(b))));
+}
+
+/// Case-insensitive equality of label a with the n characters at b.
+bool label_equals(const char* a, const char* b, std::size_t n) {
+  std::size_t k = 0;
+  for (; k < n && a[k]; ++k) {
+    char x = a[k], y = b[k];
+    if (x >= 'A' && x <= 'Z') x = static_cast<char>(x - 'A' + 'a');
+    if (y >= 'A' && y <= 'Z') y = static_cast<char>(y - 'A' + 'a');
+    if (x != y) return false;
+  }
+  return k == n && a[k] == 0;
+}
+
+}  // namespace
+
+bool labels_confusable(const char* a, const char* b, const char* groups) {
+  if (!a || !b || !groups) return false;
+  // Walk the groups; in each, look for both labels.
+  const char* g = groups;
+  while (*g) {
+    bool has_a = false, has_b = false;
+    const char* e = g;
+    while (*e && *e != ';') {
+      const char* start = e;
+      while (*e && *e != ',' && *e != ';') ++e;
+      const std::size_t n = static_cast<std::size_t>(e - start);
+      has_a = has_a || label_equals(a, start, n);
+      has_b = has_b || label_equals(b, start, n);
+      if (*e == ',') ++e;
+    }
+    if (has_a && has_b) return true;
+    g = *e ? e + 1 : e;
+  }
+  return false;
+}
+
 void LandmarkTable::clear() {
   lm_.clear();
+  slot_used_.reset();
   next_id_ = 0;
   events_ = LandmarkEvents{};
 }
@@ -18,7 +64,14 @@ Status LandmarkTable::create(const Label& label, std::uint32_t frame, std::int64
     ++events_.refused;
     return Status::kCapacityExceeded;
   }
+  *m = LandmarkMeta{};
   m->id = next_id_++;
+  // A free co-visibility slot (the table holds at most kMaxLandmarks, so one is free).
+  std::size_t slot = 0;
+  while (slot < cap::kMaxLandmarks && slot_used_[slot]) ++slot;
+  m->slot = static_cast<std::uint16_t>(slot);
+  slot_used_.set(slot);
+  for (LandmarkMeta& o : lm_) o.covisible.reset(slot);
   m->label = label;
   m->first_frame = m->last_frame = frame;
   m->first_t_ns = m->last_t_ns = t_ns;
@@ -39,9 +92,7 @@ const LandmarkMeta* LandmarkTable::find(std::int32_t id) const {
   return nullptr;
 }
 
-Status LandmarkTable::observe(std::int32_t id, std::uint32_t frame, std::int64_t t_ns, const FrontendParams& p,
-                              bool* just_confirmed, const Label* label) {
-  if (just_confirmed) *just_confirmed = false;
+Status LandmarkTable::observe(std::int32_t id, std::uint32_t frame, std::int64_t t_ns, const Label* label) {
   LandmarkMeta* m = find(id);
   if (!m) return Status::kNotFound;
   ++m->observations;
@@ -69,12 +120,106 @@ Status LandmarkTable::observe(std::int32_t id, std::uint32_t frame, std::int64_t
   }
   m->last_frame = frame;
   m->last_t_ns = t_ns;
-  if (!m->confirmed && static_cast<int>(m->observations) >= p.confirm_observations) {
-    m->confirmed = true;
-    ++events_.confirmed;
-    if (just_confirmed) *just_confirmed = true;
-  }
   return Status::kOk;
+}
+
+/// Adds view v to m's recorded views and widens its parallax (the rule of add_view).
+static void record_view(LandmarkMeta* m, const ViewRay& v, const FrontendParams& p) {
+  for (const ViewRay& w : m->views) {
+    if ((v.o - w.o).norm() < p.tri_min_baseline_m) continue;
+    Vec3 x;
+    // The two rays must meet in front of both cameras for their angle to be parallax.
+    if (!triangulate_rays(w.o, w.d, v.o, v.d, p.tri_min_baseline_m, 0.0, &x)) continue;
+    const double a = ray_angle(w.d, v.d) / kDegToRad;
+    if (a > m->parallax_deg) m->parallax_deg = a;
+  }
+  if (!m->views.empty()) {
+    const ViewRay& last = m->views.back();
+    if (ray_angle(last.d, v.d) < p.view_min_separation_deg * kDegToRad && (v.o - last.o).norm() < p.tri_min_baseline_m)
+      return;
+  }
+  if (m->views.full()) m->views.erase(1);  // keep the first view and the most recent ones
+  m->views.push_back(v);
+}
+
+Status LandmarkTable::add_view(std::int32_t id, const Vec3& o, const Vec3& d, double half_angle_rad,
+                               bool depth_supported, std::uint32_t frame, const FrontendParams& p) {
+  LandmarkMeta* m = find(id);
+  if (!m) return Status::kNotFound;
+  if (depth_supported) ++m->depth_observations;
+  const double n = d.norm();
+  if (!o.allFinite() || !d.allFinite() || !(n > 1e-12)) return Status::kInvalidInput;
+  ViewRay v;
+  v.o = o;
+  v.d = d / n;
+  v.half_angle = std::isfinite(half_angle_rad) ? half_angle_rad : 0.0;
+  v.frame = frame;
+  record_view(m, v, p);
+  return Status::kOk;
+}
+
+void LandmarkTable::co_observed(std::int32_t a, std::int32_t b) {
+  LandmarkMeta* ma = find(a);
+  LandmarkMeta* mb = find(b);
+  if (!ma || !mb || ma == mb) return;
+  ma->covisible.set(mb->slot);
+  mb->covisible.set(ma->slot);
+}
+
+bool LandmarkTable::covisible(std::int32_t a, std::int32_t b) const {
+  const LandmarkMeta* ma = find(a);
+  const LandmarkMeta* mb = find(b);
+  return ma && mb && ma->covisible.test(mb->slot);
+}
+
+LandmarkTable::Evidence LandmarkTable::evidence(const LandmarkMeta& m, const Quadric& q,
+                                                const FrontendParams& p) const {
+  if (!q.t.allFinite() || m.views.empty()) return Evidence::kWait;
+  // Geometry: in front of every recorded view, within range of the nearest, inside each view's box.
+  bool inside_all = true;
+  double nearest = -1;
+  for (const ViewRay& v : m.views) {
+    const Vec3 r = q.t - v.o;
+    const double z = r.dot(v.d);
+    if (!(z >= p.depth_min_m)) return Evidence::kBehindCamera;
+    const double dist = r.norm();
+    if (nearest < 0 || dist < nearest) nearest = dist;
+    if (ray_angle(r / dist, v.d) > v.half_angle + p.confirm_ray_tolerance_deg * kDegToRad) inside_all = false;
+  }
+  if (!inside_all || !(nearest <= p.confirm_max_range_m)) return Evidence::kWait;
+  const int obs = static_cast<int>(m.observations);
+  const bool depth = static_cast<int>(m.depth_observations) >= p.confirm_min_depth_views;
+  if (depth) return obs >= p.confirm_min_obs_depth ? Evidence::kConfirm : Evidence::kWait;
+  if (obs < p.confirm_min_obs_mono || m.parallax_deg < p.confirm_min_parallax_deg) return Evidence::kWait;
+  return Evidence::kConfirm;
+}
+
+void LandmarkTable::confirm(const MapView& map, const FrontendParams& p,
+                            StaticVector<std::int32_t, cap::kMaxLandmarks>* confirmed,
+                            StaticVector<std::int32_t, cap::kMaxLandmarks>* pruned) {
+  std::size_t n = map.landmarks ? map.count : 0;
+  if (n > cap::kMaxLandmarks) n = cap::kMaxLandmarks;
+  for (std::size_t j = 0; j < n; ++j) {
+    const MapLandmark& ml = map.landmarks[j];
+    LandmarkMeta* m = find(ml.id);
+    if (!m || m->confirmed) continue;
+    switch (evidence(*m, ml.q, p)) {
+      case Evidence::kConfirm:
+        m->confirmed = true;
+        ++events_.confirmed;
+        if (confirmed) confirmed->push_back(m->id);
+        break;
+      case Evidence::kBehindCamera: {
+        const std::int32_t id = m->id;
+        if (pruned) pruned->push_back(id);
+        remove(id);
+        ++events_.pruned;
+        ++events_.pruned_geometry;
+        break;
+      }
+      case Evidence::kWait: break;
+    }
+  }
 }
 
 void LandmarkTable::link_track(std::int32_t id, std::int32_t track_id) {
@@ -95,7 +240,10 @@ void LandmarkTable::unlink_track(std::int32_t track_id) {
 void LandmarkTable::remove(std::int32_t id) {
   for (std::size_t i = 0; i < lm_.size(); ++i)
     if (lm_[i].id == id) {
+      const std::size_t slot = lm_[i].slot;
       lm_.erase(i);
+      slot_used_.reset(slot);
+      for (LandmarkMeta& o : lm_) o.covisible.reset(slot);
       return;
     }
 }
@@ -108,7 +256,7 @@ void LandmarkTable::prune(std::uint32_t frame, const FrontendParams& p,
     if (static_cast<std::int64_t>(frame) - static_cast<std::int64_t>(m.last_frame) >
         static_cast<std::int64_t>(p.prune_unconfirmed_after_frames)) {
       if (pruned) pruned->push_back(m.id);
-      lm_.erase(i);
+      remove(m.id);
       ++events_.pruned;
     }
   }
@@ -135,9 +283,18 @@ void LandmarkTable::merge(const MapView& map, const FrontendParams& p,
         if (!(ma > 0) || !(mb > 0)) continue;
         const double ratio = ma > mb ? ma / mb : mb / ma;
         if (ratio > p.merge_size_ratio) continue;
+        const LandmarkMeta* mb_meta = find(b.id);
+        // Never seen together: two objects matched in one frame are two objects.
+        if (a.covisible.test(mb_meta->slot)) continue;
+        if (!labels_similar(a.label.c_str(), b.label.c_str(), p.assoc_semantic_threshold) &&
+            !labels_confusable(a.label.c_str(), b.label.c_str(), p.merge_confusable_labels))
+          continue;
+        // Overlapping extents.
         const double d = (qa->q.t - b.q.t).norm();
-        if (d > p.merge_dist_ratio * (ma < mb ? ma : mb)) continue;
-        if (!labels_similar(a.label.c_str(), b.label.c_str(), p.assoc_semantic_threshold)) continue;
+        const bool overlap = d <= p.merge_dist_ratio * (ma < mb ? ma : mb) || qa->q.contains(b.q.t) ||
+                             b.q.contains(qa->q.t) ||
+                             (p.merge_min_iou3d > 0 && iou3d(qa->q, b.q) >= p.merge_min_iou3d);
+        if (!overlap) continue;
         if (partner < 0 || d < best) {
           partner = b.id;
           best = d;
@@ -162,6 +319,17 @@ void LandmarkTable::merge(const MapView& map, const FrontendParams& p,
     LandmarkMeta* keep = keep_a ? &a : b;
     LandmarkMeta* drop = keep_a ? b : &a;
     keep->observations += drop->observations;
+    keep->depth_observations += drop->depth_observations;
+    for (const ViewRay& v : drop->views) record_view(keep, v, p);
+    if (drop->parallax_deg > keep->parallax_deg) keep->parallax_deg = drop->parallax_deg;
+    // Co-visibility is inherited: whatever was seen with either was seen with the kept one.
+    keep->covisible |= drop->covisible;
+    keep->covisible.reset(keep->slot);
+    for (LandmarkMeta& o : lm_)
+      if (o.covisible.test(drop->slot)) {
+        o.covisible.set(keep->slot);
+        keep->covisible.set(o.slot);
+      }
     if (drop->first_frame < keep->first_frame) {
       keep->first_frame = drop->first_frame;
       keep->first_t_ns = drop->first_t_ns;
@@ -170,8 +338,9 @@ void LandmarkTable::merge(const MapView& map, const FrontendParams& p,
       keep->last_frame = drop->last_frame;
       keep->last_t_ns = drop->last_t_ns;
     }
-    if (!keep->confirmed && static_cast<int>(keep->observations) >= p.confirm_observations) {
-      keep->confirmed = true;
+    // Confirmation of the kept landmark is confirm()'s (evidence rule), next frame.
+    if (drop->confirmed && !keep->confirmed) {
+      keep->confirmed = true;  // the dropped one's evidence already passed the rule
       ++events_.confirmed;
     }
     for (std::int32_t t : drop->tracks) {

@@ -65,6 +65,9 @@ enum class IgnoreReason : std::uint8_t {
 };
 const char* to_string(IgnoreReason r);
 
+/// Score threshold of a label: its FrontendParams::class_min_score entry, else min_score.
+double class_min_score(const char* label, const FrontendParams& p);
+
 /// Where a detection's centroid measurement (DetectionOutcome::centroid_w) comes from.
 enum class CentroidSource : std::uint8_t { kNone, kDepth, kTriangulated };
 
@@ -140,6 +143,8 @@ class Frontend {
   std::array<Label, cap::kMaxDetections> labels_{};
   std::array<bool, cap::kMaxDetections> valid_{};
   std::array<std::int32_t, cap::kMaxDetections> det_track_{};
+  std::array<Vec3, cap::kMaxDetections> ray_o_{}, ray_d_{};  ///< box-centre rays (world)
+  std::array<double, cap::kMaxDetections> half_angle_{};     ///< box angular radius, rad
   std::array<AssocDetection, cap::kMaxDetections> adets_{};
   std::array<AssocResult, cap::kMaxDetections> ares_{};
   std::array<std::uint8_t, cap::kMaxLandmarks> lm_taken_{};

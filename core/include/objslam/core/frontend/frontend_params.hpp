@@ -14,6 +14,10 @@ struct FrontendParams {
   double min_score = 0.3;
   /// Boxes smaller than this (either side) are ignored. Range [1, 50] px.
   double min_box_side_px = 4.0;
+  /// Per-class score thresholds overriding min_score: "label:score" entries separated by ';'
+  /// (e.g. "person:0.6;dining table:0.5"), a static string owned by the caller. nullptr or "" =
+  /// min_score for every class (the default: no class is singled out). Scores in [0, 1].
+  const char* class_min_score = nullptr;
 
   // ---- SORT short-term tracker (Bewley et al. 2016) -------------------------
   /// Minimum IoU(predicted track box, detection) for a track-detection match. Range [0.1, 0.7].
@@ -79,14 +83,55 @@ struct FrontendParams {
   /// ... and this angle between the two rays. Range [1, 20] degrees.
   double tri_min_angle_deg = 3.0;
 
-  // ---- landmark life cycle ---------------------------------------------------
-  /// Observations before a landmark is confirmed. Range [1, 10].
-  int confirm_observations = 3;
+  // ---- landmark life cycle: evidence before confirmation (docs/FRONTEND.md) --
+  /// Observations (frames it was matched in) before a landmark whose depth supported at least
+  /// confirm_min_depth_views of them is confirmed: depth measures the centroid in one view, so two
+  /// consistent views confirm (sparse RGB-D: objects seen in 2-3 frames must survive). Range [1, 10].
+  int confirm_min_obs_depth = 2;
+  /// Depth-supported observations needed for the depth rule above. Range [1, 10].
+  int confirm_min_depth_views = 1;
+  /// Observations before a landmark without depth support is confirmed: a box gives a ray, not a
+  /// point, so a monocular landmark needs more views, and a class the detector reports in fewer
+  /// frames than this never becomes a landmark (at 30 Hz: a third of a second of steady
+  /// detection). Range [3, 60].
+  int confirm_min_obs_mono = 10;
+  /// Monocular: the largest angle between two of a landmark's box-centre rays whose camera centres
+  /// are at least tri_min_baseline_m apart must reach this (the rays triangulate the centroid; a
+  /// landmark placed only by the size prior along one ray never qualifies). At 1 px of box-centre
+  /// noise and f = 520 px the depth error is about (0.11 deg / angle) of the depth. Range [2, 30] degrees.
+  double confirm_min_parallax_deg = 5.0;
+  /// The map's centroid must lie at least depth_min_m in front of every recorded view (else the
+  /// unconfirmed landmark is pruned), and the ray to it must fall within the view's box: angle to
+  /// the box-centre ray at most the box's angular radius (half its diagonal) plus this. Range [0, 10] degrees.
+  double confirm_ray_tolerance_deg = 2.0;
+  /// ... and no farther than this from the nearest camera that saw it: the useful range of an
+  /// indoor detector / depth camera (TUM's Kinect: 0.5-5 m usable depth, detections of objects
+  /// beyond ~8 m are a few pixels). Range [3, 30] m.
+  double confirm_max_range_m = 8.0;
+  /// Views recorded per landmark: a new view is kept when its ray turns by at least this from the
+  /// last recorded one, or its camera moved tri_min_baseline_m (the first view always stays). Range [0.5, 10] degrees.
+  double view_min_separation_deg = 2.0;
   /// An unconfirmed landmark unseen for more than this many frames is pruned. Range [5, 300].
   int prune_unconfirmed_after_frames = 30;
-  /// Two landmarks are merge candidates when their centroids are closer than this fraction of the
-  /// smaller one's mean semi-axis ... Range [0.2, 1.5].
+  /// Two landmarks that were never matched in the same frame are merge candidates when their
+  /// labels are similar (psi) or confusable (merge_confusable_labels), their extents overlap: the
+  /// centroids are closer than this fraction of the smaller one's mean semi-axis, or one centroid is
+  /// inside the other's ellipsoid, or their 3-D IoU is at least merge_min_iou3d ... Range [0.2, 1.5].
   double merge_dist_ratio = 0.6;
+  /// Two detections of one frame make their landmarks co-visible (never merged) unless their boxes
+  /// cover one image region: intersection / smaller box area at least this. A detector's double
+  /// detection of one object (fr2_desk YOLOv5: cell phone + cell phone in 50 frames, bottle + cup in
+  /// 118, cup + vase in 81 at box IoU > 0.3) must not make its two landmarks "two objects"; two
+  /// objects side by side overlap less (same-class pairs of a frame: 90 % at IoU < 0.05). Range [0.3, 1].
+  double covis_max_box_overlap = 0.5;
+  /// ... (3-D IoU of the boxes circumscribing the two ellipsoids; 0 disables). Range [0, 0.8].
+  double merge_min_iou3d = 0.2;
+  /// Groups of labels a COCO detector confuses for one physical object (GloVe puts them farther
+  /// apart than assoc_semantic_threshold: cup-bowl 8.9, tv-laptop 8.4, mouse-remote 8.4): groups
+  /// separated by ';', labels by ','. Only merges use it (co-visible landmarks are never merged).
+  /// nullptr or "" = none.
+  const char* merge_confusable_labels =
+      "cup,bowl,wine glass,vase,bottle;tv,laptop;mouse,remote,cell phone;couch,chair,bench;book,laptop";
   /// ... their mean semi-axes differ by less than this factor ... Range [1.2, 4].
   double merge_size_ratio = 2.0;
   /// ... and both have been candidates for this many consecutive frames ("converged together"). Range [1, 30].
