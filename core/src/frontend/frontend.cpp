@@ -65,6 +65,8 @@ Status Frontend::init(const FrontendParams& p, const PriorsTable* priors, const 
   priors_ = priors;
   K_ = K;
   frame_ = 0;
+  has_prev_t_ = false;
+  prev_t_ns_ = 0;
   sort_.reset();
   table_.clear();
   gravity_.reset();
@@ -222,6 +224,10 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
   }
 
   // 4./5. Association and new landmarks.
+  const bool sparse_frame =
+      has_prev_t_ && static_cast<double>(in.t_ns - prev_t_ns_) * 1e-9 >= p_.depth_init_sparse_gap_s;
+  prev_t_ns_ = in.t_ns;
+  has_prev_t_ = true;
   auto match = [&](std::size_t i, std::int32_t lm_id, double w) {
     DetectionOutcome& o = out->detections[i];
     Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
@@ -239,7 +245,12 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
   auto try_new = [&](std::size_t i) {
     DetectionOutcome& o = out->detections[i];
     Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
-    if (t.hits < p_.sort_min_hits) {
+    // Sparse frames with depth: SORT cannot link boxes a long time apart, and depth measures the
+    // centroid in this one view; the evidence rule (confirm_min_obs_depth) still needs a second
+    // observation, so one-frame false positives never reach the map.
+    const bool sparse_depth = o.centroid_source == CentroidSource::kDepth && sparse_frame;
+    const int min_hits = sparse_depth ? p_.depth_init_min_hits : p_.sort_min_hits;
+    if (t.hits < min_hits) {
       ignore(&o, IgnoreReason::kTentativeTrack);
       return;
     }

@@ -132,6 +132,8 @@ class Frontend {
   const PriorsTable* priors_ = nullptr;
   Intrinsics K_;
   std::uint32_t frame_ = 0;
+  std::int64_t prev_t_ns_ = 0;  ///< previous frame's time (sparse-frame test)
+  bool has_prev_t_ = false;
   SortTracker sort_;
   Associator assoc_;
   LandmarkTable table_;

@@ -26,6 +26,16 @@ struct FrontendParams {
   int sort_max_age = 5;
   /// Hits (matched frames, including its birth) before a track may create a landmark. Range [1, 10].
   int sort_min_hits = 2;
+  /// ... the same for a detection whose depth gives its centroid in a sparse sequence (frames at
+  /// least depth_init_sparse_gap_s apart): one good view plus the size prior initialises, since at
+  /// 1 Hz a SORT track rarely survives to a second hit; the evidence rule (confirm_min_obs_depth)
+  /// still needs a second observation before the landmark is confirmed. Measured: 3rscan-like
+  /// (12 frames, seeds 1-3, full association) recall 0.32/0.17/0.22 -> 0.60/0.54/0.70; applied to
+  /// dense 30 Hz video it cost fr3-like its couch (a single-view start), hence only sparse. Range [1, 10].
+  int depth_init_min_hits = 1;
+  /// Frames at least this far apart count as sparse (SORT's constant-velocity IoU tracking links
+  /// boxes of consecutive video frames, 0.03-0.1 s apart, not views a second apart). Range [0.1, 2] s.
+  double depth_init_sparse_gap_s = 0.25;
   /// Kalman filter noise (state cx, cy, w, h and their velocities in px/frame).
   double kf_init_pos_sigma_px = 10.0;   ///< initial std. dev. of cx, cy, w, h. Range [1, 50].
   double kf_init_vel_sigma_px = 20.0;   ///< initial std. dev. of the velocities. Range [1, 100].
