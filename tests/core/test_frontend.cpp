@@ -384,3 +384,40 @@ TEST_CASE("Frontend::process does not allocate") {
   REQUIRE(g_allocs.load() >= 1);
   delete v;
 }
+
+TEST_CASE("sparse RGB-D: objects seen in two frames a second apart are confirmed (full association)") {
+  // Two views 0.3 rad (17 degrees, 1 m) of orbit apart, 1 s apart: SORT cannot link the boxes, depth
+  // initialises from one view and the second observation confirms.
+  Sequence seq(31, 2, true, 0.0);
+  Rig r;
+  FrontendParams p;
+  REQUIRE(r.fe->init(p, &PriorsTable::builtin_coco80(), seq.K) == Status::kOk);
+  int obj[cap::kMaxDetections];
+  std::set<int> seen[2];
+  std::set<std::int32_t> confirmed;
+  const int frames[2] = {0, 30};
+  for (int k = 0; k < 2; ++k) {
+    seq.frame(frames[k], r.in.get(), obj);
+    r.in->t_ns = static_cast<std::int64_t>(k) * 1000000000LL;
+    for (std::size_t i = 0; i < r.in->detections.size(); ++i) seen[k].insert(obj[i]);
+    REQUIRE(r.fe->process(*r.in, r.map->view(), r.out.get()) == Status::kOk);
+    r.map->apply(*r.in, *r.out);
+    for (std::int32_t id : r.out->confirmed) confirmed.insert(id);
+  }
+  std::size_t both = 0;
+  for (int o : seen[0]) both += seen[1].count(o);
+  INFO("objects in both views " << both << ", confirmed " << confirmed.size());
+  REQUIRE(both >= 3);
+  REQUIRE(confirmed.size() == both);
+  // Without depth the same two views confirm nothing (monocular: 10 observations and parallax).
+  Sequence mono(31, 2, false, 0.0);
+  Rig r2;
+  REQUIRE(r2.fe->init(p, &PriorsTable::builtin_coco80(), mono.K) == Status::kOk);
+  for (int k = 0; k < 2; ++k) {
+    mono.frame(frames[k], r2.in.get(), obj);
+    r2.in->t_ns = static_cast<std::int64_t>(k) * 1000000000LL;
+    REQUIRE(r2.fe->process(*r2.in, r2.map->view(), r2.out.get()) == Status::kOk);
+    r2.map->apply(*r2.in, *r2.out);
+    REQUIRE(r2.out->confirmed.empty());
+  }
+}

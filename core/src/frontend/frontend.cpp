@@ -224,8 +224,9 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
   }
 
   // 4./5. Association and new landmarks.
+  // The first frame counts as sparse: no earlier frame could have given its tracks a hit.
   const bool sparse_frame =
-      has_prev_t_ && static_cast<double>(in.t_ns - prev_t_ns_) * 1e-9 >= p_.depth_init_sparse_gap_s;
+      !has_prev_t_ || static_cast<double>(in.t_ns - prev_t_ns_) * 1e-9 >= p_.depth_init_sparse_gap_s;
   prev_t_ns_ = in.t_ns;
   has_prev_t_ = true;
   auto match = [&](std::size_t i, std::int32_t lm_id, double w) {

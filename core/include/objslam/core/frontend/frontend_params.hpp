@@ -27,10 +27,10 @@ struct FrontendParams {
   /// Hits (matched frames, including its birth) before a track may create a landmark. Range [1, 10].
   int sort_min_hits = 2;
   /// ... the same for a detection whose depth gives its centroid in a sparse sequence (frames at
-  /// least depth_init_sparse_gap_s apart): one good view plus the size prior initialises, since at
+  /// least depth_init_sparse_gap_s apart, and the first frame): one good view plus the size prior initialises, since at
   /// 1 Hz a SORT track rarely survives to a second hit; the evidence rule (confirm_min_obs_depth)
   /// still needs a second observation before the landmark is confirmed. Measured: 3rscan-like
-  /// (12 frames, seeds 1-3, full association) recall 0.32/0.17/0.22 -> 0.60/0.54/0.70; applied to
+  /// (12 frames, seeds 1-3, full association) recall 0.32/0.17/0.22 -> 0.68/0.63/0.70 (0.60/0.54/0.70 without the first frame); applied to
   /// dense 30 Hz video it cost fr3-like its couch (a single-view start), hence only sparse. Range [1, 10].
   int depth_init_min_hits = 1;
   /// Frames at least this far apart count as sparse (SORT's constant-velocity IoU tracking links
