@@ -263,39 +263,3 @@ TEST_CASE("Frontend: per-class score threshold and a rare class never becomes a 
   for (std::size_t k = 0; k < fe->landmarks().size(); ++k)
     if (fe->landmarks()[k].label == Label("giraffe")) REQUIRE_FALSE(fe->landmarks()[k].confirmed);
 }
-
-TEST_CASE("monocular duplicates at different depths on the same rays merge through shared views") {
-  FrontendParams p;
-  p.merge_consistent_frames = 1;
-  // Two keyboards 0.25 m apart along the viewing direction, extents disjoint: one object whose two
-  // landmarks sit at different wrong depths; b's predicted box kept covering a's detections.
-  auto run = [&](int shared, bool seen_together, const FrontendParams& pp) {
-    auto t = std::make_unique<LandmarkTable>();
-    std::int32_t a = -1, b = -1;
-    REQUIRE(t->create(Label("keyboard"), 0, 0, &a) == Status::kOk);
-    REQUIRE(t->create(Label("keyboard"), 0, 0, &b) == Status::kOk);
-    for (int k = 0; k < shared; ++k) t->shared_view(a, b);
-    if (seen_together) t->co_observed(a, b);
-    MapLandmark m[2] = {{a, sphere(Vec3(0, 1.0, 0.8), 0.08), Label("keyboard")},
-                        {b, sphere(Vec3(0, 1.25, 0.8), 0.08), Label("keyboard")}};
-    StaticVector<LandmarkMerge, cap::kMaxLandmarks> merges;
-    t->merge(MapView{m, 2}, pp, &merges);
-    return merges.size();
-  };
-  REQUIRE(run(p.merge_shared_views, false, p) == 1);
-  REQUIRE(run(p.merge_shared_views - 1, false, p) == 0);
-  REQUIRE(run(p.merge_shared_views, true, p) == 0);
-  FrontendParams off = p;
-  off.merge_shared_views = 0;  // the rule disabled: no merge
-  REQUIRE(run(p.merge_shared_views + 5, false, off) == 0);
-  auto t = std::make_unique<LandmarkTable>();
-  std::int32_t a = -1, b = -1;
-  REQUIRE(t->create(Label("keyboard"), 0, 0, &a) == Status::kOk);
-  REQUIRE(t->create(Label("keyboard"), 0, 0, &b) == Status::kOk);
-  for (int k = 0; k < 20; ++k) t->shared_view(a, b);
-  MapLandmark m[2] = {{a, sphere(Vec3(0, 1.0, 0.8), 0.08), Label("keyboard")},
-                      {b, sphere(Vec3(0, 1.8, 0.8), 0.08), Label("keyboard")}};  // 0.8 m: beyond merge_shared_max_dist_m
-  StaticVector<LandmarkMerge, cap::kMaxLandmarks> merges;
-  t->merge(MapView{m, 2}, p, &merges);
-  REQUIRE(merges.empty());
-}

@@ -2,9 +2,7 @@
 
 #include <cmath>
 
-#include "objslam/core/frontend/embeddings.hpp"
 #include "objslam/core/frontend/priors.hpp"
-#include "objslam/core/geometry/box.hpp"
 
 namespace objslam {
 
@@ -350,38 +348,6 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
       const double smaller = std::fmin(ai, ak);
       if (smaller > 0 && inter / smaller >= p_.covis_max_box_overlap) continue;
       table_.co_observed(o.landmark_id, ok.landmark_id);
-    }
-  }
-  // Shared views: a map landmark of a similar or confusable class, never seen with this one and
-  // not matched this frame, whose predicted box covers this detection (the best such per detection).
-  if (!p_.oracle_association && p_.merge_shared_views > 0) {
-    const std::size_t mc = map.landmarks ? (map.count < cap::kMaxLandmarks ? map.count : cap::kMaxLandmarks) : 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      const DetectionOutcome& o = out->detections[i];
-      if (o.action != DetectionAction::kMatched || o.landmark_id < 0) continue;
-      const LandmarkMeta* a = table_.find(o.landmark_id);
-      if (!a) continue;
-      std::int32_t best = -1;
-      double best_iou = p_.merge_shared_view_iou;
-      for (std::size_t j = 0; j < mc; ++j) {
-        const MapLandmark& b = map.landmarks[j];
-        if (b.id == a->id || !table_.find(b.id) || table_.covisible(a->id, b.id)) continue;
-        bool matched_now = false;
-        for (std::size_t k = 0; k < n; ++k)
-          matched_now = matched_now || (out->detections[k].action != DetectionAction::kIgnored &&
-                                        out->detections[k].landmark_id == b.id);
-        if (matched_now) continue;
-        Box pb;
-        if (predict_box(in.T_w_c, b.q, K_, &pb) != Status::kOk) continue;
-        const double v = box_iou(pb, boxes_[i]);
-        if (!(v >= best_iou)) continue;
-        if (!labels_similar(a->label.c_str(), b.label.c_str(), p_.assoc_semantic_threshold) &&
-            !labels_confusable(a->label.c_str(), b.label.c_str(), p_.merge_confusable_labels))
-          continue;
-        best = b.id;
-        best_iou = v;
-      }
-      if (best >= 0) table_.shared_view(a->id, best);
     }
   }
   table_.confirm(map, p_, &out->confirmed, &out->pruned);

@@ -172,17 +172,6 @@ bool LandmarkTable::covisible(std::int32_t a, std::int32_t b) const {
   return ma && mb && ma->covisible.test(mb->slot);
 }
 
-void LandmarkTable::shared_view(std::int32_t a, std::int32_t b) {
-  LandmarkMeta* ma = find(a);
-  if (!ma || !find(b) || a == b) return;
-  if (ma->shadow_partner == b) {
-    ++ma->shadow_views;
-  } else {
-    ma->shadow_partner = b;
-    ma->shadow_views = 1;
-  }
-}
-
 LandmarkTable::Evidence LandmarkTable::evidence(const LandmarkMeta& m, const Quadric& q,
                                                 const FrontendParams& p) const {
   if (!q.t.allFinite() || m.views.empty()) return Evidence::kWait;
@@ -302,13 +291,9 @@ void LandmarkTable::merge(const MapView& map, const FrontendParams& p,
           continue;
         // Overlapping extents.
         const double d = (qa->q.t - b.q.t).norm();
-        const bool shared = p.merge_shared_views > 0 && d <= p.merge_shared_max_dist_m &&
-                            ((a.shadow_partner == b.id && static_cast<int>(a.shadow_views) >= p.merge_shared_views) ||
-                             (mb_meta->shadow_partner == a.id &&
-                              static_cast<int>(mb_meta->shadow_views) >= p.merge_shared_views));
         const bool overlap = d <= p.merge_dist_ratio * (ma < mb ? ma : mb) || qa->q.contains(b.q.t) ||
                              b.q.contains(qa->q.t) ||
-                             (p.merge_min_iou3d > 0 && iou3d(qa->q, b.q) >= p.merge_min_iou3d) || shared;
+                             (p.merge_min_iou3d > 0 && iou3d(qa->q, b.q) >= p.merge_min_iou3d);
         if (!overlap) continue;
         if (partner < 0 || d < best) {
           partner = b.id;
@@ -368,17 +353,10 @@ void LandmarkTable::merge(const MapView& map, const FrontendParams& p,
     }
     keep->merge_partner = -1;
     keep->merge_streak = 0;
-    keep->shadow_partner = -1;
-    keep->shadow_views = 0;
     if (merges) merges->push_back(LandmarkMerge{keep->id, drop->id});
     ++events_.merged;
     const std::int32_t drop_id = drop->id;
     // Partners pointing at the dropped landmark restart.
-    for (LandmarkMeta& o : lm_)
-      if (o.shadow_partner == drop_id) {
-        o.shadow_partner = -1;
-        o.shadow_views = 0;
-      }
     for (LandmarkMeta& o : lm_)
       if (o.merge_partner == drop_id) {
         o.merge_partner = -1;

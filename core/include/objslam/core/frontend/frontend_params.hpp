@@ -134,15 +134,6 @@ struct FrontendParams {
   /// 118, cup + vase in 81 at box IoU > 0.3) must not make its two landmarks "two objects"; two
   /// objects side by side overlap less (same-class pairs of a frame: 90 % at IoU < 0.05). Range [0.3, 1].
   double covis_max_box_overlap = 0.5;
-  /// Shared views (monocular duplicates whose extents do not overlap because each sits at its own
-  /// wrong depth along the same rays): landmark b is a merge candidate of a when, in this many
-  /// frames in a row, a was matched and b - not matched, never co-visible with a, label similar or
-  /// confusable - had a predicted box covering a's detection at IoU >= merge_shared_view_iou, and
-  /// their centroids are within merge_shared_max_dist_m. 0 disables. Range [0, 60] frames.
-  int merge_shared_views = 10;
-  double merge_shared_view_iou = 0.5;   ///< Range [0.3, 0.9].
-  /// Bounds the depth error the shared-view rule accepts (tabletop objects: a desk's depth). Range [0.1, 1] m.
-  double merge_shared_max_dist_m = 0.5;
   /// ... (3-D IoU of the boxes circumscribing the two ellipsoids; 0 disables). Range [0, 0.8].
   double merge_min_iou3d = 0.2;
   /// Groups of labels a COCO detector confuses for one physical object (GloVe puts them farther

@@ -19,9 +19,7 @@
 //  * merge: two landmarks with similar or confusable labels (labels_similar,
 //    merge_confusable_labels), overlapping extents (centroids closer than
 //    merge_dist_ratio x the smaller mean semi-axis, or one centroid inside
-//    the other's ellipsoid, or 3-D IoU >= merge_min_iou3d, or - centroids
-//    within merge_shared_max_dist_m - one projecting onto the other's
-//    detections in merge_shared_views frames in a row) and mean semi-axes
+//    the other's ellipsoid, or 3-D IoU >= merge_min_iou3d) and mean semi-axes
 //    within merge_size_ratio, never matched in the same frame, candidates for
 //    merge_consistent_frames consecutive frames ("converged together"), are
 //    merged: the one with more observations (then the older) is kept and
@@ -79,10 +77,6 @@ struct LandmarkMeta {
   // Co-visibility: slot of this landmark, and the slots of landmarks matched in a frame with it.
   std::uint16_t slot = 0;
   std::bitset<cap::kMaxLandmarks> covisible;
-  /// Shared views: another landmark whose predicted box covered this one's detection (labels
-  /// similar or confusable, never co-visible), and in how many frames in a row it was the same one.
-  std::int32_t shadow_partner = -1;
-  std::uint32_t shadow_views = 0;
 };
 
 struct LandmarkEvents {
@@ -115,9 +109,6 @@ class LandmarkTable {
   /// Marks landmarks a and b as seen in the same frame (never merged afterwards).
   void co_observed(std::int32_t a, std::int32_t b);
   bool covisible(std::int32_t a, std::int32_t b) const;
-  /// Landmark b's predicted box covered the detection matched to a in this frame (b not matched
-  /// there): a and b may be one object with a monocular depth error (merge candidates, see merge()).
-  void shared_view(std::int32_t a, std::int32_t b);
   /// Evidence rule (header comment) for every unconfirmed landmark present in
   /// the map: appends the newly confirmed to *confirmed, and removes (appending
   /// to *pruned) those whose map centroid is behind a camera that saw them.
