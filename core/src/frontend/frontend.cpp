@@ -26,8 +26,12 @@ double class_min_score(const char* label, const FrontendParams& p) {
           continue;
         }
         digits = true;
-        if (scale > 0) scale *= 0.1, x += (*e - '0') * scale;
-        else x = 10 * x + (*e - '0');
+        if (scale > 0) {
+          scale *= 0.1;
+          x += (*e - '0') * scale;
+        } else {
+          x = 10 * x + (*e - '0');
+        }
       }
       if (digits) v = x;
       while (*e && *e != ';') ++e;
