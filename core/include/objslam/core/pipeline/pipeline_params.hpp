@@ -23,14 +23,18 @@ struct PipelineParams {
   // Per keyframe step with odometry delta (d metres, theta rad) over n frames:
   //   sigma_t^2 = (trans_per_m d)^2 + n trans_floor^2
   //   sigma_r^2 = (rot_per_m d + rot_per_rad theta)^2 + n rot_floor^2
-  // The defaults describe a 2 % / 0.02 rad/m odometry (the drift model of
-  // `objslam synth drift`). A per-frame constant sigma (the former model,
-  // 1 mm / 1 mrad) let the object factors bend a correct trajectory: on
-  // fr2_desk with ground-truth odometry (slow motion, ~6 mm per frame) it
-  // allowed 3.5 mm per keyframe step, 5x the 2 % of the step.
-  double odom_noise_trans_per_m = 0.02;   ///< Range [0.002, 0.1].
-  double odom_noise_rot_per_m = 0.02;     ///< rad per metre. Range [0.002, 0.1].
-  double odom_noise_rot_per_rad = 0.02;   ///< Range [0.002, 0.1].
+  // Defaults: 1 % of the distance, 0.01 rad/m + 1 % of the rotation, the
+  // accuracy of a good wheel-inertial or visual-inertial odometry. A per-frame
+  // constant sigma (the former model, 1 mm / 1 mrad) was 5x too loose on
+  // fr2_desk's slow motion (6 mm/frame: 3.5 mm per keyframe step) and let the
+  // object factors shrink its correct trajectory by 3 % (ATE 0.085 m), and 5x
+  // too tight on 1 Hz sparse scenes. Measured (docs/PIPELINE.md): 2 % let the
+  // objects pull correct sparse trajectories (3rscan-like IoU 0.38), 1 % with
+  // landmark maturity at 10 views gives 0.51, and still corrects drift
+  // (fr2_desk 0.31 -> 0.06 m, fr3-like 0.016 -> 0.011 m).
+  double odom_noise_trans_per_m = 0.01;   ///< Range [0.002, 0.1].
+  double odom_noise_rot_per_m = 0.01;     ///< rad per metre. Range [0.002, 0.1].
+  double odom_noise_rot_per_rad = 0.01;   ///< Range [0.002, 0.1].
   double odom_noise_trans_floor = 2e-4;   ///< metres per sqrt(frame). Range [1e-5, 1e-2].
   double odom_noise_rot_floor = 2e-4;     ///< rad per sqrt(frame). Range [1e-5, 1e-2].
 };

@@ -49,13 +49,15 @@ struct SolverParams {
   // --- landmark maturity ---------------------------------------------------------
   /// A landmark's box factors act on camera poses only once the landmark is
   /// constrained by its own measurements ("mature"): at least
-  /// mature_min_observations box observations, and either a centroid
+  /// mature_min_observations box observations (10: with 5 the landmarks of
+  /// sparse RGB-D scenes seen in 5-9 views bent their correct ground-truth
+  /// trajectories, 3rscan-like IoU 0.43 -> 0.51 at 10), and either a centroid
   /// measurement from depth or a parallax of mature_min_parallax_deg between
   /// the rays from its observing cameras to its centroid. Before that it is
   /// solved with the poses held (a monocular landmark just created sits where
   /// its size prior put it: letting it move poses bends a correct trajectory
   /// towards that guess). Once mature it stays mature.
-  int mature_min_observations = 5;
+  int mature_min_observations = 10;
   double mature_min_parallax_deg = 8.0;
   /// false: box factors never act on poses (mapping on a trusted trajectory).
   bool objects_act_on_poses = true;
