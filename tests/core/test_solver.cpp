@@ -781,3 +781,50 @@ TEST_CASE("box sigma grows with the box side", "[factors][box]") {
   p.sigma_rel = 0;
   REQUIRE(box_side_sigma(Box(0, 0, 200, 60), p) == Vec4::Constant(4.0));
 }
+
+TEST_CASE("no step shrinks a semi-axis below the size floor of its prior", "[solver][size]") {
+  // Boxes of a thin object (semi-axes 0.01 across the view, 0.3, 0.3)
+  // against a weak size prior that expects a cube of 0.3: without the floor
+  // the narrow boxes flatten the landmark to their width; with it the sorted
+  // axes stay >= 0.25 of the prior's.
+  FactorParams fp;
+  fp.box_kernel = RobustKernel::kNone;
+  const Intrinsics K = solverbench::scene_intrinsics();
+  for (double floor_ratio : {0.0, 0.25}) {
+    SolverParams sp;
+    sp.size_floor_ratio = floor_ratio;
+    sp.max_iterations_batch = 100;
+    auto s = std::make_unique<Solver>();
+    REQUIRE(s->init(Solver::Mode::kBatch, sp, fp, K) == Status::kOk);
+    Quadric truth;
+    truth.s = Vec3(0.01, 0.3, 0.3);
+    truth.t = Vec3(0.0, 4.0, 1.0);
+    std::vector<Pose> T;
+    for (int k = 0; k < 4; ++k) {
+      const Vec3 c(-0.2 + 0.13 * k, 0, 1.0);
+      const Vec3 d = truth.t - c;
+      T.push_back(solverbench::camera_pose(c, std::atan2(d.y(), d.x()), 0.0));
+      const Pose u = k > 0 ? T[k - 1].inverse() * T[k] : Pose{};
+      REQUIRE(s->add_keyframe(1000 * k, T[k], u, Mat6::Identity() * 1e4) == k);
+    }
+    LandmarkPriors pr;
+    pr.use_size = true;
+    pr.s_hat_sorted = Vec3(0.3, 0.3, 0.3);
+    pr.size_sigma = Vec3(0.5, 0.5, 0.5);  // a weak prior: the boxes win
+    Quadric q0 = truth;
+    q0.s = Vec3(0.3, 0.3, 0.3);
+    REQUIRE(s->add_landmark(1, q0, pr) == Status::kOk);
+    for (int k = 0; k < 4; ++k) {
+      Box b;
+      REQUIRE(predict_box(T[k], truth, K, &b) == Status::kOk);
+      REQUIRE(s->add_observation(k, 1, b, BoxMask{}) == Status::kOk);
+    }
+    s->optimize();
+    Quadric q;
+    REQUIRE(s->landmark(1, &q));
+    const double smallest = sorted3(q.s)(0);
+    INFO("floor " << floor_ratio << " smallest semi-axis " << smallest);
+    if (floor_ratio == 0.0) REQUIRE(smallest < 0.25 * 0.3);  // the boxes flatten it
+    else REQUIRE(smallest >= 0.25 * 0.3 - 1e-12);
+  }
+}

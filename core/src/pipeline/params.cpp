@@ -39,6 +39,7 @@ const Entry kEntries[] = {
     OBJSLAM_P(solver, marginalize, Kind::kBool),
     OBJSLAM_P(solver, fixed_observations, Kind::kInt),
     OBJSLAM_P(solver, frozen_settle_iterations, Kind::kInt),
+    OBJSLAM_P(solver, size_floor_ratio, Kind::kDouble),
     OBJSLAM_P(solver, mature_min_observations, Kind::kInt),
     OBJSLAM_P(solver, mature_min_parallax_deg, Kind::kDouble),
     OBJSLAM_P(solver, objects_act_on_poses, Kind::kBool),

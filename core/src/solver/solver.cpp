@@ -485,6 +485,26 @@ void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
       (l.pr.use_centroid || l.parallax_rad * 180.0 / M_PI >= sp.mature_min_parallax_deg))
     l.mature = true;
 }
+// A step may not shrink a semi-axis of a landmark with a size prior below
+// size_floor_ratio of its target (the sorted / up-axis matching of the size
+// prior): the log-normal prior already makes that costly; this makes it a
+// guarantee. The trial is projected onto the bound (projected LM: that axis
+// stops at the bound, the rest of the step is kept, and the cost test still
+// decides). Rejecting the whole step instead raised the damping of the whole
+// window and slowed every landmark (fr2_desk: 33 -> 37 landmarks). Axes
+// already below the bound (from initialisation) may grow, not shrink.
+void apply_size_floor(const LmSlot& l, const Quadric& cur, Quadric* trial, const SolverParams& sp) {
+  if (!l.pr.use_size || !(sp.size_floor_ratio > 0.0)) return;
+  std::array<int, 3> perm = sort_permutation(trial->s);
+  if (l.pr.size_up_axis)
+    perm = trial->s(0) <= trial->s(1) ? std::array<int, 3>{0, 1, 2} : std::array<int, 3>{1, 0, 2};
+  for (int k = 0; k < 3; ++k) {
+    const int i = perm[static_cast<std::size_t>(k)];
+    const double bound = std::fmin(sp.size_floor_ratio * l.pr.s_hat_sorted(k), cur.s(i));
+    if (trial->s(i) < bound) trial->s(i) = bound;
+  }
+}
+
 // Moves a frozen landmark to the minimum of its own terms (defined below).
 void settle_frozen(LmSlot& l, const SolverParams& sp, const Intrinsics& K, const FactorParams& fp);
 // Adds a 9x9 information term (tangent at l.q) to the landmark's marginal prior.
@@ -1109,6 +1129,7 @@ SolveReport Solver::optimize() {
       LmSlot& l = im.lm[a];
       max_step = std::fmax(max_step, im.lm_dx[a].cwiseAbs().maxCoeff());
       l.q_trial = retract(l.q, im.lm_dx[a]);
+      apply_size_floor(l, l.q, &l.q_trial, sp_);
       finite = l.q_trial.allFinite() && l.q_trial.valid();
     }
     if (finite && max_step < sp_.step_tol) {

@@ -76,6 +76,10 @@ struct SolverParams {
   /// drifting odometry (the fixed poses hold the drift); sparse 3rscan-like
   /// online IoU 0.367 -> 0.352.
   int fixed_observations = 0;
+  /// No step shrinks a semi-axis of a landmark with a size prior below this
+  /// fraction of its target (the trial is projected onto the bound). 0 disables.
+  /// Range [0, 0.5].
+  double size_floor_ratio = 0.25;
   /// Gauss-Newton steps on a landmark's own terms (priors + marginal prior)
   /// when it leaves the window (frozen). 0 disables. Range [0, 20].
   int frozen_settle_iterations = 5;
