@@ -12,10 +12,12 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <string>
 #include <memory>
 #include <vector>
 
 #include "alloc_hook.hpp"
+#include "objslam/core/params.hpp"
 #include "objslam/core/pipeline/system.hpp"
 #include "solver_scene.hpp"
 
@@ -38,9 +40,18 @@ const char* kLabels[] = {"chair", "potted plant", "suitcase", "tv", "couch", "bo
 int main(int argc, char** argv) {
   int frames = 20000;
   std::uint64_t seed = 1;
+  SystemConfig sc;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--seed")) seed = std::strtoull(argv[i + 1], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--param")) {  // KEY=VALUE, as objslam run --param
+      const char* eq = std::strchr(argv[i + 1], '=');
+      const std::string key = eq ? std::string(argv[i + 1], static_cast<std::size_t>(eq - argv[i + 1])) : std::string();
+      if (!eq || set_param(&sc.params, key.c_str(), std::atof(eq + 1)) != Status::kOk) {
+        std::fprintf(stderr, "objslam-bench-system: bad --param %s\n", argv[i + 1]);
+        return 2;
+      }
+    }
   }
   solverbench::SceneConfig cfg;
   cfg.num_objects = 30;
@@ -48,7 +59,6 @@ int main(int argc, char** argv) {
   cfg.seed = seed;
   solverbench::Scene scene(cfg);
 
-  SystemConfig sc;
   sc.use_depth = false;
   sc.gravity_given = true;
   auto sys = std::make_unique<System>();
