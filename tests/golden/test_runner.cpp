@@ -45,6 +45,15 @@ bool has_message(const objslam::sim::Diagnostics& d, const std::string& file_lin
   return false;
 }
 
+/// parse_run_option on one option: the number of arguments used, -1 on error.
+int parse(std::vector<std::string> args, objslam::sim::RunOptions& o, std::string& err) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  int used = 0;
+  const bool ok = objslam::sim::parse_run_option(static_cast<int>(argv.size()), argv.data(), 0, o, &used, err);
+  return ok ? used : -1;
+}
+
 }  // namespace
 
 TEST_CASE("run writes every output of the format", "[runner]") {
@@ -148,13 +157,6 @@ TEST_CASE("a failing run keeps the outputs of an earlier run intact", "[runner][
 }
 
 TEST_CASE("run options are parsed and bad values rejected with a message", "[runner][options]") {
-  auto parse = [](std::vector<std::string> args, objslam::sim::RunOptions& o, std::string& err) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    int used = 0;
-    const bool ok = objslam::sim::parse_run_option(static_cast<int>(argv.size()), argv.data(), 0, o, &used, err);
-    return ok ? used : -1;
-  };
   objslam::sim::RunOptions o;
   std::string err;
   REQUIRE(parse({"--priors", "size"}, o, err) == 2);
@@ -235,13 +237,6 @@ TEST_CASE("odometry that starts late and drops out: anchored, held, bridged, cou
 }
 
 TEST_CASE("--param sets core parameters by name; unknown names and ill-typed values are refused", "[runner][options]") {
-  auto parse = [](std::vector<std::string> args, objslam::sim::RunOptions& o, std::string& err) {
-    std::vector<char*> argv;
-    for (auto& a : args) argv.push_back(a.data());
-    int used = 0;
-    const bool ok = objslam::sim::parse_run_option(static_cast<int>(argv.size()), argv.data(), 0, o, &used, err);
-    return ok ? used : -1;
-  };
   objslam::sim::RunOptions o;
   std::string err;
   REQUIRE(parse({"--param", "factor.k_s=1.5"}, o, err) == 2);
