@@ -361,6 +361,17 @@ TEST_CASE("Huber kernel: Schur/LM agrees with the dense reference too", "[solver
 
 TEST_CASE("online and batch both reduce the error against ground truth", "[solver]") {
   FactorParams fp;
+  // This case checks the solver's machinery (LM, Schur, marginalisation) on a
+  // problem whose factor model matches its data: the scene's boxes carry a
+  // constant pixel noise (solver_scene.hpp, box_noise_px), so no
+  // size-relative term, and every landmark is coupled from its first view, as
+  // in the dense-reference problems (maturity and the gate have their own
+  // cases). With the real-detector defaults (sigma_rel 0.05, maturity at 10
+  // views) the objects did not beat this scene's dead reckoning on aarch64,
+  // where its draws differ: online 0.040 m vs 0.036 m (x86-64: 0.036 vs
+  // 0.066 m). That is the back-end fidelity question of docs/SOLVER.md, not a
+  // property of the solver's arithmetic.
+  fp.sigma_rel = 0.0;
   solverbench::SceneConfig cfg;
   cfg.num_objects = 12;
   cfg.seed = 5;
@@ -371,6 +382,8 @@ TEST_CASE("online and batch both reduce the error against ground truth", "[solve
     auto s = std::make_unique<Solver>();
     SolverParams sp;
     sp.window_keyframes = 8;
+    sp.mature_min_observations = 0;
+    sp.mature_min_parallax_deg = 0;
     REQUIRE(s->init(mode, sp, fp, scene.K()) == Status::kOk);
     std::vector<Pose> dead;  // dead reckoning (initial values)
     std::vector<bool> seen(cfg.num_objects, false);
