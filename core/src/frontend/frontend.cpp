@@ -93,7 +93,7 @@ bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up
     ignore(o, IgnoreReason::kBorder);
     return false;
   }
-  const ClassPrior* prior = priors_ ? priors_->find(d.label.c_str()) : nullptr;
+  const ClassPrior* prior = o->prior;  // looked up with the detection checks
   InitResult r;
   Status s = Status::kNotFound;
   if (in.depth.valid()) s = init_from_depth(d.box, in.depth, K_, in.T_w_c, up, p_, &scratch_, &r, prior);
@@ -184,6 +184,9 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
       continue;
     }
     valid_[i] = true;
+    // Looked up once per detection: the depth centroid, a match and a new
+    // landmark all use it.
+    o->prior = priors_ ? priors_->find(d.label.c_str()) : nullptr;
   }
 
   // 3. SORT.
@@ -206,8 +209,7 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
     DepthStats st;
     if (in.depth.valid() && box_depth_stats(b, in.depth, p_, &scratch_, &st) == Status::kOk) {
       o.centroid_source = CentroidSource::kDepth;
-      const ClassPrior* pr = priors_ ? priors_->find(in.detections[i].label.c_str()) : nullptr;
-      o.centroid_w = in.T_w_c * backproject(K_, uc, vc, depth_centroid_distance(st, b, K_, pr, p_));
+      o.centroid_w = in.T_w_c * backproject(K_, uc, vc, depth_centroid_distance(st, b, K_, o.prior, p_));
     }
     const Vec3 ray_o = in.T_w_c.t, ray_d = in.T_w_c.R * backproject(K_, uc, vc, 1.0);
     ray_o_[i] = ray_o;
@@ -239,7 +241,6 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
     o.action = DetectionAction::kMatched;
     o.landmark_id = lm_id;
     o.weight = w;
-    o.prior = priors_ ? priors_->find(in.detections[i].label.c_str()) : nullptr;
     table_.observe(lm_id, frame_, in.t_ns, &in.detections[i].label);
     if (t.landmark_id >= 0 && t.landmark_id != lm_id) ++counters_.track_switches;
     if (t.landmark_id == lm_id) ++counters_.track_kept;

@@ -70,15 +70,17 @@ SizePriorTarget size_prior_target_up(const Vec3& s_alpha_hhu, const Vec3& s_o_hh
   return t;
 }
 
+std::array<int, 3> size_prior_permutation(const Vec3& s, bool up_axis) {
+  if (!up_axis) return sort_permutation(s);
+  return s(0) <= s(1) ? std::array<int, 3>{0, 1, 2} : std::array<int, 3>{1, 0, 2};
+}
+
 Status eval_size_prior(const Quadric& q, const Vec3& s_hat_sorted, const Vec3& sigma, Prior3Eval* out,
                        bool up_axis) {
   if (!q.allFinite() || !s_hat_sorted.allFinite() || !sigma_ok(sigma) || !(q.s.minCoeff() > 0.0) ||
       !(s_hat_sorted.minCoeff() > 0.0))
     return Status::kInvalidInput;
-  std::array<int, 3> perm = sort_permutation(q.s);
-  if (up_axis) {
-    perm = q.s(0) <= q.s(1) ? std::array<int, 3>{0, 1, 2} : std::array<int, 3>{1, 0, 2};
-  }
+  const std::array<int, 3> perm = size_prior_permutation(q.s, up_axis);
   // Log-normal form (see size_prior.hpp): a semi-axis is a scale quantity,
   // and the cost grows without bound as it collapses towards 0.
   Vec3 r, lambda;

@@ -38,12 +38,7 @@ Mat6 sqrt_info_of_motion(const Pose& u, const PipelineParams& pp, int frames) {
   const double st = std::sqrt(sq(pp.odom_noise_trans_per_m * d) + n * sq(pp.odom_noise_trans_floor));
   const double sr =
       std::sqrt(sq(pp.odom_noise_rot_per_m * d + pp.odom_noise_rot_per_rad * th) + n * sq(pp.odom_noise_rot_floor));
-  Mat6 W = Mat6::Zero();
-  for (int k = 0; k < 3; ++k) {
-    W(k, k) = 1.0 / st;
-    W(3 + k, 3 + k) = 1.0 / sr;
-  }
-  return W;
+  return odometry_sqrt_info(st, sr);
 }
 }  // namespace
 

@@ -97,6 +97,18 @@ struct LmSlot {
 
 /// Whether a landmark's box factors act on poses: mature and switched on.
 inline bool acts_on_poses(const LmSlot& l, const SolverParams& sp) { return sp.objects_act_on_poses && l.mature; }
+/// Whether one evaluated box term enters the pose blocks: its landmark acts
+/// on poses and the box is inside the chi^2 gate (FactorParams).
+inline bool couples_pose(const LmSlot& l, const BoxEval& e, const SolverParams& sp, const FactorParams& fp) {
+  return acts_on_poses(l, sp) && e.chi2 <= fp.box_pose_gate_chi2;
+}
+/// Sum of the valid terms of a landmark's linearisation.
+inline double valid_cost(const LmLin& L) {
+  double c = 0;
+  for (int t = 0; t < kNumLmTerms; ++t)
+    if (L.valid[t]) c += L.cost[t];
+  return c;
+}
 
 struct MargScratch {
   Mat69 Hxl = Mat69::Zero();
@@ -495,9 +507,7 @@ void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
 // already below the bound (from initialisation) may grow, not shrink.
 void apply_size_floor(const LmSlot& l, const Quadric& cur, Quadric* trial, const SolverParams& sp) {
   if (!l.pr.use_size || !(sp.size_floor_ratio > 0.0)) return;
-  std::array<int, 3> perm = sort_permutation(trial->s);
-  if (l.pr.size_up_axis)
-    perm = trial->s(0) <= trial->s(1) ? std::array<int, 3>{0, 1, 2} : std::array<int, 3>{1, 0, 2};
+  const std::array<int, 3> perm = size_prior_permutation(trial->s, l.pr.size_up_axis);
   for (int k = 0; k < 3; ++k) {
     const int i = perm[static_cast<std::size_t>(k)];
     const double bound = std::fmin(sp.size_floor_ratio * l.pr.s_hat_sorted(k), cur.s(i));
@@ -509,6 +519,10 @@ void apply_size_floor(const LmSlot& l, const Quadric& cur, Quadric* trial, const
 void settle_frozen(LmSlot& l, const SolverParams& sp, const Intrinsics& K, const FactorParams& fp);
 // Adds a 9x9 information term (tangent at l.q) to the landmark's marginal prior.
 void add_marginal(LmSlot& l, const Mat9& Ha, const Vec9& ga, const SolverParams& sp);
+// Keeps a leaving keyframe's observation as a fixed-pose factor of its
+// landmark (SolverParams::fixed_observations); false when that is off.
+bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams& sp, const Intrinsics& K,
+                const FactorParams& fp);
 }  // namespace
 
 Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, const Box& measured,
@@ -603,14 +617,13 @@ void Solver::marginalize_oldest() {
     // folded into its marginal prior when the ring is full.
     std::array<bool, kObsPerKf> ok{};
     for (int j = 0; j < k0.n_obs; ++j) {
-      LmSlot& lk = im.lm[o[j].lm];
-      if (keep_fixed(&lk, k0.T, &o[j])) continue;
-      const LmSlot& l = lk;
+      if (keep_fixed(im.lm[o[j].lm], k0.T, o[j], sp_, K_, fp_)) continue;
+      const LmSlot& l = im.lm[o[j].lm];
       BoxEval e;
       ok[j] = eval_box(k0.T, l.q, K_, o[j].z, o[j].mask, fp_, &e) == Status::kOk;
       if (!ok[j]) continue;
       MargScratch& m = im.marg[j];
-      if (acts_on_poses(l, sp_) && e.chi2 <= fp_.box_pose_gate_chi2) {
+      if (couples_pose(l, e, sp_, fp_)) {
         H00.noalias() += e.J_x.transpose() * e.J_x;
         g0.noalias() += e.J_x.transpose() * e.r;
         m.Hxl.noalias() = e.J_x.transpose() * e.J_q;
@@ -675,20 +688,20 @@ void Solver::marginalize_oldest() {
   ++counters_.keyframes_marginalized;
 }
 
-bool Solver::keep_fixed(void* slot, const Pose& T, const void* obs) {
-  if (!sp_.marginalize || sp_.fixed_observations <= 0) return false;
-  LmSlot& l = *static_cast<LmSlot*>(slot);
-  const ObsData& od = *static_cast<const ObsData*>(obs);
-  const int cap_n = sp_.fixed_observations < kFixed ? sp_.fixed_observations : kFixed;
+namespace {
+bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams& sp, const Intrinsics& K,
+                const FactorParams& fp) {
+  if (!sp.marginalize || sp.fixed_observations <= 0) return false;
+  const int cap_n = sp.fixed_observations < kFixed ? sp.fixed_observations : kFixed;
   if (l.n_fixed >= cap_n) {
     // Full: the oldest fixed factor goes into the marginal prior, linearised
     // at the landmark's current estimate (its pose is fixed: no Schur term).
     FixedObs& old = l.fixed[static_cast<std::size_t>(l.fixed_head)];
     BoxEval e;
-    if (eval_box(old.T, l.q, K_, old.z, old.mask, fp_, &e) == Status::kOk) {
+    if (eval_box(old.T, l.q, K, old.z, old.mask, fp, &e) == Status::kOk) {
       const Mat9 Ha = e.J_q.transpose().lazyProduct(e.J_q);
       const Vec9 ga = e.J_q.transpose() * e.r;
-      if (Ha.allFinite() && ga.allFinite()) add_marginal(l, Ha, ga, sp_);
+      if (Ha.allFinite() && ga.allFinite()) add_marginal(l, Ha, ga, sp);
     }
     l.fixed_head = (l.fixed_head + 1) % kFixed;
     --l.n_fixed;
@@ -701,28 +714,23 @@ bool Solver::keep_fixed(void* slot, const Pose& T, const void* obs) {
   return true;
 }
 
-namespace {
-void add_marginal(LmSlot& l, const Mat9& Ha, const Vec9& ga, const SolverParams& sp_) {
-  {
-    {
-        if (!l.has_marg) {
-          l.has_marg = true;
-          l.marg_ref = l.q;
-          l.marg_H = Ha;
-          l.marg_g = ga;
-        } else {
-          // Express the new term (tangent at l.q) in the chart at marg_ref.
-          const Vec9 d01 = quadric_local(l.marg_ref, l.q);
-          Mat9 Minv = Mat9::Identity();
-          Minv.topLeftCorner<3, 3>() = so3::Jr(d01.head<3>());
-          const Mat9 Hc = Minv.transpose().lazyProduct(Ha).lazyProduct(Minv);
-          const Vec9 gc = Minv.transpose() * ga;
-          l.marg_H += Hc;
-          l.marg_g += gc - Hc * d01;
-        }
-        sqrt_form<9>(l.marg_H, l.marg_g, sp_.marginal_eig_floor, &l.marg_A, &l.marg_b);
-    }
+void add_marginal(LmSlot& l, const Mat9& Ha, const Vec9& ga, const SolverParams& sp) {
+  if (!l.has_marg) {
+    l.has_marg = true;
+    l.marg_ref = l.q;
+    l.marg_H = Ha;
+    l.marg_g = ga;
+  } else {
+    // Express the new term (tangent at l.q) in the chart at marg_ref.
+    const Vec9 d01 = quadric_local(l.marg_ref, l.q);
+    Mat9 Minv = Mat9::Identity();
+    Minv.topLeftCorner<3, 3>() = so3::Jr(d01.head<3>());
+    const Mat9 Hc = Minv.transpose().lazyProduct(Ha).lazyProduct(Minv);
+    const Vec9 gc = Minv.transpose() * ga;
+    l.marg_H += Hc;
+    l.marg_g += gc - Hc * d01;
   }
+  sqrt_form<9>(l.marg_H, l.marg_g, sp.marginal_eig_floor, &l.marg_A, &l.marg_b);
 }
 }  // namespace
 
@@ -825,8 +833,7 @@ void settle_frozen(LmSlot& l, const SolverParams& sp_, const Intrinsics& K, cons
     L.H.setZero();
     L.g.setZero();
     landmark_terms(l, l.q, sp_, K, fp, &L, true);
-    double c0 = 0;
-    for (int t = 0; t < kNumLmTerms; ++t) c0 += L.valid[t] ? L.cost[t] : 0.0;
+    const double c0 = valid_cost(L);
     const Eigen::LLT<Mat9> llt(L.H);
     if (llt.info() != Eigen::Success) return;
     const Vec9 dx = -llt.solve(L.g);
@@ -835,9 +842,7 @@ void settle_frozen(LmSlot& l, const SolverParams& sp_, const Intrinsics& K, cons
     if (!qn.allFinite() || !qn.valid()) return;
     LmLin Ln;
     landmark_terms(l, qn, sp_, K, fp, &Ln, false);
-    double c1 = 0;
-    for (int t = 0; t < kNumLmTerms; ++t) c1 += Ln.valid[t] ? Ln.cost[t] : 0.0;
-    if (!(c1 < c0)) return;
+    if (!(valid_cost(Ln) < c0)) return;
     l.q = qn;
     l.q_trial = qn;
     if (dx.cwiseAbs().maxCoeff() < sp_.step_tol) return;
@@ -923,7 +928,7 @@ double Solver::linearize(int b, bool trial) {
       // Immature landmarks and chi^2-gated boxes refine the landmark only:
       // their pose Jacobian is left out of the normal equations, so they
       // cannot move the camera (SolverParams maturity, FactorParams gate).
-      if (acts_on_poses(l, sp_) && e.chi2 <= fp_.box_pose_gate_chi2) {
+      if (couples_pose(l, e, sp_, fp_)) {
         P.H.noalias() += e.J_x.transpose() * e.J_x;
         P.g.noalias() += e.J_x.transpose() * e.r;
         ol[j].H_pl.noalias() = e.J_x.transpose() * e.J_q;
@@ -942,8 +947,7 @@ double Solver::linearize(int b, bool trial) {
     LmLin& L = im.lm_lin[b][a];
     const LmSlot& l = im.lm[a];
     landmark_terms(l, trial ? l.q_trial : l.q, sp_, K_, fp_, &L, true);
-    for (int t = 0; t < kNumLmTerms; ++t)
-      if (L.valid[t]) cost += L.cost[t];
+    cost += valid_cost(L);
   }
   return cost;
 }
@@ -1228,8 +1232,7 @@ double Solver::window_cost(const Pose* poses, const Quadric* quadrics) const {
     if (!l.used || l.window_obs <= 0) continue;
     LmLin L;
     landmark_terms(l, Q(a), sp_, K_, fp_, &L, false);
-    for (int t = 0; t < kNumLmTerms; ++t)
-      if (L.valid[t]) cost += L.cost[t];
+    cost += valid_cost(L);
   }
   return cost;
 }

@@ -57,14 +57,17 @@ struct FactorParams {
   bool use_centroid_prior = true;
 };
 
-/// Diagonal sqrt information of the default odometry noise (rho first, then phi).
-inline Mat6 odometry_sqrt_info(const FactorParams& p) {
+/// Diagonal sqrt information of an odometry step with isotropic sigmas
+/// (rho first, then phi).
+inline Mat6 odometry_sqrt_info(double sigma_trans, double sigma_rot) {
   Mat6 W = Mat6::Zero();
   for (int k = 0; k < 3; ++k) {
-    W(k, k) = 1.0 / p.odom_sigma_trans;
-    W(3 + k, 3 + k) = 1.0 / p.odom_sigma_rot;
+    W(k, k) = 1.0 / sigma_trans;
+    W(3 + k, 3 + k) = 1.0 / sigma_rot;
   }
   return W;
 }
+/// The same for the default odometry noise.
+inline Mat6 odometry_sqrt_info(const FactorParams& p) { return odometry_sqrt_info(p.odom_sigma_trans, p.odom_sigma_rot); }
 
 }  // namespace objslam

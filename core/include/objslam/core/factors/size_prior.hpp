@@ -43,6 +43,10 @@ SizePriorTarget size_prior_target(const Vec3& s_alpha, const Vec3& s_o, double p
 /// side, grew a 1.0 m horizontal semi-axis (prior 0.35, height 0.875).
 SizePriorTarget size_prior_target_up(const Vec3& s_alpha_hhu, const Vec3& s_o_hhu, double p, double k_s);
 
+/// The quadric axis matched with each target entry of the size prior: all
+/// three sorted, or (up_axis) the two horizontal ones sorted and axis 2 last.
+std::array<int, 3> size_prior_permutation(const Vec3& s, bool up_axis);
+
 /// kInvalidInput for non-finite input, sigma <= 0 or a semi-axis <= 0.
 /// up_axis: the gravity-aligned form (targets from size_prior_target_up):
 /// quadric axis 2 goes with entry 2, axes 0 and 1 are sorted.

@@ -81,7 +81,7 @@ struct DetectionOutcome {
   Quadric init;                   ///< initial quadric (world)
   Vec3 s_o = Vec3::Ones();        ///< initial semi-axes (size prior's s_o)
   InitSource init_source = InitSource::kDepth;
-  // Data for the priors (any matched or new detection):
+  // Data for the priors (set for every valid detection; used for matched and new ones):
   const ClassPrior* prior = nullptr;  ///< the class's prior (nullptr: no prior, size is measurement-only)
   double confidence = 0;          ///< p: detector score clamped to [0, 1]
   // Centroid measurement t_alpha (world) of this detection, when available.

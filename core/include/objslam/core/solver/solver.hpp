@@ -208,9 +208,6 @@ class Solver {
   int kf_slot(int k) const;  ///< window position -> storage slot
   int find_landmark(std::uint32_t id) const;
   void marginalize_oldest();
-  /// Keeps a leaving keyframe's observation (ObsData*) of landmark slot
-  /// (LmSlot*) as a fixed-pose factor; false when that is switched off.
-  bool keep_fixed(void* landmark_slot, const Pose& T, const void* observation);
   bool prune_one();
   void build_active();
   double linearize(int buf, bool trial);
