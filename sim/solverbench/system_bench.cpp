@@ -5,7 +5,10 @@
 // the class prior, then triangulated), over a long sequence. A benchmark
 // program, not a test. Thread CPU time per frame (the machine is shared).
 //
-//   objslam-bench-system [--frames N] [--seed S]
+//   objslam-bench-system [--frames N] [--seed S] [--param KEY=VALUE] [--trace FILE]
+//
+// --trace writes one CSV row per frame (time, keyframe, the solve's size and
+// iterations) to find where the per-frame cost comes from.
 #include <time.h>
 
 #include <algorithm>
@@ -41,9 +44,11 @@ int main(int argc, char** argv) {
   int frames = 20000;
   std::uint64_t seed = 1;
   SystemConfig sc;
+  const char* trace_path = nullptr;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
     else if (!std::strcmp(argv[i], "--seed")) seed = std::strtoull(argv[i + 1], nullptr, 10);
+    else if (!std::strcmp(argv[i], "--trace")) trace_path = argv[i + 1];
     else if (!std::strcmp(argv[i], "--param")) {  // KEY=VALUE, as objslam run --param
       const char* eq = std::strchr(argv[i + 1], '=');
       const std::string key = eq ? std::string(argv[i + 1], static_cast<std::size_t>(eq - argv[i + 1])) : std::string();
@@ -68,10 +73,18 @@ int main(int argc, char** argv) {
   }
   std::array<solverbench::Observation, 64> obs;
   std::vector<Detection> dets(64);
-  std::vector<double> ms;
+  std::vector<double> ms, ms_kf, ms_other;
   ms.reserve(static_cast<std::size_t>(frames));
+  ms_kf.reserve(static_cast<std::size_t>(frames));
+  ms_other.reserve(static_cast<std::size_t>(frames));
   Pose odom = scene.true_pose(0);
   long allocs = 0;
+  FILE* trace = trace_path ? std::fopen(trace_path, "w") : nullptr;
+  if (trace_path && !trace) {
+    std::fprintf(stderr, "objslam-bench-system: cannot write %s\n", trace_path);
+    return 2;
+  }
+  if (trace) std::fprintf(trace, "frame,ms,keyframe,poses,landmarks,observations,iterations,immature\n");
   double dets_total = 0;
   for (int f = 0; f < frames; ++f) {
     if (f > 0) odom = odom * scene.odometry(f);
@@ -94,12 +107,17 @@ int main(int argc, char** argv) {
     g_counting = true;
     const double t0 = thread_ms();
     sys->track_and_associate(in);
-    sys->optimise();
+    const SolveReport rep = sys->optimise();
     const double t1 = thread_ms();
     g_counting = false;
     allocs += g_news + g_mallocs;
     ms.push_back(t1 - t0);
+    (sys->last_was_keyframe() ? ms_kf : ms_other).push_back(t1 - t0);
+    if (trace)
+      std::fprintf(trace, "%d,%.4f,%d,%d,%d,%d,%d,%d\n", f, t1 - t0, sys->last_was_keyframe() ? 1 : 0, rep.poses,
+                   rep.landmarks, rep.observations, rep.iterations, rep.immature_landmarks);
   }
+  if (trace) std::fclose(trace);
   const std::size_t n10 = std::max<std::size_t>(1, ms.size() / 10);
   const std::vector<double> first(ms.begin(), ms.begin() + static_cast<long>(n10));
   const std::vector<double> last(ms.end() - static_cast<long>(n10), ms.end());
@@ -107,6 +125,10 @@ int main(int argc, char** argv) {
               dets_total / frames, sys->num_landmarks(), static_cast<unsigned long long>(sys->counters().keyframes));
   std::printf("per-frame (association + optimisation, thread CPU ms): p50 %.3f  p99 %.3f  max %.3f\n", pct(ms, 50),
               pct(ms, 99), *std::max_element(ms.begin(), ms.end()));
+  // The overall p50 lies between these two when about half the frames are
+  // keyframes (this scene's camera turns fast), so it is reported apart.
+  std::printf("keyframes (solve): %zu, p50 %.3f p99 %.3f   other frames: %zu, p50 %.3f\n", ms_kf.size(),
+              pct(ms_kf, 50), pct(ms_kf, 99), ms_other.size(), pct(ms_other, 50));
   std::printf("first 10%%: p50 %.3f p99 %.3f   last 10%%: p50 %.3f p99 %.3f   ratio p99 last/first %.2f\n",
               pct(first, 50), pct(first, 99), pct(last, 50), pct(last, 99), pct(last, 99) / pct(first, 99));
   std::printf("heap allocations after init: %ld\n", allocs);

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "objslam/core/frontend/embeddings.hpp"
+#include "objslam/core/frontend/priors.hpp"
 #include "test_support.hpp"
 
 namespace {
@@ -84,4 +85,20 @@ TEST_CASE("label similarity: words not in the table compare by equality, never i
   REQUIRE(std::isfinite(objslam::label_distance(nullptr, "chair")));
   REQUIRE_FALSE(objslam::labels_similar(nullptr, nullptr));
   REQUIRE(objslam::embedding_label(80) == nullptr);
+}
+
+TEST_CASE("label lookup: every table label is found as written and normalised, and spellings agree", "[embeddings]") {
+  // The fast path of label_distance (both labels found as written) relies on
+  // the table labels being their own normal form.
+  for (std::size_t i = 0; i < objslam::kEmbeddingClasses; ++i) {
+    const char* name = objslam::embedding_label(i);
+    REQUIRE(objslam::embedding_index(name) == static_cast<int>(i));
+    REQUIRE(std::string(objslam::normalize_label(name).c_str()) == name);
+  }
+  // A spelling that needs normalising gives the same distance as the table label.
+  REQUIRE(objslam::label_distance("Dining_Table", "chair") == objslam::label_distance("dining table", "chair"));
+  REQUIRE(objslam::label_distance("Dining_Table", "dining table") == 0.0);
+  REQUIRE(objslam::embedding_index("Potted-Plant") == objslam::embedding_index("potted plant"));
+  REQUIRE(objslam::label_distance("chair", "couch") == objslam::label_distance("couch", "chair"));
+  REQUIRE(objslam::label_distance("chair", "chair") == 0.0);
 }

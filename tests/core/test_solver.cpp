@@ -287,7 +287,8 @@ TEST_CASE("dense Cholesky matches Eigen LLT", "[solver]") {
     std::vector<double> buf(static_cast<std::size_t>(ld) * n, 0.0);
     for (int c = 0; c < n; ++c)
       for (int r = 0; r <= c; ++r) buf[static_cast<std::size_t>(c) * ld + r] = A(r, c);
-    REQUIRE(dense::cholesky_upper(buf.data(), n, ld));
+    std::vector<double> work(static_cast<std::size_t>(n));
+    REQUIRE(dense::cholesky_upper(buf.data(), n, ld, work.data()));
     Eigen::VectorXd x = b;
     dense::cholesky_solve_upper(buf.data(), n, ld, x.data());
     const Eigen::VectorXd xr = A.llt().solve(b);
@@ -295,7 +296,8 @@ TEST_CASE("dense Cholesky matches Eigen LLT", "[solver]") {
   }
   // Indefinite matrix is refused.
   std::vector<double> bad = {1.0, 2.0, 2.0, 1.0};  // [[1,2],[2,1]]
-  REQUIRE_FALSE(dense::cholesky_upper(bad.data(), 2, 2));
+  std::vector<double> work2(2);
+  REQUIRE_FALSE(dense::cholesky_upper(bad.data(), 2, 2, work2.data()));
 }
 
 TEST_CASE("batch Schur/LM reaches the brute-force dense GN minimum, cost monotone", "[solver]") {

@@ -170,8 +170,29 @@ bool candidates_box(const CandidateSet& cs, Box* box, Eigen::Matrix<double, 4, 5
   return true;
 }
 
+/// d(cx, cy, a, b, d)/dG of the normalised conic (K = I) for one symmetric
+/// perturbation dG, given i = 1/g22 and the normalised centre. From
+/// cx = g02/g22, cy = g12/g22, a = cx^2 - g00/g22, b = cx cy - g01/g22,
+/// d = cy^2 - g11/g22.
+inline void conic_column(const Mat3& dG, const Mat3& G, double i, double cxn, double cyn, double* col) {
+  const double dg22 = dG(2, 2);
+  const double dcx = i * (dG(0, 2) - cxn * dg22);
+  const double dcy = i * (dG(1, 2) - cyn * dg22);
+  col[0] = dcx;
+  col[1] = dcy;
+  col[2] = 2.0 * cxn * dcx - i * (dG(0, 0) - G(0, 0) * i * dg22);
+  col[3] = cyn * dcx + cxn * dcy - i * (0.5 * (dG(0, 1) + dG(1, 0)) - 0.5 * (G(0, 1) + G(1, 0)) * i * dg22);
+  col[4] = 2.0 * cyn * dcy - i * (dG(1, 1) - G(1, 1) * i * dg22);
+}
+
 // Ellipse parameters of the projected quadric and dk/d(pose rho, phi, quadric theta, t, s).
 // C* = K G K^T, G = R_c S^2 R_c^T - t_c t_c^T (quadric in the camera frame).
+//
+// With K = [fx 0 ppx; 0 fy ppy; 0 0 1] the pixel ellipse is an affine image of
+// the normalised one (K = I): cx = fx cx_n + ppx, cy = fy cy_n + ppy,
+// a = fx^2 a_n, b = fx fy b_n, d = fy^2 d_n. So the Jacobian is formed on the
+// 3x3 G (no K products per column) and scaled per row; perf showed the former
+// per-column K dG K^T products as a quarter of objslam-bench-system's time.
 Status projected_conic(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, ConicParams* k, Mat5x15* J) {
   const Status st = check_projectable(T_w_c, q, K);
   if (st != Status::kOk) return st;
@@ -180,49 +201,51 @@ Status projected_conic(const Pose& T_w_c, const Quadric& q, const Intrinsics& K,
   const Vec3 s2 = q.s.cwiseAbs2();
   const Mat3 E = Rc * s2.asDiagonal() * Rc.transpose();
   const Mat3 G = E - tc * tc.transpose();
-  const Mat3 Km = K.K();
-  const Mat3 C = Km * G * Km.transpose();
-  const double c22 = C(2, 2);  // = h^2 - z_c^2 < 0 in front of the camera
-  if (!(c22 < 0.0) || !C.allFinite()) return Status::kNotEllipse;
-  const Mat3 Cn = C / c22;
+  const double g22 = G(2, 2);  // = h^2 - z_c^2 < 0 in front of the camera
+  if (!(g22 < 0.0) || !G.allFinite()) return Status::kNotEllipse;
+  const double i = 1.0 / g22;
+  const double cxn = G(0, 2) * i, cyn = G(1, 2) * i;
+  const double an = cxn * cxn - G(0, 0) * i;
+  const double bn = cxn * cyn - 0.5 * (G(0, 1) + G(1, 0)) * i;
+  const double dn = cyn * cyn - G(1, 1) * i;
   ConicParams p;
-  p.cx = Cn(0, 2);
-  p.cy = Cn(1, 2);
-  p.a = p.cx * p.cx - Cn(0, 0);
-  p.b = p.cx * p.cy - 0.5 * (Cn(0, 1) + Cn(1, 0));
-  p.d = p.cy * p.cy - Cn(1, 1);
+  p.cx = K.fx * cxn + K.cx;
+  p.cy = K.fy * cyn + K.cy;
+  p.a = K.fx * K.fx * an;
+  p.b = K.fx * K.fy * bn;
+  p.d = K.fy * K.fy * dn;
   if (!ellipse_ok(p)) return Status::kNotEllipse;
   if (J) {
-    const Mat3 S2 = s2.asDiagonal();
-    for (int j = 0; j < 15; ++j) {
-      Mat3 dG = Mat3::Zero();
-      Vec3 dtc = Vec3::Zero();
-      const int a = j % 3;
+    double col[5];
+    const auto put = [&](int j) {
+      for (int r = 0; r < 5; ++r) (*J)(r, j) = col[r];
+    };
+    for (int a = 0; a < 3; ++a) {
       const Vec3 e = Vec3::Unit(a);
-      if (j < 3) {  // camera rho: t_c <- t_c - rho
-        dtc = -e;
-      } else if (j < 6) {  // camera phi: R_c <- Exp(-phi) R_c, t_c <- t_c + [t_c]x phi
-        const Mat3 W = so3::hat(e);
-        dG = -W * E + E * W;
-        dtc = tc.cross(e);
-      } else if (j < 9) {  // quadric theta: R_c <- R_c Exp(theta)
-        const Mat3 W = so3::hat(e);
-        dG = Rc * (W * S2 - S2 * W) * Rc.transpose();
-      } else if (j < 12) {  // quadric t: t_c <- t_c + R_wc^T dt
-        dtc = T_w_c.R.row(a).transpose();
-      } else {  // semi-axis s_a: E <- E + 2 s_a r_a r_a^T ds
-        dG = 2.0 * q.s(a) * Rc.col(a) * Rc.col(a).transpose();
-      }
-      dG -= dtc * tc.transpose() + tc * dtc.transpose();
-      const Mat3 dC = Km * dG * Km.transpose();
-      const Mat3 dCn = (dC - Cn * dC(2, 2)) / c22;
-      const double dcx = dCn(0, 2), dcy = dCn(1, 2);
-      (*J)(0, j) = dcx;
-      (*J)(1, j) = dcy;
-      (*J)(2, j) = 2.0 * p.cx * dcx - dCn(0, 0);
-      (*J)(3, j) = p.cy * dcx + p.cx * dcy - 0.5 * (dCn(0, 1) + dCn(1, 0));
-      (*J)(4, j) = 2.0 * p.cy * dcy - dCn(1, 1);
+      // camera rho: t_c <- t_c - rho, so dG = e t_c^T + t_c e^T.
+      Mat3 dG = e * tc.transpose();
+      dG += dG.transpose().eval();
+      conic_column(dG, G, i, cxn, cyn, col);
+      put(a);
+      // camera phi: R_c <- Exp(-phi) R_c, t_c <- Exp(-phi) t_c, so G <- Exp(-phi) G Exp(phi).
+      const Mat3 W = so3::hat(e);
+      dG = G * W - W * G;
+      conic_column(dG, G, i, cxn, cyn, col);
+      put(3 + a);
+      // quadric theta: R_c <- R_c Exp(theta): dE = W' E - E W', W' = [R_c e]x.
+      const Mat3 Wq = so3::hat(Rc.col(a));
+      dG = Wq * E - E * Wq;
+      conic_column(dG, G, i, cxn, cyn, col);
+      put(6 + a);
+      // semi-axis s_a: E <- E + 2 s_a r_a r_a^T ds.
+      dG = (2.0 * q.s(a)) * Rc.col(a) * Rc.col(a).transpose();
+      conic_column(dG, G, i, cxn, cyn, col);
+      put(12 + a);
     }
+    // quadric t: t_c <- t_c + R_wc^T dt, the negative of rho mapped by R_wc^T.
+    J->middleCols<3>(9).noalias() = -J->leftCols<3>() * T_w_c.R.transpose();
+    const double row_scale[5] = {K.fx, K.fy, K.fx * K.fx, K.fx * K.fy, K.fy * K.fy};
+    for (int r = 0; r < 5; ++r) J->row(r) *= row_scale[r];
     if (!J->allFinite()) return Status::kNotEllipse;
   }
   *k = p;

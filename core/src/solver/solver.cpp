@@ -247,6 +247,7 @@ struct Solver::Impl {
   int* lm_obs_pos = nullptr;       // kLm * kf_cap: window position
   double* S = nullptr;             // n_max * n_max column-major (upper triangle used)
   double* rhs = nullptr;           // n_max
+  double* chol_work = nullptr;     // n_max (dense::cholesky_upper's original diagonal)
   int n_max = 0;
 
   std::array<LmSlot, kLm> lm;
@@ -275,6 +276,7 @@ struct Solver::Impl {
     delete[] lm_obs_pos;
     delete[] S;
     delete[] rhs;
+    delete[] chol_work;
   }
 };
 
@@ -318,8 +320,9 @@ Status Solver::init(Mode mode, const SolverParams& sp, const FactorParams& fp, c
   im->lm_obs_pos = alloc_array<int>(static_cast<std::size_t>(kLm) * kf_cap_, &allocated_bytes_);
   im->S = alloc_array<double>(static_cast<std::size_t>(im->n_max) * im->n_max, &allocated_bytes_);
   im->rhs = alloc_array<double>(im->n_max, &allocated_bytes_);
+  im->chol_work = alloc_array<double>(im->n_max, &allocated_bytes_);
   if (!im->kf || !im->obs || !im->obs_lin[0] || !im->obs_lin[1] || !im->obs_Y || !im->pose_lin[0] ||
-      !im->pose_lin[1] || !im->dx_pose || !im->hist || !im->lm_obs || !im->lm_obs_pos || !im->S || !im->rhs) {
+      !im->pose_lin[1] || !im->dx_pose || !im->hist || !im->lm_obs || !im->lm_obs_pos || !im->S || !im->rhs || !im->chol_work) {
     delete impl_;
     impl_ = nullptr;
     allocated_bytes_ = 0;
@@ -1001,12 +1004,21 @@ bool Solver::solve_step(double lambda, double* pred) {
     llt.compute(Hd);
     if (llt.info() != Eigen::Success || !llt.matrixLLT().allFinite()) return false;
     im.lm_v[a] = llt.matrixL().solve(L.g);
+    // Z = L^-1 H_lp by forward substitution with the reciprocal pivots: for
+    // a 9x6 right-hand side Eigen's generic blocked triangular solver was
+    // 4 % of a frame (perf, objslam-bench-system).
+    const Mat9& Lm = llt.matrixLLT();  // lower triangle holds L
+    Vec9 inv_diag;
+    for (int r = 0; r < 9; ++r) inv_diag(r) = 1.0 / Lm(r, r);
     const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
     for (int e = 0; e < im.lm_obs_n[a]; ++e) {
       const int gi = im.lm_obs[base + e];
       Mat96& Z = im.obs_Y[gi];
       Z = OL[gi].H_pl.transpose();
-      llt.matrixL().solveInPlace(Z);
+      for (int r = 0; r < 9; ++r) {
+        for (int k = 0; k < r; ++k) Z.row(r) -= Lm(r, k) * Z.row(k);
+        Z.row(r) *= inv_diag(r);
+      }
     }
   }
   // Reduced pose system (upper triangle).
@@ -1032,7 +1044,7 @@ bool Solver::solve_step(double lambda, double* pred) {
       }
     }
   }
-  if (!dense::cholesky_upper(im.S, n, ld)) return false;
+  if (!dense::cholesky_upper(im.S, n, ld, im.chol_work)) return false;
   dense::cholesky_solve_upper(im.S, n, ld, im.rhs);
   if (!rhs.allFinite()) return false;
 

@@ -29,6 +29,10 @@ inline constexpr double kUnknownLabelDistance = 1.0e3;
 inline constexpr std::size_t kEmbeddingClasses = 80;
 inline constexpr std::size_t kEmbeddingDim = 300;
 
+/// Computes the label distance tables (once per process, static storage).
+/// Frontend::init calls it so that the first frame does not pay for it.
+void prepare_label_distances();
+
 /// Index (COCO class-id order) of a label in the embedding table, or -1.
 int embedding_index(const char* label);
 /// Name of embedding row i (nullptr when out of range).

@@ -1,31 +1,43 @@
 #pragma once
 // In-place dense Cholesky of a symmetric positive-definite n x n matrix held
-// in a caller-owned column-major buffer with leading dimension ld (only the
-// upper triangle is read and written: on success it holds U = L^T).
-// Row-oriented (Cholesky-Banachiewicz) on the upper triangle so every inner
-// product runs over contiguous memory. No allocation, fixed operation order
-// (deterministic), no exceptions.
+// in a caller-owned column-major buffer with leading dimension ld. The upper
+// triangle is read and, on success, holds U = L^T; the strictly lower
+// triangle is workspace (overwritten).
+//
+// Right-looking (outer-product) order: after pivot k, row k of U is copied
+// into column k below the diagonal, so that every update of the trailing
+// matrix is a contiguous axpy with independent multiply-adds. The former
+// row-oriented (Cholesky-Banachiewicz) order ran one dependent dot product
+// and one division per entry and was latency-bound (perf: a third of the
+// solver's linear step at a 16-keyframe window). No allocation, fixed
+// operation order (deterministic), no exceptions.
 #include <Eigen/Core>
 #include <cmath>
 
 namespace objslam::dense {
 
-/// Factorises A = U^T U in place. Returns false (A partly overwritten) when a
-/// pivot is not positive, falls below rel_pivot_tol times its original
-/// diagonal value, or is not finite.
-inline bool cholesky_upper(double* A, int n, int ld, double rel_pivot_tol = 1e-13) {
-  using Seg = Eigen::Map<const Eigen::VectorXd>;
-  for (int i = 0; i < n; ++i) {
-    double* ci = A + static_cast<std::ptrdiff_t>(i) * ld;  // column i: U(0..i, i)
-    for (int j = 0; j < i; ++j) {
-      const double* cj = A + static_cast<std::ptrdiff_t>(j) * ld;
-      const double s = ci[j] - (j > 0 ? Seg(ci, j).dot(Seg(cj, j)) : 0.0);
-      ci[j] = s / cj[j];
+/// Factorises A = U^T U in place. work: n doubles (the original diagonal).
+/// Returns false (A partly overwritten) when a pivot is not positive, falls
+/// below rel_pivot_tol times its original diagonal value, or is not finite.
+inline bool cholesky_upper(double* A, int n, int ld, double* work, double rel_pivot_tol = 1e-13) {
+  for (int i = 0; i < n; ++i) work[i] = A[static_cast<std::ptrdiff_t>(i) * ld + i];
+  for (int k = 0; k < n; ++k) {
+    double* ck = A + static_cast<std::ptrdiff_t>(k) * ld;
+    const double s = ck[k];
+    if (!(s > 0.0) || !std::isfinite(s) || !(s > rel_pivot_tol * work[k])) return false;
+    const double d = std::sqrt(s);
+    const double inv = 1.0 / d;
+    ck[k] = d;
+    for (int j = k + 1; j < n; ++j) {
+      double& ukj = A[static_cast<std::ptrdiff_t>(j) * ld + k];
+      ukj *= inv;
+      ck[j] = ukj;  // row k of U, contiguous in column k's lower part
     }
-    const double d0 = ci[i];
-    const double s = d0 - (i > 0 ? Seg(ci, i).squaredNorm() : 0.0);
-    if (!(s > 0.0) || !std::isfinite(s) || !(s > rel_pivot_tol * d0)) return false;
-    ci[i] = std::sqrt(s);
+    for (int j = k + 1; j < n; ++j) {
+      double* cj = A + static_cast<std::ptrdiff_t>(j) * ld;
+      const double ukj = ck[j];
+      for (int i = k + 1; i <= j; ++i) cj[i] -= ck[i] * ukj;  // independent: vectorises
+    }
   }
   return true;
 }
