@@ -78,5 +78,11 @@ function(objslam_add_tests dir prefix)
     objslam_project_flags(${_exe})
     add_test(NAME ${_exe} COMMAND ${_exe} --use-colour no WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     set_tests_properties(${_exe} PROPERTIES LABELS ${prefix} TIMEOUT 900)
+    # `cmake --build B --target objslam_tests` builds the suites and what they
+    # link, not the apps and benchmarks (the sanitizer build of tools/test.sh).
+    if(NOT TARGET objslam_tests)
+      add_custom_target(objslam_tests)
+    endif()
+    add_dependencies(objslam_tests ${_exe})
   endforeach()
 endfunction()

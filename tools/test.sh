@@ -25,8 +25,13 @@ step "native tests"
 ctest --test-dir "$BUILD/native" --output-on-failure -j "$JOBS"
 
 step "sanitizer build (ASan + UBSan)"
-cmake -S . -B "$BUILD/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DOBJSLAM_SANITIZE=ON > "$BUILD/asan.configure.log" 2>&1 || { cat "$BUILD/asan.configure.log"; exit 1; }
-cmake --build "$BUILD/asan" -j "$JOBS"
+# -O1 -g1 (line tables): the sanitizers' recommended level, and half the
+# compile time of -O2 -g, which made this build the longest stage of CI
+# (24 of 40 minutes; solver.cpp alone 177 s vs 93 s, measured). Only the test
+# suites and what they link are built here: the apps and benchmarks are not run.
+cmake -S . -B "$BUILD/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+  -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DOBJSLAM_SANITIZE=ON > "$BUILD/asan.configure.log" 2>&1 || { cat "$BUILD/asan.configure.log"; exit 1; }
+cmake --build "$BUILD/asan" -j "$JOBS" --target objslam_tests
 step "sanitizer tests"
 # alloc_dealloc_mismatch=0: several suites replace operator new/delete with
 # counting versions on malloc/free (the allocation-free proofs); LSan

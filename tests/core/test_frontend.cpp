@@ -8,6 +8,7 @@
 
 #include <Eigen/Geometry>
 #include <atomic>
+#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <map>
@@ -101,16 +102,35 @@ struct Sequence {
   }
 
   void render(const Pose& T) {
+    // Ray casting per pixel against the floor and each ellipsoid. The
+    // per-object terms are hoisted out of the pixel loop (this renderer was
+    // 99 % of the suite's time under ASan+UBSan: 200 s).
+    struct Prepared {
+      Vec3 oo;  // camera centre in the unit-sphere frame of the object
+      Mat3 A;   // camera-frame ray -> unit-sphere frame
+      double c;
+    };
+    std::array<Prepared, 16> prep;  // no heap: frame() runs inside allocation counting
+    std::size_t n_prep = 0;
+    for (const Object& o : objects) {
+      if (n_prep == prep.size()) break;
+      Prepared& p = prep[n_prep++];
+      p.oo = (o.q.R.transpose() * (T.t - o.q.t)).cwiseQuotient(o.q.s);
+      p.A = o.q.s.cwiseInverse().asDiagonal() * (o.q.R.transpose() * T.R);
+      p.c = p.oo.squaredNorm() - 1;
+    }
+    const Vec3 Rz = T.R.row(2).transpose();
     for (int v = 0; v < K.height; ++v)
       for (int u = 0; u < K.width; ++u) {
-        const Vec3 rw = T.R * Vec3((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        const Vec3 rc((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        const double rz = Rz.dot(rc);
         double best = 1e9;
-        if (rw.z() < -1e-9) best = -T.t.z() / rw.z();  // floor z = 0
-        for (const Object& o : objects) {
-          const Vec3 oo = (o.q.R.transpose() * (T.t - o.q.t)).cwiseQuotient(o.q.s);
-          const Vec3 dd = (o.q.R.transpose() * rw).cwiseQuotient(o.q.s);
-          const double a = dd.squaredNorm(), b = 2 * oo.dot(dd), c = oo.squaredNorm() - 1;
-          const double disc = b * b - 4 * a * c;
+        if (rz < -1e-9) best = -T.t.z() / rz;  // floor z = 0
+        for (std::size_t k = 0; k < n_prep; ++k) {
+          const Prepared& p = prep[k];
+          const Vec3 dd = p.A * rc;
+          const double a = dd.squaredNorm(), b = 2 * p.oo.dot(dd);
+          const double disc = b * b - 4 * a * p.c;
           if (disc < 0) continue;
           const double l = (-b - std::sqrt(disc)) / (2 * a);
           if (l > 0 && l < best) best = l;
