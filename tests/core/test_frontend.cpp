@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "objslam/core/frontend/frontend.hpp"
+#include "objslam/core/frontend/init.hpp"
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/core/geometry/box.hpp"
 
@@ -440,4 +441,46 @@ TEST_CASE("sparse RGB-D: objects seen in two frames a second apart are confirmed
     r2.map->apply(*r2.in, *r2.out);
     REQUIRE(r2.out->confirmed.empty());
   }
+}
+
+TEST_CASE("sparse RGB-D: an object cut by the border in every view initialises from depth") {
+  // The image is cropped on the right (width 640 -> 300, same principal point), so some objects are
+  // cut by the border in all three views, 1 s apart. With border_init_sparse_depth the depth of the
+  // visible part initialises them after the first sparse gap (not in the first frame) and the next
+  // view confirms; without it they never enter.
+  const int frames[3] = {0, 30, 60};
+  std::size_t confirmed_with = 0, confirmed_without = 0, cut_in_all = 0;
+  for (bool allow : {true, false}) {
+    Sequence seq(31, 3, true, 0.0);
+    seq.K.width = 300;
+    seq.depth.assign(static_cast<std::size_t>(seq.K.width * seq.K.height), 0.0f);
+    Rig r;
+    FrontendParams p;
+    p.border_init_sparse_depth = allow;
+    REQUIRE(r.fe->init(p, &PriorsTable::builtin_coco80(), seq.K) == Status::kOk);
+    int obj[cap::kMaxDetections];
+    std::map<int, int> cut;
+    std::set<std::int32_t> confirmed;
+    std::uint64_t border_inits_first_frame = 0;
+    for (int k = 0; k < 3; ++k) {
+      seq.frame(frames[k], r.in.get(), obj);
+      r.in->t_ns = static_cast<std::int64_t>(k) * 1000000000LL;
+      for (std::size_t i = 0; i < r.in->detections.size(); ++i)
+        if (box_touches_border(r.in->detections[i].box, seq.K, p.border_margin_px)) ++cut[obj[i]];
+      REQUIRE(r.fe->process(*r.in, r.map->view(), r.out.get()) == Status::kOk);
+      r.map->apply(*r.in, *r.out);
+      for (std::int32_t id : r.out->confirmed) confirmed.insert(id);
+      if (k == 0) border_inits_first_frame = r.out->counters.init_border_depth;
+    }
+    cut_in_all = 0;
+    for (const auto& [o, n] : cut) cut_in_all += n == 3 ? 1 : 0;
+    (allow ? confirmed_with : confirmed_without) = confirmed.size();
+    REQUIRE(border_inits_first_frame == 0);
+    if (allow) REQUIRE(r.out->counters.init_border_depth >= cut_in_all);
+    else REQUIRE(r.out->counters.init_border_depth == 0);
+  }
+  INFO("cut in all views " << cut_in_all << ", confirmed with " << confirmed_with << ", without "
+                           << confirmed_without);
+  REQUIRE(cut_in_all >= 1);
+  REQUIRE(confirmed_with >= confirmed_without + cut_in_all);
 }

@@ -2,6 +2,7 @@
 
 #include <cmath>
 
+#include "objslam/core/frontend/embeddings.hpp"
 #include "objslam/core/frontend/priors.hpp"
 
 namespace objslam {
@@ -68,6 +69,7 @@ Status Frontend::init(const FrontendParams& p, const PriorsTable* priors, const 
   p_ = p;
   priors_ = priors;
   K_ = K;
+  prepare_label_distances();
   frame_ = 0;
   has_prev_t_ = false;
   prev_t_ns_ = 0;
@@ -87,16 +89,33 @@ void Frontend::ignore(DetectionOutcome* o, IgnoreReason r) {
   ++counters_.ignored_by_reason[static_cast<int>(r)];
 }
 
-bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up, Track* trk, DetectionOutcome* o) {
+bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up, Track* trk, DetectionOutcome* o,
+                             bool sparse_gap) {
   const Detection& d = in.detections[i];
-  if (box_touches_border(d.box, K_, p_.border_margin_px)) {
+  // A box cut by the border is not used to initialise: its centre and size
+  // are biased. In a sparse sequence with depth, an object may never be seen
+  // whole (short arcs: 22 of the 52 objects missed on 3rscan-like short arcs
+  // touched the border in every view), so there the depth of its visible part
+  // initialises it; the evidence rule still needs a second observation. Only
+  // after a sparse gap, not in the first frame: in 30 Hz video the object is
+  // usually seen whole later, and a start from a cut first view left the
+  // TUM-like maps worse (fr2-like centroid 0.050 -> 0.061 m, fr3-like 0.077 ->
+  // 0.089 m, same objects).
+  const bool border = box_touches_border(d.box, K_, p_.border_margin_px);
+  const bool border_ok = border && p_.border_init_sparse_depth && sparse_gap && in.depth.valid();
+  if (border && !border_ok) {
     ignore(o, IgnoreReason::kBorder);
     return false;
   }
   const ClassPrior* prior = o->prior;  // looked up with the detection checks
   InitResult r;
   Status s = Status::kNotFound;
-  if (in.depth.valid()) s = init_from_depth(d.box, in.depth, K_, in.T_w_c, up, p_, &scratch_, &r, prior);
+  if (in.depth.valid()) s = init_from_depth(d.box, in.depth, K_, in.T_w_c, up, p_, &scratch_, &r, prior, border_ok);
+  if (s != Status::kOk && border) {
+    ignore(o, IgnoreReason::kBorder);
+    return false;
+  }
+  if (border) ++counters_.init_border_depth;
   if (s != Status::kOk) {
     const Vec3* c = o->centroid_source == CentroidSource::kTriangulated ? &o->centroid_w : nullptr;
     s = init_from_prior(d.box, K_, in.T_w_c, up, prior, p_, &r, c);
@@ -117,6 +136,7 @@ bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up
   o->init = r.q;
   o->s_o = r.s_o;
   o->init_source = r.source;
+  o->init_cut_by_border = border;
   o->prior = prior;
   if (o->centroid_source == CentroidSource::kNone && r.source == InitSource::kDepth) {
     o->centroid_source = CentroidSource::kDepth;
@@ -231,8 +251,8 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
 
   // 4./5. Association and new landmarks.
   // The first frame counts as sparse: no earlier frame could have given its tracks a hit.
-  const bool sparse_frame =
-      !has_prev_t_ || static_cast<double>(in.t_ns - prev_t_ns_) * 1e-9 >= p_.depth_init_sparse_gap_s;
+  const bool sparse_gap = has_prev_t_ && static_cast<double>(in.t_ns - prev_t_ns_) * 1e-9 >= p_.depth_init_sparse_gap_s;
+  const bool sparse_frame = !has_prev_t_ || sparse_gap;
   prev_t_ns_ = in.t_ns;
   has_prev_t_ = true;
   auto match = [&](std::size_t i, std::int32_t lm_id, double w) {
@@ -260,7 +280,7 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
       ignore(&o, IgnoreReason::kTentativeTrack);
       return;
     }
-    make_landmark(in, i, up, &t, &o);
+    make_landmark(in, i, up, &t, &o, sparse_gap);
   };
 
   if (p_.oracle_association) {
@@ -281,7 +301,7 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
       // New landmark for this instance (the tentative-track rule does not apply: identity is known).
       DetectionOutcome& o = out->detections[i];
       Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
-      if (make_landmark(in, i, up, &t, &o)) {
+      if (make_landmark(in, i, up, &t, &o, sparse_gap)) {
         LandmarkMeta* m = table_.find(o.landmark_id);
         if (m) m->instance = inst;
         bool replaced = false;

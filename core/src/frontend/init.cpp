@@ -141,9 +141,9 @@ double depth_centroid_distance(const DepthStats& st, const Box& box, const Intri
 
 Status init_from_depth(const Box& box, const DepthView& depth, const Intrinsics& K, const Pose& T_w_c,
                        const Vec3& up_w, const FrontendParams& p, DepthScratch* scratch, InitResult* out,
-                       const ClassPrior* prior) {
+                       const ClassPrior* prior, bool allow_border) {
   if (!out || !box_ok(box) || !intr_ok(K) || !T_w_c.allFinite() || !up_ok(up_w)) return Status::kInvalidInput;
-  if (box_touches_border(box, K, p.border_margin_px)) return Status::kOutsideImage;
+  if (!allow_border && box_touches_border(box, K, p.border_margin_px)) return Status::kOutsideImage;
   DepthStats st;
   const Status s = box_depth_stats(box, depth, p, scratch, &st);
   if (s != Status::kOk) return s;

@@ -170,8 +170,12 @@ LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quad
     }
   }
   // Centroid factor from depth: a measurement (t_alpha from the depth-based
-  // initial centroid), used in every prior mode when depth gave it.
-  if (o.centroid_source == CentroidSource::kDepth && fa.use_centroid_prior) {
+  // initial centroid), used in every prior mode when depth gave it. Not from
+  // a box cut by the border: that depth sees only the visible part, and as a
+  // measurement it also made the landmark mature (acting on the poses) at
+  // once; in batch a few such landmarks moved the poses and lowered the other
+  // objects' IoU (3rscan-like, 20 seeds: batch IoU 0.420 -> 0.398).
+  if (o.centroid_source == CentroidSource::kDepth && fa.use_centroid_prior && !o.init_cut_by_border) {
     pr.use_centroid = true;
     pr.t_alpha = o.centroid_w;
     pr.centroid_sigma = centroid_prior_sigma(s_alpha, fa.k_t);

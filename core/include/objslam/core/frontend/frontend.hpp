@@ -81,6 +81,9 @@ struct DetectionOutcome {
   Quadric init;                   ///< initial quadric (world)
   Vec3 s_o = Vec3::Ones();        ///< initial semi-axes (size prior's s_o)
   InitSource init_source = InitSource::kDepth;
+  /// Initialised from a box cut by the image border (FrontendParams::border_init_sparse_depth):
+  /// its depth centroid is that of the visible part, so it is no centroid measurement.
+  bool init_cut_by_border = false;
   // Data for the priors (set for every valid detection; used for matched and new ones):
   const ClassPrior* prior = nullptr;  ///< the class's prior (nullptr: no prior, size is measurement-only)
   double confidence = 0;          ///< p: detector score clamped to [0, 1]
@@ -93,6 +96,7 @@ struct FrontendCounters {
   std::uint64_t frames = 0, detections = 0, matched = 0, new_landmarks = 0, ignored = 0;
   std::uint64_t ignored_by_reason[static_cast<int>(IgnoreReason::kCount)] = {};
   std::uint64_t init_depth = 0, init_prior = 0, init_default_size = 0, init_triangulated = 0;
+  std::uint64_t init_border_depth = 0;  ///< of those, from depth with a box cut by the border (sparse frames)
   std::uint64_t no_prior = 0;          ///< new landmarks of a class without a prior (measurement-only size)
   std::uint64_t track_switches = 0;    ///< a track moved to another landmark
   std::uint64_t track_kept = 0;        ///< matches through a track's existing landmark
@@ -126,7 +130,8 @@ class Frontend {
 
  private:
   void ignore(DetectionOutcome* o, IgnoreReason r);
-  bool make_landmark(const FrameInput& in, std::size_t i, const Vec3& up, Track* trk, DetectionOutcome* o);
+  bool make_landmark(const FrameInput& in, std::size_t i, const Vec3& up, Track* trk, DetectionOutcome* o,
+                     bool sparse_gap);
 
   FrontendParams p_;
   const PriorsTable* priors_ = nullptr;

@@ -75,6 +75,10 @@ struct FrontendParams {
   // ---- initialisation --------------------------------------------------------
   /// Boxes within this many pixels of the image border are not used to initialise. Range [0, 50] px.
   double border_margin_px = 8.0;
+  /// ... except after a sparse gap (depth_init_sparse_gap_s; not the first frame) with depth,
+  /// from the depth of the visible part: on short arcs a large object may be cut by the border
+  /// in every view.
+  bool border_init_sparse_depth = true;
   /// Depth samples taken inside a box (grid subsampling); at most kMaxDepthSamples (4096). Range [64, 4096].
   int depth_max_samples = 1024;
   /// Fewer valid depth samples than this: no depth initialisation. Range [4, 256].

@@ -13,7 +13,9 @@
 //              prior (else s_width): the expected depth extent
 //   centroid  t = T_w_c * ((z_min + s_depth) K^-1 (u_c, v_c, 1)),  (u_c, v_c) the box centre
 // (each semi-axis at least min_semi_axis_m). Boxes within border_margin_px of
-// the image border are refused (the object is cut off): kOutsideImage.
+// the image border are refused (the object is cut off): kOutsideImage, unless
+// allow_border (then the visible part gives the centroid and a lower bound of
+// the size, which the size prior corrects in the solver).
 //
 // Monocular (init_from_prior): the distance follows from the box's apparent
 // size and the class prior, z = mean(fy H / h_px, fx (L + W)/2 / w_px); the
@@ -97,7 +99,8 @@ double depth_centroid_distance(const DepthStats& st, const Box& box, const Intri
 /// depths). On error *out is untouched.
 Status init_from_depth(const Box& box, const DepthView& depth, const Intrinsics& K, const Pose& T_w_c,
                        const Vec3& up_w, const FrontendParams& p, DepthScratch* scratch, InitResult* out,
-                       const ClassPrior* prior = nullptr);
+                       const ClassPrior* prior = nullptr,
+                       bool allow_border = false);
 
 /// Monocular initialisation from the class prior (nullptr: measurement-only size).
 /// With centroid_w != nullptr the centroid is that point (triangulated) and the
