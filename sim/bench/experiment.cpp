@@ -24,13 +24,20 @@ std::string read_all(const std::string& p) {
 }  // namespace
 
 bool generate_scene(const std::string& scene, std::uint64_t seed, int frames, const std::string& dir, bool images,
-                    Diagnostics& diag) {
+                    Diagnostics& diag, const std::vector<std::pair<std::string, std::string>>& settings) {
   synth::SceneSpec spec;
   if (!synth::named_scene(scene, &spec) && !synth::parse_scene_file(scene, &spec, &diag)) {
     diag.error(scene, 0, "unknown scene (named scenes: office, fr1-like, fr2-like, fr3-like, 3rscan-like, tiny)");
     return false;
   }
   if (frames > 0) spec.frames = frames;
+  for (const auto& [key, value] : settings) {
+    std::string err;
+    if (!synth::apply_setting(&spec, key, value, &err)) {
+      diag.error(scene, 0, "setting " + key + "=" + value + ": " + err);
+      return false;
+    }
+  }
   synth::Scene sc;
   if (!synth::build_scene(spec, seed, &sc, &diag)) return false;
   const std::string text = synth::scene_text(sc);

@@ -255,6 +255,19 @@ struct SparseRun {
   bool ok = false;
 };
 
+/// One run of the short-arc sparse study (table3_short.csv): 12 frames on a
+/// 0.4-0.9 rad arc, so most objects are seen in 2-6 frames (issue 13).
+struct ShortArcRun {
+  std::uint64_t seed = 0;
+  double sweep_rad = 0;
+  PriorMode priors = PriorMode::kNone;
+  Experiment e;
+  bool ok = false;
+  /// Ground-truth objects by the number of frames the detector saw them in:
+  /// 0, exactly 1, >= 2; and how many of the >= 2 ones are in the map (TP).
+  std::size_t gt = 0, seen0 = 0, seen1 = 0, seen2 = 0, tp_seen2 = 0;
+};
+
 struct RealRun {
   std::string sequence, odometry, note;
   bool ran = false, ok = false;
@@ -326,12 +339,14 @@ class Bench {
     return synth::named_scene(scene, &spec) ? spec.frames : 300;
   }
   /// Generates (or reuses) a dataset; "" on failure.
-  std::string dataset(const std::string& scene, std::uint64_t seed, int frames, bool images) {
+  std::string dataset(const std::string& scene, std::uint64_t seed, int frames, bool images,
+                      const std::vector<std::pair<std::string, std::string>>& settings = {},
+                      const std::string& suffix = "") {
     const std::string rel = "data/" + scene + "-s" + std::to_string(seed) + "-f" + std::to_string(frames) +
-                            (images ? "" : "-noimg");
+                            (images ? "" : "-noimg") + suffix;
     const std::string dir = out_ + "/" + rel;
     const auto t = Clock::now();
-    if (!generate_scene(scene, seed, frames, dir, images, diag_)) {
+    if (!generate_scene(scene, seed, frames, dir, images, diag_, settings)) {
       fail("generate " + rel);
       return "";
     }
@@ -378,12 +393,14 @@ class Bench {
 
   void tum_tables();
   void sparse_table();
+  void short_arcs();
   void long_run();
   void priors_eval();
   void real_data();
   void plots();
   std::string report() const;
   std::string fr2_report() const;
+  std::string short_arc_report() const;
 
   const PaperBenchOptions& opt_;
   Diagnostics& diag_;
@@ -395,6 +412,7 @@ class Bench {
   std::vector<std::string> failures_;
   std::vector<SceneRuns> scenes_;
   std::vector<SparseRun> sparse_;
+  std::vector<ShortArcRun> short_;
   std::vector<std::string> sparse_datasets_;
   Experiment long_;
   bool long_ok_ = false;
@@ -559,6 +577,83 @@ void Bench::sparse_table() {
   write("table3_runs.csv", runs.text());
   write("table3.csv", agg.text());
   section_s_["sparse"] = seconds_since(t);
+}
+
+// --- short arcs: objects seen in few views (issue 13) ------------------------
+namespace {
+/// Frames (distinct timestamps) in which each instance id was detected.
+std::map<int, std::size_t> frames_per_instance(const std::string& detections_csv, Diagnostics& diag) {
+  std::vector<DetectionRow> rows;
+  std::map<int, std::size_t> n;
+  if (!read_detections_csv(detections_csv, DetectionReadOptions{}, rows, diag)) return n;
+  std::map<int, std::int64_t> last_t;
+  for (const DetectionRow& d : rows) {
+    if (d.instance < 0) continue;
+    auto it = last_t.find(d.instance);
+    if (it != last_t.end() && it->second == d.t_ns) continue;  // two boxes of one object in a frame
+    last_t[d.instance] = d.t_ns;
+    ++n[d.instance];
+  }
+  return n;
+}
+}  // namespace
+
+void Bench::short_arcs() {
+  const auto t = Clock::now();
+  constexpr int kFrames = 12;
+  for (int s = 1; s <= seeds_; ++s) {
+    const std::uint64_t seed = static_cast<std::uint64_t>(s);
+    // Arcs of 0.4 .. 0.9 rad, cycling with the seed (the issue's regime).
+    const double sweep = 0.4 + 0.1 * static_cast<double>((s - 1) % 6);
+    char sw[32];
+    std::snprintf(sw, sizeof sw, "%.1f", sweep);
+    const std::string ds =
+        dataset(opt_.sparse_scene, seed, kFrames, true, {{"orbit_sweep", sw}}, std::string("-arc") + sw);
+    if (ds.empty()) continue;
+    std::map<int, std::size_t> seen = frames_per_instance(ds + "/detections.csv", diag_);
+    for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
+      ShortArcRun r;
+      r.seed = seed;
+      r.sweep_rad = sweep;
+      r.priors = m;
+      r.e.name = std::string("short arc priors ") + prior_name(m);
+      r.e.run.odometry = "gt";
+      r.e.run.association = AssociationMode::kOracle;
+      r.e.run.solve = SolveMode::kOnline;
+      r.e.run.priors = m;
+      r.ok = run_one(ds, "runs/short/" + opt_.sparse_scene + "-s" + std::to_string(s) + "/" + prior_name(m), &r.e,
+                     nullptr, true);
+      if (r.ok) {
+        std::vector<int> gt_ids;
+        for (const auto& mt : r.e.eval.matches) gt_ids.push_back(mt.gt_instance);
+        for (int id : r.e.eval.fn_instances) gt_ids.push_back(id);
+        r.gt = gt_ids.size();
+        for (int id : gt_ids) {
+          const auto it = seen.find(id);
+          const std::size_t k = it == seen.end() ? 0 : it->second;
+          (k == 0 ? r.seen0 : k == 1 ? r.seen1 : r.seen2) += 1;
+        }
+        for (const auto& mt : r.e.eval.matches) {
+          const auto it = seen.find(mt.gt_instance);
+          if (it != seen.end() && it->second >= 2) ++r.tp_seen2;
+        }
+      }
+      short_.push_back(std::move(r));
+    }
+  }
+  CsvTable runs{{"scene", "seed", "sweep_rad", "priors", "gt_objects", "seen_0_frames", "seen_1_frame",
+                 "seen_2plus_frames", "tp", "tp_seen_2plus", "fp", "iou3d", "centroid_err_m", "size_err_m", "run_dir"},
+                {}};
+  for (const auto& r : short_) {
+    if (!r.ok) continue;
+    const EvalResult& ev = r.e.eval;
+    runs.rows.push_back({opt_.sparse_scene, std::to_string(r.seed), num(r.sweep_rad), prior_name(r.priors), num(r.gt),
+                         num(r.seen0), num(r.seen1), num(r.seen2), num(ev.tp), num(r.tp_seen2), num(ev.fp),
+                         ev.tp ? num(ev.iou3d_mean) : "", ev.tp ? num(ev.centroid_err_mean_m) : "",
+                         ev.tp ? num(ev.size_err_mean_m) : "", rel(r.e)});
+  }
+  write("table3_short.csv", runs.text());
+  section_s_["short"] = seconds_since(t);
 }
 
 // --- Long run: latency over the sequence ------------------------------------
@@ -1109,6 +1204,7 @@ std::string Bench::report() const {
     }
   }
   md += "\nCSV: `table3.csv` (aggregated), `table3_runs.csv` (every seed).\n\n";
+  md += short_arc_report();
 
   // Table IV
   md += "## Table IV analogue: ablation of the priors (N / O / S / F)\n\n";
@@ -1329,6 +1425,45 @@ std::string Bench::fr2_report() const {
   return md;
 }
 
+std::string Bench::short_arc_report() const {
+  std::string md = "## Sparse short arcs: objects seen in few views\n\n";
+  md += "`objslam synth --scene " + opt_.sparse_scene +
+        " --frames 12 --set orbit_sweep=A` with A = 0.4 .. 0.9 rad by seed (seeds 1.." + std::to_string(seeds_) +
+        "), `--odometry gt --association oracle`, online. An object is *recovered* when it is a TP. Objects are "
+        "split by the frames the detector saw them in: one never detected cannot be mapped, and one seen in a "
+        "single frame is below the confirmation rule (`frontend.confirm_min_obs_depth` = 2). Metrics are means "
+        "over all TPs of all seeds.\n\n";
+  md += "| priors | GT objects | seen in 0 / 1 / >= 2 frames | recovered (all) | recovered of seen >= 2 | FP | 3D IoU | "
+        "centroid err (m) | size err (m) |\n|---|---|---|---|---|---|---|---|---|\n";
+  for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
+    std::size_t gt = 0, s0 = 0, s1 = 0, s2 = 0, tp = 0, tp2 = 0, fp = 0;
+    double iou = 0, cen = 0, siz = 0;
+    for (const auto& r : short_) {
+      if (!r.ok || r.priors != m) continue;
+      gt += r.gt;
+      s0 += r.seen0;
+      s1 += r.seen1;
+      s2 += r.seen2;
+      tp += r.e.eval.tp;
+      tp2 += r.tp_seen2;
+      fp += r.e.eval.fp;
+      for (const auto& mt : r.e.eval.matches) {
+        iou += mt.iou3d;
+        cen += mt.centroid_dist_m;
+        siz += mt.size_err_m;
+      }
+    }
+    const auto pct = [](std::size_t a, std::size_t b) { return b ? fmt(100.0 * static_cast<double>(a) / static_cast<double>(b)) + " %" : std::string("-"); };
+    const double k = tp ? static_cast<double>(tp) : 1.0;
+    md += std::string("| ") + (m == PriorMode::kFull ? "full (ours)" : "none") + " | " + std::to_string(gt) + " | " +
+          std::to_string(s0) + " / " + std::to_string(s1) + " / " + std::to_string(s2) + " | " + std::to_string(tp) +
+          " (" + pct(tp, gt) + ") | " + std::to_string(tp2) + " (" + pct(tp2, s2) + ") | " + std::to_string(fp) +
+          " | " + fmt(iou / k) + " | " + fmt(cen / k) + " | " + fmt(siz / k) + " |\n";
+  }
+  md += "\nCSV: `table3_short.csv` (every seed); runs `runs/short/`.\n\n";
+  return md;
+}
+
 bool Bench::run() {
   std::error_code ec;
   fs::create_directories(out_, ec);
@@ -1346,6 +1481,8 @@ bool Bench::run() {
     tum_tables();
     log("Table III (%d seeds, %d frames)", seeds_, sparse_frames_);
     sparse_table();
+    log("short-arc sparse scenes (%d seeds, 12 frames)", seeds_);
+    short_arcs();
     log("long latency run (%d frames)", long_frames_);
     long_run();
     log("priors evaluation");

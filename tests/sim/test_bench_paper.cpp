@@ -117,10 +117,11 @@ TEST_CASE("bench paper: minimal configuration writes a report whose numbers come
   }());
   REQUIRE(ok);
   REQUIRE(res.failed == 0);
-  // 4 prior modes + 2 seeds x (online, batch) x (none, full) + the long run.
-  REQUIRE(res.runs == 4 + 8 + 1);
+  // 4 prior modes + 2 seeds x (online, batch) x (none, full) + 2 short-arc
+  // seeds x (none, full) + the long run.
+  REQUIRE(res.runs == 4 + 8 + 4 + 1);
 
-  for (const char* f : {"report.md", "table1.csv", "table2.csv", "table3.csv", "table3_runs.csv", "table4.csv",
+  for (const char* f : {"report.md", "table1.csv", "table2.csv", "table3.csv", "table3_runs.csv", "table3_short.csv", "table4.csv",
                         "runtime.csv", "latency.csv", "latency_long.csv", "latency_deciles.csv", "priors_eval.csv",
                         "priors_eval_categories.csv", "real.csv", "topdown_tiny_full.png", "topdown_tiny_none.png",
                         "iou_error_tiny.png", "latency_long.png", "latency_tum.png"}) {
@@ -234,6 +235,24 @@ TEST_CASE("bench paper: minimal configuration writes a report whose numbers come
     REQUIRE(number(agg, "iou3d_mean") == Approx(sum_iou / static_cast<double>(with_tp)).margin(1e-5));
     REQUIRE(number(agg, "centroid_err_mean_m") == Approx(sum_c / static_cast<double>(with_tp)).margin(1e-5));
     REQUIRE(number(agg, "iou3d_std") >= 0);
+  }
+
+  // Short arcs: every ground-truth object is counted once by its detected
+  // frames, and the recovered ones among those seen twice are TPs.
+  REQUIRE(report.find("Sparse short arcs") != std::string::npos);
+  const auto sh = read_csv(out + "/table3_short.csv");
+  REQUIRE(sh.size() == 4);
+  for (const auto& r : sh) {
+    JsonValue doc;
+    std::string err;
+    REQUIRE(parse_json(slurp(out + "/" + r.at("run_dir") + "/eval.json"), doc, err));
+    REQUIRE(number(r, "tp") == json_number(doc, "tp"));
+    REQUIRE(number(r, "gt_objects") == json_number(doc, "tp") + json_number(doc, "fn"));
+    REQUIRE(number(r, "seen_0_frames") + number(r, "seen_1_frame") + number(r, "seen_2plus_frames") ==
+            number(r, "gt_objects"));
+    REQUIRE(number(r, "tp_seen_2plus") <= number(r, "tp"));
+    REQUIRE(number(r, "tp_seen_2plus") <= number(r, "seen_2plus_frames"));
+    REQUIRE(number(r, "seen_2plus_frames") > 0);
   }
 
   // Runtime: latency.csv's core mean equals the mean of the run's timing.csv

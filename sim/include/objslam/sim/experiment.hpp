@@ -10,9 +10,11 @@
 namespace objslam::sim {
 
 /// Generates scene `scene` with `seed` into `dir` (skipped when dir already
-/// holds the same scene.txt). frames <= 0: the scene's default. False with diag.
+/// holds the same scene.txt). frames <= 0: the scene's default. settings:
+/// KEY=VALUE overrides as `objslam synth --set`. False with diag.
 bool generate_scene(const std::string& scene, std::uint64_t seed, int frames, const std::string& dir,
-                    bool images, Diagnostics& diag);
+                    bool images, Diagnostics& diag,
+                    const std::vector<std::pair<std::string, std::string>>& settings = {});
 
 struct Experiment {
   std::string name;       ///< e.g. "ours", "no priors"
