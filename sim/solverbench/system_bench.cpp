@@ -112,9 +112,10 @@ int main(int argc, char** argv) {
     g_counting = false;
     allocs += g_news + g_mallocs;
     ms.push_back(t1 - t0);
-    (sys->last_was_keyframe() ? ms_kf : ms_other).push_back(t1 - t0);
+    const bool keyframe = sys->last_was_keyframe();
+    (keyframe ? ms_kf : ms_other).push_back(t1 - t0);
     if (trace)
-      std::fprintf(trace, "%d,%.4f,%d,%d,%d,%d,%d,%d\n", f, t1 - t0, sys->last_was_keyframe() ? 1 : 0, rep.poses,
+      std::fprintf(trace, "%d,%.4f,%d,%d,%d,%d,%d,%d\n", f, t1 - t0, keyframe ? 1 : 0, rep.poses,
                    rep.landmarks, rep.observations, rep.iterations, rep.immature_landmarks);
   }
   if (trace) std::fclose(trace);

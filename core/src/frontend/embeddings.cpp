@@ -103,7 +103,9 @@ double label_distance(const char* a, const char* b) {
   if (ra >= 0 && rb >= 0) return tables().dist[ra][rb];
   const Label na = normalize_label(a), nb = normalize_label(b);
   if (!na.empty() && na == nb) return 0.0;
-  const int ia = embedding_index(a), ib = embedding_index(b);
+  // embedding_index() without repeating the exact lookups and normalisations above.
+  const int ia = ra >= 0 ? ra : exact_index(na.c_str());
+  const int ib = rb >= 0 ? rb : exact_index(nb.c_str());
   if (ia < 0 || ib < 0) return kUnknownLabelDistance;
   return tables().dist[ia][ib];
 }
