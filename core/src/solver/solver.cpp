@@ -4,6 +4,8 @@
 #include <Eigen/Cholesky>
 #include <Eigen/Eigenvalues>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <new>
 
 #include "objslam/core/solver/dense_cholesky.hpp"
@@ -13,7 +15,6 @@ namespace objslam {
 namespace {
 
 using Mat69 = Eigen::Matrix<double, 6, 9>;
-using Mat96 = Eigen::Matrix<double, 9, 6>;
 
 constexpr int kObsPerKf = static_cast<int>(cap::kMaxObsPerKeyframe);
 constexpr int kLm = static_cast<int>(cap::kMaxLandmarks);
@@ -42,6 +43,50 @@ struct ObsLin {
   double cost = 0;
   bool valid = false;
 };
+
+/// The last eval_box of one observation in one linearisation buffer, with
+/// every input it depends on besides K and FactorParams (fixed by init()).
+/// eval_box is a pure function, so an input that is bit-identical gives the
+/// stored result exactly. It pays at the start of optimize(): the buffer
+/// then holds the last accepted linearisation, and every observation whose
+/// pose and landmark have not moved since (all but the new keyframe's and
+/// the settled ones) is not re-projected (callgrind: the first linearisation
+/// was about a quarter of the box evaluations of a frame).
+struct ObsMemo {
+  bool set = false;
+  Status status = Status::kOk;
+  Pose T;
+  Quadric q;
+  Box z = Box::Zero();
+  BoxMask mask;
+  BoxEval e;
+};
+
+inline bool same_bits(const Pose& a, const Pose& b) {
+  return std::memcmp(a.R.data(), b.R.data(), sizeof(double) * 9) == 0 &&
+         std::memcmp(a.t.data(), b.t.data(), sizeof(double) * 3) == 0;
+}
+inline bool same_bits(const Quadric& a, const Quadric& b) {
+  return std::memcmp(a.R.data(), b.R.data(), sizeof(double) * 9) == 0 &&
+         std::memcmp(a.t.data(), b.t.data(), sizeof(double) * 3) == 0 &&
+         std::memcmp(a.s.data(), b.s.data(), sizeof(double) * 3) == 0;
+}
+
+/// eval_box through the memo m (see ObsMemo).
+inline const BoxEval* eval_box_memo(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o,
+                                    const FactorParams& fp, ObsMemo* m) {
+  const bool hit = m->set && same_bits(m->T, T) && same_bits(m->q, q) &&
+                   std::memcmp(m->z.data(), o.z.data(), sizeof(double) * 4) == 0 && m->mask.use == o.mask.use;
+  if (!hit) {
+    m->status = eval_box(T, q, K, o.z, o.mask, fp, &m->e);
+    m->T = T;
+    m->q = q;
+    m->z = o.z;
+    m->mask = o.mask;
+    m->set = true;
+  }
+  return m->status == Status::kOk ? &m->e : nullptr;
+}
 
 struct PoseLin {
   Mat6 H = Mat6::Zero();
@@ -239,7 +284,9 @@ struct Solver::Impl {
   KfSlot* kf = nullptr;            // kf_cap
   ObsData* obs = nullptr;          // kf_cap * kObsPerKf (slot-major)
   ObsLin* obs_lin[2] = {nullptr, nullptr};
-  Mat96* obs_Y = nullptr;          // Z = L^-1 H_lp per observation (Hll = L L^T)
+  ObsMemo* obs_memo[2] = {nullptr, nullptr};  // online mode only (batch: nullptr)
+  Mat69* obs_Zt = nullptr;         // Z^T per observation, Z = L^-1 H_lp (Hll = L L^T); transposed so
+                                   // that Z's rows, the Schur kernels' operands, are contiguous
   PoseLin* pose_lin[2] = {nullptr, nullptr};  // by window position
   Vec6* dx_pose = nullptr;
   HistEntry* hist = nullptr;       // kHistory (online)
@@ -267,7 +314,9 @@ struct Solver::Impl {
     delete[] obs;
     delete[] obs_lin[0];
     delete[] obs_lin[1];
-    delete[] obs_Y;
+    delete[] obs_Zt;
+    delete[] obs_memo[0];
+    delete[] obs_memo[1];
     delete[] pose_lin[0];
     delete[] pose_lin[1];
     delete[] dx_pose;
@@ -311,7 +360,13 @@ Status Solver::init(Mode mode, const SolverParams& sp, const FactorParams& fp, c
   im->obs = alloc_array<ObsData>(nobs, &allocated_bytes_);
   im->obs_lin[0] = alloc_array<ObsLin>(nobs, &allocated_bytes_);
   im->obs_lin[1] = alloc_array<ObsLin>(nobs, &allocated_bytes_);
-  im->obs_Y = alloc_array<Mat96>(nobs, &allocated_bytes_);
+  im->obs_Zt = alloc_array<Mat69>(nobs, &allocated_bytes_);
+  // Batch solves once per call over up to 256 keyframes: a memo would hit
+  // little and cost 2 x 16384 x sizeof(ObsMemo) (~25 MB).
+  if (mode == Mode::kOnline) {
+    im->obs_memo[0] = alloc_array<ObsMemo>(nobs, &allocated_bytes_);
+    im->obs_memo[1] = alloc_array<ObsMemo>(nobs, &allocated_bytes_);
+  }
   im->pose_lin[0] = alloc_array<PoseLin>(kf_cap_, &allocated_bytes_);
   im->pose_lin[1] = alloc_array<PoseLin>(kf_cap_, &allocated_bytes_);
   im->dx_pose = alloc_array<Vec6>(kf_cap_, &allocated_bytes_);
@@ -321,7 +376,7 @@ Status Solver::init(Mode mode, const SolverParams& sp, const FactorParams& fp, c
   im->S = alloc_array<double>(static_cast<std::size_t>(im->n_max) * im->n_max, &allocated_bytes_);
   im->rhs = alloc_array<double>(im->n_max, &allocated_bytes_);
   im->chol_work = alloc_array<double>(im->n_max, &allocated_bytes_);
-  if (!im->kf || !im->obs || !im->obs_lin[0] || !im->obs_lin[1] || !im->obs_Y || !im->pose_lin[0] ||
+  if (!im->kf || !im->obs || !im->obs_lin[0] || !im->obs_lin[1] || !im->obs_Zt || (mode == Mode::kOnline && (!im->obs_memo[0] || !im->obs_memo[1])) || !im->pose_lin[0] ||
       !im->pose_lin[1] || !im->dx_pose || !im->hist || !im->lm_obs || !im->lm_obs_pos || !im->S || !im->rhs || !im->chol_work) {
     delete impl_;
     impl_ = nullptr;
@@ -920,13 +975,21 @@ double Solver::linearize(int b, bool trial) {
     ObsLin* ol = OL + static_cast<std::size_t>(slot) * kObsPerKf;
     for (int j = 0; j < s.n_obs; ++j) {
       const LmSlot& l = im.lm[o[j].lm];
-      BoxEval e;
+      const Quadric& q = trial ? l.q_trial : l.q;
       ol[j].valid = false;
       ol[j].cost = 0;
-      if (eval_box(T, trial ? l.q_trial : l.q, K_, o[j].z, o[j].mask, fp_, &e) != Status::kOk) {
+      BoxEval fresh;
+      const BoxEval* ep = nullptr;
+      if (im.obs_memo[b]) {
+        ep = eval_box_memo(T, q, K_, o[j], fp_, im.obs_memo[b] + static_cast<std::size_t>(slot) * kObsPerKf + j);
+      } else if (eval_box(T, q, K_, o[j].z, o[j].mask, fp_, &fresh) == Status::kOk) {
+        ep = &fresh;
+      }
+      if (!ep) {
         ol[j].H_pl.setZero();
         continue;
       }
+      const BoxEval& e = *ep;
       LmLin& L = im.lm_lin[b][o[j].lm];
       // Immature landmarks and chi^2-gated boxes refine the landmark only:
       // their pose Jacobian is left out of the normal equations, so they
@@ -1013,11 +1076,11 @@ bool Solver::solve_step(double lambda, double* pred) {
     const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
     for (int e = 0; e < im.lm_obs_n[a]; ++e) {
       const int gi = im.lm_obs[base + e];
-      Mat96& Z = im.obs_Y[gi];
-      Z = OL[gi].H_pl.transpose();
+      Mat69& Zt = im.obs_Zt[gi];  // column r of Z^T is row r of Z
+      Zt = OL[gi].H_pl;
       for (int r = 0; r < 9; ++r) {
-        for (int k = 0; k < r; ++k) Z.row(r) -= Lm(r, k) * Z.row(k);
-        Z.row(r) *= inv_diag(r);
+        for (int k = 0; k < r; ++k) Zt.col(r) -= Lm(r, k) * Zt.col(k);
+        Zt.col(r) *= inv_diag(r);
       }
     }
   }
@@ -1030,17 +1093,21 @@ bool Solver::solve_step(double lambda, double* pred) {
     if (k > 0) S.block<6, 6>(6 * (k - 1), 6 * k) = PL[k].H_prev.transpose();
     rhs.segment<6>(6 * k) = -PL[k].g;
   }
+  const auto schur_pair = dense::kernels().schur_pair;
   for (int a : im.active) {
     const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
     const int m = im.lm_obs_n[a];
     for (int ea = 0; ea < m; ++ea) {
+      // S_ba -= Z_b^T Z_a for every pair of this landmark's observations
+      // (S = H_pp - H_pl Hll^-1 H_lp), on the stored Z^T (kernels.hpp).
       const int ga = im.lm_obs[base + ea];
       const int pa = im.lm_obs_pos[base + ea];
-      rhs.segment<6>(6 * pa).noalias() += im.obs_Y[ga].transpose() * im.lm_v[a];
+      const Mat69& Za = im.obs_Zt[ga];
+      rhs.segment<6>(6 * pa).noalias() += Za * im.lm_v[a];
       for (int eb = 0; eb <= ea; ++eb) {
         const int gb = im.lm_obs[base + eb];
         const int pb = im.lm_obs_pos[base + eb];
-        S.block<6, 6>(6 * pb, 6 * pa).noalias() -= im.obs_Y[gb].transpose().lazyProduct(im.obs_Y[ga]);
+        schur_pair(im.obs_Zt[gb].data(), Za.data(), im.S + static_cast<std::ptrdiff_t>(6 * pa) * ld + 6 * pb, ld);
       }
     }
   }
@@ -1061,7 +1128,7 @@ bool Solver::solve_step(double lambda, double* pred) {
     Vec9 dl = im.lm_v[a];
     const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
     for (int e = 0; e < im.lm_obs_n[a]; ++e)
-      dl.noalias() += im.obs_Y[im.lm_obs[base + e]] * im.dx_pose[im.lm_obs_pos[base + e]];
+      dl.noalias() += im.obs_Zt[im.lm_obs[base + e]].transpose() * im.dx_pose[im.lm_obs_pos[base + e]];
     im.lm_llt[a].matrixU().solveInPlace(dl);
     dl = -dl;
     im.lm_dx[a] = dl;
@@ -1069,6 +1136,45 @@ bool Solver::solve_step(double lambda, double* pred) {
   }
   *pred = 0.5 * pr;
   return std::isfinite(pr);
+}
+
+// Half the Newton decrement, 0.5 g^T M^-1 g, of the current linearisation's
+// gradient g under the factorised matrix M of the previous solve_step (its
+// landmark factors L, Z^T and the reduced factor U in S are still in place).
+// By block elimination g^T M^-1 g = sum_l |w_l|^2 + |U^-T r|^2 with
+// w_l = L_l^-1 g_l and r = g_p - sum Z^T w: one forward substitution, no
+// Schur product, about 3 % of a solve_step. It is the decrease a step with
+// that matrix predicts; used to stop without a new solve (optimize()).
+double Solver::stale_decrement() const {
+  const Impl& im = *impl_;
+  const int b = im.lin_cur;
+  const int n = 6 * n_kf_;
+  const int ld = im.n_max;
+  const PoseLin* PL = im.pose_lin[b];
+  double r[6 * cap::kWindowKeyframes];
+  if (n > static_cast<int>(sizeof(r) / sizeof(r[0]))) return std::numeric_limits<double>::infinity();
+  for (int k = 0; k < n_kf_; ++k)
+    for (int i = 0; i < 6; ++i) r[6 * k + i] = PL[k].g(i);
+  double sum = 0;
+  for (int a : im.active) {
+    const Vec9 w = im.lm_llt[a].matrixL().solve(im.lm_lin[b][a].g);
+    sum += w.squaredNorm();
+    const std::size_t base = static_cast<std::size_t>(a) * kf_cap_;
+    for (int e = 0; e < im.lm_obs_n[a]; ++e) {
+      const Vec6 zw = im.obs_Zt[im.lm_obs[base + e]] * w;
+      const int p = im.lm_obs_pos[base + e];
+      for (int i = 0; i < 6; ++i) r[6 * p + i] -= zw(i);
+    }
+  }
+  // |U^-T r|^2 (U^T y = r, forward)
+  for (int i = 0; i < n; ++i) {
+    const double* ci = im.S + static_cast<std::ptrdiff_t>(i) * ld;
+    double s = r[i];
+    for (int k = 0; k < i; ++k) s -= ci[k] * r[k];
+    r[i] = s / ci[i];
+    sum += r[i] * r[i];
+  }
+  return 0.5 * sum;
 }
 
 // ----------------------------------------------------------------------------
@@ -1131,6 +1237,21 @@ SolveReport Solver::optimize() {
       continue;
     }
     any_solved = true;
+    // A step the model predicts to lower the cost by less than the relative
+    // tolerance is not evaluated: had it been taken, the loop would stop on
+    // relative_cost_tol right after it. Only on an undamped-so-far step (no
+    // rejection since the last acceptance), where the prediction is the
+    // Gauss-Newton one and not shortened by raised damping. Measured
+    // (objslam-bench-solver, 2000 frames): the typical frame took two
+    // accepted steps, the second lowering the cost by 4e-7 relative (median),
+    // below the 1e-6 tolerance; its trial linearisation was a third of the
+    // frame's box evaluations. 3 % of frames then spent four more rejected
+    // steps at rounding level.
+    if (nu == 2.0 && pred >= 0.0 && pred <= sp_.relative_cost_tol * std::fabs(cost)) {
+      rep.converged = true;
+      rep.predicted_stop = true;
+      break;
+    }
     double max_step = 0;
     bool finite = true;
     for (int k = 0; k < n_kf_ && finite; ++k) {
@@ -1177,10 +1298,26 @@ SolveReport Solver::optimize() {
           rep.converged = true;
           break;
         }
+        // The same test without the next solve: the new gradient under the
+        // matrix just factorised (stale_decrement). Measured on 4352 such
+        // points of objslam-bench-solver: median ratio to the next solve's
+        // own prediction 0.994 (p5 0.96), the same stop decision at 4345;
+        // the 7 others lay within a factor 1.8 of the tolerance. It skips
+        // the typical frame's second Schur reduction and Cholesky.
+        if (stale_decrement() <= sp_.relative_cost_tol * std::fabs(cost)) {
+          rep.converged = true;
+          rep.predicted_stop = true;
+          break;
+        }
+
       }
     }
     if (!accepted) {
       ++rep.rejected_steps;
+      if (finite && pred >= 0.0 && pred <= sp_.stall_factor * sp_.relative_cost_tol * std::fabs(cost)) {
+        rep.stalled = true;
+        break;
+      }
       raise();
       if (lambda > sp_.lambda_max) break;
     }

@@ -14,29 +14,65 @@
 #include <Eigen/Core>
 #include <cmath>
 
+#include "objslam/core/solver/kernels.hpp"
+
 namespace objslam::dense {
 
 /// Factorises A = U^T U in place. work: n doubles (the original diagonal).
 /// Returns false (A partly overwritten) when a pivot is not positive, falls
 /// below rel_pivot_tol times its original diagonal value, or is not finite.
+///
+/// Blocked in panels of four pivots. Within a panel the pivots are taken one
+/// by one (right-looking) over the panel's rows only; the trailing matrix then
+/// receives the panel's four rank-1 updates in one pass. Every entry sees the
+/// same operations in the same order as the unblocked algorithm, so the
+/// factor is bit-identical to it.
 inline bool cholesky_upper(double* A, int n, int ld, double* work, double rel_pivot_tol = 1e-13) {
-  for (int i = 0; i < n; ++i) work[i] = A[static_cast<std::ptrdiff_t>(i) * ld + i];
-  for (int k = 0; k < n; ++k) {
-    double* ck = A + static_cast<std::ptrdiff_t>(k) * ld;
-    const double s = ck[k];
-    if (!(s > 0.0) || !std::isfinite(s) || !(s > rel_pivot_tol * work[k])) return false;
-    const double d = std::sqrt(s);
-    const double inv = 1.0 / d;
-    ck[k] = d;
-    for (int j = k + 1; j < n; ++j) {
-      double& ukj = A[static_cast<std::ptrdiff_t>(j) * ld + k];
-      ukj *= inv;
-      ck[j] = ukj;  // row k of U, contiguous in column k's lower part
+  constexpr int kPanel = 4;
+  // The panel's trailing update reads and writes each entry once per four
+  // pivots: the rank-1 form was load/store-bound (callgrind: 5.5
+  // instructions per multiply-add, a fifth of optimize()).
+  const auto update4 = kernels().update4;
+  const auto col = [A, ld](int j) { return A + static_cast<std::ptrdiff_t>(j) * ld; };
+  for (int i = 0; i < n; ++i) work[i] = col(i)[i];
+  for (int k0 = 0; k0 < n; k0 += kPanel) {
+    const int k1 = k0 + kPanel < n ? k0 + kPanel : n;  // panel rows [k0, k1)
+    for (int k = k0; k < k1; ++k) {
+      double* ck = col(k);
+      const double s = ck[k];
+      if (!(s > 0.0) || !std::isfinite(s) || !(s > rel_pivot_tol * work[k])) return false;
+      const double d = std::sqrt(s);
+      const double inv = 1.0 / d;
+      ck[k] = d;
+      for (int j = k + 1; j < n; ++j) {
+        double& ukj = col(j)[k];
+        ukj *= inv;
+        ck[j] = ukj;  // row k of U, contiguous in column k's lower part
+      }
+      // The rest of the panel's rows (k < i < k1, i <= j).
+      for (int j = k + 1; j < n; ++j) {
+        double* cj = col(j);
+        const double ukj = ck[j];
+        const int iend = j < k1 - 1 ? j : k1 - 1;
+        for (int i = k + 1; i <= iend; ++i) cj[i] -= ck[i] * ukj;
+      }
     }
-    for (int j = k + 1; j < n; ++j) {
-      double* cj = A + static_cast<std::ptrdiff_t>(j) * ld;
-      const double ukj = ck[j];
-      for (int i = k + 1; i <= j; ++i) cj[i] -= ck[i] * ukj;  // independent: vectorises
+    // Trailing rows and columns (>= k1) by the whole panel.
+    if (k1 - k0 == kPanel) {
+      const double* p0 = col(k0);
+      const double* p1 = col(k0 + 1);
+      const double* p2 = col(k0 + 2);
+      const double* p3 = col(k0 + 3);
+      for (int j = k1; j < n; ++j) update4(col(j), p0, p1, p2, p3, p0[j], p1[j], p2[j], p3[j], k1, j);
+    } else {
+      for (int j = k1; j < n; ++j) {
+        double* cj = col(j);
+        for (int k = k0; k < k1; ++k) {
+          const double* ck = col(k);
+          const double ukj = ck[j];
+          for (int i = k1; i <= j; ++i) cj[i] -= ck[i] * ukj;
+        }
+      }
     }
   }
   return true;

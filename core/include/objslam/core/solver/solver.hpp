@@ -63,6 +63,8 @@ struct LandmarkPriors {
 struct SolveReport {
   Status status = Status::kOk;  ///< kOk, kNotFound (nothing to solve), kIllConditioned (no step could be factorised)
   bool converged = false;       ///< stopped on relative_cost_tol / step_tol
+  bool stalled = false;          ///< stopped after a rejected step that promised < stall_factor * relative_cost_tol
+  bool predicted_stop = false;  ///< converged because the next step's predicted decrease was below relative_cost_tol
   bool time_budget_hit = false;
   int iterations = 0;           ///< linear solves
   int accepted_steps = 0;
@@ -213,6 +215,7 @@ class Solver {
   double linearize(int buf, bool trial);
   double delta_cost(int buf_new, int buf_old) const;
   bool solve_step(double lambda, double* predicted_decrease);
+  double stale_decrement() const;
 
   Mode mode_ = Mode::kOnline;
   SolverParams sp_;

@@ -19,6 +19,13 @@ struct SolverParams {
   double relative_cost_tol = 1e-6;
   /// Stop when the largest tangent-space step component is below this.
   double step_tol = 1e-8;
+  /// Stop after a rejected step whose model promised less than
+  /// stall_factor * relative_cost_tol of the cost (0 = never). Such a step
+  /// failed because the quadratic model is wrong at that scale, not because
+  /// it was too long: in objslam-bench-solver 1.3 % of frames then spent
+  /// four more rejected steps, the damping rising 60-fold while the predicted
+  /// decrease (2-7e-6 of the cost) did not change, and were the p99 frames.
+  double stall_factor = 10.0;
 
   // --- Levenberg-Marquardt damping (Nielsen's update) --------------------------
   /// Initial damping: H_ii <- H_ii + lambda * clamp(H_ii, min_diagonal, max_diagonal).

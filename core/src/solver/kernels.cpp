@@ -1,0 +1,102 @@
+#include "objslam/core/solver/kernels.hpp"
+
+#if defined(__x86_64__) && defined(__GNUC__)
+#include <immintrin.h>
+#define OBJSLAM_KERNELS_AVX2 1
+#endif
+
+namespace objslam::dense {
+namespace {
+
+void update4_portable(double* __restrict c, const double* __restrict p0, const double* __restrict p1,
+                      const double* __restrict p2, const double* __restrict p3, double u0, double u1, double u2,
+                      double u3, int i0, int i1) {
+  for (int i = i0; i <= i1; ++i) c[i] = (((c[i] - p0[i] * u0) - p1[i] * u1) - p2[i] * u2) - p3[i] * u3;
+}
+
+void schur_pair_portable(const double* __restrict zb, const double* __restrict za, double* __restrict out, int ld) {
+  for (int j = 0; j < 6; ++j) {
+    double acc[6];
+    for (int i = 0; i < 6; ++i) acc[i] = zb[i] * za[j];
+    for (int r = 1; r < 9; ++r)
+      for (int i = 0; i < 6; ++i) acc[i] += zb[6 * r + i] * za[6 * r + j];
+    double* o = out + static_cast<long>(j) * ld;
+    for (int i = 0; i < 6; ++i) o[i] -= acc[i];
+  }
+}
+
+#ifdef OBJSLAM_KERNELS_AVX2
+__attribute__((target("avx2"))) void update4_avx2(double* c, const double* p0, const double* p1, const double* p2,
+                                                  const double* p3, double u0, double u1, double u2, double u3,
+                                                  int i0, int i1) {
+  const __m256d v0 = _mm256_set1_pd(u0), v1 = _mm256_set1_pd(u1), v2 = _mm256_set1_pd(u2),
+                v3 = _mm256_set1_pd(u3);
+  int i = i0;
+  for (; i + 3 <= i1; i += 4) {
+    __m256d x = _mm256_loadu_pd(c + i);
+    x = _mm256_sub_pd(x, _mm256_mul_pd(_mm256_loadu_pd(p0 + i), v0));
+    x = _mm256_sub_pd(x, _mm256_mul_pd(_mm256_loadu_pd(p1 + i), v1));
+    x = _mm256_sub_pd(x, _mm256_mul_pd(_mm256_loadu_pd(p2 + i), v2));
+    x = _mm256_sub_pd(x, _mm256_mul_pd(_mm256_loadu_pd(p3 + i), v3));
+    _mm256_storeu_pd(c + i, x);
+  }
+  for (; i <= i1; ++i) c[i] = (((c[i] - p0[i] * u0) - p1[i] * u1) - p2[i] * u2) - p3[i] * u3;
+}
+
+// The whole 6x6 accumulator stays in registers: rows 0-3 of each column in a
+// 256-bit register, rows 4-5 in a 128-bit one (12 of the 16).
+__attribute__((target("avx2"))) void schur_pair_avx2(const double* zb, const double* za, double* out, int ld) {
+  __m256d lo[6];
+  __m128d hi[6];
+  {
+    const __m256d zl = _mm256_loadu_pd(zb);
+    const __m128d zh = _mm_loadu_pd(zb + 4);
+    for (int j = 0; j < 6; ++j) {
+      const __m256d s = _mm256_broadcast_sd(za + j);
+      lo[j] = _mm256_mul_pd(zl, s);
+      hi[j] = _mm_mul_pd(zh, _mm256_castpd256_pd128(s));
+    }
+  }
+  for (int r = 1; r < 9; ++r) {
+    const __m256d zl = _mm256_loadu_pd(zb + 6 * r);
+    const __m128d zh = _mm_loadu_pd(zb + 6 * r + 4);
+    for (int j = 0; j < 6; ++j) {
+      // One broadcast load serves both halves (its low 128 bits).
+      const __m256d s = _mm256_broadcast_sd(za + 6 * r + j);
+      lo[j] = _mm256_add_pd(lo[j], _mm256_mul_pd(zl, s));
+      hi[j] = _mm_add_pd(hi[j], _mm_mul_pd(zh, _mm256_castpd256_pd128(s)));
+    }
+  }
+  for (int j = 0; j < 6; ++j) {
+    double* o = out + static_cast<long>(j) * ld;
+    _mm256_storeu_pd(o, _mm256_sub_pd(_mm256_loadu_pd(o), lo[j]));
+    _mm_storeu_pd(o + 4, _mm_sub_pd(_mm_loadu_pd(o + 4), hi[j]));
+  }
+}
+#endif
+
+const Kernels kPortable{&update4_portable, &schur_pair_portable, "portable"};
+#ifdef OBJSLAM_KERNELS_AVX2
+const Kernels kAvx2{&update4_avx2, &schur_pair_avx2, "avx2"};
+#endif
+
+}  // namespace
+
+const Kernels& portable_kernels() { return kPortable; }
+
+const Kernels* avx2_kernels() {
+#ifdef OBJSLAM_KERNELS_AVX2
+  // libgcc's CPU model checks the OS's AVX state saving (XGETBV) too.
+  static const bool has = __builtin_cpu_supports("avx2");
+  return has ? &kAvx2 : nullptr;
+#else
+  return nullptr;
+#endif
+}
+
+const Kernels& kernels() {
+  static const Kernels* const k = avx2_kernels() ? avx2_kernels() : &kPortable;
+  return *k;
+}
+
+}  // namespace objslam::dense

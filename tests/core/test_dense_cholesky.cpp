@@ -1,0 +1,134 @@
+// The blocked dense Cholesky (dense_cholesky.hpp) against the unblocked
+// right-looking algorithm it replaced: bit-identical factors for every size
+// around the panel width, so blocking changes no solver result.
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+#include <vector>
+
+#include "objslam/core/solver/dense_cholesky.hpp"
+#include "objslam/core/solver/kernels.hpp"
+
+namespace {
+
+// The unblocked reference: after pivot k, one rank-1 update of the trailing
+// upper triangle per pivot.
+bool reference_cholesky(double* A, int n, int ld) {
+  for (int k = 0; k < n; ++k) {
+    double* ck = A + static_cast<std::ptrdiff_t>(k) * ld;
+    if (!(ck[k] > 0.0)) return false;
+    const double d = std::sqrt(ck[k]);
+    const double inv = 1.0 / d;
+    ck[k] = d;
+    for (int j = k + 1; j < n; ++j) {
+      double& ukj = A[static_cast<std::ptrdiff_t>(j) * ld + k];
+      ukj *= inv;
+      ck[j] = ukj;
+    }
+    for (int j = k + 1; j < n; ++j) {
+      double* cj = A + static_cast<std::ptrdiff_t>(j) * ld;
+      for (int i = k + 1; i <= j; ++i) cj[i] -= ck[i] * ck[j];
+    }
+  }
+  return true;
+}
+
+std::vector<double> spd(int n, int ld, std::mt19937_64* rng) {
+  std::normal_distribution<double> N(0.0, 1.0);
+  std::vector<double> M(static_cast<std::size_t>(n) * n);
+  for (double& v : M) v = N(*rng);
+  std::vector<double> A(static_cast<std::size_t>(ld) * n, 0.0);
+  for (int c = 0; c < n; ++c)
+    for (int r = 0; r <= c; ++r) {
+      double s = r == c ? 1.0 : 0.0;
+      for (int k = 0; k < n; ++k) s += M[static_cast<std::size_t>(r) * n + k] * M[static_cast<std::size_t>(c) * n + k];
+      A[static_cast<std::size_t>(c) * ld + r] = s;
+    }
+  return A;
+}
+
+}  // namespace
+
+TEST_CASE("blocked dense Cholesky is bit-identical to the unblocked one", "[solver]") {
+  std::mt19937_64 rng(11);
+  for (int n : {1, 2, 3, 4, 5, 7, 8, 9, 13, 48, 95, 96}) {
+    const int ld = n + 5;
+    const std::vector<double> A = spd(n, ld, &rng);
+    std::vector<double> blocked = A, ref = A;
+    std::vector<double> work(static_cast<std::size_t>(n));
+    REQUIRE(objslam::dense::cholesky_upper(blocked.data(), n, ld, work.data()));
+    REQUIRE(reference_cholesky(ref.data(), n, ld));
+    INFO("n = " << n);
+    // The upper triangle (the factor) must agree to the bit.
+    for (int c = 0; c < n; ++c)
+      for (int r = 0; r <= c; ++r) {
+        const std::size_t i = static_cast<std::size_t>(c) * ld + r;
+        REQUIRE(std::memcmp(&blocked[i], &ref[i], sizeof(double)) == 0);
+      }
+  }
+}
+
+TEST_CASE("blocked dense Cholesky refuses a matrix that is not positive definite in a later panel",
+          "[solver]") {
+  std::mt19937_64 rng(5);
+  const int n = 11, ld = 11;
+  std::vector<double> A = spd(n, ld, &rng);
+  // Make the trailing 2x2 indefinite after elimination: a huge off-diagonal
+  // between pivots 9 and 10 (both in the last, partial panel).
+  A[static_cast<std::size_t>(10) * ld + 9] = 1e6;
+  std::vector<double> work(n);
+  REQUIRE_FALSE(objslam::dense::cholesky_upper(A.data(), n, ld, work.data()));
+}
+
+TEST_CASE("AVX2 and portable solver kernels give bit-identical results", "[solver]") {
+  using objslam::dense::Kernels;
+  const Kernels& portable = objslam::dense::portable_kernels();
+  const Kernels* avx2 = objslam::dense::avx2_kernels();
+  INFO("kernels in use: " << objslam::dense::kernels().name);
+  if (!avx2) {
+    WARN("this CPU/build has no AVX2 kernels: only the portable table is used, nothing to compare");
+    REQUIRE(&objslam::dense::kernels() == &portable);
+    return;
+  }
+  REQUIRE(&objslam::dense::kernels() == avx2);
+  std::mt19937_64 rng(3);
+  std::normal_distribution<double> N(0.0, 1.0);
+  // update4 over every start/end alignment and length 0..13.
+  for (int i0 = 0; i0 < 4; ++i0)
+    for (int len = 0; len < 14; ++len) {
+      std::vector<double> p(5 * 20);
+      for (double& v : p) v = N(rng);
+      std::vector<double> a = p, b = p;
+      const double u[4] = {N(rng), N(rng), N(rng), N(rng)};
+      const auto run = [&](const Kernels& k, std::vector<double>& x) {
+        k.update4(x.data(), x.data() + 20, x.data() + 40, x.data() + 60, x.data() + 80, u[0], u[1], u[2], u[3], i0,
+                  i0 + len - 1);
+      };
+      run(portable, a);
+      run(*avx2, b);
+      REQUIRE(std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0);
+      // The range was updated (the test sees the kernels act at all).
+      if (len > 0) REQUIRE(a[static_cast<std::size_t>(i0)] != p[static_cast<std::size_t>(i0)]);
+    }
+  // schur_pair into a block of a larger matrix.
+  for (int t = 0; t < 50; ++t) {
+    std::vector<double> zb(54), za(54), S(8 * 7);
+    for (double& v : zb) v = N(rng);
+    for (double& v : za) v = N(rng);
+    for (double& v : S) v = N(rng);
+    std::vector<double> a = S, b = S;
+    portable.schur_pair(zb.data(), za.data(), a.data() + 1, 8);
+    avx2->schur_pair(zb.data(), za.data(), b.data() + 1, 8);
+    REQUIRE(std::memcmp(a.data(), b.data(), sizeof(double) * a.size()) == 0);
+    // and against the definition, to rounding
+    for (int j = 0; j < 6; ++j)
+      for (int i = 0; i < 6; ++i) {
+        double acc = 0;
+        for (int r = 0; r < 9; ++r) acc += zb[static_cast<std::size_t>(6 * r + i)] * za[static_cast<std::size_t>(6 * r + j)];
+        const std::size_t at = static_cast<std::size_t>(1 + j * 8 + i);
+        REQUIRE(std::fabs(a[at] - (S[at] - acc)) <= 1e-12 * (1.0 + std::fabs(acc)));
+      }
+  }
+}
