@@ -170,19 +170,33 @@ bool candidates_box(const CandidateSet& cs, Box* box, Eigen::Matrix<double, 4, 5
   return true;
 }
 
+/// The six entries (00, 01, 11, 02, 12, 22) of a symmetric perturbation dG.
+struct SymDelta {
+  double d00, d01, d11, d02, d12, d22;
+};
+
 /// d(cx, cy, a, b, d)/dG of the normalised conic (K = I) for one symmetric
 /// perturbation dG, given i = 1/g22 and the normalised centre. From
 /// cx = g02/g22, cy = g12/g22, a = cx^2 - g00/g22, b = cx cy - g01/g22,
 /// d = cy^2 - g11/g22.
-inline void conic_column(const Mat3& dG, const Mat3& G, double i, double cxn, double cyn, double* col) {
-  const double dg22 = dG(2, 2);
-  const double dcx = i * (dG(0, 2) - cxn * dg22);
-  const double dcy = i * (dG(1, 2) - cyn * dg22);
+inline void conic_column(const SymDelta& dG, const Mat3& G, double i, double cxn, double cyn, double* col) {
+  const double dcx = i * (dG.d02 - cxn * dG.d22);
+  const double dcy = i * (dG.d12 - cyn * dG.d22);
   col[0] = dcx;
   col[1] = dcy;
-  col[2] = 2.0 * cxn * dcx - i * (dG(0, 0) - G(0, 0) * i * dg22);
-  col[3] = cyn * dcx + cxn * dcy - i * (0.5 * (dG(0, 1) + dG(1, 0)) - 0.5 * (G(0, 1) + G(1, 0)) * i * dg22);
-  col[4] = 2.0 * cyn * dcy - i * (dG(1, 1) - G(1, 1) * i * dg22);
+  col[2] = 2.0 * cxn * dcx - i * (dG.d00 - G(0, 0) * i * dG.d22);
+  col[3] = cyn * dcx + cxn * dcy - i * (dG.d01 - 0.5 * (G(0, 1) + G(1, 0)) * i * dG.d22);
+  col[4] = 2.0 * cyn * dcy - i * (dG.d11 - G(1, 1) * i * dG.d22);
+}
+
+/// N + N^T for N = [u]x M, M symmetric: column j of N is u x M.col(j). The
+/// rotation perturbations of G all have this form, and only these six
+/// entries enter conic_column: forming them directly replaces two general
+/// 3x3 products per column (callgrind: projected_conic was the largest
+/// part of a box evaluation).
+inline SymDelta cross_sym(const Vec3& u, const Mat3& M) {
+  const Vec3 n0 = u.cross(M.col(0)), n1 = u.cross(M.col(1)), n2 = u.cross(M.col(2));
+  return SymDelta{2.0 * n0(0), n1(0) + n0(1), 2.0 * n1(1), n2(0) + n0(2), n2(1) + n1(2), 2.0 * n2(2)};
 }
 
 // Ellipse parameters of the projected quadric and dk/d(pose rho, phi, quadric theta, t, s).
@@ -223,23 +237,30 @@ Status projected_conic(const Pose& T_w_c, const Quadric& q, const Intrinsics& K,
     for (int a = 0; a < 3; ++a) {
       const Vec3 e = Vec3::Unit(a);
       // camera rho: t_c <- t_c - rho, so dG = e t_c^T + t_c e^T.
-      Mat3 dG = e * tc.transpose();
-      dG += dG.transpose().eval();
-      conic_column(dG, G, i, cxn, cyn, col);
+      const SymDelta drho{a == 0 ? 2.0 * tc(0) : 0.0,
+                          (a == 0 ? tc(1) : 0.0) + (a == 1 ? tc(0) : 0.0),
+                          a == 1 ? 2.0 * tc(1) : 0.0,
+                          (a == 0 ? tc(2) : 0.0) + (a == 2 ? tc(0) : 0.0),
+                          (a == 1 ? tc(2) : 0.0) + (a == 2 ? tc(1) : 0.0),
+                          a == 2 ? 2.0 * tc(2) : 0.0};
+      conic_column(drho, G, i, cxn, cyn, col);
       put(a);
-      // camera phi: R_c <- Exp(-phi) R_c, t_c <- Exp(-phi) t_c, so G <- Exp(-phi) G Exp(phi).
-      const Mat3 W = so3::hat(e);
-      dG = G * W - W * G;
-      conic_column(dG, G, i, cxn, cyn, col);
+      // camera phi: R_c <- Exp(-phi) R_c, t_c <- Exp(-phi) t_c, so
+      // G <- Exp(-phi) G Exp(phi): dG = G W - W G = -(N + N^T), N = [e]x G.
+      SymDelta dphi = cross_sym(e, G);
+      dphi = SymDelta{-dphi.d00, -dphi.d01, -dphi.d11, -dphi.d02, -dphi.d12, -dphi.d22};
+      conic_column(dphi, G, i, cxn, cyn, col);
       put(3 + a);
-      // quadric theta: R_c <- R_c Exp(theta): dE = W' E - E W', W' = [R_c e]x.
-      const Mat3 Wq = so3::hat(Rc.col(a));
-      dG = Wq * E - E * Wq;
-      conic_column(dG, G, i, cxn, cyn, col);
+      // quadric theta: R_c <- R_c Exp(theta): dE = W' E - E W' = N + N^T,
+      // W' = [R_c e]x, N = W' E.
+      conic_column(cross_sym(Rc.col(a), E), G, i, cxn, cyn, col);
       put(6 + a);
       // semi-axis s_a: E <- E + 2 s_a r_a r_a^T ds.
-      dG = (2.0 * q.s(a)) * Rc.col(a) * Rc.col(a).transpose();
-      conic_column(dG, G, i, cxn, cyn, col);
+      const Vec3 r = Rc.col(a);
+      const double c2 = 2.0 * q.s(a);
+      const SymDelta ds{c2 * r(0) * r(0), c2 * r(0) * r(1), c2 * r(1) * r(1),
+                        c2 * r(0) * r(2), c2 * r(1) * r(2), c2 * r(2) * r(2)};
+      conic_column(ds, G, i, cxn, cyn, col);
       put(12 + a);
     }
     // quadric t: t_c <- t_c + R_wc^T dt, the negative of rho mapped by R_wc^T.
@@ -257,7 +278,9 @@ Status finish(const Box& b, const Eigen::Matrix<double, 4, 5>& db_dk, const Mat5
   if (!b.allFinite()) return Status::kNotEllipse;
   Eigen::Matrix<double, 4, 15> J15 = Eigen::Matrix<double, 4, 15>::Zero();
   if (Jk) {
-    J15 = db_dk * (*Jk);
+    // Coefficient-based: at 4x5x15 Eigen's default product took its blocked
+    // GEMM path, 4x the instructions of the 300 multiply-adds.
+    J15.noalias() = db_dk.lazyProduct(*Jk);
     if (!J15.allFinite()) return Status::kNotEllipse;
   }
   if (box) *box = b;
