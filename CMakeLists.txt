@@ -5,7 +5,7 @@ project(objslam VERSION 0.1.0 LANGUAGES C CXX)
 # Options
 # ---------------------------------------------------------------------------
 # OBJSLAM_CORE_ONLY: build only what needs Eigen + the C++ standard library
-# (core, hal, the OpenCV-free parts of sim and their tests). This is what the
+# (core, hal, io, the OpenCV-free parts of sim and their tests). This is what the
 # cross builds for aarch64/armhf use; a firmware image never links OpenCV.
 option(OBJSLAM_CORE_ONLY "Build only core, hal and OpenCV-free code" OFF)
 option(OBJSLAM_BUILD_TESTS "Build the Catch2 suites" ON)
@@ -52,6 +52,7 @@ endif()
 
 add_subdirectory(core)
 add_subdirectory(hal)
+add_subdirectory(io)
 add_subdirectory(sim)
 if(NOT OBJSLAM_CORE_ONLY)
   add_subdirectory(platform)

@@ -1,9 +1,11 @@
 # sim: dataset replay backend, readers/importers, synthetic generator,
-# evaluation and the `objslam` command-line program.
-#  sim/io      (no OpenCV: CSV/TUM/JSON-free text parsers, PGM) - also cross-built
+# evaluation and the `objslam` command-line program. The file formats shared
+# with platform/ (TUM, detections.csv, map.csv, atomic writes, ATE) are in io/.
+#  sim/io      (no OpenCV: the dataset folder, replay backends, importers of
+#              other systems' detections, JSON, PGM, objects.csv, camera) - also cross-built
 #  sim/...     OpenCV-dependent parts only in the native build
 objslam_glob_library(objslam_sim_io ${CMAKE_CURRENT_SOURCE_DIR}/io
-  DEPS objslam_core objslam_hal INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  DEPS objslam_io objslam_core objslam_hal INCLUDES ${CMAKE_CURRENT_SOURCE_DIR}/include)
 # sim/runner: dataset -> System -> outputs, OpenCV-free (the golden suite runs
 # it on aarch64 under qemu); image decoders beyond PGM are injected by callers.
 objslam_glob_library(objslam_sim_runner ${CMAKE_CURRENT_SOURCE_DIR}/runner
@@ -44,14 +46,14 @@ endif()
 
 # libFuzzer targets for the text/JSON/PGM parsers (sim/fuzz/fuzz_*.cpp), with
 # clang: tools/fuzz.sh configures -DOBJSLAM_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++-14.
-# The sim/io sources are compiled into each target with coverage
+# The io/src and sim/io sources are compiled into each target with coverage
 # instrumentation (fuzzer-no-link) + ASan/UBSan; nothing else is rebuilt.
 if(OBJSLAM_FUZZ)
-  file(GLOB _fuzz_io_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
+  file(GLOB _fuzz_io_srcs CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/io/src/*.cpp ${CMAKE_CURRENT_SOURCE_DIR}/io/*.cpp)
   set(_fuzz_san -fsanitize=fuzzer,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)
   add_library(objslam_sim_io_fuzz OBJECT ${_fuzz_io_srcs})
   target_include_directories(objslam_sim_io_fuzz PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include
-    ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/hal/include)
+    ${PROJECT_SOURCE_DIR}/io/include ${PROJECT_SOURCE_DIR}/core/include ${PROJECT_SOURCE_DIR}/hal/include)
   target_link_libraries(objslam_sim_io_fuzz PUBLIC Eigen3::Eigen)
   target_compile_options(objslam_sim_io_fuzz PRIVATE -fsanitize=fuzzer-no-link,address,undefined
     -fno-sanitize-recover=undefined -fno-omit-frame-pointer -g)

@@ -2,7 +2,7 @@
 # Sets up, builds and runs every test suite:
 #   1. native (Release) - all suites;
 #   2. native under AddressSanitizer + UndefinedBehaviorSanitizer - all suites;
-#   3. aarch64 cross build - core, hal, sim_io and golden suites, run by CTest
+#   3. aarch64 cross build - core, hal, io, sim_io and golden suites, run by CTest
 #      under qemu-aarch64 against the same golden files.
 #   4. libFuzzer on the text/JSON parsers for a bounded time (tools/fuzz.sh).
 # Exit status is non-zero when any suite fails.
@@ -44,7 +44,7 @@ UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
 step "fuzzing the CSV/JSON/TUM/PGM parsers (libFuzzer, 15 s each)"
 FUZZ_BUILD_DIR="$BUILD/fuzz" JOBS="$JOBS" bash tools/fuzz.sh 15
 
-step "aarch64 cross build (core, hal, sim_io, golden)"
+step "aarch64 cross build (core, hal, io, sim_io, golden)"
 cmake -S . -B "$BUILD/aarch64" -DCMAKE_TOOLCHAIN_FILE=toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release > "$BUILD/aarch64.configure.log" 2>&1 || { cat "$BUILD/aarch64.configure.log"; exit 1; }
 cmake --build "$BUILD/aarch64" -j "$JOBS"
 bash tools/check_core.sh "$BUILD/aarch64" aarch64-linux-gnu-nm

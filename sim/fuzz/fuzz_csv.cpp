@@ -6,9 +6,10 @@
 #include <string>
 #include <vector>
 
+#include "objslam/io/csv.hpp"
+#include "objslam/io/detections.hpp"
 #include "objslam/sim/camera.hpp"
-#include "objslam/sim/csv.hpp"
-#include "objslam/sim/detections.hpp"
+#include "objslam/sim/io_names.hpp"
 #include "objslam/sim/objects.hpp"
 
 using namespace objslam::sim;

@@ -6,8 +6,9 @@
 #include <string>
 #include <vector>
 
+#include "objslam/io/tum.hpp"
 #include "objslam/sim/dataset.hpp"
-#include "objslam/sim/tum.hpp"
+#include "objslam/sim/io_names.hpp"
 
 using namespace objslam;
 using namespace objslam::sim;

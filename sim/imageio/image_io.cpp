@@ -4,7 +4,8 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/csv.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 namespace {

@@ -4,7 +4,8 @@
 #include <cmath>
 #include <cstdio>
 
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/csv.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 

@@ -6,7 +6,8 @@
 #include <map>
 
 #include "objslam/core/geometry/so3.hpp"
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/csv.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 namespace {

@@ -3,9 +3,10 @@
 #include <cstring>
 #include <set>
 
+#include "objslam/io/csv.hpp"
 #include "objslam/sim/camera.hpp"
-#include "objslam/sim/csv.hpp"
 #include "objslam/sim/importers.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 namespace {

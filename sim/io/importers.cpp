@@ -5,8 +5,9 @@
 #include <cmath>
 #include <cstdlib>
 
-#include "objslam/sim/csv.hpp"
-#include "objslam/sim/tum.hpp"
+#include "objslam/io/csv.hpp"
+#include "objslam/io/tum.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 

@@ -1,8 +1,9 @@
 // A small JSON parser with line numbers (see importers.hpp, JsonValue).
 #include <cstdint>
 
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/csv.hpp"
 #include "objslam/sim/importers.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 

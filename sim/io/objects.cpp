@@ -4,8 +4,9 @@
 #include <cmath>
 #include <cstdio>
 
-#include "objslam/sim/atomic_file.hpp"
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/atomic_file.hpp"
+#include "objslam/io/csv.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 

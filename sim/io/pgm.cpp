@@ -3,7 +3,8 @@
 
 #include <cstdio>
 
-#include "objslam/sim/atomic_file.hpp"
+#include "objslam/io/atomic_file.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 

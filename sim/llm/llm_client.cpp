@@ -12,7 +12,8 @@
 #include <vector>
 
 #include "objslam/core/frontend/priors.hpp"
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/csv.hpp"
+#include "objslam/sim/io_names.hpp"
 #include "objslam/sim/llm.hpp"
 
 namespace objslam::sim {

@@ -8,9 +8,10 @@
 #include <vector>
 
 #include "objslam/core/frontend/priors.hpp"
-#include "objslam/sim/atomic_file.hpp"
-#include "objslam/sim/csv.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/io/atomic_file.hpp"
+#include "objslam/io/csv.hpp"
+#include "objslam/io/diag.hpp"
+#include "objslam/sim/io_names.hpp"
 #include "objslam/sim/llm.hpp"
 #include "objslam/sim/llm_eval.hpp"
 #include "objslam/sim/objects.hpp"

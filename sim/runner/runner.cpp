@@ -15,7 +15,8 @@
 
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/core/params.hpp"
-#include "objslam/sim/atomic_file.hpp"
+#include "objslam/io/atomic_file.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 namespace {
@@ -82,26 +83,6 @@ void progress_bar(std::size_t i, std::size_t n) {
 }
 
 }  // namespace
-
-std::vector<MapRow> map_rows(const System& sys, bool all) {
-  std::vector<MapRow> rows;
-  LandmarkInfo li;
-  for (std::size_t i = 0; i < sys.num_landmarks(); ++i) {
-    if (!sys.landmark(i, &li)) continue;
-    if (!all && !li.confirmed) continue;
-    MapRow r;
-    r.id = li.id;
-    r.label = li.label.c_str();
-    r.c = li.q.t;
-    r.a = li.q.s;
-    r.q = Eigen::Quaterniond(li.q.R);
-    r.q.normalize();
-    r.observations = static_cast<int>(li.observations);
-    r.instance = li.instance;
-    rows.push_back(r);
-  }
-  return rows;
-}
 
 static bool write_outputs(const std::string& out, const RunOptions& opt, const RunResult& res,
                           const std::string& history, const JsonObject* summary, std::string& err) {

@@ -9,6 +9,7 @@
 #include <Eigen/Geometry>
 
 #include "objslam/core/frontend/priors.hpp"
+#include "objslam/io/tum.hpp"
 #include "objslam/sim/synth.hpp"
 #include "objslam/sim/synth_detmath.hpp"
 
@@ -846,35 +847,13 @@ struct TumPose {
   Vec4 q;  // w x y z
 };
 
+/// The trajectory through io's TUM reader (bad lines are warnings "file:line"
+/// and skipped), the quaternion as written, normalised (w x y z).
 bool read_tum(const std::string& path, std::vector<TumPose>* out, Diagnostics* diag) {
-  std::ifstream f(path);
-  if (!f) {
-    diag->error(path, 0, "cannot open trajectory");
-    return false;
-  }
-  std::string line;
-  long ln = 0;
-  while (std::getline(f, line)) {
-    ++ln;
-    line = trim(line);
-    if (line.empty() || line[0] == '#') continue;
-    std::stringstream ss(line);
-    std::string tok[8];
-    int k = 0;
-    while (k < 8 && ss >> tok[k]) ++k;
-    double v[8];
-    bool ok = k == 8;
-    for (int j = 0; j < 8 && ok; ++j) ok = parse_double(tok[j], &v[j]);
-    if (!ok) {
-      diag->warning(path, ln, "expected 'timestamp tx ty tz qx qy qz qw'; line skipped");
-      continue;
-    }
-    if (!out->empty() && v[0] <= out->back().t) {
-      diag->warning(path, ln, "timestamp not increasing; line skipped");
-      continue;
-    }
-    out->push_back({v[0], Vec3(v[1], v[2], v[3]), Vec4(v[7], v[4], v[5], v[6]).normalized()});
-  }
+  std::vector<TumFields> rows;
+  if (!read_tum_fields(path, rows, *diag)) return false;
+  for (const auto& r : rows)
+    out->push_back({r.t_s, Vec3(r.v[0], r.v[1], r.v[2]), Vec4(r.v[6], r.v[3], r.v[4], r.v[5]).normalized()});
   if (out->size() < 2) {
     diag->error(path, 0, "trajectory has fewer than 2 poses");
     return false;

@@ -15,13 +15,13 @@
 
 #include "objslam/core/capacity.hpp"
 #include "objslam/core/frontend/priors.hpp"
+#include "objslam/io/tum.hpp"
 #include "objslam/sim/eval.hpp"
 #include "objslam/sim/experiment.hpp"
 #include "objslam/sim/importers.hpp"
 #include "objslam/sim/llm_eval.hpp"
 #include "objslam/sim/objects.hpp"
 #include "objslam/sim/synth.hpp"
-#include "objslam/sim/tum.hpp"
 #include "test_support.hpp"
 
 namespace fs = std::filesystem;

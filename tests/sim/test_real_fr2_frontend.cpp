@@ -13,7 +13,7 @@
 #include <set>
 #include <string>
 
-#include "objslam/sim/detections.hpp"
+#include "objslam/io/detections.hpp"
 #include "objslam/sim/importers.hpp"
 #include "objslam/sim/runner.hpp"
 #include "test_support.hpp"

@@ -12,8 +12,8 @@
 #include <string>
 #include <vector>
 
+#include "objslam/io/tum.hpp"
 #include "objslam/sim/synth.hpp"
-#include "objslam/sim/tum.hpp"
 #include "test_support.hpp"
 
 namespace sy = objslam::sim::synth;

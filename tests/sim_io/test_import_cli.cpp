@@ -2,7 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include "io_test_util.hpp"
-#include "objslam/sim/detections.hpp"
+#include "objslam/io/detections.hpp"
 #include "objslam/sim/importers.hpp"
 #include "test_support.hpp"
 

@@ -4,7 +4,7 @@
 #include <set>
 
 #include "io_test_util.hpp"
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/csv.hpp"
 #include "objslam/sim/importers.hpp"
 #include "test_support.hpp"
 

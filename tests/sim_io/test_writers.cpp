@@ -6,13 +6,14 @@
 #include <limits>
 
 #include "io_test_util.hpp"
-#include "objslam/sim/atomic_file.hpp"
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/atomic_file.hpp"
+#include "objslam/io/csv.hpp"
+#include "objslam/io/tum.hpp"
+#include "objslam/io/writers.hpp"
 #include "objslam/sim/pgm.hpp"
-#include "objslam/sim/tum.hpp"
-#include "objslam/sim/writers.hpp"
 
 using namespace objslam;
+using namespace objslam::io;
 using namespace objslam::sim;
 using objslam::test_io::TempDir;
 

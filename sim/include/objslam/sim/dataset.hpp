@@ -27,11 +27,12 @@
 #include <string>
 #include <vector>
 
+#include "objslam/io/detections.hpp"
+#include "objslam/io/diag.hpp"
+#include "objslam/io/tum.hpp"
 #include "objslam/sim/camera.hpp"
-#include "objslam/sim/detections.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/sim/io_names.hpp"
 #include "objslam/sim/objects.hpp"
-#include "objslam/sim/tum.hpp"
 
 namespace objslam::sim {
 

@@ -14,9 +14,12 @@
 #include <vector>
 
 #include "objslam/core/geometry/se3.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/io/ate.hpp"
+#include "objslam/io/diag.hpp"
+#include "objslam/io/map_csv.hpp"
+#include "objslam/io/tum.hpp"  // TimedPose, read_tum_trajectory, associate
+#include "objslam/sim/io_names.hpp"
 #include "objslam/sim/objects.hpp"
-#include "objslam/sim/tum.hpp"  // TimedPose, read_tum_trajectory, associate (sim/io)
 
 namespace objslam::sim {
 
@@ -24,17 +27,7 @@ namespace objslam::sim {
 // Data read from the files
 // ---------------------------------------------------------------------------
 
-/// One estimated object (a row of map.csv or of map_history.csv).
-struct EstObject {
-  long id = -1;
-  std::string label;
-  Vec3 c = Vec3::Zero();       ///< centroid (world)
-  Vec3 a = Vec3::Ones();       ///< semi-axes (m), > 0
-  Mat3 R = Mat3::Identity();   ///< world <- quadric
-  long observations = 0;
-  long instance = -1;          ///< optional column; -1 when absent
-  double t = 0;                ///< map_history.csv only: snapshot time (s)
-};
+// EstObject (a row of map.csv / map_history.csv): io/map_csv.hpp.
 
 /// One ground-truth object (objects.csv as read by sim/io's
 /// read_objects_csv, with the rotation as a matrix).
@@ -47,41 +40,12 @@ struct GtObject {
 };
 GtObject to_gt_object(const ObjectRow& row);
 
-/// map.csv / map_history.csv readers. Each returns false when the file cannot
-/// be opened or its header lacks a required column (an error naming the
-/// file); a bad row is reported as "file:line: error: ..." and skipped, so
-/// one bad line does not hide the rest. Blank lines and lines starting with
-/// '#' are ignored; columns are found by header name.
-bool read_map_csv(const std::string& path, std::vector<EstObject>& out, Diagnostics& diag);
-bool read_map_history_csv(const std::string& path, std::vector<EstObject>& out, Diagnostics& diag);
+/// read_map_csv, read_map_history_csv: io/map_csv.hpp.
 /// objects.csv through sim/io's reader, converted.
 bool read_gt_objects(const std::string& path, std::vector<GtObject>& out, Diagnostics& diag);
-/// Trajectories are read with sim/io's read_tum_trajectory (tum.hpp).
+/// Trajectories are read with io's read_tum_trajectory (io/tum.hpp).
 
-// ---------------------------------------------------------------------------
-// Trajectory error (TUM evaluate_ate.py semantics)
-// ---------------------------------------------------------------------------
-
-/// Horn/Umeyama rigid alignment without scale: the T minimising
-/// sum |dst_i - T * src_i|^2 (SVD with the reflection fix). Returns false
-/// (and T = identity) when there are fewer than 3 points or sizes differ.
-bool horn_align(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, Pose* T);
-
-struct AteStats {
-  bool valid = false;        ///< false: fewer than 3 associated pairs
-  std::size_t pairs = 0;
-  double rmse = 0, mean = 0, median = 0, max = 0;  ///< metres, after alignment
-  double rmse_unaligned = 0;  ///< same pairs, identity alignment
-  Pose alignment;            ///< gt_frame <- est_frame
-};
-/// ATE (TUM evaluate_ate.py): poses associated with sim/io's associate()
-/// (associate.py semantics, |dt| < max_dt seconds), est aligned onto gt.
-AteStats ate(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, double max_dt = 0.02);
-
-/// ATE RMSE (m) of est vs gt after aligning est onto gt; -1 when fewer than 3
-/// pairs associate. *alignment (optional) receives gt_frame <- est_frame.
-double ate_rmse(const std::vector<TimedPose>& est, const std::vector<TimedPose>& gt, Pose* alignment,
-                double max_dt = 0.02);
+// Trajectory error: io/ate.hpp (horn_align, AteStats, ate, ate_rmse).
 
 // ---------------------------------------------------------------------------
 // Object matching

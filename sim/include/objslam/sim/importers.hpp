@@ -23,8 +23,9 @@
 #include <string>
 #include <vector>
 
-#include "objslam/sim/detections.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/io/detections.hpp"
+#include "objslam/io/diag.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 

@@ -21,7 +21,8 @@
 #include <vector>
 
 #include "objslam/core/frontend/priors.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/io/diag.hpp"
+#include "objslam/sim/io_names.hpp"
 #include "objslam/sim/objects.hpp"
 
 namespace objslam::sim {

@@ -10,7 +10,8 @@
 #include <vector>
 
 #include "objslam/core/types.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/io/diag.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 

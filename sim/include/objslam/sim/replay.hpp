@@ -18,8 +18,9 @@
 #include <vector>
 
 #include "objslam/hal/hal.hpp"
+#include "objslam/io/diag.hpp"
 #include "objslam/sim/dataset.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim {
 

@@ -16,10 +16,11 @@
 
 #include "objslam/core/pipeline/system.hpp"
 #include "objslam/hal/hal.hpp"
+#include "objslam/io/diag.hpp"
+#include "objslam/io/system_rows.hpp"
 #include "objslam/sim/dataset.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/sim/io_names.hpp"
 #include "objslam/sim/replay.hpp"
-#include "objslam/sim/writers.hpp"
 
 namespace objslam::sim {
 
@@ -73,9 +74,6 @@ struct RunResult {
 bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, const RunOptions& opt,
                  ImageLoader* loader, hal::OdometrySource* external_odometry, Diagnostics& diag,
                  RunResult* result);
-
-/// Map rows of the system's landmarks (confirmed ones only unless `all`).
-std::vector<MapRow> map_rows(const System& sys, bool all = false);
 
 /// Parses the shared option names of `objslam run` (and of the bench) into
 /// `opt`: returns false with `err` on a bad value. Unknown options are left

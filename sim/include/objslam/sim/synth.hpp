@@ -24,9 +24,10 @@
 
 #include "objslam/core/geometry/se3.hpp"
 #include "objslam/core/types.hpp"
-#include "objslam/sim/diag.hpp"
-#include "objslam/sim/tum.hpp"
-#include "objslam/sim/writers.hpp"
+#include "objslam/io/diag.hpp"
+#include "objslam/io/tum.hpp"
+#include "objslam/io/writers.hpp"
+#include "objslam/sim/io_names.hpp"
 
 namespace objslam::sim::synth {
 

@@ -1,6 +1,7 @@
 #pragma once
 // TUM RGB-D text formats (https://cvg.cit.tum.de/data/datasets/rgbd-dataset/file_formats):
 //   rgb.txt / depth.txt      "timestamp path"
+//   associate.txt            "t_rgb rgb_path t_depth depth_path" (associate.py's output)
 //   groundtruth.txt, odometry.txt   "timestamp tx ty tz qx qy qz qw"  (T_w_c)
 //   accelerometer.txt        "timestamp ax ay az"
 // '#' lines are comments; fields are separated by blanks, tabs or commas (as
@@ -16,9 +17,9 @@
 #include <vector>
 
 #include "objslam/core/geometry/se3.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/io/diag.hpp"
 
-namespace objslam::sim {
+namespace objslam::io {
 
 struct TimedPath {
   std::int64_t t_ns = 0;
@@ -26,9 +27,26 @@ struct TimedPath {
   long line = 0;
 };
 
+/// A trajectory line's numbers as written, for callers that resample the
+/// file themselves (the synthetic generator): the stamp also as a double in
+/// seconds, and tx ty tz qx qy qz qw unnormalised (never a zero quaternion).
+struct TumFields {
+  std::int64_t t_ns = 0;
+  double t_s = 0;
+  double v[7] = {0, 0, 0, 0, 0, 0, 1};
+  long line = 0;
+};
+
 struct TimedPose {
   std::int64_t t_ns = 0;
   Pose pose;  ///< T_w_c
+  long line = 0;
+};
+
+/// One line of associate.txt; the rgb timestamp orders the lines.
+struct TimedAssociation {
+  std::int64_t t_rgb_ns = 0, t_depth_ns = 0;
+  std::string rgb, depth;  ///< relative to the dataset folder
   long line = 0;
 };
 
@@ -41,12 +59,18 @@ struct TimedVec3 {
 bool parse_tum_list(const std::string& text, const std::string& file, std::vector<TimedPath>& out, Diagnostics& diag);
 bool parse_tum_trajectory(const std::string& text, const std::string& file, std::vector<TimedPose>& out,
                           Diagnostics& diag);
+bool parse_tum_fields(const std::string& text, const std::string& file, std::vector<TumFields>& out,
+                      Diagnostics& diag);
 bool parse_tum_vec3(const std::string& text, const std::string& file, std::vector<TimedVec3>& out, Diagnostics& diag);
+bool parse_tum_associations(const std::string& text, const std::string& file, std::vector<TimedAssociation>& out,
+                            Diagnostics& diag);
 
 /// File readers: false with an error when the file cannot be read.
 bool read_tum_list(const std::string& path, std::vector<TimedPath>& out, Diagnostics& diag);
 bool read_tum_trajectory(const std::string& path, std::vector<TimedPose>& out, Diagnostics& diag);
+bool read_tum_fields(const std::string& path, std::vector<TumFields>& out, Diagnostics& diag);
 bool read_tum_vec3(const std::string& path, std::vector<TimedVec3>& out, Diagnostics& diag);
+bool read_tum_associations(const std::string& path, std::vector<TimedAssociation>& out, Diagnostics& diag);
 
 /// Pose from TUM fields (tx ty tz qx qy qz qw); the quaternion is normalised.
 /// False for a (near-)zero quaternion.
@@ -67,4 +91,4 @@ std::vector<std::pair<std::size_t, std::size_t>> associate(const std::vector<std
 /// (ties: the earlier one), or -1.
 long nearest_index(const std::vector<std::int64_t>& sorted, std::int64_t t, std::int64_t max_diff_ns);
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

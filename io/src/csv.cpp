@@ -1,5 +1,5 @@
 // Text-file helpers (see csv.hpp).
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/csv.hpp"
 
 #include <dirent.h>
 #include <sys/stat.h>
@@ -12,7 +12,7 @@
 #include <cstring>
 #include <limits>
 
-namespace objslam::sim {
+namespace objslam::io {
 
 bool read_text_file(const std::string& path, std::string& out, Diagnostics& diag, bool required) {
   out.clear();
@@ -360,4 +360,4 @@ bool csv_int(const CsvTable& t, const CsvTable::Row& row, const std::string& col
   return true;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

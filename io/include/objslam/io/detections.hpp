@@ -16,9 +16,9 @@
 #include <vector>
 
 #include "objslam/core/types.hpp"
-#include "objslam/sim/diag.hpp"
+#include "objslam/io/diag.hpp"
 
-namespace objslam::sim {
+namespace objslam::io {
 
 struct DetectionRow {
   std::int64_t t_ns = 0;
@@ -52,4 +52,4 @@ bool write_detections_csv(const std::string& path, const std::vector<DetectionRo
 /// Conversion to the core's fixed-size detection.
 Detection to_core(const DetectionRow& r);
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

@@ -1,14 +1,14 @@
 // TUM RGB-D text formats (see tum.hpp).
-#include "objslam/sim/tum.hpp"
+#include "objslam/io/tum.hpp"
 
 #include <Eigen/Geometry>
 #include <algorithm>
 #include <cmath>
 #include <tuple>
 
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/csv.hpp"
 
-namespace objslam::sim {
+namespace objslam::io {
 namespace {
 
 /// Shared line loop: splits, checks the count, parses the timestamp, checks
@@ -63,6 +63,15 @@ bool parse_numbers(const std::vector<std::string>& f, std::size_t first, double*
   return true;
 }
 
+/// Reads the file at `path` and hands its text to `parse` (false when the
+/// file cannot be read).
+template <typename Row, typename Parse>
+bool read_then_parse(const std::string& path, std::vector<Row>& out, Diagnostics& diag, Parse parse) {
+  std::string text;
+  if (!read_text_file(path, text, diag)) return false;
+  return parse(text, path, out, diag);
+}
+
 }  // namespace
 
 bool pose_from_tum(const double f[7], Pose& out) {
@@ -97,22 +106,39 @@ bool parse_tum_list(const std::string& text, const std::string& file, std::vecto
   return true;
 }
 
-bool parse_tum_trajectory(const std::string& text, const std::string& file, std::vector<TimedPose>& out,
-                          Diagnostics& diag) {
+bool parse_tum_fields(const std::string& text, const std::string& file, std::vector<TumFields>& out,
+                      Diagnostics& diag) {
   for_each_timed_line(text, file, 8, "timestamp tx ty tz qx qy qz qw", diag,
                       [&](const std::vector<std::string>& f, long line, std::int64_t t) {
-                        double v[7];
-                        if (!parse_numbers(f, 1, v, file, line, diag)) return false;
-                        TimedPose p;
-                        p.t_ns = t;
-                        p.line = line;
-                        if (!pose_from_tum(v, p.pose)) {
+                        TumFields r;
+                        if (!parse_numbers(f, 1, r.v, file, line, diag)) return false;
+                        Pose unused;
+                        if (!pose_from_tum(r.v, unused)) {
                           diag.warning(file, line, "zero quaternion; line skipped");
                           return false;
                         }
-                        out.push_back(p);
+                        r.t_ns = t;
+                        // The decimal text as a double (exact stamps are t_ns);
+                        // parse_timestamp_ns accepted it, so it is a number.
+                        if (!parse_double(f[0], r.t_s)) r.t_s = static_cast<double>(t) * 1e-9;
+                        r.line = line;
+                        out.push_back(r);
                         return true;
                       });
+  return true;
+}
+
+bool parse_tum_trajectory(const std::string& text, const std::string& file, std::vector<TimedPose>& out,
+                          Diagnostics& diag) {
+  std::vector<TumFields> rows;
+  parse_tum_fields(text, file, rows, diag);
+  for (const auto& r : rows) {
+    TimedPose p;
+    p.t_ns = r.t_ns;
+    p.line = r.line;
+    pose_from_tum(r.v, p.pose);
+    out.push_back(p);
+  }
   return true;
 }
 
@@ -127,20 +153,41 @@ bool parse_tum_vec3(const std::string& text, const std::string& file, std::vecto
   return true;
 }
 
+bool parse_tum_associations(const std::string& text, const std::string& file, std::vector<TimedAssociation>& out,
+                            Diagnostics& diag) {
+  for_each_timed_line(text, file, 4, "t_rgb rgb_path t_depth depth_path", diag,
+                      [&](const std::vector<std::string>& f, long line, std::int64_t t) {
+                        TimedAssociation a;
+                        if (!parse_timestamp_ns(f[2], a.t_depth_ns)) {
+                          diag.warning(file, line,
+                                       "depth timestamp '" + f[2] + "' is not a valid time in seconds; line skipped");
+                          return false;
+                        }
+                        a.t_rgb_ns = t;
+                        a.rgb = f[1];
+                        a.depth = f[3];
+                        a.line = line;
+                        out.push_back(a);
+                        return true;
+                      });
+  return true;
+}
+
 bool read_tum_list(const std::string& path, std::vector<TimedPath>& out, Diagnostics& diag) {
-  std::string text;
-  if (!read_text_file(path, text, diag)) return false;
-  return parse_tum_list(text, path, out, diag);
+  return read_then_parse(path, out, diag, parse_tum_list);
 }
 bool read_tum_trajectory(const std::string& path, std::vector<TimedPose>& out, Diagnostics& diag) {
-  std::string text;
-  if (!read_text_file(path, text, diag)) return false;
-  return parse_tum_trajectory(text, path, out, diag);
+  return read_then_parse(path, out, diag, parse_tum_trajectory);
+}
+bool read_tum_fields(const std::string& path, std::vector<TumFields>& out, Diagnostics& diag) {
+  return read_then_parse(path, out, diag, parse_tum_fields);
 }
 bool read_tum_vec3(const std::string& path, std::vector<TimedVec3>& out, Diagnostics& diag) {
-  std::string text;
-  if (!read_text_file(path, text, diag)) return false;
-  return parse_tum_vec3(text, path, out, diag);
+  return read_then_parse(path, out, diag, parse_tum_vec3);
+}
+
+bool read_tum_associations(const std::string& path, std::vector<TimedAssociation>& out, Diagnostics& diag) {
+  return read_then_parse(path, out, diag, parse_tum_associations);
 }
 
 std::vector<std::pair<std::size_t, std::size_t>> associate(const std::vector<std::int64_t>& a,
@@ -198,4 +245,4 @@ long nearest_index(const std::vector<std::int64_t>& sorted, std::int64_t t, std:
   return best;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

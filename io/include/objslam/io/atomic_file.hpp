@@ -6,7 +6,7 @@
 // temporary file is removed and the old file is left untouched.
 #include <string>
 
-namespace objslam::sim {
+namespace objslam::io {
 
 /// False with `err` ("path: reason") set on failure.
 bool write_file_atomic(const std::string& path, const std::string& content, std::string* err = nullptr);
@@ -17,4 +17,4 @@ bool write_file_atomic(const std::string& path, const std::string& content, std:
 enum class AtomicWriteFault { kNone, kPartialWrite, kBeforeRename };
 void set_atomic_write_fault_for_testing(AtomicWriteFault f);
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

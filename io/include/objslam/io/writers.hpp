@@ -21,7 +21,7 @@
 
 #include "objslam/core/geometry/se3.hpp"
 
-namespace objslam::sim {
+namespace objslam::io {
 
 struct MapRow {
   std::uint32_t id = 0;
@@ -86,4 +86,4 @@ std::string json_escape(const std::string& s);
 
 bool write_summary_json(const std::string& path, const JsonObject& summary, std::string* err = nullptr);
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-namespace objslam::sim {
+namespace objslam::io {
 
 struct Diagnostic {
   enum class Level { kWarning, kError };
@@ -48,4 +48,4 @@ class Diagnostics {
   std::vector<Diagnostic> items_;
 };
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

@@ -1,5 +1,5 @@
 // Atomic file replacement (see atomic_file.hpp).
-#include "objslam/sim/atomic_file.hpp"
+#include "objslam/io/atomic_file.hpp"
 
 #include <fcntl.h>
 #include <unistd.h>
@@ -7,7 +7,7 @@
 #include <cerrno>
 #include <cstring>
 
-namespace objslam::sim {
+namespace objslam::io {
 namespace {
 AtomicWriteFault g_fault = AtomicWriteFault::kNone;
 
@@ -68,4 +68,4 @@ bool write_file_atomic(const std::string& path, const std::string& content, std:
   return true;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

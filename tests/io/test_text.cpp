@@ -2,9 +2,9 @@
 #include <catch2/catch.hpp>
 
 #include "io_test_util.hpp"
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/csv.hpp"
 
-using namespace objslam::sim;
+using namespace objslam::io;
 using objslam::test_io::has_diag;
 
 TEST_CASE("parse_double accepts decimals only, rejects NaN/Inf and junk") {

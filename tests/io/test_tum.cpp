@@ -7,10 +7,10 @@
 #include <tuple>
 
 #include "io_test_util.hpp"
-#include "objslam/sim/tum.hpp"
+#include "objslam/io/tum.hpp"
 
 using namespace objslam;
-using namespace objslam::sim;
+using namespace objslam::io;
 using objslam::test_io::has_diag;
 
 TEST_CASE("TUM list: comments, fields and every malformed-line class") {

@@ -1,14 +1,14 @@
 // Output files of a run (see writers.hpp).
-#include "objslam/sim/writers.hpp"
+#include "objslam/io/writers.hpp"
 
 #include <cmath>
 #include <cstdio>
 
-#include "objslam/sim/atomic_file.hpp"
-#include "objslam/sim/csv.hpp"
-#include "objslam/sim/tum.hpp"
+#include "objslam/io/atomic_file.hpp"
+#include "objslam/io/csv.hpp"
+#include "objslam/io/tum.hpp"
 
-namespace objslam::sim {
+namespace objslam::io {
 namespace {
 Eigen::Quaterniond canonical(const Eigen::Quaterniond& q0) {
   Eigen::Quaterniond q = q0;
@@ -250,4 +250,4 @@ bool write_summary_json(const std::string& path, const JsonObject& summary, std:
   return write_file_atomic(path, summary.str(), err);
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

@@ -8,9 +8,9 @@
 #include <string>
 #include <vector>
 
-#include "objslam/sim/diag.hpp"
+#include "objslam/io/diag.hpp"
 
-namespace objslam::sim {
+namespace objslam::io {
 
 struct TextLine {
   long number = 0;   ///< 1-based line number in the file
@@ -95,4 +95,4 @@ bool csv_double(const CsvTable& t, const CsvTable::Row& row, const std::string& 
 bool csv_int(const CsvTable& t, const CsvTable::Row& row, const std::string& col, const std::string& file,
              Diagnostics& diag, int& v);
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

@@ -1,12 +1,12 @@
 #pragma once
-// Helpers for the sim_io suites: temporary folders and diagnostic lookups.
+// Helpers for the io, sim_io and sim suites: temporary folders and diagnostic lookups.
 #include <stdlib.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <string>
 
-#include "objslam/sim/diag.hpp"
+#include "objslam/io/diag.hpp"
 
 namespace objslam::test_io {
 
@@ -49,7 +49,7 @@ struct TempDir {
 
 /// True when some diagnostic's "file:line: level: message" text starts with
 /// `prefix` and contains `part`.
-inline bool has_diag(const sim::Diagnostics& d, const std::string& prefix, const std::string& part = "") {
+inline bool has_diag(const io::Diagnostics& d, const std::string& prefix, const std::string& part = "") {
   for (const auto& it : d.items()) {
     const std::string s = it.str();
     if (s.compare(0, prefix.size(), prefix) == 0 && s.find(part) != std::string::npos) return true;
@@ -57,7 +57,7 @@ inline bool has_diag(const sim::Diagnostics& d, const std::string& prefix, const
   return false;
 }
 
-inline std::string all_diags(const sim::Diagnostics& d) {
+inline std::string all_diags(const io::Diagnostics& d) {
   std::string s;
   for (const auto& it : d.items()) s += it.str() + "\n";
   return s;

@@ -6,9 +6,9 @@
 #include <algorithm>
 #include <cmath>
 
-#include "objslam/sim/eval.hpp"
+#include "objslam/io/ate.hpp"
 
-namespace objslam::sim {
+namespace objslam::io {
 
 bool horn_align(const std::vector<Vec3>& src, const std::vector<Vec3>& dst, Pose* T) {
   *T = Pose::Identity();
@@ -75,4 +75,4 @@ double ate_rmse(const std::vector<TimedPose>& est, const std::vector<TimedPose>&
   return s.valid ? s.rmse : -1.0;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::io

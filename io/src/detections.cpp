@@ -1,13 +1,13 @@
 // detections.csv (see detections.hpp).
-#include "objslam/sim/detections.hpp"
+#include "objslam/io/detections.hpp"
 
 #include <algorithm>
 #include <cstdio>
 
-#include "objslam/sim/atomic_file.hpp"
-#include "objslam/sim/csv.hpp"
+#include "objslam/io/atomic_file.hpp"
+#include "objslam/io/csv.hpp"
 
-namespace objslam::sim {
+namespace objslam::io {
 
 bool validate_detection(const DetectionRow& d, const DetectionReadOptions& opt, std::string& why) {
   if (!d.box.allFinite()) {
@@ -122,4 +122,4 @@ Detection to_core(const DetectionRow& r) {
   return d;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::io
