@@ -1,9 +1,7 @@
 #pragma once
-// The one place where objslam-live calls the core. With the core pipeline
-// (objslam::System, core/include/objslam/core/pipeline/system.hpp, detected by
-// CMake: OBJSLAM_HAVE_SYSTEM) it runs the SLAM back end; without it the
-// bridge passes the odometry pose through and keeps no landmarks, so the
-// rest of the program (camera, detector, odometry, outputs) still runs.
+// The one place where objslam-live calls the core (objslam::System,
+// core/include/objslam/core/pipeline/system.hpp). Its map.csv is written by
+// io's writer from io::map_rows(), as `objslam run` writes it.
 #include <memory>
 #include <string>
 
@@ -32,8 +30,13 @@ class CoreBridge {
   void optimise();
   void finish();
   Pose pose() const;
+  /// False before the first odometry and inside an odometry gap: the frame
+  /// has no pose of its own and is not written to trajectory.txt (as in
+  /// `objslam run`).
+  bool pose_valid() const;
   std::size_t landmarks() const;
-  /// Writes the map CSV atomically (temp file + rename).
+  /// Writes map.csv (confirmed landmarks, the format of `objslam run`,
+  /// io/writers.hpp) atomically with fsync.
   bool write_map(const std::string& path, std::string* error) const;
   const char* description() const;
 

@@ -13,8 +13,10 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "objslam/io/ate.hpp"
+#include "objslam/io/tum.hpp"
+#include "objslam/io/writers.hpp"
 #include "objslam/platform/rgbd_odometry.hpp"
-#include "objslam/platform/trajectory_eval.hpp"
 
 using namespace objslam;
 using namespace objslam::platform;
@@ -62,16 +64,17 @@ int main(int argc, char** argv) {
   if (iters > 0) opt.icp_iterations = iters;
   if (ddiff > 0) opt.icp_max_depth_diff_m = ddiff;
 
-  std::string err;
-  std::vector<AssociatedFrame> frames;
-  std::vector<StampedPose> gt;
-  if (!read_tum_associations(data + "/associate.txt", frames, &err) ||
-      !read_tum_trajectory(data + "/groundtruth.txt", gt, &err)) {
-    std::fprintf(stderr, "%s\n", err.c_str());
-    return 1;
-  }
+  // Bad lines are warnings "file:line: ..." and skipped (as objslam run's
+  // readers do); an unreadable file is an error.
+  io::Diagnostics diag;
+  std::vector<io::TimedAssociation> frames;
+  std::vector<io::TimedPose> gt;
+  const bool read = io::read_tum_associations(data + "/associate.txt", frames, diag) &&
+                    io::read_tum_trajectory(data + "/groundtruth.txt", gt, diag);
+  diag.print();
+  if (!read) return 1;
   RgbdOdometry vo(opt);
-  std::vector<StampedPose> est;
+  std::vector<io::TrajectoryRow> est;
   double ms_total = 0;
   std::size_t valid = 0;
   for (std::size_t k = 0; k < frames.size(); ++k) {
@@ -79,12 +82,12 @@ int main(int argc, char** argv) {
     cv::Mat bgr = cv::imread(data + "/" + f.rgb, cv::IMREAD_COLOR);
     cv::Mat dep = cv::imread(data + "/" + f.depth, cv::IMREAD_UNCHANGED);
     if (bgr.empty() || dep.empty() || dep.type() != CV_16UC1) {
-      std::fprintf(stderr, "%s/associate.txt:%zu: cannot read %s or %s (16-bit depth)\n", data.c_str(), k + 1,
+      std::fprintf(stderr, "%s/associate.txt:%ld: cannot read %s or %s (16-bit depth)\n", data.c_str(), f.line,
                    f.rgb.c_str(), f.depth.c_str());
       return 1;
     }
     hal::RgbdFrame fr;
-    fr.t_ns = static_cast<std::int64_t>(f.t_rgb * 1e9);
+    fr.t_ns = f.t_rgb_ns;
     fr.sequence = k;
     fr.colour.format = hal::ColourView::Format::kBGR8;
     fr.colour.data = bgr.data;
@@ -103,14 +106,17 @@ int main(int argc, char** argv) {
     vo.update(fr, m);
     ms_total += std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
     if (m.valid) ++valid;
-    est.push_back({f.t_rgb, m.pose});  // lost frames keep their predicted pose (TUM: every frame counts)
+    est.push_back({f.t_rgb_ns, m.pose});  // lost frames keep their predicted pose (TUM: every frame counts)
   }
-  if (!out_path.empty() && !write_tum_trajectory(out_path, est, true, &err)) {
+  std::string err;
+  if (!out_path.empty() && !io::write_trajectory(out_path, est, &err)) {
     std::fprintf(stderr, "%s\n", err.c_str());
     return 1;
   }
-  AteResult ate;
-  if (!compute_ate(gt, est, ate)) {
+  std::vector<io::TimedPose> est_poses;
+  for (const auto& r : est) est_poses.push_back({r.t_ns, r.T_w_c, 0});
+  const io::AteStats ate = io::ate(est_poses, gt);
+  if (!ate.valid) {
     std::fprintf(stderr, "fewer than 3 estimated frames associate with the ground truth\n");
     return 1;
   }

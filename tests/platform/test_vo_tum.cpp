@@ -8,8 +8,9 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "objslam/io/ate.hpp"
+#include "objslam/io/tum.hpp"
 #include "objslam/platform/rgbd_odometry.hpp"
-#include "objslam/platform/trajectory_eval.hpp"
 #include "test_support.hpp"
 
 using namespace objslam;
@@ -18,15 +19,16 @@ using namespace objslam::platform;
 TEST_CASE("rgbd odometry on TUM fr3/cabinet: ATE RMSE bound") {
   OBJSLAM_REQUIRE_SHARED();
   const std::string dir = objslam::test::shared_dir() + "/data/tum_fr3_cabinet";
-  std::vector<AssociatedFrame> frames;
-  std::vector<StampedPose> gt;
-  std::string err;
-  REQUIRE(read_tum_associations(dir + "/associate.txt", frames, &err));
-  REQUIRE(read_tum_trajectory(dir + "/groundtruth.txt", gt, &err));
+  std::vector<io::TimedAssociation> frames;
+  std::vector<io::TimedPose> gt;
+  io::Diagnostics diag;
+  REQUIRE(io::read_tum_associations(dir + "/associate.txt", frames, diag));
+  REQUIRE(io::read_tum_trajectory(dir + "/groundtruth.txt", gt, diag));
+  REQUIRE(diag.items().empty());
   REQUIRE(frames.size() == 58);
 
   RgbdOdometry vo;
-  std::vector<StampedPose> est, still;
+  std::vector<io::TimedPose> est, still;
   std::size_t valid = 0;
   for (std::size_t k = 0; k < frames.size(); ++k) {
     cv::Mat bgr = cv::imread(dir + "/" + frames[k].rgb, cv::IMREAD_COLOR);
@@ -34,7 +36,7 @@ TEST_CASE("rgbd odometry on TUM fr3/cabinet: ATE RMSE bound") {
     REQUIRE(!bgr.empty());
     REQUIRE(dep.type() == CV_16UC1);
     hal::RgbdFrame f;
-    f.t_ns = static_cast<std::int64_t>(frames[k].t_rgb * 1e9);
+    f.t_ns = frames[k].t_rgb_ns;
     f.colour = {hal::ColourView::Format::kBGR8, bgr.data, bgr.cols, bgr.rows, bgr.step};
     f.depth.kind = DepthView::Kind::kRawU16;
     f.depth.data = dep.data;
@@ -49,14 +51,14 @@ TEST_CASE("rgbd odometry on TUM fr3/cabinet: ATE RMSE bound") {
     REQUIRE(m.pose.allFinite());
     REQUIRE(m.covariance.allFinite());
     valid += m.valid;
-    est.push_back({frames[k].t_rgb, m.pose});
-    still.push_back({frames[k].t_rgb, Pose::Identity()});
+    est.push_back({frames[k].t_rgb_ns, m.pose, 0});
+    still.push_back({frames[k].t_rgb_ns, Pose::Identity(), 0});
     // Perturb the "still" baseline a little so the alignment is not degenerate.
-    still.back().T_w_c.t = Vec3(1e-3 * static_cast<double>(k % 3), 1e-3 * static_cast<double>(k % 5), 0);
+    still.back().pose.t = Vec3(1e-3 * static_cast<double>(k % 3), 1e-3 * static_cast<double>(k % 5), 0);
   }
-  AteResult ate, baseline;
-  REQUIRE(compute_ate(gt, est, ate));
-  REQUIRE(compute_ate(gt, still, baseline));
+  const io::AteStats ate = io::ate(est, gt), baseline = io::ate(still, gt);
+  REQUIRE(ate.valid);
+  REQUIRE(baseline.valid);
   REQUIRE(ate.pairs == 58);
   REQUIRE(valid == 58);
   CAPTURE(ate.rmse, baseline.rmse);
