@@ -15,6 +15,14 @@ objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/golden golden LIBS objslam_sim_run
 if(NOT OBJSLAM_CORE_ONLY)
   objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim sim LIBS objslam_sim_bench objslam_sim_eval objslam_sim_synth objslam_sim_llm objslam_sim_imageio objslam_sim_io objslam_platform_opencv)
   objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/platform platform LIBS objslam_platform_opencv objslam_io objslam_hal objslam_core)
+  # tests/apps run the built programs (paths compiled in). Not in the
+  # sanitizer build, which builds only the suites and what they link.
+  if(NOT OBJSLAM_SANITIZE AND TARGET objslam AND TARGET objslam-live)
+    objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/apps apps LIBS objslam_io opencv_core opencv_videoio)
+    target_compile_definitions(apps_test_live_eval PRIVATE OBJSLAM_EXE="$<TARGET_FILE:objslam>"
+      OBJSLAM_LIVE_EXE="$<TARGET_FILE:objslam-live>")
+    add_dependencies(apps_test_live_eval objslam objslam-live)
+  endif()
   if(TARGET objslam_platform_libcamera)
     objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/libcamera libcamera LIBS objslam_platform_libcamera objslam_hal objslam_core)
   endif()
