@@ -103,15 +103,6 @@ double std_of(const std::vector<double>& v) {
   return std::sqrt(s / static_cast<double>(v.size() - 1));
 }
 
-const char* prior_name(PriorMode m) {
-  switch (m) {
-    case PriorMode::kNone: return "none";
-    case PriorMode::kOrientation: return "orientation";
-    case PriorMode::kSize: return "size";
-    case PriorMode::kFull: return "full";
-  }
-  return "?";
-}
 const char* prior_letter(PriorMode m) {
   switch (m) {
     case PriorMode::kNone: return "N";
@@ -291,7 +282,7 @@ struct Fr2Run {
   double within_4m = kNaN;             ///< share of landmarks within 4 m of the nearest camera position
   std::map<std::string, int> per_class;
   std::string key() const {
-    return odometry + (seed ? "-s" + std::to_string(seed) : std::string()) + "-" + prior_name(priors);
+    return odometry + (seed ? "-s" + std::to_string(seed) : std::string()) + "-" + prior_mode_name(priors);
   }
 };
 
@@ -464,13 +455,13 @@ void Bench::tum_tables() {
       if (!needed) continue;
       const std::size_t k = static_cast<std::size_t>(m);
       Experiment& e = sr.runs[k];
-      e.name = name + ": " + (m == PriorMode::kFull ? std::string("ours (priors full)") : std::string("priors ") + prior_name(m));
+      e.name = name + ": " + (m == PriorMode::kFull ? std::string("ours (priors full)") : std::string("priors ") + prior_mode_name(m));
       e.run.odometry = "file";
       e.run.association = AssociationMode::kFull;
       e.run.solve = SolveMode::kOnline;
       e.run.priors = m;
       sr.have[k] = true;
-      sr.ok[k] = run_one(sr.dataset, "runs/tum/" + name + "-s1/" + prior_name(m), &e, nullptr, true);
+      sr.ok[k] = run_one(sr.dataset, "runs/tum/" + name + "-s1/" + prior_mode_name(m), &e, nullptr, true);
       if (sr.ok[k]) sr.gt_objects = e.eval.tp + e.eval.fn;
     }
     scenes_.push_back(std::move(sr));
@@ -492,17 +483,17 @@ void Bench::tum_tables() {
       const EvalResult& r = e.eval;
       const bool table1_mode = m == PriorMode::kNone || m == PriorMode::kFull;
       if (sr.in_table1 && table1_mode) {
-        t1.rows.push_back({sr.scene, "1", std::to_string(sr.frames), num(sr.gt_objects), prior_name(m), num(r.tp),
+        t1.rows.push_back({sr.scene, "1", std::to_string(sr.frames), num(sr.gt_objects), prior_mode_name(m), num(r.tp),
                            num(r.fp), num(r.fn), num(r.precision), num(r.recall),
                            r.tp ? num(r.iou3d_mean) : "", r.tp ? num(r.centroid_err_mean_m) : "",
                            r.tp ? num(r.size_err_mean_m) : "", r.ate.valid ? num(r.ate.rmse) : "",
                            num(sr.odom_ate), num(e.result.landmarks), num(e.result.keyframes), rel(e),
                            rel(sr.dataset)});
-        t2.rows.push_back({sr.scene, prior_name(m), num(sr.gt_objects), num(r.tp), num(r.fp), num(r.fn),
+        t2.rows.push_back({sr.scene, prior_mode_name(m), num(sr.gt_objects), num(r.tp), num(r.fp), num(r.fn),
                            num(r.precision), num(r.recall), rel(e)});
       }
       if (sr.in_ablation)
-        t4.rows.push_back({sr.scene, prior_letter(m), prior_name(m), num(r.tp), num(r.fp), num(r.fn),
+        t4.rows.push_back({sr.scene, prior_letter(m), prior_mode_name(m), num(r.tp), num(r.fp), num(r.fn),
                            r.tp ? num(r.iou3d_mean) : "", r.tp ? num(r.centroid_err_mean_m) : "",
                            r.tp ? num(r.size_err_mean_m) : "", r.ate.valid ? num(r.ate.rmse) : "", rel(e)});
     }
@@ -528,14 +519,14 @@ void Bench::sparse_table() {
         sr.dataset = ds;
         sr.solve = solve;
         sr.priors = m;
-        sr.e.name = std::string(solve == SolveMode::kOnline ? "online" : "batch") + " priors " + prior_name(m);
+        sr.e.name = std::string(solve == SolveMode::kOnline ? "online" : "batch") + " priors " + prior_mode_name(m);
         sr.e.run.odometry = "gt";
         sr.e.run.association = AssociationMode::kOracle;
         sr.e.run.solve = solve;
         sr.e.run.priors = m;
         sr.ok = run_one(ds,
                         "runs/sparse/" + opt_.sparse_scene + "-s" + std::to_string(s) + "/" +
-                            (solve == SolveMode::kOnline ? "online" : "batch") + "-" + prior_name(m),
+                            (solve == SolveMode::kOnline ? "online" : "batch") + "-" + prior_mode_name(m),
                         &sr.e, nullptr, true);
         sparse_.push_back(std::move(sr));
       }
@@ -551,7 +542,7 @@ void Bench::sparse_table() {
     if (!sr.ok) continue;
     const EvalResult& r = sr.e.eval;
     runs.rows.push_back({opt_.sparse_scene, std::to_string(sr.seed), sr.solve == SolveMode::kOnline ? "online" : "batch",
-                         prior_name(sr.priors), num(r.tp), num(r.fp), num(r.fn), r.tp ? num(r.iou3d_mean) : "",
+                         prior_mode_name(sr.priors), num(r.tp), num(r.fp), num(r.fn), r.tp ? num(r.iou3d_mean) : "",
                          r.tp ? num(r.centroid_err_mean_m) : "", r.tp ? num(r.size_err_mean_m) : "", rel(sr.e),
                          rel(sr.dataset)});
   }
@@ -570,7 +561,7 @@ void Bench::sparse_table() {
         cen.push_back(sr.e.eval.centroid_err_mean_m);
         siz.push_back(sr.e.eval.size_err_mean_m);
       }
-      agg.rows.push_back({solve == SolveMode::kOnline ? "online" : "batch", prior_name(m), num(n), num(iou.size()),
+      agg.rows.push_back({solve == SolveMode::kOnline ? "online" : "batch", prior_mode_name(m), num(n), num(iou.size()),
                           num(tp), num(fp), num(fn), num(mean_of(iou)), num(std_of(iou)), num(mean_of(cen)),
                           num(std_of(cen)), num(mean_of(siz)), num(std_of(siz))});
     }
@@ -617,12 +608,12 @@ void Bench::short_arcs() {
       r.seed = seed;
       r.sweep_rad = sweep;
       r.priors = m;
-      r.e.name = std::string("short arc priors ") + prior_name(m);
+      r.e.name = std::string("short arc priors ") + prior_mode_name(m);
       r.e.run.odometry = "gt";
       r.e.run.association = AssociationMode::kOracle;
       r.e.run.solve = SolveMode::kOnline;
       r.e.run.priors = m;
-      r.ok = run_one(ds, "runs/short/" + opt_.sparse_scene + "-s" + std::to_string(s) + "/" + prior_name(m), &r.e,
+      r.ok = run_one(ds, "runs/short/" + opt_.sparse_scene + "-s" + std::to_string(s) + "/" + prior_mode_name(m), &r.e,
                      nullptr, true);
       if (r.ok) {
         std::vector<int> gt_ids;
@@ -648,7 +639,7 @@ void Bench::short_arcs() {
   for (const auto& r : short_) {
     if (!r.ok) continue;
     const EvalResult& ev = r.e.eval;
-    runs.rows.push_back({opt_.sparse_scene, std::to_string(r.seed), num(r.sweep_rad), prior_name(r.priors), num(r.gt),
+    runs.rows.push_back({opt_.sparse_scene, std::to_string(r.seed), num(r.sweep_rad), prior_mode_name(r.priors), num(r.gt),
                          num(r.seen0), num(r.seen1), num(r.seen2), num(ev.tp), num(r.tp_seen2), num(ev.fp),
                          ev.tp ? num(ev.iou3d_mean) : "", ev.tp ? num(ev.centroid_err_mean_m) : "",
                          ev.tp ? num(ev.size_err_mean_m) : "", rel(r.e)});
@@ -922,7 +913,7 @@ void Bench::fr2_desk(const std::string& src) {
     r.e.run.gravity_up = Vec3(0, 0, 1);
     r.e.run.max_frames = opt_.real_max_frames;
     r.e.name = "fr2_desk --odometry " + r.e.run.odometry + (r.odometry == "file-gt" ? " (ground truth)" : "") +
-               (r.seed ? " (drift seed " + std::to_string(r.seed) + ")" : "") + " --priors " + prior_name(r.priors);
+               (r.seed ? " (drift seed " + std::to_string(r.seed) + ")" : "") + " --priors " + prior_mode_name(r.priors);
   };
   auto measure = [&](Fr2Run& r) {
     const RunResult& res = r.e.result;
@@ -1015,13 +1006,13 @@ void Bench::fr2_desk(const std::string& src) {
   for (const auto& r : fr2_) {
     if (!r.ok) continue;
     const LatencyStats ls = latency_stats(r.e.result, true);
-    t.rows.push_back({"fr2_desk", prior_name(r.priors), r.odometry, r.seed ? std::to_string(r.seed) : "",
+    t.rows.push_back({"fr2_desk", prior_mode_name(r.priors), r.odometry, r.seed ? std::to_string(r.seed) : "",
                       num(r.e.result.frames), num(r.e.result.keyframes), num(r.e.result.map.size()),
                       num(cap::kMaxLandmarks), std::to_string(kPaperFr2Objects), r.merges >= 0 ? std::to_string(r.merges) : "",
                       num(r.within_4m), num(r.odom_ate), num(r.odom_pairs), num(r.ate), num(r.ate_pairs),
                       num(fr2_ratio(r)), num(ls.mean_ms), rel(r.dataset), rel(r.e)});
     for (const auto& [label, n] : r.per_class)
-      c.rows.push_back({prior_name(r.priors), r.odometry, r.seed ? std::to_string(r.seed) : "", label,
+      c.rows.push_back({prior_mode_name(r.priors), r.odometry, r.seed ? std::to_string(r.seed) : "", label,
                         std::to_string(n), rel(r.e)});
   }
   write("real_fr2.csv", t.text());
@@ -1038,7 +1029,7 @@ void Bench::plots() {
     for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
       const std::size_t k = static_cast<std::size_t>(m);
       if (!sr.ok[k]) continue;
-      const std::string f = "topdown_" + sr.scene + "_" + prior_name(m) + ".png";
+      const std::string f = "topdown_" + sr.scene + "_" + prior_mode_name(m) + ".png";
       png(f, plot_top_down(out_ + "/" + f, sr.dataset, sr.runs[k], diag_));
     }
     const std::size_t kn = static_cast<std::size_t>(PriorMode::kNone), kf = static_cast<std::size_t>(PriorMode::kFull);
@@ -1069,7 +1060,7 @@ void Bench::plots() {
   for (const auto& sr : sparse_) {
     if (!sr.ok || sr.seed != 1) continue;
     const std::string f = "topdown_" + opt_.sparse_scene + "_s1_" +
-                          (sr.solve == SolveMode::kOnline ? "online" : "batch") + "_" + prior_name(sr.priors) + ".png";
+                          (sr.solve == SolveMode::kOnline ? "online" : "batch") + "_" + prior_mode_name(sr.priors) + ".png";
     png(f, plot_top_down(out_ + "/" + f, sr.dataset, sr.e, diag_));
   }
   for (const auto& r : fr2_) {
@@ -1082,9 +1073,9 @@ void Bench::plots() {
     style.label_ids = false;
     style.label_scale = 0.45;
     style.view_around_trajectory_m = 1.0;
-    const std::string f = std::string("topdown_real_fr2_desk_gt_") + prior_name(r.priors) + ".png";
+    const std::string f = std::string("topdown_real_fr2_desk_gt_") + prior_mode_name(r.priors) + ".png";
     png(f, plot_run_top_down(out_ + "/" + f,
-                             "fr2_desk, real YOLOv5 boxes, --odometry gt --priors " + std::string(prior_name(r.priors)) +
+                             "fr2_desk, real YOLOv5 boxes, --odometry gt --priors " + std::string(prior_mode_name(r.priors)) +
                                  ": " + std::to_string(r.e.result.map.size()) + " landmarks",
                              r.dataset, r.e.run_dir, r.e.result.trajectory, nullptr, quiet, style));
   }
@@ -1138,7 +1129,7 @@ std::string Bench::report() const {
     for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
       const std::size_t k = static_cast<std::size_t>(m);
       if (!sr.ok[k]) {
-        md += "| " + sr.scene + " | " + std::to_string(sr.frames) + " | " + prior_name(m) + " | failed | | | | | | |\n";
+        md += "| " + sr.scene + " | " + std::to_string(sr.frames) + " | " + prior_mode_name(m) + " | failed | | | | | | |\n";
         continue;
       }
       const EvalResult& r = sr.runs[k].eval;
@@ -1161,7 +1152,7 @@ std::string Bench::report() const {
       const std::size_t k = static_cast<std::size_t>(m);
       if (!sr.ok[k]) continue;
       const EvalResult& r = sr.runs[k].eval;
-      md += "| " + sr.scene + " | " + std::to_string(sr.gt_objects) + " | " + prior_name(m) + " | " +
+      md += "| " + sr.scene + " | " + std::to_string(sr.gt_objects) + " | " + prior_mode_name(m) + " | " +
             std::to_string(r.tp) + " | " + std::to_string(r.fp) + " | " + std::to_string(r.fn) + " | " +
             fmt(r.precision) + " | " + fmt(r.recall) + " |\n";
     }
@@ -1356,10 +1347,10 @@ std::string Bench::fr2_report() const {
   for (const auto& r : fr2_) {
     const std::string seed = r.seed ? std::to_string(r.seed) : "-";
     if (!r.ok) {
-      md += std::string("| ") + prior_name(r.priors) + " | " + r.odometry + " | " + seed + " | failed | | | | | | |\n";
+      md += std::string("| ") + prior_mode_name(r.priors) + " | " + r.odometry + " | " + seed + " | failed | | | | | | |\n";
       continue;
     }
-    md += std::string("| ") + prior_name(r.priors) + " | " + r.odometry + " | " + seed + " | " +
+    md += std::string("| ") + prior_mode_name(r.priors) + " | " + r.odometry + " | " + seed + " | " +
           std::to_string(r.e.result.frames) + " | " + std::to_string(r.e.result.map.size()) +
           (r.e.result.map.size() >= cap::kMaxLandmarks ? " (capacity)" : "") + " | " +
           (r.merges >= 0 ? std::to_string(r.merges) : std::string("n/a")) + " | " +
@@ -1384,7 +1375,7 @@ std::string Bench::fr2_report() const {
         if (fr2_ratio(r) < 1) ++better;
       }
     }
-    md += std::string("| ") + prior_name(pm) + " | " + std::to_string(lm.size()) + " | " + fmt(mean_of(lm), 1) +
+    md += std::string("| ") + prior_mode_name(pm) + " | " + std::to_string(lm.size()) + " | " + fmt(mean_of(lm), 1) +
           " +- " + fmt(std_of(lm), 1) + " | " + fmt(mean_of(oa), 4) + " +- " + fmt(std_of(oa), 4) + " | " +
           fmt(mean_of(a), 4) + " +- " + fmt(std_of(a), 4) + " | " + fmt(mean_of(ra), 2) + " +- " + fmt(std_of(ra), 2) +
           " | " + std::to_string(better) + " / " + std::to_string(ra.size()) + " |\n";
@@ -1401,7 +1392,7 @@ std::string Bench::fr2_report() const {
   std::string sep = "|---|";
   for (const auto* r : cols) {
     md += std::string(" ") + r->odometry + (r->seed ? " s" + std::to_string(r->seed) : std::string()) + ", " +
-          prior_name(r->priors) + " |";
+          prior_mode_name(r->priors) + " |";
     sep += "---|";
   }
   md += "\n" + sep + "\n";
@@ -1418,8 +1409,8 @@ std::string Bench::fr2_report() const {
   md += "\n\n";
   for (const auto& r : fr2_)
     if (r.ok && r.odometry == "gt")
-      md += std::string("![fr2_desk --odometry gt --priors ") + prior_name(r.priors) + "](topdown_real_fr2_desk_gt_" +
-            prior_name(r.priors) + ".png)\n\n";
+      md += std::string("![fr2_desk --odometry gt --priors ") + prior_mode_name(r.priors) + "](topdown_real_fr2_desk_gt_" +
+            prior_mode_name(r.priors) + ".png)\n\n";
   md += "CSV: `real_fr2.csv` (one row per run), `real_fr2_classes.csv`; plots `topdown_real_fr2_desk_gt_full.png`, "
         "`topdown_real_fr2_desk_gt_none.png` (top-down map, landmark ellipses labelled with their class, ground-truth "
         "trajectory); datasets `real/fr2_desk*/`, runs `real/runs/fr2_desk-*`.\n\n";

@@ -41,16 +41,6 @@ bool make_dir(const std::string& d) {
   return ::stat(d.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
-const char* prior_mode_name(PriorMode m) {
-  switch (m) {
-    case PriorMode::kNone: return "none";
-    case PriorMode::kOrientation: return "orientation";
-    case PriorMode::kSize: return "size";
-    case PriorMode::kFull: return "full";
-  }
-  return "?";
-}
-
 struct ReportCtx {
   Diagnostics* diag;
   std::string file;
@@ -83,6 +73,16 @@ void progress_bar(std::size_t i, std::size_t n) {
 }
 
 }  // namespace
+
+const char* prior_mode_name(PriorMode m) {
+  switch (m) {
+    case PriorMode::kNone: return "none";
+    case PriorMode::kOrientation: return "orientation";
+    case PriorMode::kSize: return "size";
+    case PriorMode::kFull: return "full";
+  }
+  return "?";
+}
 
 static bool write_outputs(const std::string& out, const RunOptions& opt, const RunResult& res,
                           const std::string& history, const JsonObject* summary, std::string& err) {

@@ -75,6 +75,9 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
                  ImageLoader* loader, hal::OdometrySource* external_odometry, Diagnostics& diag,
                  RunResult* result);
 
+/// "none", "orientation", "size" or "full": the --priors value of a mode.
+const char* prior_mode_name(PriorMode m);
+
 /// Parses the shared option names of `objslam run` (and of the bench) into
 /// `opt`: returns false with `err` on a bad value. Unknown options are left
 /// for the caller (returns true, *consumed = 0).
