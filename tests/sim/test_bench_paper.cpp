@@ -28,14 +28,9 @@ namespace fs = std::filesystem;
 using namespace objslam;
 using namespace objslam::sim;
 
-namespace {
+using objslam::test::slurp;
 
-std::string slurp(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
+namespace {
 
 /// Rows of a CSV as header-name -> cell maps (quotes handled).
 std::vector<std::map<std::string, std::string>> read_csv(const std::string& path) {

@@ -17,35 +17,16 @@
 
 #include "objslam/core/geometry/so3.hpp"
 #include "objslam/sim/eval.hpp"
+#include "test_support.hpp"
 
 using namespace objslam;
 using namespace objslam::sim;
 
+using objslam::test::make_temp_dir;
+using objslam::test::write_file;
+
 namespace {
 
-// Temporary folders, removed when the test binary exits.
-struct TempDirs {
-  std::vector<std::string> dirs;
-  ~TempDirs() {
-    std::error_code ec;
-    for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
-  }
-};
-TempDirs g_temp_dirs;
-
-std::string make_temp_dir() {
-  char tmpl[] = "/tmp/objslam_eval_XXXXXX";
-  const char* d = ::mkdtemp(tmpl);
-  REQUIRE(d != nullptr);
-  g_temp_dirs.dirs.push_back(d);
-  return d;
-}
-
-void write(const std::string& path, const std::string& text) {
-  std::ofstream o(path);
-  REQUIRE(o.good());
-  o << text;
-}
 
 std::string diag_text(const Diagnostics& d) {
   std::string s;
@@ -347,14 +328,14 @@ TEST_CASE("size error is the L2 norm of sorted full extents", "[eval][match]") {
 }
 
 TEST_CASE("a map identical to the ground truth: IoU 1, no centroid or size error", "[eval][files]") {
-  const std::string run = make_temp_dir(), ds = make_temp_dir();
+  const std::string run = make_temp_dir("objslam_eval"), ds = make_temp_dir("objslam_eval");
   const auto gt = scene();
-  write(ds + "/objects.csv", objects_csv(gt));
-  write(run + "/map.csv", map_csv(perfect_map(gt)));
+  write_file(ds + "/objects.csv", objects_csv(gt));
+  write_file(run + "/map.csv", map_csv(perfect_map(gt)));
   std::string traj;
   for (const auto& p : make_path(30)) traj += tum_line(p);
-  write(run + "/trajectory.txt", traj);
-  write(ds + "/groundtruth.txt", "# timestamp tx ty tz qx qy qz qw\n" + traj);
+  write_file(run + "/trajectory.txt", traj);
+  write_file(ds + "/groundtruth.txt", "# timestamp tx ty tz qx qy qz qw\n" + traj);
   Diagnostics diag;
   const EvalResult r = evaluate(run, ds, EvalOptions{}, diag);
   INFO(diag_text(diag));
@@ -375,22 +356,22 @@ TEST_CASE("a map identical to the ground truth: IoU 1, no centroid or size error
 }
 
 TEST_CASE("a map in the odometry frame is aligned when summary.json says so", "[eval][files]") {
-  const std::string run = make_temp_dir(), ds = make_temp_dir();
+  const std::string run = make_temp_dir("objslam_eval"), ds = make_temp_dir("objslam_eval");
   const auto gt = scene();
   const Pose T = some_transform();  // run frame <- gt frame
-  write(ds + "/objects.csv", objects_csv(gt));
+  write_file(ds + "/objects.csv", objects_csv(gt));
   std::vector<EstObject> est = perfect_map(gt);
   for (auto& e : est) e = transformed(e, T);
-  write(run + "/map.csv", map_csv(est));
+  write_file(run + "/map.csv", map_csv(est));
   std::string tg, te;
   for (const auto& p : make_path(30)) {
     tg += tum_line(p);
     te += tum_line({p.t_ns, T * p.pose, 0});
   }
-  write(ds + "/groundtruth.txt", tg);
-  write(run + "/trajectory.txt", te);
+  write_file(ds + "/groundtruth.txt", tg);
+  write_file(run + "/trajectory.txt", te);
   SECTION("auto, run frame is not the ground truth's") {
-    write(run + "/summary.json", "{\"trajectory_frame\": \"odometry\", \"frames\": 30}\n");
+    write_file(run + "/summary.json", "{\"trajectory_frame\": \"odometry\", \"frames\": 30}\n");
     Diagnostics diag;
     const EvalResult r = evaluate(run, ds, EvalOptions{}, diag);
     REQUIRE(r.ok);
@@ -400,7 +381,7 @@ TEST_CASE("a map in the odometry frame is aligned when summary.json says so", "[
     REQUIRE(r.centroid_err_mean_m < 1e-6);
   }
   SECTION("auto, the runner's key says the outputs are in the ground-truth frame") {
-    write(run + "/summary.json", "{\"frame\": \"groundtruth\"}\n");
+    write_file(run + "/summary.json", "{\"frame\": \"groundtruth\"}\n");
     Diagnostics diag;
     const EvalResult r = evaluate(run, ds, EvalOptions{}, diag);
     REQUIRE(r.ok);
@@ -409,7 +390,7 @@ TEST_CASE("a map in the odometry frame is aligned when summary.json says so", "[
     REQUIRE(eval_json(r).find("\"iou3d_mean\": null") != std::string::npos);
   }
   SECTION("--align-map forces it, --no-align-map forbids it") {
-    write(run + "/summary.json", "{\"frame\": \"odometry\"}\n");
+    write_file(run + "/summary.json", "{\"frame\": \"odometry\"}\n");
     EvalOptions o;
     o.align_map = AlignMap::kNo;
     Diagnostics diag;
@@ -430,11 +411,11 @@ TEST_CASE("a map in the odometry frame is aligned when summary.json says so", "[
 }
 
 TEST_CASE("a noisy trajectory already in the ground-truth frame does not move the map", "[eval][files]") {
-  const std::string run = make_temp_dir(), ds = make_temp_dir();
+  const std::string run = make_temp_dir("objslam_eval"), ds = make_temp_dir("objslam_eval");
   const auto gt = scene();
-  write(ds + "/objects.csv", objects_csv(gt));
-  write(run + "/map.csv", map_csv(perfect_map(gt)));
-  write(run + "/summary.json", "{\"frame\": \"odometry\"}\n");
+  write_file(ds + "/objects.csv", objects_csv(gt));
+  write_file(run + "/map.csv", map_csv(perfect_map(gt)));
+  write_file(run + "/summary.json", "{\"frame\": \"odometry\"}\n");
   std::string tg, te;
   std::size_t k = 0;
   for (const auto& p : make_path(30)) {
@@ -444,8 +425,8 @@ TEST_CASE("a noisy trajectory already in the ground-truth frame does not move th
     te += tum_line(q);
     ++k;
   }
-  write(ds + "/groundtruth.txt", tg);
-  write(run + "/trajectory.txt", te);
+  write_file(ds + "/groundtruth.txt", tg);
+  write_file(run + "/trajectory.txt", te);
   Diagnostics diag;
   const EvalResult r = evaluate(run, ds, EvalOptions{}, diag);
   REQUIRE(r.ok);
@@ -462,9 +443,9 @@ TEST_CASE("a noisy trajectory already in the ground-truth frame does not move th
 }
 
 TEST_CASE("malformed map.csv is reported with file:line", "[eval][files]") {
-  const std::string run = make_temp_dir();
+  const std::string run = make_temp_dir("objslam_eval");
   const std::string p = run + "/map.csv";
-  write(p,
+  write_file(p,
         "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations\n"
         "1,chair,0,0,0,0.2,0.2,0.4,1,0,0,0,5\n"
         "2,table,abc,0,0,0.2,0.2,0.4,1,0,0,0,5\n"
@@ -486,7 +467,7 @@ TEST_CASE("malformed map.csv is reported with file:line", "[eval][files]") {
   REQUIRE(it[3].line == 7);
 
   Diagnostics d2;
-  write(p, "id,label,cx,cy,cz\n1,chair,0,0,0\n");
+  write_file(p, "id,label,cx,cy,cz\n1,chair,0,0,0\n");
   std::vector<EstObject> e2;
   REQUIRE(!read_map_csv(p, e2, d2));
   REQUIRE(d2.items().at(0).line == 1);
@@ -495,11 +476,11 @@ TEST_CASE("malformed map.csv is reported with file:line", "[eval][files]") {
 }
 
 TEST_CASE("IoU error over time from map_history.csv", "[eval][files]") {
-  const std::string run = make_temp_dir(), ds = make_temp_dir();
+  const std::string run = make_temp_dir("objslam_eval"), ds = make_temp_dir("objslam_eval");
   const auto gt = scene();
   const auto est = perfect_map(gt);
-  write(ds + "/objects.csv", objects_csv(gt));
-  write(run + "/map.csv", map_csv(est));
+  write_file(ds + "/objects.csv", objects_csv(gt));
+  write_file(run + "/map.csv", map_csv(est));
   // History of est[0] (id 10) and est[2] (id 30): an early, too-large
   // estimate (every semi-axis doubled: IoU = 1/8) and later the exact one.
   std::string h = "t,id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations\n";
@@ -511,7 +492,7 @@ TEST_CASE("IoU error over time from map_history.csv", "[eval][files]") {
       h += fmt(t) + "," + row.substr(row.find('\n') + 1);
     }
   }
-  write(run + "/map_history.csv", h);
+  write_file(run + "/map_history.csv", h);
   EvalOptions o;
   o.curve_objects = 1;  // the one with the most observations: id 30 (8 obs)
   Diagnostics diag;

@@ -9,29 +9,12 @@
 
 #include "objslam/core/geometry/so3.hpp"
 #include "objslam/sim/plot.hpp"
+#include "test_support.hpp"
 
 using namespace objslam;
 using namespace objslam::sim;
 
 namespace {
-
-// Temporary folders, removed when the test binary exits.
-struct TempDirs {
-  std::vector<std::string> dirs;
-  ~TempDirs() {
-    std::error_code ec;
-    for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
-  }
-};
-TempDirs g_temp_dirs;
-
-std::string make_temp_dir() {
-  char tmpl[] = "/tmp/objslam_plot_XXXXXX";
-  const char* d = ::mkdtemp(tmpl);
-  REQUIRE(d != nullptr);
-  g_temp_dirs.dirs.push_back(d);
-  return d;
-}
 
 // Pixels exactly of colour c (BGR image).
 int count_colour(const cv::Mat& img, const Rgb& c) {
@@ -57,7 +40,7 @@ int count_non_white(const cv::Mat& img) {
 }  // namespace
 
 TEST_CASE("top-down map PNG: size, trajectory, boxes and ellipses drawn", "[eval][plot]") {
-  const std::string dir = make_temp_dir();
+  const std::string dir = objslam::test::make_temp_dir("objslam_plot");
   std::vector<GtObject> gt(2);
   gt[0].label = "table";
   gt[0].c = Vec3(1.0, 2.0, 0.4);
@@ -110,7 +93,7 @@ TEST_CASE("top-down map PNG: size, trajectory, boxes and ellipses drawn", "[eval
 }
 
 TEST_CASE("line plot PNG: size, series and band drawn", "[eval][plot]") {
-  const std::string dir = make_temp_dir();
+  const std::string dir = objslam::test::make_temp_dir("objslam_plot");
   LinePlot p;
   p.title = "latency";
   p.x_label = "frame";
@@ -177,7 +160,7 @@ TEST_CASE("IoU error figure from evaluation curves, mean and std", "[eval][plot]
   REQUIRE(m.band[4] == 0.0);
   const LinePlot p = iou_error_plot(r);
   REQUIRE(p.series.size() == 3);
-  const std::string dir = make_temp_dir();
+  const std::string dir = objslam::test::make_temp_dir("objslam_plot");
   REQUIRE(write_line_plot_png(dir + "/iou.png", p));
   const cv::Mat img = cv::imread(dir + "/iou.png", cv::IMREAD_COLOR);
   REQUIRE(img.cols == p.width);

@@ -23,6 +23,11 @@
 #include "objslam/sim/llm.hpp"
 #include "test_support.hpp"
 
+using objslam::test::read_all;
+using objslam::test::slurp;
+using objslam::test::tmp_path;
+using objslam::test::write_file;
+
 namespace {
 
 struct Canned {
@@ -147,36 +152,6 @@ nlohmann::json body_of(const std::string& req) {
   return nlohmann::json::parse(he == std::string::npos ? std::string() : req.substr(he + 4), nullptr, false);
 }
 
-std::string tmp_path(const std::string& name) {
-  static int n = 0;
-  return "/tmp/objslam_test_llm_" + std::to_string(::getpid()) + "_" + std::to_string(n++) + "_" + name;
-}
-
-void write(const std::string& p, const std::string& s) {
-  std::FILE* f = std::fopen(p.c_str(), "wb");
-  REQUIRE(f != nullptr);
-  std::fwrite(s.data(), 1, s.size(), f);
-  std::fclose(f);
-}
-std::string slurp(const std::string& p) {
-  std::string s;
-  if (std::FILE* f = std::fopen(p.c_str(), "rb")) {
-    char b[4096];
-    std::size_t n;
-    while ((n = std::fread(b, 1, sizeof b, f)) > 0) s.append(b, n);
-    std::fclose(f);
-  }
-  return s;
-}
-std::string read_all(std::FILE* f) {
-  std::fflush(f);
-  std::rewind(f);
-  std::string s;
-  char b[4096];
-  std::size_t n;
-  while ((n = std::fread(b, 1, sizeof b, f)) > 0) s.append(b, n);
-  return s;
-}
 
 struct Run {
   int code = -1;
@@ -237,7 +212,7 @@ TEST_CASE("extract_csv tolerates prose and code fences", "[llm]") {
 TEST_CASE("generate: correct answer; table written with provenance; key sent but never shown", "[llm]") {
   TestServer srv({{200, chat(kGoodCsv), false}});
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
-  write(vf, kVocab);
+  write_file(vf, kVocab);
   const Run r = run_generate(srv.url(), vf, of);
   INFO(r.err);
   REQUIRE(r.code == 0);
@@ -268,7 +243,7 @@ TEST_CASE("generate: renamed/missing objects, corrected on retry with the proble
   const std::string bad = "object,length,width,height,orientation\nChair,0.5,0.5,0.9,0\ncup,0.09,0.09,0.1,2\n";
   TestServer srv({{200, chat(bad), false}, {200, chat(kGoodCsv), false}});
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
-  write(vf, kVocab);
+  write_file(vf, kVocab);
   const Run r = run_generate(srv.url(), vf, of, {"--retries", "1"});
   INFO(r.err);
   REQUIRE(r.code == 0);
@@ -292,8 +267,8 @@ TEST_CASE("generate: retries exhausted -> exit 1, existing table untouched", "[l
   const std::string bad = "object,length,width,height,orientation\nchair,0.5,0.5,0.9,0\ncup,0.09,0.09,0.1,2\n";
   TestServer srv({{200, chat(bad), false}, {200, chat(bad), false}});
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
-  write(vf, kVocab);
-  write(of, kOldTable);
+  write_file(vf, kVocab);
+  write_file(of, kOldTable);
   const Run r = run_generate(srv.url(), vf, of, {"--retries", "1"});
   INFO(r.err);
   REQUIRE(r.code == 1);
@@ -311,7 +286,7 @@ TEST_CASE("generate: answer wrapped in prose and code fences is accepted", "[llm
   const std::string a = "Certainly! Here is the CSV:\n\n```csv\n" + kGoodCsv + "```\nThese are typical values.";
   TestServer srv({{200, chat(a), false}});
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
-  write(vf, kVocab);
+  write_file(vf, kVocab);
   const Run r = run_generate(srv.url(), vf, of);
   INFO(r.err);
   REQUIRE(r.code == 0);
@@ -327,7 +302,7 @@ TEST_CASE("generate: batches keep names exact and the vocabulary order", "[llm]"
   const std::string b2 = "object,length,width,height,orientation\ncup,0.09,0.09,0.1,2\n";
   TestServer srv({{200, chat(b1), false}, {200, chat(b2), false}});
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
-  write(vf, vocab);
+  write_file(vf, vocab);
   const Run r = run_generate(srv.url(), vf, of, {"--batch", "2"});
   INFO(r.err);
   REQUIRE(r.code == 0);
@@ -346,8 +321,8 @@ TEST_CASE("generate: batches keep names exact and the vocabulary order", "[llm]"
 TEST_CASE("generate: HTTP 500 -> clear message, exit 1, table untouched", "[llm]") {
   TestServer srv({{500, "{\"error\":{\"message\":\"internal failure\",\"type\":\"server_error\"}}", false}});
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
-  write(vf, kVocab);
-  write(of, kOldTable);
+  write_file(vf, kVocab);
+  write_file(of, kOldTable);
   const Run r = run_generate(srv.url(), vf, of);
   INFO(r.err);
   REQUIRE(r.code == 1);
@@ -361,8 +336,8 @@ TEST_CASE("generate: HTTP 500 -> clear message, exit 1, table untouched", "[llm]
 TEST_CASE("generate: stalled connection -> timeout message, exit 1", "[llm]") {
   TestServer srv({{200, "", true}});
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
-  write(vf, kVocab);
-  write(of, kOldTable);
+  write_file(vf, kVocab);
+  write_file(of, kOldTable);
   const Run r = run_generate(srv.url(), vf, of, {"--timeout", "1"});
   INFO(r.err);
   REQUIRE(r.code == 1);
@@ -378,8 +353,8 @@ TEST_CASE("generate: malformed JSON and a refusal -> clear messages, exit 1", "[
       "with that.\"},\"finish_reason\":\"stop\"}]}";
   TestServer srv({{200, "{\"choices\": [ {\"message\": ", false}, {200, refusal, false}});
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
-  write(vf, kVocab);
-  write(of, kOldTable);
+  write_file(vf, kVocab);
+  write_file(of, kOldTable);
   Run r = run_generate(srv.url(), vf, of);
   INFO(r.err);
   REQUIRE(r.code == 1);
@@ -394,7 +369,7 @@ TEST_CASE("generate: malformed JSON and a refusal -> clear messages, exit 1", "[
 
 TEST_CASE("generate: missing API key variable and unreachable endpoint", "[llm]") {
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
-  write(vf, kVocab);
+  write_file(vf, kVocab);
   ::unsetenv("OBJSLAM_TEST_NO_SUCH_KEY");
   std::vector<std::string> args = {"priors", "generate", "--vocab", vf, "--endpoint", "http://127.0.0.1:9/x",
                                    "--api-key-env", "OBJSLAM_TEST_NO_SUCH_KEY", "--out", of};

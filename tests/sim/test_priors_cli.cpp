@@ -14,22 +14,17 @@
 #include "objslam/sim/llm_eval.hpp"
 #include "test_support.hpp"
 
+using objslam::test::read_all;
+using objslam::test::slurp;
+using objslam::test::tmp_path;
+using objslam::test::write_file;
+
 namespace {
 
 struct Run {
   int code = -1;
   std::string out, err;
 };
-
-std::string read_all(std::FILE* f) {
-  std::fflush(f);
-  std::rewind(f);
-  std::string s;
-  char b[4096];
-  std::size_t n;
-  while ((n = std::fread(b, 1, sizeof b, f)) > 0) s.append(b, n);
-  return s;
-}
 
 Run run(std::vector<std::string> args) {
   args.insert(args.begin(), "priors");
@@ -46,26 +41,6 @@ Run run(std::vector<std::string> args) {
   return r;
 }
 
-std::string tmp_path(const std::string& name) {
-  static int n = 0;
-  return "/tmp/objslam_test_priors_cli_" + std::to_string(::getpid()) + "_" + std::to_string(n++) + "_" + name;
-}
-void write(const std::string& p, const std::string& s) {
-  std::FILE* f = std::fopen(p.c_str(), "wb");
-  REQUIRE(f != nullptr);
-  std::fwrite(s.data(), 1, s.size(), f);
-  std::fclose(f);
-}
-std::string slurp(const std::string& p) {
-  std::string s;
-  if (std::FILE* f = std::fopen(p.c_str(), "rb")) {
-    char b[4096];
-    std::size_t n;
-    while ((n = std::fread(b, 1, sizeof b, f)) > 0) s.append(b, n);
-    std::fclose(f);
-  }
-  return s;
-}
 
 const std::string kTable =
     "# test table\nobject,length,width,height,orientation\nchair,0.5,0.5,0.9,0\ndining table,1.6,0.9,0.75,1\n"
@@ -84,11 +59,11 @@ objslam::sim::ObjectRow box(const std::string& label, double dx, double dy, doub
 
 TEST_CASE("priors prompt prints the paper's prompt and the names", "[priors_cli]") {
   const std::string vf = tmp_path("vocab.txt");
-  write(vf, "# classes of my detector\nchair\ndining table\n");
+  write_file(vf, "# classes of my detector\nchair\ndining table\n");
   const Run r = run({"prompt", "--vocab", vf});
   REQUIRE(r.code == 0);
   REQUIRE(r.out == std::string(objslam::kPriorsPrompt) + "\n\nchair\ndining table\n");
-  write(vf, "chair\nchair\n");
+  write_file(vf, "chair\nchair\n");
   const Run bad = run({"prompt", "--vocab", vf});
   REQUIRE(bad.code == 1);
   REQUIRE(bad.err == vf + ":2: error: duplicate name 'chair' (first on line 1)\n");
@@ -98,13 +73,13 @@ TEST_CASE("priors prompt prints the paper's prompt and the names", "[priors_cli]
 
 TEST_CASE("priors check: exit 0 on a valid table, 1 with file:line for every problem", "[priors_cli]") {
   const std::string vf = tmp_path("vocab.txt"), af = tmp_path("answer.csv");
-  write(vf, "chair\ndining table\ncup\n");
-  write(af, kTable);
+  write_file(vf, "chair\ndining table\ncup\n");
+  write_file(af, kTable);
   Run r = run({"check", "--vocab", vf, af});
   INFO(r.err);
   REQUIRE(r.code == 0);
   REQUIRE(r.out == af + ": ok (3 objects)\n");
-  write(af, "object,length,width,height,orientation\nchair,0.5,0.5,-1,0\ncup,0.09,0.09,0.1,7\n");
+  write_file(af, "object,length,width,height,orientation\nchair,0.5,0.5,-1,0\ncup,0.09,0.09,0.1,7\n");
   r = run({"check", "--vocab", vf, af});
   REQUIRE(r.code == 1);
   REQUIRE(r.err == af + ":2: error: height '-1' must be > 0 metres\n" + af +
@@ -141,8 +116,8 @@ TEST_CASE("ground-truth orientation class of labelled boxes", "[priors_cli]") {
 
 TEST_CASE("priors eval: MRE, volume share and orientation accuracies", "[priors_cli]") {
   const std::string pf = tmp_path("priors.csv"), gf = tmp_path("objects.csv"), jf = tmp_path("eval.json");
-  write(pf, kTable);
-  write(gf,
+  write_file(pf, kTable);
+  write_file(gf,
         "instance,label,cx,cy,cz,dx,dy,dz,qw,qx,qy,qz\n"
         "1,chair,0,0,0.5,0.5,0.5,1.0,1,0,0,0\n"
         "2,dining table,1,0,0.35,2.0,1.0,0.7,0.70710678,0,0,0.70710678\n"
@@ -182,7 +157,7 @@ TEST_CASE("priors eval: MRE, volume share and orientation accuracies", "[priors_
   REQUIRE(j["orientation_accuracy_weighted"].get<double>() == Approx(3.5 / 5.0).epsilon(1e-12));
   REQUIRE(r.out.find("MRE of dimensions") != std::string::npos);
   // Nothing to evaluate -> exit 1.
-  write(gf, "instance,label,cx,cy,cz,dx,dy,dz,qw,qx,qy,qz\n1,sofa,0,0,0,1,1,1,1,0,0,0\n");
+  write_file(gf, "instance,label,cx,cy,cz,dx,dy,dz,qw,qx,qy,qz\n1,sofa,0,0,0,1,1,1,1,0,0,0\n");
   const Run none = run({"eval", "--priors", pf, "--gt", gf});
   REQUIRE(none.code == 1);
   REQUIRE(none.err.find("no object has a prior") != std::string::npos);

@@ -22,6 +22,8 @@ using objslam::Pose;
 using objslam::Vec3;
 using objslam::Vec4;
 
+using objslam::test::slurp;
+
 namespace {
 
 std::string tmp_dir(const std::string& name) {
@@ -30,12 +32,6 @@ std::string tmp_dir(const std::string& name) {
   return d;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 std::vector<std::vector<std::string>> rows(const std::string& path, char sep, bool header) {
   std::vector<std::vector<std::string>> out;

@@ -25,6 +25,8 @@ using objslam::sim::Diagnostics;
 using objslam::sim::TimedPose;
 using objslam::sim::TrajectoryRow;
 
+using objslam::test::slurp;
+
 namespace {
 
 std::string tmp_dir(const std::string& name) {
@@ -34,12 +36,6 @@ std::string tmp_dir(const std::string& name) {
   return d;
 }
 
-std::string slurp(const std::string& path) {
-  std::ifstream f(path, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 void spit(const std::string& path, const std::string& text) {
   std::ofstream f(path, std::ios::binary);

@@ -1,7 +1,17 @@
 #pragma once
-// Helpers shared by the suites.
-#include <string>
+// Helpers shared by the suites (tests/core keeps its own for now): where the
+// sources and ../shared are, and small file helpers - whole-file read and
+// write, temporary paths and folders, the text of a tmpfile() stream.
+#include <stdlib.h>
 #include <sys/stat.h>
+#include <unistd.h>
+
+#include <catch2/catch.hpp>
+#include <cstdio>
+#include <filesystem>
+#include <string>
+#include <system_error>
+#include <vector>
 
 namespace objslam::test {
 
@@ -17,6 +27,61 @@ inline bool path_exists(const std::string& p) {
 // that use it call this and skip cleanly (Catch2 v2 has no SKIP, so the test
 // case passes with a warning naming the missing folder).
 inline bool have_shared() { return path_exists(shared_dir() + "/data"); }
+
+/// The whole file (binary); empty when it cannot be read.
+inline std::string slurp(const std::string& path) {
+  std::string s;
+  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+    char b[4096];
+    std::size_t n;
+    while ((n = std::fread(b, 1, sizeof b, f)) > 0) s.append(b, n);
+    std::fclose(f);
+  }
+  return s;
+}
+
+/// Writes `text` to `path` (binary, replacing it); the test fails when the
+/// file cannot be created.
+inline void write_file(const std::string& path, const std::string& text) {
+  std::FILE* f = std::fopen(path.c_str(), "wb");
+  REQUIRE(f != nullptr);
+  std::fwrite(text.data(), 1, text.size(), f);
+  std::fclose(f);
+}
+
+/// Everything written so far to a stream (a std::tmpfile() given to code
+/// that prints), read from its start.
+inline std::string read_all(std::FILE* f) {
+  std::fflush(f);
+  std::rewind(f);
+  std::string s;
+  char b[4096];
+  std::size_t n;
+  while ((n = std::fread(b, 1, sizeof b, f)) > 0) s.append(b, n);
+  return s;
+}
+
+/// A path under /tmp unique within this run: /tmp/objslam_test_<pid>_<n>_<name>.
+inline std::string tmp_path(const std::string& name) {
+  static int n = 0;
+  return "/tmp/objslam_test_" + std::to_string(::getpid()) + "_" + std::to_string(n++) + "_" + name;
+}
+
+/// A fresh folder /tmp/<prefix>_XXXXXX, removed when the test binary exits.
+inline std::string make_temp_dir(const std::string& prefix) {
+  struct Dirs {
+    std::vector<std::string> dirs;
+    ~Dirs() {
+      std::error_code ec;
+      for (const auto& d : dirs) std::filesystem::remove_all(d, ec);
+    }
+  };
+  static Dirs made;
+  std::string tmpl = "/tmp/" + prefix + "_XXXXXX";
+  REQUIRE(::mkdtemp(&tmpl[0]) != nullptr);
+  made.dirs.push_back(tmpl);
+  return tmpl;
+}
 
 }  // namespace objslam::test
 
