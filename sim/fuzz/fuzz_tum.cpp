@@ -1,4 +1,4 @@
-// libFuzzer target: TUM lists/trajectories/accelerometer, 3RScan _info.txt
+// libFuzzer target: TUM lists/trajectories/associate.txt/accelerometer, 3RScan _info.txt
 // and pose files. Accepted timestamps must be strictly increasing and poses
 // finite with orthonormal rotations.
 #include <cstdint>
@@ -31,6 +31,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   for (const auto& p : traj) {
     if (!p.pose.allFinite() || (p.pose.R.transpose() * p.pose.R - Mat3::Identity()).norm() > 1e-9) std::abort();
   }
+  std::vector<TimedAssociation> assoc;
+  parse_tum_associations(text, "associate.txt", assoc, d);
+  for (std::size_t i = 1; i < assoc.size(); ++i)
+    if (!(assoc[i].t_rgb_ns > assoc[i - 1].t_rgb_ns)) std::abort();
   std::vector<TimedVec3> acc;
   parse_tum_vec3(text, "acc.txt", acc, d);
   check_increasing(acc);
