@@ -2,13 +2,17 @@
 // fixture ONNX model and classes) writes map.csv and trajectory.txt in the
 // format of `objslam run` (the same io/ writers), and `objslam eval` reads
 // that run with no error. The binaries' paths come from CMake
-// (OBJSLAM_LIVE_EXE, OBJSLAM_EXE).
+// (OBJSLAM_LIVE_EXE, OBJSLAM_EXE). The fixture model's boxes do not make a
+// confirmed landmark from this static monocular video, so map.csv is the
+// header alone: what is checked is that eval accepts the live run's files.
+#include <sys/wait.h>
+
 #include <catch2/catch.hpp>
+#include <cstdlib>
+#include <string>
 
 #include <opencv2/core.hpp>
 #include <opencv2/videoio.hpp>
-
-#include <string>
 
 #include "io_test_util.hpp"
 #include "test_support.hpp"
