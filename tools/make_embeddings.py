@@ -1,13 +1,13 @@
 #!/usr/bin/env python3
 """Generate the compiled-in data of objslam's priors and label embeddings.
 
-    python3 tools/make_embeddings.py [--glove ../shared/data/semantic/coco80_glove300.csv]
+    python3 tools/make_embeddings.py [--glove core/data/coco80_glove300.csv]
 
 writes (both are committed; re-run after editing core/data/ or the vectors):
-  core/src/frontend/embeddings_data.cpp  GloVe vectors of the 80 COCO classes
+  core/generated/embeddings_data.cpp  GloVe vectors of the 80 COCO classes
       (label,v0..v299 rows in COCO class-id order) as int32 in units of 1e-5:
       the source has exactly 5 decimals, so the stored values are exact.
-  core/src/frontend/priors_data.cpp      core/data/{priors,vocab}_{coco80,indoor}
+  core/generated/priors_data.cpp      core/data/{priors,vocab}_{coco80,indoor}
       as raw string literals (byte-identical to the files; a test checks).
 The firmware needs no file system: these are parsed at init by the core.
 Standard library only.
@@ -90,9 +90,9 @@ def priors(out):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--glove", default=os.path.join(ROOT, "..", "shared", "data", "semantic", "coco80_glove300.csv"))
+    ap.add_argument("--glove", default=os.path.join(ROOT, "core", "data", "coco80_glove300.csv"))
     a = ap.parse_args()
-    src = os.path.join(ROOT, "core", "src", "frontend")
+    src = os.path.join(ROOT, "core", "generated")
     embeddings(a.glove, os.path.join(src, "embeddings_data.cpp"))
     priors(os.path.join(src, "priors_data.cpp"))
 

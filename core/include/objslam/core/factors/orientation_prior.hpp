@@ -30,6 +30,10 @@ struct OrientationTarget {
   Vec3 sigma = Vec3::Ones();        ///< (k_x, k_y, k_z)
 };
 
+/// Orientation codes of the priors table (the paper's LLM answer: 0 vertical,
+/// 1 horizontal, 2 uncertain), as stored in ClassPrior::orientation.
+enum class PriorOrientation : std::uint8_t { kVertical = 0, kHorizontal = 1, kUncertain = 2 };
+
 /// Builds the gravity-aligned target. Code 0: z = up carries the longest
 /// semi-axis, x = the remaining axis with the larger horizontal component,
 /// projected. Code 1: x = the longest axis projected on the x-y plane, z = up

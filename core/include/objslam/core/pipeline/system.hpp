@@ -1,6 +1,6 @@
 #pragma once
 // objslam::System: the per-frame entry point of the core. One frame goes
-// left to right once (ARCHITECTURE.md): detections + depth + odometry ->
+// left to right once (docs/ARCHITECTURE.md): detections + depth + odometry ->
 // front end (SORT tracking, LSAP association, initialisation, priors) ->
 // solver (online window or batch) -> map.
 //
@@ -120,7 +120,9 @@ class System {
   /// priors, keyframe decision and the factors of a keyframe.
   Status track_and_associate(const SystemInput& in);
   /// Stage 2: the online solve over the window (no-op in batch mode and for
-  /// non-keyframes), then landmark life-cycle bookkeeping.
+  /// non-keyframes); the current pose then follows the solved keyframe.
+  /// Landmark life cycle (confirmation, merging, pruning) is the front end's,
+  /// in track_and_associate().
   SolveReport optimise();
   /// End of the sequence: batch mode runs its one solve over all keyframes;
   /// online mode runs a final window solve.

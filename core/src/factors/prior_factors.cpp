@@ -134,7 +134,9 @@ Status eval_orientation_prior(const Quadric& q, const Mat3& R_alpha, const Vec3&
 
 Status orientation_prior_target(std::uint8_t code, const Quadric& q0, const Vec3& up_world, const FactorParams& p,
                                 OrientationTarget* out) {
-  if (!q0.valid() || !up_world.allFinite() || !(up_world.norm() > 0.0) || code > 2) return Status::kInvalidInput;
+  if (!q0.valid() || !up_world.allFinite() || !(up_world.norm() > 0.0) ||
+      code > static_cast<std::uint8_t>(PriorOrientation::kUncertain))
+    return Status::kInvalidInput;
   const Vec3 wz = up_world.normalized();
   const Vec3 s0 = q0.s;
   // |cos| of each initial axis with up.
@@ -153,13 +155,13 @@ Status orientation_prior_target(std::uint8_t code, const Quadric& q0, const Vec3
   };
   Vec3 x_dir = Vec3::Zero(), y_dir = Vec3::Zero();
   bool from_y = false;  // code 2 builds y first
-  if (code == 0) {  // vertical: longest along up; x = remaining axis with the larger horizontal part
+  if (code == static_cast<std::uint8_t>(PriorOrientation::kVertical)) {  // vertical: longest along up; x = remaining axis with the larger horizontal part
     iz = by_size[2];
     int b = 0, c = 0;
     others(iz, &b, &c);
     ix = vert(b) <= vert(c) ? b : c;
     iy = ix == b ? c : b;
-  } else if (code == 1) {  // horizontal: x = longest projected; z = remaining axis closest to vertical
+  } else if (code == static_cast<std::uint8_t>(PriorOrientation::kHorizontal)) {  // horizontal: x = longest projected; z = remaining axis closest to vertical
     ix = by_size[2];
     int b = 0, c = 0;
     others(ix, &b, &c);
