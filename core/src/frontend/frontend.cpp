@@ -51,7 +51,6 @@ const char* to_string(IgnoreReason r) {
     case IgnoreReason::kNone: return "none";
     case IgnoreReason::kInvalidBox: return "invalid box";
     case IgnoreReason::kLowScore: return "low score";
-    case IgnoreReason::kOverCapacity: return "over capacity";
     case IgnoreReason::kNoTrack: return "no track slot";
     case IgnoreReason::kTentativeTrack: return "tentative track";
     case IgnoreReason::kBorder: return "touches border";
@@ -166,8 +165,25 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
   if (!in.T_w_c.allFinite()) return Status::kInvalidInput;
   ++frame_;
   ++counters_.frames;
+  const Vec3 up = update_gravity(in, out);
+  check_detections(in, out);
+  track_and_measure(in, out);
+  // The first frame counts as sparse: no earlier frame could have given its tracks a hit.
+  const bool sparse_gap = has_prev_t_ && static_cast<double>(in.t_ns - prev_t_ns_) * 1e-9 >= p_.depth_init_sparse_gap_s;
+  const bool sparse_frame = !has_prev_t_ || sparse_gap;
+  prev_t_ns_ = in.t_ns;
+  has_prev_t_ = true;
+  if (p_.oracle_association) associate_oracle(in, up, sparse_gap, out);
+  else associate_map(in, map, up, sparse_frame, sparse_gap, out);
+  update_life_cycle(map, out);
+  counters_.landmarks = table_.events();
+  counters_.sort = sort_.counters();
+  out->counters = counters_;
+  return Status::kOk;
+}
 
-  // 1. Gravity.
+// 1. Gravity: given, else accelerometer / floor plane (GravityEstimator).
+Vec3 Frontend::update_gravity(const FrameInput& in, FrontendOutput* out) {
   Vec3 up(0, 0, 1);
   GravitySource src = GravitySource::kNone;
   if (in.up_valid && in.up_w.allFinite() && in.up_w.norm() > 1e-9) {
@@ -182,8 +198,11 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
   }
   out->up_w = up;
   out->gravity_source = src;
+  return up;
+}
 
-  // 2. Detection checks.
+// 2. Detection checks: finite, large enough, above the class's score threshold.
+void Frontend::check_detections(const FrameInput& in, FrontendOutput* out) {
   const std::size_t n = in.detections.size();
   counters_.detections += n;
   for (std::size_t i = 0; i < n; ++i) {
@@ -208,8 +227,12 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
     // landmark all use it.
     o->prior = priors_ ? priors_->find(d.label.c_str()) : nullptr;
   }
+}
 
-  // 3. SORT.
+// 3. SORT, then each tracked detection's centroid measurement (depth, else
+// triangulation of the track's first ray and this one) and its view ray.
+void Frontend::track_and_measure(const FrameInput& in, FrontendOutput* out) {
+  const std::size_t n = in.detections.size();
   sort_.step(boxes_.data(), labels_.data(), valid_.data(), n, p_, det_track_.data(), &died_);
   for (std::int32_t id : died_) table_.unlink_track(id);
   auto& tracks = sort_.tracks();
@@ -248,113 +271,125 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
       }
     }
   }
+}
 
-  // 4./5. Association and new landmarks.
-  // The first frame counts as sparse: no earlier frame could have given its tracks a hit.
-  const bool sparse_gap = has_prev_t_ && static_cast<double>(in.t_ns - prev_t_ns_) * 1e-9 >= p_.depth_init_sparse_gap_s;
-  const bool sparse_frame = !has_prev_t_ || sparse_gap;
-  prev_t_ns_ = in.t_ns;
-  has_prev_t_ = true;
-  auto match = [&](std::size_t i, std::int32_t lm_id, double w) {
+// Detection i joins landmark lm_id with association weight w.
+void Frontend::match(const FrameInput& in, std::size_t i, std::int32_t lm_id, double w, FrontendOutput* out) {
+  DetectionOutcome& o = out->detections[i];
+  Track& t = sort_.tracks()[static_cast<std::size_t>(det_track_[i])];
+  o.action = DetectionAction::kMatched;
+  o.landmark_id = lm_id;
+  o.weight = w;
+  table_.observe(lm_id, frame_, in.t_ns, &in.detections[i].label);
+  if (t.landmark_id >= 0 && t.landmark_id != lm_id) ++counters_.track_switches;
+  if (t.landmark_id == lm_id) ++counters_.track_kept;
+  t.landmark_id = lm_id;
+  table_.link_track(lm_id, t.id);
+  ++counters_.matched;
+}
+
+// An unmatched detection starts a landmark once its track has enough hits.
+void Frontend::try_new(const FrameInput& in, std::size_t i, const Vec3& up, bool sparse_frame, bool sparse_gap,
+                       FrontendOutput* out) {
+  DetectionOutcome& o = out->detections[i];
+  Track& t = sort_.tracks()[static_cast<std::size_t>(det_track_[i])];
+  // Sparse frames with depth: SORT cannot link boxes a long time apart, and depth measures the
+  // centroid in this one view; the evidence rule (confirm_min_obs_depth) still needs a second
+  // observation, so one-frame false positives never reach the map.
+  const bool sparse_depth = o.centroid_source == CentroidSource::kDepth && sparse_frame;
+  const int min_hits = sparse_depth ? p_.depth_init_min_hits : p_.sort_min_hits;
+  if (t.hits < min_hits) {
+    ignore(&o, IgnoreReason::kTentativeTrack);
+    return;
+  }
+  make_landmark(in, i, up, &t, &o, sparse_gap);
+}
+
+// 4./5. Oracle association: the detection's instance id names its landmark.
+void Frontend::associate_oracle(const FrameInput& in, const Vec3& up, bool sparse_gap, FrontendOutput* out) {
+  const std::size_t n = in.detections.size();
+  auto& tracks = sort_.tracks();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!valid_[i]) continue;
+    const std::int32_t inst = in.detections[i].instance;
+    if (inst < 0) {
+      ignore(&out->detections[i], IgnoreReason::kNoInstance);
+      continue;
+    }
+    std::int32_t lm = -1;
+    for (const InstanceLink& l : instances_)
+      if (l.instance == inst) lm = l.landmark;
+    if (lm >= 0 && table_.find(lm)) {
+      match(in, i, lm, 1.0, out);
+      continue;
+    }
+    // New landmark for this instance (the tentative-track rule does not apply: identity is known).
     DetectionOutcome& o = out->detections[i];
     Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
-    o.action = DetectionAction::kMatched;
-    o.landmark_id = lm_id;
-    o.weight = w;
-    table_.observe(lm_id, frame_, in.t_ns, &in.detections[i].label);
-    if (t.landmark_id >= 0 && t.landmark_id != lm_id) ++counters_.track_switches;
-    if (t.landmark_id == lm_id) ++counters_.track_kept;
-    t.landmark_id = lm_id;
-    table_.link_track(lm_id, t.id);
-    ++counters_.matched;
-  };
-  auto try_new = [&](std::size_t i) {
-    DetectionOutcome& o = out->detections[i];
-    Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
-    // Sparse frames with depth: SORT cannot link boxes a long time apart, and depth measures the
-    // centroid in this one view; the evidence rule (confirm_min_obs_depth) still needs a second
-    // observation, so one-frame false positives never reach the map.
-    const bool sparse_depth = o.centroid_source == CentroidSource::kDepth && sparse_frame;
-    const int min_hits = sparse_depth ? p_.depth_init_min_hits : p_.sort_min_hits;
-    if (t.hits < min_hits) {
-      ignore(&o, IgnoreReason::kTentativeTrack);
-      return;
-    }
-    make_landmark(in, i, up, &t, &o, sparse_gap);
-  };
-
-  if (p_.oracle_association) {
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!valid_[i]) continue;
-      const std::int32_t inst = in.detections[i].instance;
-      if (inst < 0) {
-        ignore(&out->detections[i], IgnoreReason::kNoInstance);
-        continue;
-      }
-      std::int32_t lm = -1;
-      for (const InstanceLink& l : instances_)
-        if (l.instance == inst) lm = l.landmark;
-      if (lm >= 0 && table_.find(lm)) {
-        match(i, lm, 1.0);
-        continue;
-      }
-      // New landmark for this instance (the tentative-track rule does not apply: identity is known).
-      DetectionOutcome& o = out->detections[i];
-      Track& t = tracks[static_cast<std::size_t>(det_track_[i])];
-      if (make_landmark(in, i, up, &t, &o, sparse_gap)) {
-        LandmarkMeta* m = table_.find(o.landmark_id);
-        if (m) m->instance = inst;
-        bool replaced = false;
-        for (InstanceLink& l : instances_)
-          if (l.instance == inst) {
-            l.landmark = o.landmark_id;
-            replaced = true;
-          }
-        if (!replaced) instances_.push_back(InstanceLink{inst, o.landmark_id});
-      }
-    }
-  } else {
-    for (std::size_t i = 0; i < n; ++i) {
-      AssocDetection& a = adets_[i];
-      a.valid = valid_[i];
-      a.box = boxes_[i];
-      a.label = labels_[i];
-      a.has_centroid = valid_[i] && out->detections[i].centroid_source == CentroidSource::kDepth;
-      a.centroid_w = out->detections[i].centroid_w;
-      a.track_landmark = valid_[i] ? tracks[static_cast<std::size_t>(det_track_[i])].landmark_id : -1;
-    }
-    const Status s = assoc_.associate(adets_.data(), n, map, in.T_w_c, K_, p_, ares_.data());
-    if (s != Status::kOk)
-      for (std::size_t i = 0; i < n; ++i) ares_[i] = AssocResult{};
-    // Landmarks taken this frame (by id) to keep track fall-backs unique.
-    const std::size_t mcount = map.landmarks ? (map.count < cap::kMaxLandmarks ? map.count : cap::kMaxLandmarks) : 0;
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!valid_[i] || ares_[i].map_index < 0) continue;
-      match(i, map.landmarks[static_cast<std::size_t>(ares_[i].map_index)].id, ares_[i].weight);
-    }
-    for (std::size_t i = 0; i < n; ++i) {
-      if (!valid_[i] || ares_[i].map_index >= 0) continue;
-      // The track's landmark is not in the map yet (created, not yet in the
-      // solver): keep it unless another detection took it this frame.
-      const std::int32_t L = tracks[static_cast<std::size_t>(det_track_[i])].landmark_id;
-      if (L >= 0 && table_.find(L)) {
-        bool in_map = false;
-        for (std::size_t j = 0; j < mcount; ++j) in_map = in_map || map.landmarks[j].id == L;
-        bool taken = false;
-        for (std::size_t k = 0; k < n; ++k)
-          taken = taken || (k != i && out->detections[k].action != DetectionAction::kIgnored &&
-                            out->detections[k].landmark_id == L);
-        if (!in_map && !taken) {
-          match(i, L, 0.0);
-          continue;
+    if (make_landmark(in, i, up, &t, &o, sparse_gap)) {
+      LandmarkMeta* m = table_.find(o.landmark_id);
+      if (m) m->instance = inst;
+      bool replaced = false;
+      for (InstanceLink& l : instances_)
+        if (l.instance == inst) {
+          l.landmark = o.landmark_id;
+          replaced = true;
         }
-      }
-      try_new(i);
+      if (!replaced) instances_.push_back(InstanceLink{inst, o.landmark_id});
     }
   }
+}
 
-  // 6. Life cycle: views and co-visibility of this frame's landmarks, the
-  // evidence rule (confirm or prune on geometry), stale pruning, merging.
+// 4./5. Map association (LSAP on IoU, label similarity and centroid distance),
+// the track's own landmark as fall-back, else a new landmark.
+void Frontend::associate_map(const FrameInput& in, const MapView& map, const Vec3& up, bool sparse_frame,
+                             bool sparse_gap, FrontendOutput* out) {
+  const std::size_t n = in.detections.size();
+  auto& tracks = sort_.tracks();
+  for (std::size_t i = 0; i < n; ++i) {
+    AssocDetection& a = adets_[i];
+    a.valid = valid_[i];
+    a.box = boxes_[i];
+    a.label = labels_[i];
+    a.has_centroid = valid_[i] && out->detections[i].centroid_source == CentroidSource::kDepth;
+    a.centroid_w = out->detections[i].centroid_w;
+    a.track_landmark = valid_[i] ? tracks[static_cast<std::size_t>(det_track_[i])].landmark_id : -1;
+  }
+  const Status s = assoc_.associate(adets_.data(), n, map, in.T_w_c, K_, p_, ares_.data());
+  if (s != Status::kOk)
+    for (std::size_t i = 0; i < n; ++i) ares_[i] = AssocResult{};
+  // Landmarks taken this frame (by id) to keep track fall-backs unique.
+  const std::size_t mcount = map.landmarks ? (map.count < cap::kMaxLandmarks ? map.count : cap::kMaxLandmarks) : 0;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!valid_[i] || ares_[i].map_index < 0) continue;
+    match(in, i, map.landmarks[static_cast<std::size_t>(ares_[i].map_index)].id, ares_[i].weight, out);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    if (!valid_[i] || ares_[i].map_index >= 0) continue;
+    // The track's landmark is not in the map yet (created, not yet in the
+    // solver): keep it unless another detection took it this frame.
+    const std::int32_t L = tracks[static_cast<std::size_t>(det_track_[i])].landmark_id;
+    if (L >= 0 && table_.find(L)) {
+      bool in_map = false;
+      for (std::size_t j = 0; j < mcount; ++j) in_map = in_map || map.landmarks[j].id == L;
+      bool taken = false;
+      for (std::size_t k = 0; k < n; ++k)
+        taken = taken || (k != i && out->detections[k].action != DetectionAction::kIgnored &&
+                          out->detections[k].landmark_id == L);
+      if (!in_map && !taken) {
+        match(in, i, L, 0.0, out);
+        continue;
+      }
+    }
+    try_new(in, i, up, sparse_frame, sparse_gap, out);
+  }
+}
+
+// 6. Life cycle: views and co-visibility of this frame's landmarks, the
+// evidence rule (confirm or prune on geometry), stale pruning, merging.
+void Frontend::update_life_cycle(const MapView& map, FrontendOutput* out) {
+  const std::size_t n = out->detections.size();
+  auto& tracks = sort_.tracks();
   for (std::size_t i = 0; i < n; ++i) {
     const DetectionOutcome& o = out->detections[i];
     if (o.action == DetectionAction::kIgnored || o.landmark_id < 0) continue;
@@ -391,10 +426,6 @@ Status Frontend::process(const FrameInput& in, const MapView& map, FrontendOutpu
     for (InstanceLink& l : instances_)
       if (l.landmark == mg.removed) l.landmark = mg.kept;
   }
-  counters_.landmarks = table_.events();
-  counters_.sort = sort_.counters();
-  out->counters = counters_;
-  return Status::kOk;
 }
 
 }  // namespace objslam

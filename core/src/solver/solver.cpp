@@ -1181,29 +1181,23 @@ double Solver::stale_decrement() const {
 // LM loop
 // ----------------------------------------------------------------------------
 
-SolveReport Solver::optimize() {
-  SolveReport rep;
-  if (!initialized_ || n_kf_ == 0) {
-    rep.status = Status::kNotFound;
-    return rep;
-  }
+// The window's active set, trial state = state, and the problem's size in rep.
+void Solver::begin_solve(SolveReport* rep) {
   Impl& im = *impl_;
-  ++counters_.solves;
   build_active();
   for (int k = 0; k < n_kf_; ++k) {
     KfSlot& s = im.kf[kf_slot(k)];
     s.T_trial = s.T;
   }
   for (int a : im.active) im.lm[a].q_trial = im.lm[a].q;
-  rep.poses = n_kf_;
-  rep.landmarks = static_cast<int>(im.active.size());
-  for (int a : im.active) rep.observations += im.lm_obs_n[a];
+  rep->poses = n_kf_;
+  rep->landmarks = static_cast<int>(im.active.size());
+  for (int a : im.active) rep->observations += im.lm_obs_n[a];
+}
 
-  double cost = linearize(im.lin_cur, false);
-  rep.initial_cost = cost;
-  rep.cost_history.push_back(cost);
-
-  // Ill-conditioned landmarks (undamped information, Cholesky pivot ratio).
+// Ill-conditioned landmarks (undamped information, Cholesky pivot ratio).
+void Solver::report_ill_conditioned(SolveReport* rep) const {
+  const Impl& im = *impl_;
   for (int a : im.active) {
     const Eigen::LLT<Mat9> llt(im.lm_lin[im.lin_cur][a].H);
     bool bad = llt.info() != Eigen::Success;
@@ -1212,10 +1206,102 @@ SolveReport Solver::optimize() {
       bad = !(d.minCoeff() * sp_.ill_conditioned_ratio > d.maxCoeff());
     }
     if (bad) {
-      ++rep.ill_conditioned_total;
-      rep.ill_conditioned.push_back(im.lm[a].id);
+      ++rep->ill_conditioned_total;
+      rep->ill_conditioned.push_back(im.lm[a].id);
     }
   }
+}
+
+// The trial state x (+) dx of the last solve_step. False if a pose is not
+// finite or a quadric not valid; *max_step: largest tangent component.
+bool Solver::form_trial(double* max_step) {
+  Impl& im = *impl_;
+  bool finite = true;
+  for (int k = 0; k < n_kf_ && finite; ++k) {
+    KfSlot& s = im.kf[kf_slot(k)];
+    const Vec6& dp = im.dx_pose[k];
+    *max_step = std::fmax(*max_step, dp.cwiseAbs().maxCoeff());
+    s.T_trial = se3::retract(s.T, dp);
+    finite = s.T_trial.allFinite();
+  }
+  for (int a : im.active) {
+    if (!finite) break;
+    LmSlot& l = im.lm[a];
+    *max_step = std::fmax(*max_step, im.lm_dx[a].cwiseAbs().maxCoeff());
+    l.q_trial = retract(l.q, im.lm_dx[a]);
+    apply_size_floor(l, l.q, &l.q_trial, sp_);
+    finite = l.q_trial.allFinite() && l.q_trial.valid();
+  }
+  return finite;
+}
+
+// The trial state becomes the state; its linearisation (buffer bt) the current one.
+void Solver::accept_trial(int bt) {
+  Impl& im = *impl_;
+  for (int k = 0; k < n_kf_; ++k) {
+    KfSlot& s = im.kf[kf_slot(k)];
+    s.T = s.T_trial;
+  }
+  for (int a : im.active) im.lm[a].q = im.lm[a].q_trial;
+  im.lin_cur = bt;
+}
+
+// Gated boxes, immature landmarks and the terms dropped at the final state.
+void Solver::report_final_state(SolveReport* rep) const {
+  const Impl& im = *impl_;
+  rep->pose_gated_observations = im.gated;
+  for (int a : im.active) rep->immature_landmarks += im.lm[a].mature ? 0 : 1;
+  for (int k = 0; k < n_kf_; ++k) {
+    const int slot = kf_slot(k);
+    const KfSlot& s = im.kf[slot];
+    const PoseLin& P = im.pose_lin[im.lin_cur][k];
+    if (s.has_odom && !P.odom_valid) ++rep->dropped_terms;
+    for (int j = 0; j < s.n_obs; ++j)
+      if (!im.obs_lin[im.lin_cur][static_cast<std::size_t>(slot) * kObsPerKf + j].valid) ++rep->dropped_terms;
+  }
+  for (int a : im.active) {
+    const LmSlot& l = im.lm[a];
+    const LmLin& L = im.lm_lin[im.lin_cur][a];
+    if (l.pr.use_size && !L.valid[kTermSize]) ++rep->dropped_terms;
+    if (l.pr.use_orientation && !L.valid[kTermOrient]) ++rep->dropped_terms;
+    if (l.pr.use_centroid && !L.valid[kTermCentroid]) ++rep->dropped_terms;
+  }
+}
+
+// Levenberg-Marquardt (Nielsen's damping update). Besides relative_cost_tol
+// on an accepted step, step_tol, the iteration cap, lambda_max and the
+// optional time budget, three rules stop a call (SolveReport says which):
+// (a) a step the model predicts to lower the cost by less than the relative
+//     tolerance is not evaluated: had it been taken, the loop would stop on
+//     relative_cost_tol right after it. Only while no rejection is pending,
+//     where the prediction is the Gauss-Newton one, not shortened by raised
+//     damping. Measured (objslam-bench-solver, 2000 frames): the typical
+//     frame took two accepted steps, the second lowering the cost by 4e-7
+//     relative (median; tolerance 1e-6), its trial linearisation a third of
+//     the frame's box evaluations.
+// (b) the same test after an accepted step without the next solve: the new
+//     gradient under the matrix just factorised (stale_decrement). On 4352
+//     such points its ratio to the next solve's own prediction had median
+//     0.994 (p5 0.96) and gave the same decision at 4345, the 7 others
+//     within a factor 1.8 of the tolerance. It skips the typical frame's
+//     second Schur reduction and Cholesky.
+// (c) a rejected step whose model promised less than stall_factor times the
+//     tolerance (SolverParams::stall_factor): 1.3 % of frames had spent four
+//     more rejected steps there, the p99 frames.
+SolveReport Solver::optimize() {
+  SolveReport rep;
+  if (!initialized_ || n_kf_ == 0) {
+    rep.status = Status::kNotFound;
+    return rep;
+  }
+  Impl& im = *impl_;
+  ++counters_.solves;
+  begin_solve(&rep);
+  double cost = linearize(im.lin_cur, false);
+  rep.initial_cost = cost;
+  rep.cost_history.push_back(cost);
+
+  report_ill_conditioned(&rep);
 
   const int max_it = mode_ == Mode::kOnline ? sp_.max_iterations_online : sp_.max_iterations_batch;
   const bool budget = sp_.time_budget_ns > 0 && sp_.clock_ns != nullptr;
@@ -1237,38 +1323,13 @@ SolveReport Solver::optimize() {
       continue;
     }
     any_solved = true;
-    // A step the model predicts to lower the cost by less than the relative
-    // tolerance is not evaluated: had it been taken, the loop would stop on
-    // relative_cost_tol right after it. Only on an undamped-so-far step (no
-    // rejection since the last acceptance), where the prediction is the
-    // Gauss-Newton one and not shortened by raised damping. Measured
-    // (objslam-bench-solver, 2000 frames): the typical frame took two
-    // accepted steps, the second lowering the cost by 4e-7 relative (median),
-    // below the 1e-6 tolerance; its trial linearisation was a third of the
-    // frame's box evaluations. 3 % of frames then spent four more rejected
-    // steps at rounding level.
-    if (nu == 2.0 && pred >= 0.0 && pred <= sp_.relative_cost_tol * std::fabs(cost)) {
+    if (nu == 2.0 && pred >= 0.0 && pred <= sp_.relative_cost_tol * std::fabs(cost)) {  // (a)
       rep.converged = true;
       rep.predicted_stop = true;
       break;
     }
     double max_step = 0;
-    bool finite = true;
-    for (int k = 0; k < n_kf_ && finite; ++k) {
-      KfSlot& s = im.kf[kf_slot(k)];
-      const Vec6& dp = im.dx_pose[k];
-      max_step = std::fmax(max_step, dp.cwiseAbs().maxCoeff());
-      s.T_trial = se3::retract(s.T, dp);
-      finite = s.T_trial.allFinite();
-    }
-    for (int a : im.active) {
-      if (!finite) break;
-      LmSlot& l = im.lm[a];
-      max_step = std::fmax(max_step, im.lm_dx[a].cwiseAbs().maxCoeff());
-      l.q_trial = retract(l.q, im.lm_dx[a]);
-      apply_size_floor(l, l.q, &l.q_trial, sp_);
-      finite = l.q_trial.allFinite() && l.q_trial.valid();
-    }
+    const bool finite = form_trial(&max_step);
     if (finite && max_step < sp_.step_tol) {
       rep.converged = true;
       break;
@@ -1280,12 +1341,7 @@ SolveReport Solver::optimize() {
       const double d = delta_cost(bt, im.lin_cur);
       if (std::isfinite(new_cost) && std::isfinite(d) && d < 0.0) {
         accepted = true;
-        for (int k = 0; k < n_kf_; ++k) {
-          KfSlot& s = im.kf[kf_slot(k)];
-          s.T = s.T_trial;
-        }
-        for (int a : im.active) im.lm[a].q = im.lm[a].q_trial;
-        im.lin_cur = bt;
+        accept_trial(bt);
         ++rep.accepted_steps;
         rep.cost_history.push_back(new_cost);
         const double rho = pred > 0.0 ? -d / pred : 0.0;
@@ -1298,23 +1354,16 @@ SolveReport Solver::optimize() {
           rep.converged = true;
           break;
         }
-        // The same test without the next solve: the new gradient under the
-        // matrix just factorised (stale_decrement). Measured on 4352 such
-        // points of objslam-bench-solver: median ratio to the next solve's
-        // own prediction 0.994 (p5 0.96), the same stop decision at 4345;
-        // the 7 others lay within a factor 1.8 of the tolerance. It skips
-        // the typical frame's second Schur reduction and Cholesky.
-        if (stale_decrement() <= sp_.relative_cost_tol * std::fabs(cost)) {
+        if (stale_decrement() <= sp_.relative_cost_tol * std::fabs(cost)) {  // (b)
           rep.converged = true;
           rep.predicted_stop = true;
           break;
         }
-
       }
     }
     if (!accepted) {
       ++rep.rejected_steps;
-      if (finite && pred >= 0.0 && pred <= sp_.stall_factor * sp_.relative_cost_tol * std::fabs(cost)) {
+      if (finite && pred >= 0.0 && pred <= sp_.stall_factor * sp_.relative_cost_tol * std::fabs(cost)) {  // (c)
         rep.stalled = true;
         break;
       }
@@ -1328,25 +1377,8 @@ SolveReport Solver::optimize() {
   }
   rep.final_cost = cost;
   rep.final_lambda = lambda;
-  rep.pose_gated_observations = im.gated;
-  for (int a : im.active) rep.immature_landmarks += im.lm[a].mature ? 0 : 1;
   if (!any_solved && rep.failed_factorizations > 0) rep.status = Status::kIllConditioned;
-  // Dropped terms at the final state.
-  for (int k = 0; k < n_kf_; ++k) {
-    const int slot = kf_slot(k);
-    const KfSlot& s = im.kf[slot];
-    const PoseLin& P = im.pose_lin[im.lin_cur][k];
-    if (s.has_odom && !P.odom_valid) ++rep.dropped_terms;
-    for (int j = 0; j < s.n_obs; ++j)
-      if (!im.obs_lin[im.lin_cur][static_cast<std::size_t>(slot) * kObsPerKf + j].valid) ++rep.dropped_terms;
-  }
-  for (int a : im.active) {
-    const LmSlot& l = im.lm[a];
-    const LmLin& L = im.lm_lin[im.lin_cur][a];
-    if (l.pr.use_size && !L.valid[kTermSize]) ++rep.dropped_terms;
-    if (l.pr.use_orientation && !L.valid[kTermOrient]) ++rep.dropped_terms;
-    if (l.pr.use_centroid && !L.valid[kTermCentroid]) ++rep.dropped_terms;
-  }
+  report_final_state(&rep);
   counters_.rejected_steps += static_cast<std::uint64_t>(rep.rejected_steps);
   counters_.failed_factorizations += static_cast<std::uint64_t>(rep.failed_factorizations);
   return rep;

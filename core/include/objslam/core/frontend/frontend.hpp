@@ -54,7 +54,6 @@ enum class IgnoreReason : std::uint8_t {
   kNone = 0,
   kInvalidBox,        ///< non-finite, empty or smaller than min_box_side_px
   kLowScore,          ///< score < min_score
-  kOverCapacity,      ///< beyond cap::kMaxDetections
   kNoTrack,           ///< no free SORT track slot
   kTentativeTrack,    ///< unmatched, track has fewer than sort_min_hits hits
   kBorder,            ///< unmatched, box touches the border margin: not used to initialise
@@ -132,6 +131,17 @@ class Frontend {
   void ignore(DetectionOutcome* o, IgnoreReason r);
   bool make_landmark(const FrameInput& in, std::size_t i, const Vec3& up, Track* trk, DetectionOutcome* o,
                      bool sparse_gap);
+  // The stages of process(), in order.
+  Vec3 update_gravity(const FrameInput& in, FrontendOutput* out);
+  void check_detections(const FrameInput& in, FrontendOutput* out);
+  void track_and_measure(const FrameInput& in, FrontendOutput* out);
+  void associate_oracle(const FrameInput& in, const Vec3& up, bool sparse_gap, FrontendOutput* out);
+  void associate_map(const FrameInput& in, const MapView& map, const Vec3& up, bool sparse_frame, bool sparse_gap,
+                     FrontendOutput* out);
+  void update_life_cycle(const MapView& map, FrontendOutput* out);
+  void match(const FrameInput& in, std::size_t i, std::int32_t lm_id, double w, FrontendOutput* out);
+  void try_new(const FrameInput& in, std::size_t i, const Vec3& up, bool sparse_frame, bool sparse_gap,
+               FrontendOutput* out);
 
   FrontendParams p_;
   const PriorsTable* priors_ = nullptr;
@@ -154,7 +164,6 @@ class Frontend {
   std::array<double, cap::kMaxDetections> half_angle_{};     ///< box angular radius, rad
   std::array<AssocDetection, cap::kMaxDetections> adets_{};
   std::array<AssocResult, cap::kMaxDetections> ares_{};
-  std::array<std::uint8_t, cap::kMaxLandmarks> lm_taken_{};
   StaticVector<std::int32_t, cap::kMaxTracks> died_;
   // Oracle mode: instance -> landmark id.
   struct InstanceLink {

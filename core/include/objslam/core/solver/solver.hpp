@@ -216,6 +216,11 @@ class Solver {
   double delta_cost(int buf_new, int buf_old) const;
   bool solve_step(double lambda, double* predicted_decrease);
   double stale_decrement() const;
+  void begin_solve(SolveReport* rep);
+  void report_ill_conditioned(SolveReport* rep) const;
+  bool form_trial(double* max_step);
+  void accept_trial(int bt);
+  void report_final_state(SolveReport* rep) const;
 
   Mode mode_ = Mode::kOnline;
   SolverParams sp_;
