@@ -10,6 +10,8 @@ cmake -S . -B "$BUILD/native" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$BUILD/native" -j "$(nproc)" --target objslam
 BIN="$BUILD/native/sim/objslam"
 gen() {  # case scene seed frames run-options...
+  # DROP_DEPTH=1: also drop depth/ and depth.txt (a monocular fixture with
+  # no images at all; run it with --depth off).
   local name=$1 scene=$2 seed=$3 frames=$4; shift 4
   local dir=fixtures/golden/$name
   rm -rf "$dir"
@@ -19,6 +21,7 @@ gen() {  # case scene seed frames run-options...
   # defines the frames) but not the PNGs, so the fixture stays small and
   # readable without OpenCV (depth is 16-bit PGM).
   rm -rf "$dir/dataset/rgb"
+  if [[ ${DROP_DEPTH:-0} == 1 ]]; then rm -rf "$dir/dataset/depth" "$dir/dataset/depth.txt"; fi
   printf '%s\n' "$@" > "$dir/options.txt"
   "$BIN" run --dataset "$dir/dataset" --out "$dir/expected.tmp" --quiet "$@"
   mkdir -p "$dir/expected"
@@ -27,4 +30,9 @@ gen() {  # case scene seed frames run-options...
 }
 gen tiny-rgbd tiny 7 30 --odometry file
 gen tiny-mono tiny 11 30 --odometry gt --depth off --gravity 0,0,1
+# One batch-mode run (all keyframes in one problem, no marginalisation).
+gen tiny-batch tiny 7 30 --odometry file --solver batch
+# A longer online run: 300 frames of the office scene (>= 10 landmarks),
+# noisy odometry, monocular; no images kept, so the fixture stays small.
+DROP_DEPTH=1 gen office-long office 3 300 --odometry file --depth off
 echo "golden fixtures regenerated: review with git diff --stat fixtures/golden"
