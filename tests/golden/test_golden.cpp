@@ -171,7 +171,9 @@ static constexpr double kTolShape = 1e-5;
 
 TEST_CASE("golden sequences reproduce the committed map and trajectory", "[golden]") {
   const auto cases = golden_cases();
-  REQUIRE(!cases.empty());
+  // tiny-rgbd, tiny-mono (online, 30 frames), tiny-batch (--solver batch),
+  // office-long (300 frames, >= 10 landmarks): a missing one is an error.
+  REQUIRE(cases.size() >= 4);
   for (const auto& dir : cases) {
     INFO("case " << dir);
     const auto opt = case_options(dir);
@@ -188,9 +190,10 @@ TEST_CASE("golden sequences reproduce the committed map and trajectory", "[golde
 }
 
 TEST_CASE("two runs produce byte-identical outputs", "[golden][determinism]") {
-  const auto cases = golden_cases();
-  REQUIRE(!cases.empty());
-  const std::string dir = cases.front();
+  // On the short monocular case (cheap under qemu; the cases are sorted by
+  // name, so cases.front() would be whichever sorts first).
+  const std::string dir = objslam::test::source_dir() + "/fixtures/golden/tiny-mono";
+  REQUIRE(objslam::test::path_exists(dir + "/expected/map.csv"));
   const auto opt = case_options(dir);
   std::string outs[2] = {temp_dir("a"), temp_dir("b")};
   for (const auto& out : outs) {
