@@ -219,6 +219,7 @@ struct DenseMarginal {
   Mat6 H_x1 = Mat6::Zero(), H_x1_no_schur = Mat6::Zero();
   Vec6 g_x1 = Vec6::Zero();
   double resid_scale = 0;  ///< sqrt(|r|^2 + ...): gradient entries are <= sqrt(H_ii) * this
+  int coupled = 0;         ///< boxes of x0 that act on its pose
   std::vector<std::uint32_t> lm_id;
   std::vector<Quadric> lm_ref;
   std::vector<Mat9> H_lm, H_lm_untransported;
@@ -283,7 +284,16 @@ DenseMarginal dense_marginal(const Solver& s) {
       return e.r;
     };
     r.segment<4>(row) = f(k0.T, c_star[j]);
-    J.block<4, 6>(row, 0) = numeric_jacobian<4, 6>(k0.T, [&](const Pose& P) { return f(P, c_star[j]); }, &se3::retract, kStep);
+    // A box acts on its pose only when its landmark is mature and the box is
+    // inside the chi^2 gate (docs/SOLVER.md); otherwise the landmark is
+    // conditioned on the held pose: no pose columns, no Schur term.
+    BoxEval e0;
+    REQUIRE(eval_box(k0.T, lv[j].q, s.intrinsics(), ov[j].box, ov[j].mask, s.factor_params(), &e0) == Status::kOk);
+    const bool couples = s.params().objects_act_on_poses && s.landmark_mature(lv[j].id) &&
+                         e0.chi2 <= s.factor_params().box_pose_gate_chi2;
+    out.coupled += couples;
+    if (couples)
+      J.block<4, 6>(row, 0) = numeric_jacobian<4, 6>(k0.T, [&](const Pose& P) { return f(P, c_star[j]); }, &se3::retract, kStep);
     J.block<4, 9>(row, 12 + 9 * j) =
         numeric_jacobian<4, 9>(c_star[j], [&](const Vec9& c) { return f(k0.T, c); }, add_vec9, kStep);
     row += 4;
@@ -354,115 +364,122 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
   // central differences at h = 1e-4 (rounding ~1e-11 relative per column,
   // truncation O(h^4)), H = J^T J doubles that, the 6x6 Schur solve on the
   // gauge-stiff x0 (information 1e8) adds cond * eps ~ 1e-8 at most, and the
-  // eigen-floor (1e-12 * max) drops only round-off. Measured (x86-64):
-  // info_err <= 1.6e-9, grad_err <= 1.5e-10, so 1e-6 leaves a margin of
-  // ~600. What a wrong marginal would give here, each checked below to stay
-  // caught (> 1e2 * kInfoTol): no Schur correction of the x1 prior 0.96 (on
-  // the second marginalisation; the first, behind the stiff gauge, only
-  // 3e-5), no Jr transport of a landmark's second term 0.05-0.06, a zero
-  // offset (b = 0) 0.23-0.65.
+  // eigen-floor (1e-12 * max) drops only round-off. Measured (x86-64 and
+  // aarch64 under qemu): info_err <= 4e-9, grad_err <= 1.5e-9, so 1e-6 leaves
+  // a margin of ~250. What a wrong marginal would give here, each checked below to stay
+  // caught (> 1e2 * kInfoTol): no Schur correction of the x1 prior 0.96-1.14
+  // (second marginalisation; the first, behind the stiff gauge, 3e-5, still
+  // above kInfoTol), no Jr transport of a landmark's second term 0.05-0.6, a
+  // zero offset (b = 0) 0.23-0.65 (coupled case).
   constexpr double kInfoTol = 1e-6;
   const Intrinsics K{525, 525, 320, 240, 640, 480};  // fx fy cx cy width height
-  FactorParams fp;
-  // Plain least squares and every box coupled to its pose, so that the
-  // dense reference (central differences of eval_box's residual) is exactly
-  // the Gauss-Newton linearisation the solver marginalises: with a robust
-  // kernel the solver uses IRLS-weighted Jacobians (the weight held fixed),
-  // and a box outside the chi^2 gate does not touch its pose.
-  fp.box_kernel = RobustKernel::kNone;
-  fp.box_pose_gate_chi2 = 1e300;
-  SolverParams sp;
-  sp.window_keyframes = 3;
-  sp.fixed_observations = 0;  // every leaving box into the marginal priors
-  sp.mature_min_observations = 0;
-  sp.mature_min_parallax_deg = 0;
-  auto s = std::make_unique<Solver>();
-  REQUIRE(s->init(Solver::Mode::kOnline, sp, fp, K) == Status::kOk);
+  for (const bool coupled : {true, false}) {
+    FactorParams fp;
+    // Plain least squares, so that the dense reference (central differences
+    // of eval_box's residual) is exactly the Gauss-Newton linearisation the
+    // solver marginalises (with a robust kernel the solver uses IRLS-weighted
+    // Jacobians, the weight held fixed). `coupled`: every box acts on its pose
+    // (mature from the first view, no gate); else every landmark is immature
+    // and its boxes leave x0 without a Schur term.
+    fp.box_kernel = RobustKernel::kNone;
+    SolverParams sp;
+    sp.window_keyframes = 3;
+    sp.fixed_observations = 0;  // every leaving box into the marginal priors
+    if (coupled) {
+      fp.box_pose_gate_chi2 = 1e300;
+      sp.mature_min_observations = 0;
+      sp.mature_min_parallax_deg = 0;
+    }  // else the defaults: 5 views are immature (10 needed), every box held off its pose
+    auto s = std::make_unique<Solver>();
+    REQUIRE(s->init(Solver::Mode::kOnline, sp, fp, K) == Status::kOk);
 
-  Rng rng(44);
-  const Vec3 target(0, 4, 1);
-  const int frames = 5;
-  std::vector<Pose> truth;
-  for (int k = 0; k < frames; ++k)
-    truth.push_back(look_at(Vec3(-1.0 + 0.5 * k, 0.05 * k, 1.4), target + rng.vec(-0.1, 0.1)));
-  std::vector<Quadric> quads(3);
-  const Vec3 centres[3] = {Vec3(-0.6, 3.8, 0.9), Vec3(0.5, 4.3, 1.1), Vec3(0.0, 3.5, 0.7)};
-  for (int i = 0; i < 3; ++i) {
-    quads[i].R = so3::Exp(Vec3(0, 0, rng.uni(-M_PI, M_PI)));
-    quads[i].t = centres[i];
-    quads[i].s = rng.vec(0.2, 0.4);
-  }
-  const Mat6 W = Mat6::Identity() * 50.0;
-
-  int marginalised = 0;
-  for (int k = 0; k < frames; ++k) {
-    Pose u = k > 0 ? truth[k - 1].inverse() * truth[k] : Pose{};
-    Vec6 noise;
-    noise << rng.vec(-0.02, 0.02), rng.vec(-0.01, 0.01);
-    u = se3::retract(u, noise);
-    const bool marginalises = s->window_size() == sp.window_keyframes;
-    DenseMarginal dm;
-    if (marginalises) dm = dense_marginal(*s);
-    const Pose init = k == 0 ? truth[0] : s->latest_pose() * u;
-    REQUIRE(s->add_keyframe(1000 * k, init, u, W) == k);
-    if (marginalises) {
-      ++marginalised;
-      INFO("marginalisation " << marginalised);
-      KeyframeView x1;
-      REQUIRE(s->window_keyframe(0, &x1));
-      REQUIRE(x1.id == dm.x1_id);
-      REQUIRE(x1.has_prior);
-      REQUIRE_FALSE(x1.has_odom);
-      REQUIRE((x1.prior_ref.R == dm.x1_ref.R && x1.prior_ref.t == dm.x1_ref.t));  // at the current x1
-      const Mat6 Hs = x1.prior_A.transpose() * x1.prior_A;
-      const Vec6 gs = x1.prior_A.transpose() * x1.prior_b;
-      const double e_H = info_err<6>(Hs, dm.H_x1), e_g = grad_err<6>(gs, dm.g_x1, dm.H_x1, dm.resid_scale);
-      INFO("pose prior: info_err " << e_H << " grad_err " << e_g << " (without the Schur term: "
-                                   << info_err<6>(dm.H_x1_no_schur, dm.H_x1) << ")");
-      CHECK(e_H < kInfoTol);
-      CHECK(e_g < kInfoTol);
-      // The comparison resolves the Schur correction (x0's information
-      // passed on through the odometry) on the second marginalisation, where
-      // x0's prior is no longer the stiff gauge.
-      if (marginalised == 2) CHECK(info_err<6>(dm.H_x1_no_schur, dm.H_x1) > 1e2 * kInfoTol);
-      // The stored offset matters: g != 0 is observable.
-      CHECK(grad_err<6>(Vec6::Zero(), dm.g_x1, dm.H_x1, dm.resid_scale) > 1e2 * kInfoTol);
-      REQUIRE(dm.lm_id.size() == 3);
-      for (std::size_t j = 0; j < dm.lm_id.size(); ++j) {
-        LandmarkView v;
-        REQUIRE(find_landmark_view(*s, dm.lm_id[j], &v));
-        INFO("landmark " << v.id);
-        REQUIRE(v.has_marginal);
-        // The prior keeps the chart of its first marginalisation point.
-        REQUIRE((v.marginal_ref.R == dm.lm_ref[j].R && v.marginal_ref.t == dm.lm_ref[j].t && v.marginal_ref.s == dm.lm_ref[j].s));
-        const Mat9 Hl = v.marginal_A.transpose() * v.marginal_A;
-        const Vec9 gl = v.marginal_A.transpose() * v.marginal_b;
-        const double eh = info_err<9>(Hl, dm.H_lm[j]), eg = grad_err<9>(gl, dm.g_lm[j], dm.H_lm[j], dm.resid_scale);
-        INFO("landmark prior: info_err " << eh << " grad_err " << eg << " (untransported "
-                                         << info_err<9>(dm.H_lm_untransported[j], dm.H_lm[j]) << ")");
-        CHECK(eh < kInfoTol);
-        CHECK(eg < kInfoTol);
-        if (marginalised == 2) CHECK(info_err<9>(dm.H_lm_untransported[j], dm.H_lm[j]) > 1e2 * kInfoTol);
-      }
-    }
+    Rng rng(44);
+    const Vec3 target(0, 4, 1);
+    const int frames = 5;
+    std::vector<Pose> truth;
+    for (int k = 0; k < frames; ++k)
+      truth.push_back(look_at(Vec3(-1.0 + 0.5 * k, 0.05 * k, 1.4), target + rng.vec(-0.1, 0.1)));
+    std::vector<Quadric> quads(3);
+    const Vec3 centres[3] = {Vec3(-0.6, 3.8, 0.9), Vec3(0.5, 4.3, 1.1), Vec3(0.0, 3.5, 0.7)};
     for (int i = 0; i < 3; ++i) {
-      if (k == 0) {
-        Quadric q0 = quads[i];
-        q0.t += rng.vec(-0.15, 0.15);
-        q0.R = q0.R * so3::Exp(rng.vec(-0.1, 0.1));
-        q0.s = q0.s.cwiseProduct(Vec3::Ones() + rng.vec(-0.15, 0.15));
-        REQUIRE(s->add_landmark(10 + i, q0, LandmarkPriors{}) == Status::kOk);
-      }
-      Box b;
-      REQUIRE(predict_box(truth[k], quads[i], K, &b) == Status::kOk);
-      REQUIRE(b(0) > 20);
-      REQUIRE(b(1) > 20);
-      REQUIRE(b(2) < K.width - 20);
-      REQUIRE(b(3) < K.height - 20);
-      b += Vec4(rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2));
-      REQUIRE(s->add_observation(k, 10 + i, b, BoxMask{}) == Status::kOk);
+      quads[i].R = so3::Exp(Vec3(0, 0, rng.uni(-M_PI, M_PI)));
+      quads[i].t = centres[i];
+      quads[i].s = rng.vec(0.2, 0.4);
     }
-    REQUIRE(s->optimize().status == Status::kOk);
+    const Mat6 W = Mat6::Identity() * 50.0;
+
+    int marginalised = 0;
+    for (int k = 0; k < frames; ++k) {
+      Pose u = k > 0 ? truth[k - 1].inverse() * truth[k] : Pose{};
+      Vec6 noise;
+      noise << rng.vec(-0.02, 0.02), rng.vec(-0.01, 0.01);
+      u = se3::retract(u, noise);
+      const bool marginalises = s->window_size() == sp.window_keyframes;
+      DenseMarginal dm;
+      if (marginalises) dm = dense_marginal(*s);
+      const Pose init = k == 0 ? truth[0] : s->latest_pose() * u;
+      REQUIRE(s->add_keyframe(1000 * k, init, u, W) == k);
+      if (marginalises) {
+        ++marginalised;
+        INFO("marginalisation " << marginalised << (coupled ? ", boxes coupled" : ", boxes held"));
+        KeyframeView x1;
+        REQUIRE(s->window_keyframe(0, &x1));
+        REQUIRE(x1.id == dm.x1_id);
+        REQUIRE(x1.has_prior);
+        REQUIRE_FALSE(x1.has_odom);
+        REQUIRE((x1.prior_ref.R == dm.x1_ref.R && x1.prior_ref.t == dm.x1_ref.t));  // at the current x1
+        const Mat6 Hs = x1.prior_A.transpose() * x1.prior_A;
+        const Vec6 gs = x1.prior_A.transpose() * x1.prior_b;
+        const double e_H = info_err<6>(Hs, dm.H_x1), e_g = grad_err<6>(gs, dm.g_x1, dm.H_x1, dm.resid_scale);
+        INFO("pose prior: info_err " << e_H << " grad_err " << e_g << " (without the Schur term: "
+                                     << info_err<6>(dm.H_x1_no_schur, dm.H_x1) << ")");
+        CHECK(e_H < kInfoTol);
+        CHECK(e_g < kInfoTol);
+        // The comparison resolves the Schur correction (x0's information
+        // passed on through the odometry) on the second marginalisation, where
+        // x0's prior is no longer the stiff gauge.
+        if (marginalised == 2) CHECK(info_err<6>(dm.H_x1_no_schur, dm.H_x1) > 1e2 * kInfoTol);
+        // The stored offset matters: g != 0 is observable (with the boxes held
+        // off the poses, gauge and odometry are met exactly and g = 0).
+        if (coupled) CHECK(grad_err<6>(Vec6::Zero(), dm.g_x1, dm.H_x1, dm.resid_scale) > 1e2 * kInfoTol);
+        REQUIRE(dm.lm_id.size() == 3);
+        REQUIRE(dm.coupled == (coupled ? 3 : 0));
+        for (std::size_t j = 0; j < dm.lm_id.size(); ++j) {
+          LandmarkView v;
+          REQUIRE(find_landmark_view(*s, dm.lm_id[j], &v));
+          INFO("landmark " << v.id);
+          REQUIRE(v.has_marginal);
+          // The prior keeps the chart of its first marginalisation point.
+          REQUIRE((v.marginal_ref.R == dm.lm_ref[j].R && v.marginal_ref.t == dm.lm_ref[j].t && v.marginal_ref.s == dm.lm_ref[j].s));
+          const Mat9 Hl = v.marginal_A.transpose() * v.marginal_A;
+          const Vec9 gl = v.marginal_A.transpose() * v.marginal_b;
+          const double eh = info_err<9>(Hl, dm.H_lm[j]), eg = grad_err<9>(gl, dm.g_lm[j], dm.H_lm[j], dm.resid_scale);
+          INFO("landmark prior: info_err " << eh << " grad_err " << eg << " (untransported "
+                                           << info_err<9>(dm.H_lm_untransported[j], dm.H_lm[j]) << ")");
+          CHECK(eh < kInfoTol);
+          CHECK(eg < kInfoTol);
+          if (marginalised == 2) CHECK(info_err<9>(dm.H_lm_untransported[j], dm.H_lm[j]) > 1e2 * kInfoTol);
+        }
+      }
+      for (int i = 0; i < 3; ++i) {
+        if (k == 0) {
+          Quadric q0 = quads[i];
+          q0.t += rng.vec(-0.15, 0.15);
+          q0.R = q0.R * so3::Exp(rng.vec(-0.1, 0.1));
+          q0.s = q0.s.cwiseProduct(Vec3::Ones() + rng.vec(-0.15, 0.15));
+          REQUIRE(s->add_landmark(10 + i, q0, LandmarkPriors{}) == Status::kOk);
+        }
+        Box b;
+        REQUIRE(predict_box(truth[k], quads[i], K, &b) == Status::kOk);
+        REQUIRE(b(0) > 20);
+        REQUIRE(b(1) > 20);
+        REQUIRE(b(2) < K.width - 20);
+        REQUIRE(b(3) < K.height - 20);
+        b += Vec4(rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2));
+        REQUIRE(s->add_observation(k, 10 + i, b, BoxMask{}) == Status::kOk);
+      }
+      REQUIRE(s->optimize().status == Status::kOk);
+    }
+    REQUIRE(marginalised == 2);
   }
-  REQUIRE(marginalised == 2);
 }
