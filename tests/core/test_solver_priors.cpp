@@ -222,11 +222,23 @@ struct DenseMarginal {
   int coupled = 0;         ///< boxes of x0 that act on its pose
   std::vector<std::uint32_t> lm_id;
   std::vector<Quadric> lm_ref;
+  std::vector<bool> lm_had_prior;  ///< a marginal prior before this marginalisation
   std::vector<Mat9> H_lm, H_lm_untransported;
   std::vector<Vec9> g_lm;
 };
 
-DenseMarginal dense_marginal(const Solver& s) {
+/// SolverParams::fixed_observations: x0's boxes stay in the problem as
+/// fixed-pose factors of their landmarks (no part in the marginalisation),
+/// and each landmark's oldest fixed factor, from keyframe `kf` at that
+/// keyframe's final pose, is folded into its marginal prior when its ring is
+/// full (kf < 0: not full yet, no landmark prior changes).
+struct Fold {
+  bool on = false;
+  std::int64_t kf = -1;
+  const std::vector<std::vector<Box>>* boxes = nullptr;  ///< [keyframe][landmark id - 10], all sides used
+};
+
+DenseMarginal dense_marginal(const Solver& s, const Fold& fold) {
   // Step of the central differences (Richardson, truncation O(h^4)): 1e-4
   // (rad, m) rather than 1e-6, since the rounding error eps |r| / h then
   // stays ~1e-11 even in the weakly observed columns of a box Jacobian.
@@ -238,7 +250,7 @@ DenseMarginal dense_marginal(const Solver& s) {
   REQUIRE(k1.has_odom);
   out.x1_id = k1.id;
   out.x1_ref = k1.T;
-  const int n = k0.num_obs;
+  const int n = fold.on && fold.kf < 0 ? 0 : k0.num_obs;
   std::vector<ObservationView> ov(static_cast<std::size_t>(n));
   std::vector<LandmarkView> lv(static_cast<std::size_t>(n));
   std::vector<Vec9> c_star(static_cast<std::size_t>(n));
@@ -247,6 +259,7 @@ DenseMarginal dense_marginal(const Solver& s) {
     REQUIRE(find_landmark_view(s, ov[j].landmark, &lv[j]));
     out.lm_id.push_back(lv[j].id);
     out.lm_ref.push_back(lv[j].has_marginal ? lv[j].marginal_ref : lv[j].q);
+    out.lm_had_prior.push_back(lv[j].has_marginal);
     c_star[j] = quadric_local(out.lm_ref[j], lv[j].q);
   }
   const int dim = 12 + 9 * n;
@@ -278,24 +291,34 @@ DenseMarginal dense_marginal(const Solver& s) {
   }
   for (int j = 0; j < n; ++j) {
     const Quadric& ref = out.lm_ref[j];
+    // The box term: x0's box, or (fold) the folded fixed factor: its
+    // keyframe's box at that keyframe's final pose, acting on the landmark only.
+    Pose Pb = k0.T;
+    Box z = ov[j].box;
+    BoxMask mask = ov[j].mask;
+    if (fold.on) {
+      REQUIRE(s.pose(fold.kf, &Pb));
+      z = (*fold.boxes)[static_cast<std::size_t>(fold.kf)][lv[j].id - 10];
+      mask = BoxMask{};
+    }
     const auto f = [&](const Pose& P, const Vec9& c) {
       BoxEval e;
-      REQUIRE(eval_box(P, retract(ref, c), s.intrinsics(), ov[j].box, ov[j].mask, s.factor_params(), &e) == Status::kOk);
+      REQUIRE(eval_box(P, retract(ref, c), s.intrinsics(), z, mask, s.factor_params(), &e) == Status::kOk);
       return e.r;
     };
-    r.segment<4>(row) = f(k0.T, c_star[j]);
+    r.segment<4>(row) = f(Pb, c_star[j]);
     // A box acts on its pose only when its landmark is mature and the box is
     // inside the chi^2 gate (docs/SOLVER.md); otherwise the landmark is
     // conditioned on the held pose: no pose columns, no Schur term.
     BoxEval e0;
-    REQUIRE(eval_box(k0.T, lv[j].q, s.intrinsics(), ov[j].box, ov[j].mask, s.factor_params(), &e0) == Status::kOk);
-    const bool couples = s.params().objects_act_on_poses && s.landmark_mature(lv[j].id) &&
+    REQUIRE(eval_box(Pb, lv[j].q, s.intrinsics(), z, mask, s.factor_params(), &e0) == Status::kOk);
+    const bool couples = !fold.on && s.params().objects_act_on_poses && s.landmark_mature(lv[j].id) &&
                          e0.chi2 <= s.factor_params().box_pose_gate_chi2;
     out.coupled += couples;
     if (couples)
       J.block<4, 6>(row, 0) = numeric_jacobian<4, 6>(k0.T, [&](const Pose& P) { return f(P, c_star[j]); }, &se3::retract, kStep);
     J.block<4, 9>(row, 12 + 9 * j) =
-        numeric_jacobian<4, 9>(c_star[j], [&](const Vec9& c) { return f(k0.T, c); }, add_vec9, kStep);
+        numeric_jacobian<4, 9>(c_star[j], [&](const Vec9& c) { return f(Pb, c); }, add_vec9, kStep);
     row += 4;
   }
   REQUIRE(row == rows);
@@ -365,15 +388,20 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
   // truncation O(h^4)), H = J^T J doubles that, the 6x6 Schur solve on the
   // gauge-stiff x0 (information 1e8) adds cond * eps ~ 1e-8 at most, and the
   // eigen-floor (1e-12 * max) drops only round-off. Measured (x86-64 and
-  // aarch64 under qemu): info_err <= 4e-9, grad_err <= 1.5e-9, so 1e-6 leaves
-  // a margin of ~250. What a wrong marginal would give here, each checked below to stay
-  // caught (> 1e2 * kInfoTol): no Schur correction of the x1 prior 0.96-1.14
-  // (second marginalisation; the first, behind the stiff gauge, 3e-5, still
-  // above kInfoTol), no Jr transport of a landmark's second term 0.05-0.6, a
-  // zero offset (b = 0) 0.23-0.65 (coupled case).
+  // aarch64 under qemu): info_err <= 3e-9, grad_err <= 1e-9, so 1e-6 leaves a
+  // margin of ~300. What a wrong marginal would give here, each checked below to stay
+  // caught (> 1e2 * kInfoTol): no Schur correction of the x1 prior 0.96-1.1
+  // (later marginalisations; the first, behind the stiff gauge, 3e-5, still
+  // above kInfoTol), no Jr transport of a landmark's later terms 0.03-0.6, a
+  // zero offset (b = 0) 0.09-0.65 (coupled modes).
   constexpr double kInfoTol = 1e-6;
   const Intrinsics K{525, 525, 320, 240, 640, 480};  // fx fy cx cy width height
-  for (const bool coupled : {true, false}) {
+  // Modes: 0 every box coupled to its pose; 1 every box held off it
+  // (immature landmarks); 2 coupled, with fixed_observations = 1 (x0's boxes
+  // stay as fixed-pose factors, the previous one is folded in).
+  const char* const mode_name[3] = {"boxes coupled", "boxes held", "fixed observations, folded"};
+  for (const int mode : {0, 1, 2}) {
+    const bool coupled = mode != 1, fixed = mode == 2;
     FactorParams fp;
     // Plain least squares, so that the dense reference (central differences
     // of eval_box's residual) is exactly the Gauss-Newton linearisation the
@@ -384,7 +412,7 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
     fp.box_kernel = RobustKernel::kNone;
     SolverParams sp;
     sp.window_keyframes = 3;
-    sp.fixed_observations = 0;  // every leaving box into the marginal priors
+    sp.fixed_observations = fixed ? 1 : 0;  // 0: every leaving box into the marginal priors
     if (coupled) {
       fp.box_pose_gate_chi2 = 1e300;
       sp.mature_min_observations = 0;
@@ -395,10 +423,11 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
 
     Rng rng(44);
     const Vec3 target(0, 4, 1);
-    const int frames = 5;
+    const int frames = 6;  // 3 marginalisations
     std::vector<Pose> truth;
     for (int k = 0; k < frames; ++k)
-      truth.push_back(look_at(Vec3(-1.0 + 0.5 * k, 0.05 * k, 1.4), target + rng.vec(-0.1, 0.1)));
+      truth.push_back(look_at(Vec3(-1.0 + 0.4 * k, 0.05 * k, 1.4), target + rng.vec(-0.1, 0.1)));
+    std::vector<std::vector<Box>> boxes(frames, std::vector<Box>(3, Box::Zero()));
     std::vector<Quadric> quads(3);
     const Vec3 centres[3] = {Vec3(-0.6, 3.8, 0.9), Vec3(0.5, 4.3, 1.1), Vec3(0.0, 3.5, 0.7)};
     for (int i = 0; i < 3; ++i) {
@@ -416,12 +445,20 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
       u = se3::retract(u, noise);
       const bool marginalises = s->window_size() == sp.window_keyframes;
       DenseMarginal dm;
-      if (marginalises) dm = dense_marginal(*s);
+      Fold fold;
+      if (marginalises) {
+        KeyframeView x0;
+        REQUIRE(s->window_keyframe(0, &x0));
+        fold.on = fixed;
+        fold.kf = x0.id - sp.fixed_observations;  // every landmark is seen from every keyframe
+        fold.boxes = &boxes;
+        dm = dense_marginal(*s, fold);
+      }
       const Pose init = k == 0 ? truth[0] : s->latest_pose() * u;
       REQUIRE(s->add_keyframe(1000 * k, init, u, W) == k);
       if (marginalises) {
         ++marginalised;
-        INFO("marginalisation " << marginalised << (coupled ? ", boxes coupled" : ", boxes held"));
+        INFO("marginalisation " << marginalised << ", " << mode_name[mode]);
         KeyframeView x1;
         REQUIRE(s->window_keyframe(0, &x1));
         REQUIRE(x1.id == dm.x1_id);
@@ -438,12 +475,18 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
         // The comparison resolves the Schur correction (x0's information
         // passed on through the odometry) on the second marginalisation, where
         // x0's prior is no longer the stiff gauge.
-        if (marginalised == 2) CHECK(info_err<6>(dm.H_x1_no_schur, dm.H_x1) > 1e2 * kInfoTol);
+        if (marginalised >= 2) CHECK(info_err<6>(dm.H_x1_no_schur, dm.H_x1) > 1e2 * kInfoTol);
         // The stored offset matters: g != 0 is observable (with the boxes held
         // off the poses, gauge and odometry are met exactly and g = 0).
         if (coupled) CHECK(grad_err<6>(Vec6::Zero(), dm.g_x1, dm.H_x1, dm.resid_scale) > 1e2 * kInfoTol);
-        REQUIRE(dm.lm_id.size() == 3);
-        REQUIRE(dm.coupled == (coupled ? 3 : 0));
+        REQUIRE(dm.lm_id.size() == (fixed && fold.kf < 0 ? 0u : 3u));
+        REQUIRE(dm.coupled == (mode == 0 ? 3 : 0));
+        for (int a = 0; a < Solver::landmark_slots(); ++a) {
+          LandmarkView v;
+          if (!s->landmark_view(a, &v)) continue;
+          REQUIRE(v.fixed_obs == sp.fixed_observations);
+          if (fixed && fold.kf < 0) REQUIRE_FALSE(v.has_marginal);  // nothing folded yet
+        }
         for (std::size_t j = 0; j < dm.lm_id.size(); ++j) {
           LandmarkView v;
           REQUIRE(find_landmark_view(*s, dm.lm_id[j], &v));
@@ -458,7 +501,7 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
                                            << info_err<9>(dm.H_lm_untransported[j], dm.H_lm[j]) << ")");
           CHECK(eh < kInfoTol);
           CHECK(eg < kInfoTol);
-          if (marginalised == 2) CHECK(info_err<9>(dm.H_lm_untransported[j], dm.H_lm[j]) > 1e2 * kInfoTol);
+          if (dm.lm_had_prior[j]) CHECK(info_err<9>(dm.H_lm_untransported[j], dm.H_lm[j]) > 1e2 * kInfoTol);
         }
       }
       for (int i = 0; i < 3; ++i) {
@@ -476,10 +519,11 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
         REQUIRE(b(2) < K.width - 20);
         REQUIRE(b(3) < K.height - 20);
         b += Vec4(rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2));
+        boxes[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] = b;
         REQUIRE(s->add_observation(k, 10 + i, b, BoxMask{}) == Status::kOk);
       }
       REQUIRE(s->optimize().status == Status::kOk);
     }
-    REQUIRE(marginalised == 2);
+    REQUIRE(marginalised == frames - sp.window_keyframes);
   }
 }
