@@ -11,6 +11,7 @@
 #include <cstring>
 #include <ctime>
 #include <memory>
+#include <string>
 #include <vector>
 
 #include "alloc_hook.hpp"
@@ -230,7 +231,7 @@ struct CeresResult {
   int iterations = 0;
 };
 
-CeresResult solve_with_ceres(const Solver& s, int max_iterations) {
+CeresResult solve_with_ceres(const Solver& s, int max_iterations, ceres::LinearSolverType linear_solver) {
   const int np = s.window_size();
   std::vector<std::array<double, 12>> P(np);
   std::vector<std::array<double, 15>> Q(Solver::landmark_slots());
@@ -275,7 +276,7 @@ CeresResult solve_with_ceres(const Solver& s, int max_iterations) {
     }
   }
   ceres::Solver::Options opt;
-  opt.linear_solver_type = ceres::DENSE_SCHUR;
+  opt.linear_solver_type = linear_solver;
   opt.linear_solver_ordering.reset(ordering);
   opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   opt.max_num_iterations = max_iterations;
@@ -327,6 +328,11 @@ int main(int argc, char** argv) {
     return 1;
   }
   std::vector<double> c_frame, c_opt, t_frame, t_opt, ceres_rel, ceres_ratio, ceres_ms, ours_ms;
+  std::vector<double> ceres_dense_ms, ceres_sparse_ms;
+#ifdef OBJSLAM_HAVE_CERES
+  const bool sparse_schur_ok = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+                               ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
+#endif
   t_frame.reserve(frames);
   t_opt.reserve(frames);
   std::vector<bool> seen(cfg.num_objects, false);
@@ -367,13 +373,20 @@ int main(int argc, char** argv) {
     const double t_add = now_ms() - t0, c_add = cpu_ms() - c0;
 #ifdef OBJSLAM_HAVE_CERES
     // Same window problem, same initial values, solved by Ceres first (outside the timed/counted region).
+    // Both of Ceres' Schur solvers; the faster one on each problem is Ceres'
+    // time (its best setting for this problem, issue 14).
     double c_ceres = 0, ms_ceres = 0;
     if (compare) {
-      const double tp = now_ms();
-      const CeresResult cr = solve_with_ceres(*solver, sp.max_iterations_online);
-      c_ceres = cr.cost;
-      ms_ceres = cr.time_ms;
-      (void)tp;
+      const CeresResult dense = solve_with_ceres(*solver, sp.max_iterations_online, ceres::DENSE_SCHUR);
+      CeresResult best = dense;
+      if (sparse_schur_ok) {
+        const CeresResult sparse = solve_with_ceres(*solver, sp.max_iterations_online, ceres::SPARSE_SCHUR);
+        ceres_sparse_ms.push_back(sparse.time_ms);
+        if (sparse.time_ms < dense.time_ms) best = sparse;
+      }
+      ceres_dense_ms.push_back(dense.time_ms);
+      c_ceres = best.cost;
+      ms_ceres = best.time_ms;
     }
 #endif
     g_counting = true;
@@ -444,8 +457,11 @@ int main(int argc, char** argv) {
   if (!ceres_rel.empty()) {
     std::vector<double> abs_rel;
     for (double r : ceres_rel) abs_rel.push_back(std::fabs(r));
-    std::printf("Ceres %s on %zu window problems (DENSE_SCHUR, LM, %d iterations max, 1 thread):\n",
+    std::printf("Ceres %s on %zu window problems (LM, %d iterations max, 1 thread; analytic Jacobians):\n",
                 CERES_VERSION_STRING, ceres_rel.size(), sp.max_iterations_online);
+    std::printf("  Solve() thread CPU medians: DENSE_SCHUR %.3f ms, SPARSE_SCHUR %s; Ceres' time = the faster per problem\n",
+                percentile(ceres_dense_ms, 0.5),
+                ceres_sparse_ms.empty() ? "not available" : (std::to_string(percentile(ceres_sparse_ms, 0.5)).substr(0, 5) + " ms").c_str());
     std::printf("  final cost (ceres - ours)/ours: median %.2e, median |.| %.2e, max |.| %.2e\n",
                 percentile(ceres_rel, 0.5), percentile(abs_rel, 0.5), percentile(abs_rel, 1.0));
     std::printf("  thread CPU time of Solve() %.3f ms vs our optimize() %.3f ms (medians); ratio ceres/ours median %.1f\n",
