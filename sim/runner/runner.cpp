@@ -95,247 +95,262 @@ static bool write_outputs(const std::string& out, const RunOptions& opt, const R
   return ok;
 }
 
-bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, const RunOptions& opt,
-                 ImageLoader* loader, hal::OdometrySource* external_odometry, Diagnostics& diag,
-                 RunResult* result) {
-  RunResult& res = *result;
-  res = RunResult{};
-  res.stages = {"odometry", "detection", "association", "optimisation"};
+namespace {
 
-  LoadOptions lo;
-  lo.camera = opt.camera;
-  lo.strict = opt.strict;
-  if (!opt.detections.empty()) lo.detections = opt.detections;
-  Dataset ds = load_dataset(dataset_dir, lo, diag);
-  if (!ds.ok) {
-    res.error = "cannot use dataset " + dataset_dir + " (see the errors above)";
-    return false;
-  }
-  if (!make_dir(out_dir)) {
-    res.error = "cannot create output folder " + out_dir;
-    return false;
-  }
+/// What every step of one `objslam run` reads or reports to.
+struct RunContext {
+  const std::string& dataset_dir;
+  const std::string& out_dir;
+  const RunOptions& opt;
+  Diagnostics& diag;
+  RunResult& res;
+};
 
-  // Priors table: built-in, or a file that must validate completely (a run
-  // with an invalid table stops with the validator's report).
-  static PriorsTable file_table;  // large: kept off the stack
-  const PriorsTable* priors = &PriorsTable::builtin_coco80();
-  std::string priors_source = "builtin:coco80";
-  if (opt.priors_file == "indoor") {
-    priors = &PriorsTable::builtin_indoor();
-    priors_source = "builtin:indoor";
-  } else if (!opt.priors_file.empty() && opt.priors_file != "coco80") {
-    std::ifstream f(opt.priors_file, std::ios::binary);
-    if (!f) {
-      diag.error(opt.priors_file, 0, "cannot open priors table");
-      res.error = "cannot read priors table " + opt.priors_file;
-      return false;
-    }
-    std::stringstream ss;
-    ss << f.rdbuf();
-    const std::string text = ss.str();
-    ReportCtx ctx{&diag, opt.priors_file};
-    if (file_table.parse_csv(text.data(), text.size(), &report_prior, &ctx) != Status::kOk) {
-      res.error = "invalid priors table " + opt.priors_file + " (see the errors above)";
-      return false;
-    }
-    priors = &file_table;
-    priors_source = opt.priors_file;
-  }
+/// The replay backends of a run, in front of the System as on a robot.
+struct Backends {
+  hal::OdometrySource& odom;
+  ReplayCamera& camera;
+  ReplayDetector& detector;
+  ReplayImu& imu;
+};
 
-  // Odometry source through the HAL.
-  std::unique_ptr<ReplayOdometry> replay_odom;
-  hal::OdometrySource* odom = nullptr;
-  if (opt.odometry == "gt") {
-    if (ds.groundtruth.empty()) {
-      diag.error(dataset_dir + "/groundtruth.txt", 0, "--odometry gt needs groundtruth.txt");
-      res.error = "no ground truth for --odometry gt";
-      return false;
-    }
-    replay_odom = std::make_unique<ReplayOdometry>(ds, ReplayOdometry::Source::kGroundtruth);
-    odom = replay_odom.get();
-    res.frame = "groundtruth";
-  } else if (opt.odometry == "file") {
-    if (ds.odometry.empty()) {
-      diag.error(dataset_dir + "/odometry.txt", 0, "--odometry file needs odometry.txt");
-      res.error = "no odometry.txt for --odometry file";
-      return false;
-    }
-    replay_odom = std::make_unique<ReplayOdometry>(ds, ReplayOdometry::Source::kOdometry);
-    odom = replay_odom.get();
-  } else if (opt.odometry == "vo") {
-    if (!external_odometry) {
-      res.error = "--odometry vo is not available in this build";
-      return false;
-    }
-    odom = external_odometry;
-  } else {
-    res.error = "unknown --odometry " + opt.odometry;
-    return false;
-  }
-
-  ReplayOptions ro;
-  ro.load_depth = opt.depth && !ds.monocular;
-  ro.load_colour = opt.odometry == "vo";  // only visual odometry needs colour
-  PnmImageLoader pnm;
-  ImageLoader* img = loader ? loader : &pnm;
-  ReplayCamera camera(ds, ds.has_images ? img : nullptr, &diag, ro);
-  ReplayDetector detector(ds);
-  ReplayImu imu(ds);
-
-  SystemConfig cfg;
-  cfg.solve = opt.solve;
-  cfg.association = opt.association;
-  cfg.priors = opt.priors;
-  cfg.use_depth = ro.load_depth;
-  cfg.gravity_given = opt.gravity_given;
-  cfg.gravity_up_world = opt.gravity_up;
-  cfg.params.frontend.gravity_seed = opt.seed;
-  for (const auto& kv : opt.params) {
-    const Status ps = set_param(&cfg.params, kv.first.c_str(), kv.second);
-    if (ps != Status::kOk) {
-      res.error = "--param " + kv.first + ": " +
-                  (ps == Status::kNotFound ? std::string("unknown parameter (objslam run --help lists them)")
-                                           : std::string("invalid value for this parameter"));
-      return false;
-    }
-  }
-
-  auto sys = std::make_unique<System>();
-  const Status st = sys->init(cfg, ds.camera.K, priors);
-  if (st != Status::kOk) {
-    res.error = std::string("cannot initialise the system: ") + to_string(st);
-    return false;
-  }
-
-  if (camera.start() != 0) {
-    res.error = "cannot start the replay camera";
-    return false;
-  }
-  hal::RgbdFrame frame;
-  hal::DetectionList dets;
-  hal::OdometryMeasurement om;
-  hal::ImuSample imu_sample;
-  const std::size_t n_total = ds.frames.size();
-  std::size_t seen = 0;
+/// What the frame loop carries from one frame to the next.
+struct LoopState {
+  std::size_t seen = 0;  ///< frames read from the camera, skipped ones included
   std::string history = history_header();
   double next_history_t = -1e300;
-  std::vector<std::int64_t> anchors;  // keyframe per trajectory row
+  std::vector<std::int64_t> anchors;  ///< keyframe per trajectory row
   std::vector<Pose> anchor_rel;
   bool have_prev_t = false;
   std::int64_t prev_t = 0;
+  // Buffers the backends fill, reused from frame to frame.
+  hal::DetectionList dets;
+  hal::OdometryMeasurement om;
+  hal::ImuSample imu_sample;
+};
 
-  while (true) {
-    auto t0 = Clock::now();
-    if (!camera.read(frame)) break;
-    ++seen;
-    if (opt.every > 1 && (seen - 1) % static_cast<std::size_t>(opt.every) != 0) continue;
-    if (opt.max_frames > 0 && res.frames >= static_cast<std::size_t>(opt.max_frames)) break;
-    if (have_prev_t && frame.t_ns <= prev_t) {
-      diag.warning(dataset_dir, 0, "frame timestamps not increasing at t=" + std::to_string(frame.t_ns) + " ns; frame skipped");
-      continue;
-    }
-    have_prev_t = true;
-    prev_t = frame.t_ns;
+/// Priors table: built-in, or a file that must validate completely (a run
+/// with an invalid table stops with the validator's report). nullptr on error.
+const PriorsTable* load_priors_table(const RunContext& ctx, std::string* source) {
+  static PriorsTable file_table;  // large: kept off the stack
+  const RunOptions& opt = ctx.opt;
+  if (opt.priors_file == "indoor") {
+    *source = "builtin:indoor";
+    return &PriorsTable::builtin_indoor();
+  }
+  if (opt.priors_file.empty() || opt.priors_file == "coco80") {
+    *source = "builtin:coco80";
+    return &PriorsTable::builtin_coco80();
+  }
+  std::ifstream f(opt.priors_file, std::ios::binary);
+  if (!f) {
+    ctx.diag.error(opt.priors_file, 0, "cannot open priors table");
+    ctx.res.error = "cannot read priors table " + opt.priors_file;
+    return nullptr;
+  }
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  ReportCtx report{&ctx.diag, opt.priors_file};
+  if (file_table.parse_csv(text.data(), text.size(), &report_prior, &report) != Status::kOk) {
+    ctx.res.error = "invalid priors table " + opt.priors_file + " (see the errors above)";
+    return nullptr;
+  }
+  *source = opt.priors_file;
+  return &file_table;
+}
 
-    SystemInput in;
-    in.t_ns = frame.t_ns;
-    in.depth = frame.depth;
-    const bool have_odom = odom->update(frame, om) && om.valid;
-    in.odom_valid = have_odom;
-    if (have_odom) {
-      in.odom_T_w_c = om.pose;
-      // --odom-sigma: a per-frame constant covariance; otherwise the core's
-      // motion-proportional noise model (PipelineParams, docs/PIPELINE.md).
-      in.odom_cov_given = opt.odom_sigma_given;
-      in.odom_cov = Mat6::Zero();
-      in.odom_cov.diagonal() << Vec3::Constant(opt.odom_sigma_trans * opt.odom_sigma_trans),
-          Vec3::Constant(opt.odom_sigma_rot * opt.odom_sigma_rot);
+/// Odometry source through the HAL for --odometry gt|file|vo; nullptr on error.
+/// A replay source is created in *replay, which must outlive the run.
+hal::OdometrySource* select_odometry(const RunContext& ctx, const Dataset& ds, hal::OdometrySource* external,
+                                     std::unique_ptr<ReplayOdometry>* replay) {
+  const std::string& mode = ctx.opt.odometry;
+  if (mode == "gt") {
+    if (ds.groundtruth.empty()) {
+      ctx.diag.error(ctx.dataset_dir + "/groundtruth.txt", 0, "--odometry gt needs groundtruth.txt");
+      ctx.res.error = "no ground truth for --odometry gt";
+      return nullptr;
     }
-    if (imu.read(frame.t_ns, imu_sample)) {
-      in.accel_valid = true;
-      in.accel_cam = imu_sample.accel;
+    *replay = std::make_unique<ReplayOdometry>(ds, ReplayOdometry::Source::kGroundtruth);
+    ctx.res.frame = "groundtruth";
+    return replay->get();
+  }
+  if (mode == "file") {
+    if (ds.odometry.empty()) {
+      ctx.diag.error(ctx.dataset_dir + "/odometry.txt", 0, "--odometry file needs odometry.txt");
+      ctx.res.error = "no odometry.txt for --odometry file";
+      return nullptr;
     }
-    const double t_odom = ms_since(t0);
+    *replay = std::make_unique<ReplayOdometry>(ds, ReplayOdometry::Source::kOdometry);
+    return replay->get();
+  }
+  if (mode == "vo") {
+    if (!external) ctx.res.error = "--odometry vo is not available in this build";
+    return external;
+  }
+  ctx.res.error = "unknown --odometry " + mode;
+  return nullptr;
+}
 
-    auto t1 = Clock::now();
-    dets.clear();
-    detector.detect(frame, dets);
-    in.detections = dets.data();
-    in.num_detections = dets.size();
-    const double t_det = ms_since(t1);
-
-    auto t2 = Clock::now();
-    const Status fs = sys->track_and_associate(in);
-    const double t_assoc = ms_since(t2);
-    auto t3 = Clock::now();
-    if (fs == Status::kOk) sys->optimise();
-    const double t_opt = ms_since(t3);
-    if (fs != Status::kOk && fs != Status::kNotFound) {
-      diag.warning(dataset_dir, 0, std::string("frame t=") + std::to_string(frame.t_ns) + " ns: " + to_string(fs));
-    }
-
-    res.timing.push_back(TimingRow{frame.t_ns, {t_odom, t_det, t_assoc, t_opt}});
-    // Frames before the first odometry and frames held in an odometry gap
-    // have no pose of their own: they are counted in summary.json, not written.
-    if (sys->pose_valid()) {
-      res.trajectory.push_back(TrajectoryRow{frame.t_ns, sys->current_pose()});
-      anchors.push_back(sys->anchor_keyframe());
-      anchor_rel.push_back(sys->anchor_relative());
-    }
-    ++res.frames;
-
-    const double ts = static_cast<double>(frame.t_ns) * 1e-9;
-    if (opt.write_history && ts >= next_history_t) {
-      append_history(history, frame.t_ns, map_rows(*sys));
-      next_history_t = ts + opt.history_period_s;
-    }
-    if (opt.checkpoint_frames > 0 && res.frames % static_cast<std::size_t>(opt.checkpoint_frames) == 0) {
-      res.map = map_rows(*sys);
-      std::string err;
-      if (!write_outputs(out_dir, opt, res, history, nullptr, err)) diag.error(out_dir, 0, err);
-    }
-    if (opt.progress) {
-      progress_bar(seen, n_total);
-    } else if (!opt.quiet && n_total >= 500 && seen % (n_total / 10) == 0) {
-      // Not a terminal: a plain line every 10 % of a long run.
-      std::printf("objslam run: %zu/%zu frames\n", seen, n_total);
-      std::fflush(stdout);
+/// The System's configuration from the run options, --param values applied in
+/// order; false with *error on an unknown parameter or a bad value.
+bool make_system_config(const RunOptions& opt, bool use_depth, SystemConfig* cfg, std::string* error) {
+  cfg->solve = opt.solve;
+  cfg->association = opt.association;
+  cfg->priors = opt.priors;
+  cfg->use_depth = use_depth;
+  cfg->gravity_given = opt.gravity_given;
+  cfg->gravity_up_world = opt.gravity_up;
+  cfg->params.frontend.gravity_seed = opt.seed;
+  for (const auto& kv : opt.params) {
+    const Status ps = set_param(&cfg->params, kv.first.c_str(), kv.second);
+    if (ps != Status::kOk) {
+      *error = "--param " + kv.first + ": " +
+               (ps == Status::kNotFound ? std::string("unknown parameter (objslam run --help lists them)")
+                                        : std::string("invalid value for this parameter"));
+      return false;
     }
   }
-  camera.stop();
-  if (opt.progress) progress_bar(n_total, n_total);
+  return true;
+}
 
-  sys->finish();
+enum class FrameUse { kUse, kSkip, kStop };
+
+/// --every, --max-frames and the increasing-timestamp rule for a frame just read.
+FrameUse classify_frame(const RunContext& ctx, const hal::RgbdFrame& frame, LoopState& st) {
+  const RunOptions& opt = ctx.opt;
+  if (opt.every > 1 && (st.seen - 1) % static_cast<std::size_t>(opt.every) != 0) return FrameUse::kSkip;
+  if (opt.max_frames > 0 && ctx.res.frames >= static_cast<std::size_t>(opt.max_frames)) return FrameUse::kStop;
+  if (st.have_prev_t && frame.t_ns <= st.prev_t) {
+    ctx.diag.warning(ctx.dataset_dir, 0,
+                     "frame timestamps not increasing at t=" + std::to_string(frame.t_ns) + " ns; frame skipped");
+    return FrameUse::kSkip;
+  }
+  st.have_prev_t = true;
+  st.prev_t = frame.t_ns;
+  return FrameUse::kUse;
+}
+
+/// The System's input of a frame from odometry and accelerometer (detections come later).
+SystemInput sensor_input(const RunOptions& opt, const hal::RgbdFrame& frame, Backends& be, LoopState& st) {
+  SystemInput in;
+  in.t_ns = frame.t_ns;
+  in.depth = frame.depth;
+  hal::OdometryMeasurement& om = st.om;
+  const bool have_odom = be.odom.update(frame, om) && om.valid;
+  in.odom_valid = have_odom;
+  if (have_odom) {
+    in.odom_T_w_c = om.pose;
+    // --odom-sigma: a per-frame constant covariance; otherwise the core's
+    // motion-proportional noise model (PipelineParams, docs/PIPELINE.md).
+    in.odom_cov_given = opt.odom_sigma_given;
+    in.odom_cov = Mat6::Zero();
+    in.odom_cov.diagonal() << Vec3::Constant(opt.odom_sigma_trans * opt.odom_sigma_trans),
+        Vec3::Constant(opt.odom_sigma_rot * opt.odom_sigma_rot);
+  }
+  if (be.imu.read(frame.t_ns, st.imu_sample)) {
+    in.accel_valid = true;
+    in.accel_cam = st.imu_sample.accel;
+  }
+  return in;
+}
+
+/// One frame through odometry, detection, association and optimisation, timed
+/// per stage from t0 (before the camera read); its pose joins the trajectory.
+void track_frame(const RunContext& ctx, System& sys, Backends& be, const hal::RgbdFrame& frame,
+                 Clock::time_point t0, LoopState& st) {
+  RunResult& res = ctx.res;
+  SystemInput in = sensor_input(ctx.opt, frame, be, st);
+  const double t_odom = ms_since(t0);
+
+  auto t1 = Clock::now();
+  st.dets.clear();
+  be.detector.detect(frame, st.dets);
+  in.detections = st.dets.data();
+  in.num_detections = st.dets.size();
+  const double t_det = ms_since(t1);
+
+  auto t2 = Clock::now();
+  const Status fs = sys.track_and_associate(in);
+  const double t_assoc = ms_since(t2);
+  auto t3 = Clock::now();
+  if (fs == Status::kOk) sys.optimise();
+  const double t_opt = ms_since(t3);
+  if (fs != Status::kOk && fs != Status::kNotFound) {
+    ctx.diag.warning(ctx.dataset_dir, 0, std::string("frame t=") + std::to_string(frame.t_ns) + " ns: " + to_string(fs));
+  }
+
+  res.timing.push_back(TimingRow{frame.t_ns, {t_odom, t_det, t_assoc, t_opt}});
+  // Frames before the first odometry and frames held in an odometry gap
+  // have no pose of their own: they are counted in summary.json, not written.
+  if (sys.pose_valid()) {
+    res.trajectory.push_back(TrajectoryRow{frame.t_ns, sys.current_pose()});
+    st.anchors.push_back(sys.anchor_keyframe());
+    st.anchor_rel.push_back(sys.anchor_relative());
+  }
+  ++res.frames;
+}
+
+/// After a tracked frame: map history, periodic checkpoint of the outputs, progress.
+void record_frame(const RunContext& ctx, const System& sys, const hal::RgbdFrame& frame, std::size_t n_total,
+                  LoopState& st) {
+  const RunOptions& opt = ctx.opt;
+  const double ts = static_cast<double>(frame.t_ns) * 1e-9;
+  if (opt.write_history && ts >= st.next_history_t) {
+    append_history(st.history, frame.t_ns, map_rows(sys));
+    st.next_history_t = ts + opt.history_period_s;
+  }
+  if (opt.checkpoint_frames > 0 && ctx.res.frames % static_cast<std::size_t>(opt.checkpoint_frames) == 0) {
+    ctx.res.map = map_rows(sys);
+    std::string err;
+    if (!write_outputs(ctx.out_dir, opt, ctx.res, st.history, nullptr, err)) ctx.diag.error(ctx.out_dir, 0, err);
+  }
+  if (opt.progress) {
+    progress_bar(st.seen, n_total);
+  } else if (!opt.quiet && n_total >= 500 && st.seen % (n_total / 10) == 0) {
+    // Not a terminal: a plain line every 10 % of a long run.
+    std::printf("objslam run: %zu/%zu frames\n", st.seen, n_total);
+    std::fflush(stdout);
+  }
+}
+
+/// Every frame of the started camera through the System, until the camera ends or --max-frames.
+void replay_frames(const RunContext& ctx, System& sys, Backends& be, std::size_t n_total, LoopState& st) {
+  hal::RgbdFrame frame;
+  while (true) {
+    auto t0 = Clock::now();
+    if (!be.camera.read(frame)) break;
+    ++st.seen;
+    const FrameUse use = classify_frame(ctx, frame, st);
+    if (use == FrameUse::kStop) break;
+    if (use == FrameUse::kSkip) continue;
+    track_frame(ctx, sys, be, frame, t0, st);
+    record_frame(ctx, sys, frame, n_total, st);
+  }
+  be.camera.stop();
+  if (ctx.opt.progress) progress_bar(n_total, n_total);
+}
+
+/// Final solve, trajectory re-anchored on the final keyframes, final map and counters.
+void finish_run(const RunContext& ctx, System& sys, LoopState& st) {
+  RunResult& res = ctx.res;
+  sys.finish();
   // Re-anchor every frame on its keyframe's final estimate where the solver
   // still holds it (batch: all; online: the last window).
   for (std::size_t k = 0; k < res.trajectory.size(); ++k) {
     Pose T_kf;
-    if (anchors[k] >= 0 && sys->solver().pose(anchors[k], &T_kf)) res.trajectory[k].T_w_c = T_kf * anchor_rel[k];
+    if (st.anchors[k] >= 0 && sys.solver().pose(st.anchors[k], &T_kf)) res.trajectory[k].T_w_c = T_kf * st.anchor_rel[k];
   }
-  res.map = map_rows(*sys);
-  res.counters = sys->counters();
+  res.map = map_rows(sys);
+  res.counters = sys.counters();
   res.keyframes = res.counters.keyframes;
   res.landmarks = res.map.size();
-  if (opt.write_history && !res.trajectory.empty()) append_history(history, res.trajectory.back().t_ns, res.map);
+  if (ctx.opt.write_history && !res.trajectory.empty()) append_history(st.history, res.trajectory.back().t_ns, res.map);
+}
 
-  JsonObject summary;
-  summary.add("dataset", dataset_dir)
-      .add("frames", res.frames)
-      .add("keyframes", static_cast<std::int64_t>(res.counters.keyframes))
-      .add("landmarks", res.landmarks)
-      .add("odometry", opt.odometry)
-      .add("frame", res.frame)
-      .add("association", opt.association == AssociationMode::kOracle ? "oracle" : "full")
-      .add("priors", prior_mode_name(opt.priors))
-      .add("priors_table", priors_source)
-      .add("solver", opt.solve == SolveMode::kBatch ? "batch" : "online")
-      .add("depth", ro.load_depth)
-      .add("every", opt.every)
-      .add("seed", static_cast<std::int64_t>(opt.seed))
-      .add("camera", ds.camera.source);
+/// The "counters" object of summary.json.
+JsonObject counters_json(const SystemCounters& c, const Backends& be) {
   JsonObject counters;
-  const SystemCounters& c = res.counters;
   counters.add("detections", static_cast<std::int64_t>(c.detections))
       .add("detections_refused", static_cast<std::int64_t>(c.detections_refused))
       .add("observations", static_cast<std::int64_t>(c.observations))
@@ -355,13 +370,103 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
       .add("gravity_from_floor", static_cast<std::int64_t>(c.gravity_from_floor))
       .add("gravity_from_user", static_cast<std::int64_t>(c.gravity_from_user))
       .add("ill_conditioned", static_cast<std::int64_t>(c.ill_conditioned))
-      .add("frames_skipped", camera.skipped())
-      .add("detections_over_capacity", static_cast<std::int64_t>(detector.refused()));
-  summary.add("counters", counters);
-  summary.add("warnings", diag.warnings()).add("errors", diag.errors());
+      .add("frames_skipped", be.camera.skipped())
+      .add("detections_over_capacity", static_cast<std::int64_t>(be.detector.refused()));
+  return counters;
+}
+
+/// summary.json of a finished run: its settings, sizes, counters and diagnostics.
+JsonObject run_summary(const RunContext& ctx, const Dataset& ds, const std::string& priors_source, bool depth,
+                       const Backends& be) {
+  const RunOptions& opt = ctx.opt;
+  const RunResult& res = ctx.res;
+  JsonObject summary;
+  summary.add("dataset", ctx.dataset_dir)
+      .add("frames", res.frames)
+      .add("keyframes", static_cast<std::int64_t>(res.counters.keyframes))
+      .add("landmarks", res.landmarks)
+      .add("odometry", opt.odometry)
+      .add("frame", res.frame)
+      .add("association", opt.association == AssociationMode::kOracle ? "oracle" : "full")
+      .add("priors", prior_mode_name(opt.priors))
+      .add("priors_table", priors_source)
+      .add("solver", opt.solve == SolveMode::kBatch ? "batch" : "online")
+      .add("depth", depth)
+      .add("every", opt.every)
+      .add("seed", static_cast<std::int64_t>(opt.seed))
+      .add("camera", ds.camera.source);
+  summary.add("counters", counters_json(res.counters, be));
+  summary.add("warnings", ctx.diag.warnings()).add("errors", ctx.diag.errors());
+  return summary;
+}
+
+/// Loads the dataset and creates the output folder; false with res.error.
+bool open_dataset(const RunContext& ctx, Dataset* ds) {
+  LoadOptions lo;
+  lo.camera = ctx.opt.camera;
+  lo.strict = ctx.opt.strict;
+  if (!ctx.opt.detections.empty()) lo.detections = ctx.opt.detections;
+  *ds = load_dataset(ctx.dataset_dir, lo, ctx.diag);
+  if (!ds->ok) {
+    ctx.res.error = "cannot use dataset " + ctx.dataset_dir + " (see the errors above)";
+    return false;
+  }
+  if (!make_dir(ctx.out_dir)) {
+    ctx.res.error = "cannot create output folder " + ctx.out_dir;
+    return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, const RunOptions& opt,
+                 ImageLoader* loader, hal::OdometrySource* external_odometry, Diagnostics& diag,
+                 RunResult* result) {
+  RunResult& res = *result;
+  res = RunResult{};
+  res.stages = {"odometry", "detection", "association", "optimisation"};
+  const RunContext ctx{dataset_dir, out_dir, opt, diag, res};
+
+  Dataset ds;
+  if (!open_dataset(ctx, &ds)) return false;
+  std::string priors_source;
+  const PriorsTable* priors = load_priors_table(ctx, &priors_source);
+  if (!priors) return false;
+  std::unique_ptr<ReplayOdometry> replay_odom;
+  hal::OdometrySource* odom = select_odometry(ctx, ds, external_odometry, &replay_odom);
+  if (!odom) return false;
+
+  ReplayOptions ro;
+  ro.load_depth = opt.depth && !ds.monocular;
+  ro.load_colour = opt.odometry == "vo";  // only visual odometry needs colour
+  PnmImageLoader pnm;
+  ImageLoader* img = loader ? loader : &pnm;
+  ReplayCamera camera(ds, ds.has_images ? img : nullptr, &diag, ro);
+  ReplayDetector detector(ds);
+  ReplayImu imu(ds);
+  Backends be{*odom, camera, detector, imu};
+
+  SystemConfig cfg;
+  if (!make_system_config(opt, ro.load_depth, &cfg, &res.error)) return false;
+  auto sys = std::make_unique<System>();
+  const Status st = sys->init(cfg, ds.camera.K, priors);
+  if (st != Status::kOk) {
+    res.error = std::string("cannot initialise the system: ") + to_string(st);
+    return false;
+  }
+  if (camera.start() != 0) {
+    res.error = "cannot start the replay camera";
+    return false;
+  }
+
+  LoopState loop;
+  replay_frames(ctx, *sys, be, ds.frames.size(), loop);
+  finish_run(ctx, *sys, loop);
+  const JsonObject summary = run_summary(ctx, ds, priors_source, ro.load_depth, be);
 
   std::string err;
-  if (!write_outputs(out_dir, opt, res, history, &summary, err)) {
+  if (!write_outputs(out_dir, opt, res, loop.history, &summary, err)) {
     diag.error(out_dir, 0, err);
     res.error = "cannot write outputs: " + err;
     return false;
@@ -371,19 +476,113 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
   return res.ok;
 }
 
+namespace {
+
+/// The options of `objslam run` that take a value (all but --strict, --quiet and --param).
+bool takes_value(const std::string& a) {
+  static const char* const kNames[] = {"--odometry", "--association", "--priors", "--priors-table", "--solver",
+                                       "--depth",    "--every",       "--max-frames", "--camera", "--detections",
+                                       "--gravity",  "--odom-sigma",  "--seed"};
+  for (const char* n : kNames)
+    if (a == n) return true;
+  return false;
+}
+
+/// The options that choose a mode or name a file; false with err on a bad value.
+/// *ours = false when `a` is none of them.
+bool parse_mode_option(const std::string& a, const std::string& v, RunOptions& opt, std::string& err, bool* ours) {
+  *ours = true;
+  if (a == "--odometry") {
+    if (v != "gt" && v != "file" && v != "vo") return err = "--odometry must be gt|file|vo", false;
+    opt.odometry = v;
+  } else if (a == "--association") {
+    if (v == "full") opt.association = AssociationMode::kFull;
+    else if (v == "oracle") opt.association = AssociationMode::kOracle;
+    else return err = "--association must be full|oracle", false;
+  } else if (a == "--priors") {
+    if (v == "full") opt.priors = PriorMode::kFull;
+    else if (v == "none") opt.priors = PriorMode::kNone;
+    else if (v == "size") opt.priors = PriorMode::kSize;
+    else if (v == "orientation") opt.priors = PriorMode::kOrientation;
+    else return err = "--priors must be full|none|size|orientation", false;
+  } else if (a == "--priors-table") {
+    opt.priors_file = v;
+  } else if (a == "--solver") {
+    if (v == "online") opt.solve = SolveMode::kOnline;
+    else if (v == "batch") opt.solve = SolveMode::kBatch;
+    else return err = "--solver must be online|batch", false;
+  } else if (a == "--depth") {
+    if (v == "on") opt.depth = true;
+    else if (v == "off") opt.depth = false;
+    else return err = "--depth must be on|off", false;
+  } else if (a == "--camera") {
+    opt.camera = v;
+  } else if (a == "--detections") {
+    opt.detections = v;
+  } else {
+    *ours = false;
+  }
+  return true;
+}
+
+/// The options with numbers: --every, --max-frames, --gravity, --odom-sigma, --seed;
+/// false with err on a bad value.
+bool parse_number_option(const std::string& a, const std::string& v, RunOptions& opt, std::string& err) {
+  if (a == "--every") {
+    char* end = nullptr;
+    const long n = std::strtol(v.c_str(), &end, 10);
+    if (!end || *end || n < 1 || n > 100000) return err = "--every must be a positive integer", false;
+    opt.every = static_cast<int>(n);
+  } else if (a == "--max-frames") {
+    char* end = nullptr;
+    const long n = std::strtol(v.c_str(), &end, 10);
+    if (!end || *end || n < 0) return err = "--max-frames must be >= 0", false;
+    opt.max_frames = static_cast<int>(n);
+  } else if (a == "--gravity") {
+    double x, y, z;
+    char tail;
+    if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
+        !std::isfinite(z) || Vec3(x, y, z).norm() < 1e-9)
+      return err = "--gravity must be x,y,z (the world's up direction, finite, non-zero)", false;
+    opt.gravity_given = true;
+    opt.gravity_up = Vec3(x, y, z).normalized();
+  } else if (a == "--odom-sigma") {
+    double t, r;
+    char tail;
+    if (std::sscanf(v.c_str(), "%lf,%lf%c", &t, &r, &tail) != 2 || !(t > 0) || !(r > 0) || !std::isfinite(t) ||
+        !std::isfinite(r))
+      return err = "--odom-sigma must be TRANS_M,ROT_RAD (positive)", false;
+    opt.odom_sigma_trans = t;
+    opt.odom_sigma_rot = r;
+    opt.odom_sigma_given = true;
+  } else if (a == "--seed") {
+    char* end = nullptr;
+    const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
+    if (!end || *end) return err = "--seed must be an unsigned integer", false;
+    opt.seed = n;
+  }
+  return true;
+}
+
+/// --param KEY=VALUE (repeatable, applied in order).
+bool parse_param_option(int argc, char** argv, int i, RunOptions& opt, int* consumed, std::string& err) {
+  if (i + 1 >= argc) return err = "--param needs KEY=VALUE", false;
+  const std::string kv = argv[i + 1];
+  const auto eq = kv.find('=');
+  char* end = nullptr;
+  const double x = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
+  if (eq == std::string::npos || eq == 0 || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(x))
+    return err = "--param must be KEY=VALUE with a number (e.g. factor.k_s=0.5)", false;
+  opt.params.emplace_back(kv.substr(0, eq), x);
+  *consumed = 2;
+  return true;
+}
+
+}  // namespace
+
 bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consumed, std::string& err) {
   *consumed = 0;
   const std::string a = argv[i];
-  auto val = [&](std::string& v) {
-    if (i + 1 >= argc) {
-      err = a + " needs a value";
-      return false;
-    }
-    v = argv[i + 1];
-    *consumed = 2;
-    return true;
-  };
-  std::string v;
   if (a == "--strict") {
     opt.strict = true;
     *consumed = 1;
@@ -394,93 +593,17 @@ bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consum
     *consumed = 1;
     return true;
   }
-  if (a == "--odometry") {
-    if (!val(v)) return false;
-    if (v != "gt" && v != "file" && v != "vo") return err = "--odometry must be gt|file|vo", false;
-    opt.odometry = v;
-  } else if (a == "--association") {
-    if (!val(v)) return false;
-    if (v == "full") opt.association = AssociationMode::kFull;
-    else if (v == "oracle") opt.association = AssociationMode::kOracle;
-    else return err = "--association must be full|oracle", false;
-  } else if (a == "--priors") {
-    if (!val(v)) return false;
-    if (v == "full") opt.priors = PriorMode::kFull;
-    else if (v == "none") opt.priors = PriorMode::kNone;
-    else if (v == "size") opt.priors = PriorMode::kSize;
-    else if (v == "orientation") opt.priors = PriorMode::kOrientation;
-    else return err = "--priors must be full|none|size|orientation", false;
-  } else if (a == "--priors-table") {
-    if (!val(v)) return false;
-    opt.priors_file = v;
-  } else if (a == "--solver") {
-    if (!val(v)) return false;
-    if (v == "online") opt.solve = SolveMode::kOnline;
-    else if (v == "batch") opt.solve = SolveMode::kBatch;
-    else return err = "--solver must be online|batch", false;
-  } else if (a == "--depth") {
-    if (!val(v)) return false;
-    if (v == "on") opt.depth = true;
-    else if (v == "off") opt.depth = false;
-    else return err = "--depth must be on|off", false;
-  } else if (a == "--every") {
-    if (!val(v)) return false;
-    char* end = nullptr;
-    const long n = std::strtol(v.c_str(), &end, 10);
-    if (!end || *end || n < 1 || n > 100000) return err = "--every must be a positive integer", false;
-    opt.every = static_cast<int>(n);
-  } else if (a == "--max-frames") {
-    if (!val(v)) return false;
-    char* end = nullptr;
-    const long n = std::strtol(v.c_str(), &end, 10);
-    if (!end || *end || n < 0) return err = "--max-frames must be >= 0", false;
-    opt.max_frames = static_cast<int>(n);
-  } else if (a == "--camera") {
-    if (!val(v)) return false;
-    opt.camera = v;
-  } else if (a == "--detections") {
-    if (!val(v)) return false;
-    opt.detections = v;
-  } else if (a == "--gravity") {
-    if (!val(v)) return false;
-    double x, y, z;
-    char tail;
-    if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
-        !std::isfinite(z) || Vec3(x, y, z).norm() < 1e-9)
-      return err = "--gravity must be x,y,z (the world's up direction, finite, non-zero)", false;
-    opt.gravity_given = true;
-    opt.gravity_up = Vec3(x, y, z).normalized();
-  } else if (a == "--param") {
-    if (i + 1 >= argc) return err = "--param needs KEY=VALUE", false;
-    const std::string kv = argv[i + 1];
-    const auto eq = kv.find('=');
-    char* end = nullptr;
-    const double x = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
-    if (eq == std::string::npos || eq == 0 || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(x))
-      return err = "--param must be KEY=VALUE with a number (e.g. factor.k_s=0.5)", false;
-    opt.params.emplace_back(kv.substr(0, eq), x);
-    *consumed = 2;
-    return true;
-  } else if (a == "--odom-sigma") {
-    if (!val(v)) return false;
-    double t, r;
-    char tail;
-    if (std::sscanf(v.c_str(), "%lf,%lf%c", &t, &r, &tail) != 2 || !(t > 0) || !(r > 0) || !std::isfinite(t) ||
-        !std::isfinite(r))
-      return err = "--odom-sigma must be TRANS_M,ROT_RAD (positive)", false;
-    opt.odom_sigma_trans = t;
-    opt.odom_sigma_rot = r;
-    opt.odom_sigma_given = true;
-  } else if (a == "--seed") {
-    if (!val(v)) return false;
-    char* end = nullptr;
-    const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
-    if (!end || *end) return err = "--seed must be an unsigned integer", false;
-    opt.seed = n;
-  } else {
-    return true;  // not ours
+  if (a == "--param") return parse_param_option(argc, argv, i, opt, consumed, err);
+  if (!takes_value(a)) return true;  // not ours
+  if (i + 1 >= argc) {
+    err = a + " needs a value";
+    return false;
   }
-  return true;
+  const std::string v = argv[i + 1];
+  *consumed = 2;
+  bool ours = false;
+  if (!parse_mode_option(a, v, opt, err, &ours)) return false;
+  return ours || parse_number_option(a, v, opt, err);
 }
 
 static std::string param_list_help() {
