@@ -288,8 +288,42 @@ struct Fr2Run {
 
 /// Odometry ATE below this (0.1 mm) is "exact": no output/odometry ratio.
 constexpr double kExactOdometryAte = 1e-4;
-/// The paper's Table II count of ground-truth objects in fr2.
+/// The paper's Table II count of ground-truth objects in fr2 (its other figures: kPaper below).
 constexpr int kPaperFr2Objects = 29;
+
+/// The paper's figures that report.md quotes beside ours, as printed in Jiao,
+/// Qiu, Christensen, "Real-Time Indoor Object SLAM with LLM-Enhanced Priors"
+/// (strings, so that they are quoted digit for digit).
+struct PaperFigures {
+  // Table I: the full system ("ours") on TUM RGB-D fr1 / fr2 / fr3, next to
+  // our scenes of the same name; 3D IoU and centroid error (m).
+  const char* tum_scene[3];
+  const char* tum_iou[3];
+  const char* tum_centroid_m[3];
+  // Table III: 3RScan, online; [0] without priors, [1] ours.
+  const char* rscan_iou[2];
+  const char* rscan_centroid_m[2];
+  const char* rscan_size_m[2];
+  // The evaluation of the LLM size and orientation priors; [0] 3RScan, [1] TUM:
+  // mean relative size error, orientation accuracy strict and weighted.
+  const char* priors_mre[2];
+  const char* priors_strict[2];
+  const char* priors_weighted[2];
+  // The paper's text on its runtime: from [0] Hz to [1] Hz as its graph grew, [2] slower.
+  const char* rate_hz[3];
+};
+constexpr PaperFigures kPaper = {
+    {"fr1-like", "fr2-like", "fr3-like"},
+    {"0.242", "0.378", "0.326"},
+    {"0.077", "0.062", "0.048"},
+    {"0.320", "0.430"},
+    {"0.223", "0.090"},
+    {"0.318", "0.095"},
+    {"35.2%", "30.8%"},
+    {"64.8%", "66.7%"},
+    {"68.9%", "77.8%"},
+    {"20", "2.5", "8x"},
+};
 /// Output ATE / odometry ATE; NaN when the odometry is exact or either is missing.
 double fr2_ratio(const Fr2Run& r) {
   if (!std::isfinite(r.ate) || !std::isfinite(r.odom_ate) || r.odom_ate < kExactOdometryAte) return kNaN;
@@ -390,7 +424,17 @@ class Bench {
   void priors_eval();
   void real_data();
   void plots();
+  // report.md, one section each; report() puts them together.
   std::string report() const;
+  std::string report_intro() const;
+  std::string table1_report() const;
+  std::string table2_report() const;
+  std::string table3_report() const;
+  std::string table4_report() const;
+  std::string runtime_report() const;
+  std::string long_run_deciles_report() const;
+  std::string priors_report() const;
+  std::string real_data_report() const;
   std::string fr2_report() const;
   std::string short_arc_report() const;
 
@@ -1088,7 +1132,40 @@ void Bench::plots() {
 }
 
 // --- Report ----------------------------------------------------------------------
+namespace {
+std::string joined(const char* const (&v)[3], const char* sep) {
+  return std::string(v[0]) + sep + v[1] + sep + v[2];
+}
+const char* paper_tum(const std::string& scene, bool iou) {
+  for (std::size_t s = 0; s < 3; ++s)
+    if (scene == kPaper.tum_scene[s]) return iou ? kPaper.tum_iou[s] : kPaper.tum_centroid_m[s];
+  return "-";
+}
+/// "IoU / centroid / size" of the paper's Table III, without priors (k = 0) or ours (k = 1).
+std::string paper_rscan(std::size_t k) {
+  return std::string(kPaper.rscan_iou[k]) + " / " + kPaper.rscan_centroid_m[k] + " / " + kPaper.rscan_size_m[k];
+}
+}  // namespace
+
 std::string Bench::report() const {
+  std::string md = report_intro();
+  md += table1_report();
+  md += table2_report();
+  md += table3_report();
+  md += short_arc_report();
+  md += table4_report();
+  md += runtime_report();
+  md += priors_report();
+  md += real_data_report();
+  md += "## Files\n\n";
+  md += "Plots: `topdown_<scene>_<priors>.png` (ground-truth boxes, estimated ellipses, trajectories), "
+        "`iou_error_<scene>.png` (1 - 3D IoU over time since each object's first snapshot, mean +- std over the "
+        "matched objects, with and without priors), `latency_tum.png`, `latency_long.png`. Runs: `runs/`, "
+        "datasets: `data/` (generated, reused by a later bench with the same settings).\n";
+  return md;
+}
+
+std::string Bench::report_intro() const {
   std::string md = "# objslam bench paper\n\n";
   md += "Date: " + utc_now() + ". Machine: " + machine_description() + ". Runs one after another in one thread; wall-clock timing.\n\n";
   char cfg[512];
@@ -1109,21 +1186,17 @@ std::string Bench::report() const {
     for (const auto& f : failures_) md += "- " + f + "\n";
     md += "\n";
   }
+  return md;
+}
 
-  // Table I
-  md += "## Table I analogue: full pipeline on TUM-like scenes\n\n";
+std::string Bench::table1_report() const {
+  std::string md = "## Table I analogue: full pipeline on TUM-like scenes\n\n";
   md += "Tracker (SORT) + LSAP association, online solver, depth on, odometry from the scene's drifting "
         "`odometry.txt` (`--odometry file`), seed 1. *Odometry ATE* is the ATE of the `odometry.txt` input itself "
-        "(the reference the pipeline starts from). Paper (TUM, ours): 3D IoU 0.242 / 0.378 / 0.326, centroid "
-        "error 0.077 / 0.062 / 0.048 m on fr1 / fr2 / fr3.\n\n";
+        "(the reference the pipeline starts from). Paper (TUM, ours): 3D IoU " + joined(kPaper.tum_iou, " / ") +
+        ", centroid error " + joined(kPaper.tum_centroid_m, " / ") + " m on fr1 / fr2 / fr3.\n\n";
   md += "| scene | frames | priors | 3D IoU | centroid err (m) | size err (m) | ATE (m) | odometry ATE (m) | "
         "paper 3D IoU | paper centroid (m) |\n|---|---|---|---|---|---|---|---|---|---|\n";
-  auto paper_tum = [](const std::string& scene, bool iou) -> std::string {
-    if (scene == "fr1-like") return iou ? "0.242" : "0.077";
-    if (scene == "fr2-like") return iou ? "0.378" : "0.062";
-    if (scene == "fr3-like") return iou ? "0.326" : "0.048";
-    return "-";
-  };
   for (const auto& sr : scenes_) {
     if (!sr.in_table1) continue;
     for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
@@ -1142,9 +1215,11 @@ std::string Bench::report() const {
     }
   }
   md += "\nCSV: `table1.csv` (with run folders; each holds `eval.json`).\n\n";
+  return md;
+}
 
-  // Table II
-  md += "## Table II analogue: TP / FP / FN per scene\n\n";
+std::string Bench::table2_report() const {
+  std::string md = "## Table II analogue: TP / FP / FN per scene\n\n";
   md += "| scene | GT objects | priors | TP | FP | FN | precision | recall |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& sr : scenes_) {
     if (!sr.in_table1) continue;
@@ -1158,16 +1233,20 @@ std::string Bench::report() const {
     }
   }
   md += "\nFP counts every confirmed landmark without a ground-truth match (duplicates, detector false positives, "
-        "confused labels). The paper's Table II counts 29 ground-truth objects in fr2; its other counts are not "
-        "comparable with synthetic scenes. CSV: `table2.csv`.\n\n";
+        "confused labels). The paper's Table II counts " + std::to_string(kPaperFr2Objects) +
+        " ground-truth objects in fr2; its other counts are not comparable with synthetic scenes. CSV: `table2.csv`.\n\n";
+  return md;
+}
 
-  // Table III
-  md += "## Table III analogue: sparse " + opt_.sparse_scene + " scenes, oracle association, ground-truth odometry\n\n";
+std::string Bench::table3_report() const {
+  std::string md =
+      "## Table III analogue: sparse " + opt_.sparse_scene + " scenes, oracle association, ground-truth odometry\n\n";
   md += "`--odometry gt --association oracle`, " + std::to_string(sparse_frames_) +
         " frames at 1 Hz per scene, seeds 1.." + std::to_string(seeds_) +
         "; mean +- sample std over seeds of each run's mean over TPs (runs without a TP are left out of the "
-        "means; TP/FP/FN are totals). Paper (3RScan, online): centroid 0.223 -> 0.090 m, size 0.318 -> 0.095 m, "
-        "3D IoU 0.320 -> 0.430 (without priors -> ours).\n\n";
+        "means; TP/FP/FN are totals). Paper (3RScan, online): centroid " + kPaper.rscan_centroid_m[0] + " -> " +
+        kPaper.rscan_centroid_m[1] + " m, size " + kPaper.rscan_size_m[0] + " -> " + kPaper.rscan_size_m[1] +
+        " m, 3D IoU " + kPaper.rscan_iou[0] + " -> " + kPaper.rscan_iou[1] + " (without priors -> ours).\n\n";
   md += "| solver | priors | seeds (with TP) | TP / FP / FN | 3D IoU | centroid err (m) | size err (m) | paper "
         "(IoU / centroid / size) |\n|---|---|---|---|---|---|---|---|\n";
   for (SolveMode solve : {SolveMode::kOnline, SolveMode::kBatch}) {
@@ -1186,7 +1265,7 @@ std::string Bench::report() const {
         siz.push_back(sr.e.eval.size_err_mean_m);
       }
       std::string paper = "-";
-      if (solve == SolveMode::kOnline) paper = m == PriorMode::kNone ? "0.320 / 0.223 / 0.318" : "0.430 / 0.090 / 0.095";
+      if (solve == SolveMode::kOnline) paper = paper_rscan(m == PriorMode::kNone ? 0 : 1);
       md += std::string("| ") + (solve == SolveMode::kOnline ? "online" : "batch") + " | " +
             (m == PriorMode::kFull ? "full (ours)" : "none") + " | " + std::to_string(n) + " (" +
             std::to_string(iou.size()) + ") | " + std::to_string(tp) + " / " + std::to_string(fp) + " / " +
@@ -1196,10 +1275,11 @@ std::string Bench::report() const {
     }
   }
   md += "\nCSV: `table3.csv` (aggregated), `table3_runs.csv` (every seed).\n\n";
-  md += short_arc_report();
+  return md;
+}
 
-  // Table IV
-  md += "## Table IV analogue: ablation of the priors (N / O / S / F)\n\n";
+std::string Bench::table4_report() const {
+  std::string md = "## Table IV analogue: ablation of the priors (N / O / S / F)\n\n";
   md += "N: no priors, O: orientation prior only, S: size prior only, F: all priors (size, orientation, "
         "centroid). Same runs and configuration as Table I.\n\n";
   md += "| scene | ablation | TP | FP | FN | 3D IoU | centroid err (m) | size err (m) | ATE (m) |\n"
@@ -1217,9 +1297,11 @@ std::string Bench::report() const {
     }
   }
   md += "\nCSV: `table4.csv`.\n\n";
+  return md;
+}
 
-  // Runtime
-  md += "## Runtime\n\n";
+std::string Bench::runtime_report() const {
+  std::string md = "## Runtime\n\n";
   md += "Per-frame wall-clock time of each stage (ms) from `timing.csv` of the runs (ours, priors full). "
         "*odometry* includes reading and decoding the images for the dataset replay; *detection* is the replay "
         "of detections.csv; *fps* = 1000 / mean total.\n\n";
@@ -1235,9 +1317,9 @@ std::string Bench::report() const {
       md += "| " + name + " | " + std::to_string(e->result.frames) + " | " + s.stage + " | " + fmt(s.mean) + " | " +
             fmt(s.p50) + " | " + fmt(s.p99) + " | " + fmt(s.max) + " |\n";
   }
-  md += "\nLatency of the core (association + optimisation) over the sequence: p99 over the first 10% vs the last "
-        "10% of the frames. The paper's system slowed from 20 Hz to 2.5 Hz as its graph grew (8x); a bounded "
-        "window must keep the ratio near 1.\n\n";
+  md += std::string("\nLatency of the core (association + optimisation) over the sequence: p99 over the first 10% "
+                   "vs the last 10% of the frames. The paper's system slowed from ") +
+        kPaper.rate_hz[0] + " Hz to " + kPaper.rate_hz[1] + " Hz as its graph grew (" + kPaper.rate_hz[2] + "); a bounded window must keep the ratio near 1.\n\n";
   md += "| run | frames | core mean (ms) | core p99 (ms) | first 10% p99 (ms) | last 10% p99 (ms) | last/first | "
         "all-stage fps |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& [name, e] : timed) {
@@ -1247,81 +1329,81 @@ std::string Bench::report() const {
           fmt(ls.first10_p99_ms > 0 ? ls.last10_p99_ms / ls.first10_p99_ms : kNaN, 2) + " | " + fmt(ls.fps, 1) +
           " |\n";
   }
-  if (long_ok_) {
-    const auto parts = deciles(core_ms(long_.result));
-    md += "\nCore time of the long run in ten consecutive parts of the sequence (graph growing from left to right):"
-          "\n\n| part | frames | mean (ms) | p99 (ms) |\n|---|---|---|---|\n";
-    for (std::size_t d = 0; d < parts.size(); ++d)
-      md += "| " + std::to_string(d + 1) + " | " + std::to_string(parts[d].first) + "-" +
-            std::to_string(parts[d].first + parts[d].n - 1) + " | " + fmt(parts[d].mean) + " | " + fmt(parts[d].p99) +
-            " |\n";
-    md += "\nFrame times are wall-clock on a machine shared with other jobs (2 cores), so single-frame p99 values "
-          "carry scheduling noise; the first part also holds fewer landmarks while the map fills.\n";
-  }
+  if (long_ok_) md += long_run_deciles_report();
   md += "\nThe long run uses a scene generated without images (`--no-images`), hence monocular (`--depth off` "
         "implied): rendering 2400 RGB-D frames would dominate the bench's time, and the core's per-frame work "
         "(association, optimisation) does not depend on where the detections come from. CSV: `runtime.csv`, "
         "`latency.csv`, `latency_long.csv` (per frame), `latency_deciles.csv`; plots `latency_long.png`, `latency_tum.png`.\n\n";
+  return md;
+}
 
-  // Priors
-  md += "## Priors evaluation (shipped COCO-80 table vs the generated objects)\n\n";
+std::string Bench::long_run_deciles_report() const {
+  const auto parts = deciles(core_ms(long_.result));
+  std::string md =
+      "\nCore time of the long run in ten consecutive parts of the sequence (graph growing from left to right):"
+      "\n\n| part | frames | mean (ms) | p99 (ms) |\n|---|---|---|---|\n";
+  for (std::size_t d = 0; d < parts.size(); ++d)
+    md += "| " + std::to_string(d + 1) + " | " + std::to_string(parts[d].first) + "-" +
+          std::to_string(parts[d].first + parts[d].n - 1) + " | " + fmt(parts[d].mean) + " | " + fmt(parts[d].p99) +
+          " |\n";
+  md += "\nFrame times are wall-clock on a machine shared with other jobs (2 cores), so single-frame p99 values "
+        "carry scheduling noise; the first part also holds fewer landmarks while the map fills.\n";
+  return md;
+}
+
+std::string Bench::priors_report() const {
+  std::string md = "## Priors evaluation (shipped COCO-80 table vs the generated objects)\n\n";
   synth::SceneSpec spec;
   synth::named_scene(opt_.sparse_scene, &spec);
   md += "The synthetic objects' sizes are drawn around the same table (each dimension uniform in prior x [1 - j, 1 + j], "
         "j = " + fmt(spec.size_jitter, 2) + ", so an expected MRE of about j / 2 = " + fmt(50 * spec.size_jitter, 1) +
-        "%), so this mostly checks the evaluation machinery, not the LLM. Paper: MRE 35.2% (3RScan) / 30.8% (TUM); "
-        "orientation strict 64.8% / 66.7%, weighted 68.9% / 77.8%.\n\n";
+        "%), so this mostly checks the evaluation machinery, not the LLM. Paper: MRE " + kPaper.priors_mre[0] +
+        " (3RScan) / " + kPaper.priors_mre[1] + " (TUM); orientation strict " + kPaper.priors_strict[0] + " / " +
+        kPaper.priors_strict[1] + ", weighted " + kPaper.priors_weighted[0] + " / " + kPaper.priors_weighted[1] +
+        ".\n\n";
   md += "| objects of | objects | MRE | volume > prior | orientation strict | orientation weighted | paper MRE | "
         "paper strict / weighted |\n|---|---|---|---|---|---|---|---|\n";
   for (const auto& [g, pe] : priors_) {
-    const bool rscan = g == opt_.sparse_scene;
+    const std::size_t p = g == opt_.sparse_scene ? 0 : 1;  // 3RScan's figures or TUM's
     md += "| " + g + " | " + std::to_string(pe.objects) + " | " + fmt(100 * pe.mre, 1) + "% | " +
           fmt(100 * pe.volume_exceed_share, 1) + "% | " + fmt(100 * pe.orientation_strict, 1) + "% | " +
-          fmt(100 * pe.orientation_weighted, 1) + "% | " + (rscan ? "35.2%" : "30.8%") + " | " +
-          (rscan ? "64.8% / 68.9%" : "66.7% / 77.8%") + " |\n";
+          fmt(100 * pe.orientation_weighted, 1) + "% | " + kPaper.priors_mre[p] + " | " + kPaper.priors_strict[p] +
+          " / " + kPaper.priors_weighted[p] + " |\n";
   }
   md += "\nPer category (MRE):\n\n| objects of | label | n | MRE |\n|---|---|---|---|\n";
   for (const auto& [g, pe] : priors_)
     for (const auto& [label, ce] : pe.per_category)
       md += "| " + g + " | " + label + " | " + std::to_string(ce.n) + " | " + fmt(100 * ce.mre, 1) + "% |\n";
   md += "\nCSV: `priors_eval.csv`, `priors_eval_categories.csv`.\n\n";
+  return md;
+}
 
-  // Real data
-  md += "## Real data (../shared)\n\n";
-  if (!real_skipped_.empty()) {
-    md += "Skipped: " + real_skipped_ + ".\n\n";
-  } else {
-    md += "No ground-truth objects exist for these sequences: object metrics are n/a. ATE against the TUM ground "
-          "truth (Horn-aligned); with `--odometry gt` it only shows what the optimisation does to the given poses. "
-          "fr3_cabinet: EllipsoidSLAM's boxes (imported with `import_ellipsoid`), 58 real RGB-D frames, camera "
-          "fr3; gravity `--gravity 0,0,1` only in the ground-truth-odometry run (the VO run's world is the first "
-          "camera, so its up direction comes from the floor). fr2_desk: OA-SLAM's YOLOv5 detections "
-          "(`import_oaslam`), 2965 frames without images, camera fr2, monocular initialisation, `--gravity 0,0,1`; "
-          "this table holds its `--odometry gt --priors full` run, the next section all of them.\n\n";
-    md += "| sequence | odometry | note | frames | keyframes | landmarks | obs / landmark | ATE (m) | ms / frame "
-          "(mean) | ms / frame (p99) | fps |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
-    for (const auto& rr : real_) {
-      if (!rr.ok) {
-        md += "| " + rr.sequence + " | " + (rr.odometry.empty() ? "-" : rr.odometry) + " | " +
-              (rr.ran ? "failed" : rr.note) + " | | | | | | | | |\n";
-        continue;
-      }
-      const LatencyStats ls = latency_stats(rr.e.result, true);
-      md += "| " + rr.sequence + " | " + rr.odometry + " | " + rr.note + " | " + std::to_string(rr.e.result.frames) +
-            " | " + std::to_string(rr.e.result.keyframes) + " | " + std::to_string(rr.e.result.landmarks) + " | " +
-            fmt(mean_observations(rr.e.result), 1) + " | " + fmt(rr.ate, 4) + " | " + fmt(ls.mean_ms) + " | " +
-            fmt(ls.p99_ms) + " | " + fmt(ls.fps, 1) + " |\n";
+std::string Bench::real_data_report() const {
+  std::string md = "## Real data (../shared)\n\n";
+  if (!real_skipped_.empty()) return md + "Skipped: " + real_skipped_ + ".\n\n";
+  md += "No ground-truth objects exist for these sequences: object metrics are n/a. ATE against the TUM ground "
+        "truth (Horn-aligned); with `--odometry gt` it only shows what the optimisation does to the given poses. "
+        "fr3_cabinet: EllipsoidSLAM's boxes (imported with `import_ellipsoid`), 58 real RGB-D frames, camera "
+        "fr3; gravity `--gravity 0,0,1` only in the ground-truth-odometry run (the VO run's world is the first "
+        "camera, so its up direction comes from the floor). fr2_desk: OA-SLAM's YOLOv5 detections "
+        "(`import_oaslam`), 2965 frames without images, camera fr2, monocular initialisation, `--gravity 0,0,1`; "
+        "this table holds its `--odometry gt --priors full` run, the next section all of them.\n\n";
+  md += "| sequence | odometry | note | frames | keyframes | landmarks | obs / landmark | ATE (m) | ms / frame "
+        "(mean) | ms / frame (p99) | fps |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
+  for (const auto& rr : real_) {
+    if (!rr.ok) {
+      md += "| " + rr.sequence + " | " + (rr.odometry.empty() ? "-" : rr.odometry) + " | " +
+            (rr.ran ? "failed" : rr.note) + " | | | | | | | | |\n";
+      continue;
     }
-    md += "\nCSV: `real.csv`.\n\n";
-    md += fr2_report();
+    const LatencyStats ls = latency_stats(rr.e.result, true);
+    md += "| " + rr.sequence + " | " + rr.odometry + " | " + rr.note + " | " + std::to_string(rr.e.result.frames) +
+          " | " + std::to_string(rr.e.result.keyframes) + " | " + std::to_string(rr.e.result.landmarks) + " | " +
+          fmt(mean_observations(rr.e.result), 1) + " | " + fmt(rr.ate, 4) + " | " + fmt(ls.mean_ms) + " | " +
+          fmt(ls.p99_ms) + " | " + fmt(ls.fps, 1) + " |\n";
   }
-
-  // Files
-  md += "## Files\n\n";
-  md += "Plots: `topdown_<scene>_<priors>.png` (ground-truth boxes, estimated ellipses, trajectories), "
-        "`iou_error_<scene>.png` (1 - 3D IoU over time since each object's first snapshot, mean +- std over the "
-        "matched objects, with and without priors), `latency_tum.png`, `latency_long.png`. Runs: `runs/`, "
-        "datasets: `data/` (generated, reused by a later bench with the same settings).\n";
+  md += "\nCSV: `real.csv`.\n\n";
+  md += fr2_report();
   return md;
 }
 
