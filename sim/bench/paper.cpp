@@ -423,6 +423,9 @@ class Bench {
   void long_run();
   void priors_eval();
   void real_data();
+  void skip_real_data(const std::string& why);
+  void fr3_cabinet(const std::string& cab_src);
+  void write_real_csv();
   void plots();
   // report.md, one section each; report() puts them together.
   std::string report() const;
@@ -457,6 +460,13 @@ class Bench {
   std::vector<RealRun> real_;
   std::string real_skipped_;
   void fr2_desk(const std::string& src);
+  bool fr2_import(const std::string& src, const std::string& ds);
+  void fr2_odometry_datasets(const std::string& src, const std::string& ds, std::string* ds_file,
+                             std::map<std::uint64_t, std::string>* ds_drift);
+  void fr2_configure(Fr2Run& r) const;
+  void fr2_measure(Fr2Run& r, const std::vector<TimedPose>& gt);
+  void fr2_overview_row();
+  void write_fr2_csv();
   std::vector<Fr2Run> fr2_;
   std::vector<std::uint64_t> fr2_seeds_;
   std::map<std::string, double> section_s_;
@@ -759,98 +769,123 @@ void Bench::priors_eval() {
 }
 
 // --- Real data ----------------------------------------------------------------
+namespace {
+/// dst becomes a symbolic link to src, unless dst exists or src does not (a
+/// warning when the link cannot be made); with_dirs: a folder gets a
+/// directory link.
+void link_path(const std::string& src, const std::string& dst, bool with_dirs, Diagnostics& diag) {
+  std::error_code e2;
+  if (fs::exists(fs::symlink_status(dst, e2)) || !fs::exists(src, e2)) return;
+  const fs::path target = fs::absolute(src, e2);
+  if (with_dirs && fs::is_directory(target, e2)) fs::create_directory_symlink(target, dst, e2);
+  else fs::create_symlink(target, dst, e2);
+  if (e2) diag.warning(dst, 0, "cannot link to " + target.string() + ": " + e2.message());
+}
+
+/// The importers' options for TUM RGB-D's 640x480 images.
+ImportOptions tum_import_options() {
+  ImportOptions io;
+  io.image_width = 640;
+  io.image_height = 480;
+  return io;
+}
+
+/// The ATE of a successful run against the dataset's groundtruth.txt, when there is one.
+void add_real_ate(RealRun& rr, const std::string& ds) {
+  if (!rr.ok) return;
+  std::vector<TimedPose> gt;
+  Diagnostics quiet;
+  if (read_tum_trajectory(ds + "/groundtruth.txt", gt, quiet)) {
+    const AteStats a = ate(to_timed(rr.e.result.trajectory), gt);
+    if (a.valid) {
+      rr.ate = a.rmse;
+      rr.ate_pairs = a.pairs;
+    }
+  }
+}
+}  // namespace
+
 void Bench::real_data() {
   const auto t = Clock::now();
   const std::string root = opt_.shared_dir;
   std::error_code ec;
   if (root.empty() || !fs::is_directory(root + "/data", ec)) {
-    real_skipped_ = root.empty() ? std::string("no shared data folder given")
-                                 : "`" + root + "/data` is absent";
-    log("real data skipped: %s", real_skipped_.c_str());
-    write("real.csv", "sequence,odometry,frames,keyframes,landmarks,obs_per_landmark,ate_rmse_m,ate_pairs,"
-                      "ms_per_frame_mean,ms_per_frame_p99,fps,run_dir\n");
-    write("real_fr2.csv", "sequence,priors,odometry,seed,frames,keyframes,landmarks,landmark_capacity,paper_objects,merges,"
-                          "within_4m_share,odometry_ate_m,odometry_ate_pairs,ate_rmse_m,ate_pairs,ate_ratio,"
-                          "ms_per_frame_mean,dataset,run_dir\n");
-    write("real_fr2_classes.csv", "priors,odometry,seed,label,landmarks,run_dir\n");
+    skip_real_data(root.empty() ? std::string("no shared data folder given") : "`" + root + "/data` is absent");
     return;
   }
-  auto link = [&](const std::string& src, const std::string& dst) {
-    std::error_code e2;
-    if (fs::exists(fs::symlink_status(dst, e2)) || !fs::exists(src, e2)) return;
-    const fs::path target = fs::absolute(src, e2);
-    if (fs::is_directory(target, e2)) fs::create_directory_symlink(target, dst, e2);
-    else fs::create_symlink(target, dst, e2);
-    if (e2) diag_.warning(dst, 0, "cannot link to " + target.string() + ": " + e2.message());
-  };
-  auto finish = [&](RealRun& rr, const std::string& ds) {
-    if (!rr.ok) return;
-    std::vector<TimedPose> gt;
-    Diagnostics quiet;
-    if (read_tum_trajectory(ds + "/groundtruth.txt", gt, quiet)) {
-      const AteStats a = ate(to_timed(rr.e.result.trajectory), gt);
-      if (a.valid) {
-        rr.ate = a.rmse;
-        rr.ate_pairs = a.pairs;
-      }
-    }
-  };
-
-  // (a) fr3_cabinet: EllipsoidSLAM boxes, real RGB-D.
-  const std::string cab_src = root + "/data/tum_fr3_cabinet";
-  if (fs::is_directory(cab_src, ec)) {
-    const std::string ds = out_ + "/real/fr3_cabinet";
-    fs::create_directories(ds, ec);
-    ImportOptions io;
-    io.image_width = 640;
-    io.image_height = 480;
-    std::vector<DetectionRow> rows;
-    std::string err;
-    const bool imported = stem_times_from_rgb_list(cab_src + "/rgb.txt", io.stem_times, diag_) &&
-                          import_ellipsoid(cab_src + "/bbox", io, rows, diag_) &&
-                          write_detections_csv(ds + "/detections.csv", rows, &err);
-    for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "rgb", "depth"})
-      link(cab_src + "/" + f, ds + "/" + f);
-    if (!imported) {
-      fail("import fr3_cabinet " + err);
-    } else {
-      for (const bool vo : {false, true}) {
-        RealRun rr;
-        rr.sequence = "fr3_cabinet";
-        rr.odometry = vo ? "vo" : "gt";
-        rr.e.name = "fr3_cabinet --odometry " + rr.odometry;
-        rr.e.run.odometry = rr.odometry;
-        rr.e.run.camera = "fr3";
-        if (!vo) {
-          rr.e.run.gravity_given = true;  // ground truth is z-up: gravity only for this run
-          rr.e.run.gravity_up = Vec3(0, 0, 1);
-          rr.note = "--gravity 0,0,1";
-        } else {
-          rr.note = "gravity from the floor (no accelerometer)";
-        }
-        if (vo && !opt_.vo) {
-          rr.note = "skipped: no visual odometry given";
-          real_.push_back(std::move(rr));
-          continue;
-        }
-        rr.ran = true;
-        rr.ok = run_one(ds, "real/runs/fr3_cabinet-" + rr.odometry, &rr.e, vo ? opt_.vo : nullptr, false);
-        finish(rr, ds);
-        real_.push_back(std::move(rr));
-      }
-    }
-  } else {
-    RealRun rr;
-    rr.sequence = "fr3_cabinet";
-    rr.note = "skipped: " + cab_src + " absent";
-    real_.push_back(std::move(rr));
-  }
-
+  fr3_cabinet(root + "/data/tum_fr3_cabinet");
   // (b) fr2_desk: OA-SLAM's YOLOv5 detections, no images: monocular; the
   // odometry study (Bench::fr2_desk) adds its runs to fr2_ and the
   // ground-truth-odometry, priors-full one to real_.
   fr2_desk(root + "/data/tum_fr2_desk");
+  write_real_csv();
+  section_s_["real"] = seconds_since(t);
+}
 
+/// No real data: the reason for the report and the CSV files with their headers only.
+void Bench::skip_real_data(const std::string& why) {
+  real_skipped_ = why;
+  log("real data skipped: %s", real_skipped_.c_str());
+  write("real.csv", "sequence,odometry,frames,keyframes,landmarks,obs_per_landmark,ate_rmse_m,ate_pairs,"
+                    "ms_per_frame_mean,ms_per_frame_p99,fps,run_dir\n");
+  write("real_fr2.csv", "sequence,priors,odometry,seed,frames,keyframes,landmarks,landmark_capacity,paper_objects,merges,"
+                        "within_4m_share,odometry_ate_m,odometry_ate_pairs,ate_rmse_m,ate_pairs,ate_ratio,"
+                        "ms_per_frame_mean,dataset,run_dir\n");
+  write("real_fr2_classes.csv", "priors,odometry,seed,label,landmarks,run_dir\n");
+}
+
+/// (a) fr3_cabinet: EllipsoidSLAM boxes, real RGB-D, imported into
+/// real/fr3_cabinet; runs with ground-truth and (when given) visual odometry.
+void Bench::fr3_cabinet(const std::string& cab_src) {
+  std::error_code ec;
+  if (!fs::is_directory(cab_src, ec)) {
+    RealRun rr;
+    rr.sequence = "fr3_cabinet";
+    rr.note = "skipped: " + cab_src + " absent";
+    real_.push_back(std::move(rr));
+    return;
+  }
+  const std::string ds = out_ + "/real/fr3_cabinet";
+  fs::create_directories(ds, ec);
+  ImportOptions io = tum_import_options();
+  std::vector<DetectionRow> rows;
+  std::string err;
+  const bool imported = stem_times_from_rgb_list(cab_src + "/rgb.txt", io.stem_times, diag_) &&
+                        import_ellipsoid(cab_src + "/bbox", io, rows, diag_) &&
+                        write_detections_csv(ds + "/detections.csv", rows, &err);
+  for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "rgb", "depth"})
+    link_path(cab_src + "/" + f, ds + "/" + f, true, diag_);
+  if (!imported) {
+    fail("import fr3_cabinet " + err);
+    return;
+  }
+  for (const bool vo : {false, true}) {
+    RealRun rr;
+    rr.sequence = "fr3_cabinet";
+    rr.odometry = vo ? "vo" : "gt";
+    rr.e.name = "fr3_cabinet --odometry " + rr.odometry;
+    rr.e.run.odometry = rr.odometry;
+    rr.e.run.camera = "fr3";
+    if (!vo) {
+      rr.e.run.gravity_given = true;  // ground truth is z-up: gravity only for this run
+      rr.e.run.gravity_up = Vec3(0, 0, 1);
+      rr.note = "--gravity 0,0,1";
+    } else {
+      rr.note = "gravity from the floor (no accelerometer)";
+    }
+    if (vo && !opt_.vo) {
+      rr.note = "skipped: no visual odometry given";
+      real_.push_back(std::move(rr));
+      continue;
+    }
+    rr.ran = true;
+    rr.ok = run_one(ds, "real/runs/fr3_cabinet-" + rr.odometry, &rr.e, vo ? opt_.vo : nullptr, false);
+    add_real_ate(rr, ds);
+    real_.push_back(std::move(rr));
+  }
+}
+
+void Bench::write_real_csv() {
   CsvTable rt{{"sequence", "odometry", "frames", "keyframes", "landmarks", "obs_per_landmark", "ate_rmse_m",
                "ate_pairs", "ms_per_frame_mean", "ms_per_frame_p99", "fps", "run_dir"},
               {}};
@@ -862,7 +897,6 @@ void Bench::real_data() {
                       num(rr.ate_pairs), num(ls.mean_ms), num(ls.p99_ms), num(ls.fps), rel(rr.e)});
   }
   write("real.csv", rt.text());
-  section_s_["real"] = seconds_since(t);
 }
 
 // --- fr2_desk: real boxes, landmarks and odometry ------------------------------
@@ -880,32 +914,8 @@ void Bench::fr2_desk(const std::string& src) {
     real_.push_back(std::move(rr));
     return;
   }
-  auto link = [&](const std::string& target_path, const std::string& dst) {
-    std::error_code e2;
-    if (fs::exists(fs::symlink_status(dst, e2)) || !fs::exists(target_path, e2)) return;
-    const fs::path target = fs::absolute(target_path, e2);
-    fs::create_symlink(target, dst, e2);
-    if (e2) diag_.warning(dst, 0, "cannot link to " + target.string() + ": " + e2.message());
-  };
   const std::string ds = out_ + "/real/fr2_desk";
-  fs::create_directories(ds, ec);
-  ImportOptions io;
-  io.image_width = 640;
-  io.image_height = 480;
-  std::vector<DetectionRow> rows;
-  std::string err;
-  const bool imported = import_oaslam(src + "/detections_yolov5_oaslam.json", io, rows, diag_) &&
-                        write_detections_csv(ds + "/detections.csv", rows, &err);
-  link(src + "/groundtruth.txt", ds + "/groundtruth.txt");
-  if (!imported) {
-    fail("import fr2_desk " + err);
-    RealRun rr;
-    rr.sequence = "fr2_desk";
-    rr.odometry = "gt";
-    rr.ran = true;
-    real_.push_back(std::move(rr));
-    return;
-  }
+  if (!fr2_import(src, ds)) return;
   std::vector<TimedPose> gt;
   {
     Diagnostics gd;
@@ -915,90 +925,9 @@ void Bench::fr2_desk(const std::string& src) {
       return;
     }
   }
-  // Datasets with an odometry.txt: the detections and ground truth linked.
-  auto odom_dataset = [&](const std::string& name) {
-    const std::string d = out_ + "/real/" + name;
-    fs::create_directories(d, ec);
-    link(ds + "/detections.csv", d + "/detections.csv");
-    link(src + "/groundtruth.txt", d + "/groundtruth.txt");
-    return d;
-  };
-  const std::string ds_file = odom_dataset("fr2_desk-odom-gt");
-  {
-    std::error_code e2;
-    fs::copy_file(src + "/groundtruth.txt", ds_file + "/odometry.txt", fs::copy_options::overwrite_existing, e2);
-    if (e2) fail("copy fr2_desk groundtruth.txt as odometry.txt: " + e2.message());
-  }
-  fr2_seeds_.clear();
-  const int nseeds = opt_.real_seeds > 0 ? opt_.real_seeds : (opt_.quick ? 1 : 5);
-  for (int k = 1; k <= nseeds; ++k) fr2_seeds_.push_back(static_cast<std::uint64_t>(k));
+  std::string ds_file;
   std::map<std::uint64_t, std::string> ds_drift;
-  for (const std::uint64_t seed : fr2_seeds_) {
-    const std::string d = odom_dataset("fr2_desk-drift-s" + std::to_string(seed));
-    synth::DriftOptions dopt;  // scale 0.02, yaw 0.02 rad/m, 0.5 mm / 0.5 mrad per step
-    dopt.scale = 0.02;
-    dopt.yaw_per_m = 0.02;
-    dopt.seed = seed;
-    Diagnostics dd;  // the reader's warnings (fr2_desk repeats a timestamp) are the loader's too: shown once
-    if (synth::drift_file(src + "/groundtruth.txt", d + "/odometry.txt", dopt, &dd)) {
-      ds_drift[seed] = d;
-    } else {
-      for (const auto& x : dd.items()) diag_.error(x.file, x.line, x.message);
-      fail("synth drift seed " + std::to_string(seed) + " for fr2_desk");
-    }
-  }
-
-  auto configure = [&](Fr2Run& r) {
-    r.e.run.odometry = r.odometry == "gt" ? "gt" : "file";
-    r.e.run.priors = r.priors;
-    r.e.run.camera = "fr2";
-    r.e.run.depth = false;
-    r.e.run.gravity_given = true;
-    r.e.run.gravity_up = Vec3(0, 0, 1);
-    r.e.run.max_frames = opt_.real_max_frames;
-    r.e.name = "fr2_desk --odometry " + r.e.run.odometry + (r.odometry == "file-gt" ? " (ground truth)" : "") +
-               (r.seed ? " (drift seed " + std::to_string(r.seed) + ")" : "") + " --priors " + prior_mode_name(r.priors);
-  };
-  auto measure = [&](Fr2Run& r) {
-    const RunResult& res = r.e.result;
-    const std::vector<TimedPose> est = to_timed(res.trajectory);
-    const AteStats a = ate(est, gt);
-    if (a.valid) r.ate = a.rmse, r.ate_pairs = a.pairs;
-    // The odometry's own ATE at the run's frames (the rows the loader matched).
-    std::vector<TimedPose> odo;
-    if (r.odometry == "gt") {
-      odo = gt;
-    } else {
-      Diagnostics od;
-      read_tum_trajectory(r.dataset + "/odometry.txt", odo, od);
-    }
-    std::vector<std::int64_t> te, to;
-    for (const auto& p : est) te.push_back(p.t_ns);
-    for (const auto& p : odo) to.push_back(p.t_ns);
-    std::vector<TimedPose> odo_at_frames;
-    for (const auto& [i, j] : associate(te, to)) odo_at_frames.push_back(odo[j]);
-    const AteStats ao = ate(odo_at_frames, gt);
-    if (ao.valid) r.odom_ate = ao.rmse, r.odom_pairs = ao.pairs;
-    // Merges: summary.json counters.landmarks_merged.
-    JsonValue doc;
-    std::string jerr, text;
-    Diagnostics jd;
-    if (read_text_file(r.e.run_dir + "/summary.json", text, jd) && parse_json(text, doc, jerr)) {
-      const JsonValue* c = doc.get("counters");
-      const JsonValue* m = c ? c->get("landmarks_merged") : nullptr;
-      if (m && m->type == JsonValue::Type::kNumber) r.merges = static_cast<long long>(m->number);
-    }
-    if (r.merges < 0) diag_.warning(r.e.run_dir + "/summary.json", 0, "no counters.landmarks_merged");
-    // Landmarks near the camera path, per-class counts (confirmed landmarks = map.csv rows).
-    std::size_t near = 0;
-    for (const auto& m : res.map) {
-      ++r.per_class[m.label];
-      double best = std::numeric_limits<double>::infinity();
-      for (const auto& p : res.trajectory) best = std::min(best, (p.T_w_c.t - m.c).norm());
-      if (best <= 4.0) ++near;
-    }
-    if (!res.map.empty()) r.within_4m = static_cast<double>(near) / static_cast<double>(res.map.size());
-  };
+  fr2_odometry_datasets(src, ds, &ds_file, &ds_drift);
 
   for (PriorMode pm : {PriorMode::kFull, PriorMode::kNone}) {
     std::vector<Fr2Run> runs;
@@ -1019,14 +948,132 @@ void Bench::fr2_desk(const std::string& src) {
       runs.push_back(c);
     }
     for (auto& r : runs) {
-      configure(r);
+      fr2_configure(r);
       r.ran = true;
       r.ok = run_one(r.dataset, "real/runs/fr2_desk-" + r.key(), &r.e, nullptr, false);
-      if (r.ok) measure(r);
+      if (r.ok) fr2_measure(r, gt);
       fr2_.push_back(std::move(r));
     }
   }
-  // The overview table (real.csv) keeps one fr2_desk row: ground truth, priors full.
+  fr2_overview_row();
+  write_fr2_csv();
+}
+
+/// OA-SLAM's YOLOv5 boxes to ds/detections.csv, groundtruth.txt linked; false
+/// (a failed real_ row) when the import fails.
+bool Bench::fr2_import(const std::string& src, const std::string& ds) {
+  std::error_code ec;
+  fs::create_directories(ds, ec);
+  ImportOptions io = tum_import_options();
+  std::vector<DetectionRow> rows;
+  std::string err;
+  const bool imported = import_oaslam(src + "/detections_yolov5_oaslam.json", io, rows, diag_) &&
+                        write_detections_csv(ds + "/detections.csv", rows, &err);
+  link_path(src + "/groundtruth.txt", ds + "/groundtruth.txt", false, diag_);
+  if (imported) return true;
+  fail("import fr2_desk " + err);
+  RealRun rr;
+  rr.sequence = "fr2_desk";
+  rr.odometry = "gt";
+  rr.ran = true;
+  real_.push_back(std::move(rr));
+  return false;
+}
+
+/// The datasets with an odometry.txt (the detections and ground truth linked):
+/// *ds_file with the ground truth as odometry, *ds_drift one per drift seed.
+void Bench::fr2_odometry_datasets(const std::string& src, const std::string& ds, std::string* ds_file,
+                                  std::map<std::uint64_t, std::string>* ds_drift) {
+  auto odom_dataset = [&](const std::string& name) {
+    std::error_code ec;
+    const std::string d = out_ + "/real/" + name;
+    fs::create_directories(d, ec);
+    link_path(ds + "/detections.csv", d + "/detections.csv", false, diag_);
+    link_path(src + "/groundtruth.txt", d + "/groundtruth.txt", false, diag_);
+    return d;
+  };
+  *ds_file = odom_dataset("fr2_desk-odom-gt");
+  {
+    std::error_code e2;
+    fs::copy_file(src + "/groundtruth.txt", *ds_file + "/odometry.txt", fs::copy_options::overwrite_existing, e2);
+    if (e2) fail("copy fr2_desk groundtruth.txt as odometry.txt: " + e2.message());
+  }
+  fr2_seeds_.clear();
+  const int nseeds = opt_.real_seeds > 0 ? opt_.real_seeds : (opt_.quick ? 1 : 5);
+  for (int k = 1; k <= nseeds; ++k) fr2_seeds_.push_back(static_cast<std::uint64_t>(k));
+  for (const std::uint64_t seed : fr2_seeds_) {
+    const std::string d = odom_dataset("fr2_desk-drift-s" + std::to_string(seed));
+    synth::DriftOptions dopt;  // scale 0.02, yaw 0.02 rad/m, 0.5 mm / 0.5 mrad per step
+    dopt.scale = 0.02;
+    dopt.yaw_per_m = 0.02;
+    dopt.seed = seed;
+    Diagnostics dd;  // the reader's warnings (fr2_desk repeats a timestamp) are the loader's too: shown once
+    if (synth::drift_file(src + "/groundtruth.txt", d + "/odometry.txt", dopt, &dd)) {
+      (*ds_drift)[seed] = d;
+    } else {
+      for (const auto& x : dd.items()) diag_.error(x.file, x.line, x.message);
+      fail("synth drift seed " + std::to_string(seed) + " for fr2_desk");
+    }
+  }
+}
+
+/// The run options of one fr2_desk run: fr2 camera, monocular, z up.
+void Bench::fr2_configure(Fr2Run& r) const {
+  r.e.run.odometry = r.odometry == "gt" ? "gt" : "file";
+  r.e.run.priors = r.priors;
+  r.e.run.camera = "fr2";
+  r.e.run.depth = false;
+  r.e.run.gravity_given = true;
+  r.e.run.gravity_up = Vec3(0, 0, 1);
+  r.e.run.max_frames = opt_.real_max_frames;
+  r.e.name = "fr2_desk --odometry " + r.e.run.odometry + (r.odometry == "file-gt" ? " (ground truth)" : "") +
+             (r.seed ? " (drift seed " + std::to_string(r.seed) + ")" : "") + " --priors " + prior_mode_name(r.priors);
+}
+
+/// ATE of the output and of the odometry given, merges, landmarks near the camera path, per-class counts.
+void Bench::fr2_measure(Fr2Run& r, const std::vector<TimedPose>& gt) {
+  const RunResult& res = r.e.result;
+  const std::vector<TimedPose> est = to_timed(res.trajectory);
+  const AteStats a = ate(est, gt);
+  if (a.valid) r.ate = a.rmse, r.ate_pairs = a.pairs;
+  // The odometry's own ATE at the run's frames (the rows the loader matched).
+  std::vector<TimedPose> odo;
+  if (r.odometry == "gt") {
+    odo = gt;
+  } else {
+    Diagnostics od;
+    read_tum_trajectory(r.dataset + "/odometry.txt", odo, od);
+  }
+  std::vector<std::int64_t> te, to;
+  for (const auto& p : est) te.push_back(p.t_ns);
+  for (const auto& p : odo) to.push_back(p.t_ns);
+  std::vector<TimedPose> odo_at_frames;
+  for (const auto& [i, j] : associate(te, to)) odo_at_frames.push_back(odo[j]);
+  const AteStats ao = ate(odo_at_frames, gt);
+  if (ao.valid) r.odom_ate = ao.rmse, r.odom_pairs = ao.pairs;
+  // Merges: summary.json counters.landmarks_merged.
+  JsonValue doc;
+  std::string jerr, text;
+  Diagnostics jd;
+  if (read_text_file(r.e.run_dir + "/summary.json", text, jd) && parse_json(text, doc, jerr)) {
+    const JsonValue* c = doc.get("counters");
+    const JsonValue* m = c ? c->get("landmarks_merged") : nullptr;
+    if (m && m->type == JsonValue::Type::kNumber) r.merges = static_cast<long long>(m->number);
+  }
+  if (r.merges < 0) diag_.warning(r.e.run_dir + "/summary.json", 0, "no counters.landmarks_merged");
+  // Landmarks near the camera path, per-class counts (confirmed landmarks = map.csv rows).
+  std::size_t near = 0;
+  for (const auto& m : res.map) {
+    ++r.per_class[m.label];
+    double best = std::numeric_limits<double>::infinity();
+    for (const auto& p : res.trajectory) best = std::min(best, (p.T_w_c.t - m.c).norm());
+    if (best <= 4.0) ++near;
+  }
+  if (!res.map.empty()) r.within_4m = static_cast<double>(near) / static_cast<double>(res.map.size());
+}
+
+/// The overview table (real.csv) keeps one fr2_desk row: ground truth, priors full.
+void Bench::fr2_overview_row() {
   for (const auto& r : fr2_) {
     if (r.odometry != "gt" || r.priors != PriorMode::kFull) continue;
     RealRun rr;
@@ -1040,7 +1087,9 @@ void Bench::fr2_desk(const std::string& src) {
     rr.ate_pairs = r.ate_pairs;
     real_.push_back(std::move(rr));
   }
+}
 
+void Bench::write_fr2_csv() {
   CsvTable t{{"sequence", "priors", "odometry", "seed", "frames", "keyframes", "landmarks", "landmark_capacity",
               "paper_objects", "merges",
               "within_4m_share", "odometry_ate_m", "odometry_ate_pairs", "ate_rmse_m", "ate_pairs", "ate_ratio",
