@@ -40,10 +40,66 @@ bool parse_num(const char* s, double* v) {
   return *s && !*end && std::isfinite(*v);
 }
 
-int run(int argc, char** argv) {
+/// What the command line asks of `objslam eval`.
+struct EvalCommand {
   std::string run_dir, dataset_dir, json_path, curves_path, plot_map, plot_iou;
   EvalOptions opt;
   bool strict = false, quiet = false;
+};
+
+enum class Parsed { kTaken, kUnknown, kBad };
+
+/// The options of the matching and alignment (numbers and modes); kBad after
+/// printing what is wrong with the value.
+template <class Next>
+Parsed parse_metric_option(const std::string& a, Next next, EvalOptions& opt) {
+  double v = 0;
+  if (a == "--gate") {
+    if (!parse_num(next("--gate"), &v) || v <= 0) {
+      std::fprintf(stderr, "eval: --gate needs a positive number of metres\n");
+      return Parsed::kBad;
+    }
+    opt.gate_m = v;
+  } else if (a == "--label-compat") {
+    const std::string m = next("--label-compat");
+    if (m == "exact") {
+      opt.label_compat = LabelCompat::kExact;
+    } else if (m == "similar") {
+      opt.label_compat = LabelCompat::kSimilar;
+    } else {
+      std::fprintf(stderr, "eval: --label-compat exact | similar\n");
+      return Parsed::kBad;
+    }
+  } else if (a == "--align-map") {
+    opt.align_map = AlignMap::kYes;
+  } else if (a == "--no-align-map") {
+    opt.align_map = AlignMap::kNo;
+  } else if (a == "--align-threshold") {
+    if (!parse_num(next("--align-threshold"), &v) || v < 0) {
+      std::fprintf(stderr, "eval: --align-threshold needs a non-negative number of metres\n");
+      return Parsed::kBad;
+    }
+    opt.align_threshold_m = v;
+  } else if (a == "--max-dt") {
+    if (!parse_num(next("--max-dt"), &v) || v <= 0) {
+      std::fprintf(stderr, "eval: --max-dt needs a positive number of seconds\n");
+      return Parsed::kBad;
+    }
+    opt.max_dt = v;
+  } else if (a == "--curve-objects") {
+    if (!parse_num(next("--curve-objects"), &v) || v < 0 || v != std::floor(v) || v > 1e6) {
+      std::fprintf(stderr, "eval: --curve-objects needs a non-negative integer\n");
+      return Parsed::kBad;
+    }
+    opt.curve_objects = static_cast<int>(v);
+  } else {
+    return Parsed::kUnknown;
+  }
+  return Parsed::kTaken;
+}
+
+/// Parses the command line into *cmd; -1 to go on, else the exit code (--help: 0, bad usage: 2).
+int parse_eval_command(int argc, char** argv, EvalCommand* cmd) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&](const char* what) -> const char* {
@@ -53,142 +109,123 @@ int run(int argc, char** argv) {
       }
       return argv[++i];
     };
-    double v = 0;
     if (a == "--help" || a == "-h") {
       usage();
       return 0;
     } else if (a == "--run") {
-      run_dir = next("--run");
+      cmd->run_dir = next("--run");
     } else if (a == "--dataset") {
-      dataset_dir = next("--dataset");
+      cmd->dataset_dir = next("--dataset");
     } else if (a == "--json") {
-      json_path = next("--json");
-    } else if (a == "--gate") {
-      if (!parse_num(next("--gate"), &v) || v <= 0) {
-        std::fprintf(stderr, "eval: --gate needs a positive number of metres\n");
-        return 2;
-      }
-      opt.gate_m = v;
-    } else if (a == "--label-compat") {
-      const std::string m = next("--label-compat");
-      if (m == "exact") {
-        opt.label_compat = LabelCompat::kExact;
-      } else if (m == "similar") {
-        opt.label_compat = LabelCompat::kSimilar;
-      } else {
-        std::fprintf(stderr, "eval: --label-compat exact | similar\n");
-        return 2;
-      }
-    } else if (a == "--align-map") {
-      opt.align_map = AlignMap::kYes;
-    } else if (a == "--no-align-map") {
-      opt.align_map = AlignMap::kNo;
-    } else if (a == "--align-threshold") {
-      if (!parse_num(next("--align-threshold"), &v) || v < 0) {
-        std::fprintf(stderr, "eval: --align-threshold needs a non-negative number of metres\n");
-        return 2;
-      }
-      opt.align_threshold_m = v;
-    } else if (a == "--max-dt") {
-      if (!parse_num(next("--max-dt"), &v) || v <= 0) {
-        std::fprintf(stderr, "eval: --max-dt needs a positive number of seconds\n");
-        return 2;
-      }
-      opt.max_dt = v;
+      cmd->json_path = next("--json");
     } else if (a == "--curves-csv") {
-      curves_path = next("--curves-csv");
-    } else if (a == "--curve-objects") {
-      if (!parse_num(next("--curve-objects"), &v) || v < 0 || v != std::floor(v) || v > 1e6) {
-        std::fprintf(stderr, "eval: --curve-objects needs a non-negative integer\n");
+      cmd->curves_path = next("--curves-csv");
+    } else if (a == "--plot-map") {
+      cmd->plot_map = next("--plot-map");
+    } else if (a == "--plot-iou") {
+      cmd->plot_iou = next("--plot-iou");
+    } else if (a == "--strict") {
+      cmd->strict = true;
+    } else if (a == "--quiet") {
+      cmd->quiet = true;
+    } else {
+      const Parsed p = parse_metric_option(a, next, cmd->opt);
+      if (p == Parsed::kBad) return 2;
+      if (p == Parsed::kUnknown) {
+        std::fprintf(stderr, "eval: unknown option '%s'\n", a.c_str());
+        usage();
         return 2;
       }
-      opt.curve_objects = static_cast<int>(v);
-    } else if (a == "--plot-map") {
-      plot_map = next("--plot-map");
-    } else if (a == "--plot-iou") {
-      plot_iou = next("--plot-iou");
-    } else if (a == "--strict") {
-      strict = true;
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else {
-      std::fprintf(stderr, "eval: unknown option '%s'\n", a.c_str());
-      usage();
-      return 2;
     }
   }
-  if (run_dir.empty() || dataset_dir.empty()) {
+  if (cmd->run_dir.empty() || cmd->dataset_dir.empty()) {
     std::fprintf(stderr, "eval: --run and --dataset are required\n");
     usage();
     return 2;
   }
+  return -1;
+}
 
-  Diagnostics diag;
-  const EvalResult r = evaluate(run_dir, dataset_dir, opt, diag);
+/// --plot-map: ground-truth boxes, estimated ellipses and both trajectories,
+/// everything in the ground-truth frame (the run is moved by the ATE alignment
+/// exactly when its map was).
+void plot_map_figure(const EvalCommand& cmd, const EvalResult& r, Diagnostics& diag) {
+  Diagnostics quiet_diag;  // the files were already checked by evaluate()
+  std::vector<EstObject> est;
+  std::vector<GtObject> gt;
+  std::vector<TimedPose> traj, gt_traj;
+  read_map_csv(cmd.run_dir + "/map.csv", est, quiet_diag);
+  read_gt_objects(cmd.dataset_dir + "/objects.csv", gt, quiet_diag);
+  read_tum_trajectory(cmd.run_dir + "/trajectory.txt", traj, quiet_diag);
+  read_tum_trajectory(cmd.dataset_dir + "/groundtruth.txt", gt_traj, quiet_diag);
+  if (r.map_aligned) {
+    for (auto& e : est) e = transformed(e, r.ate.alignment);
+    for (auto& p : traj) p.pose = r.ate.alignment * p.pose;
+  }
+  TopDownMap m = make_top_down(gt, est);
+  m.title = cmd.run_dir;
+  PlotPolyline g, e;
+  g.name = "ground-truth trajectory";
+  g.has_color = true;
+  g.color = Rgb{120, 120, 120};
+  for (const auto& p : gt_traj) g.xyz.push_back(p.pose.t);
+  e.name = "estimated trajectory";
+  e.has_color = true;
+  e.color = palette(0);
+  for (const auto& p : traj) e.xyz.push_back(p.pose.t);
+  if (!g.xyz.empty()) m.trajectories.push_back(g);
+  if (!e.xyz.empty()) m.trajectories.push_back(e);
+  std::string err;
+  if (!write_top_down_png(cmd.plot_map, m, &err)) diag.error(cmd.plot_map, 0, err);
+}
 
-  if (!json_path.empty()) {
+/// The files asked for: --json, --curves-csv, --plot-map, --plot-iou.
+void write_eval_files(const EvalCommand& cmd, const EvalResult& r, Diagnostics& diag) {
+  if (!cmd.json_path.empty()) {
     const std::string j = eval_json(r);
-    if (json_path == "-")
+    if (cmd.json_path == "-")
       std::fputs(j.c_str(), stdout);
     else
-      write_text_file(json_path, j, diag);
+      write_text_file(cmd.json_path, j, diag);
   }
-  if (!curves_path.empty()) {
-    if (r.curves.empty()) diag.warning(run_dir + "/map_history.csv", 0, "absent or no matched object in it: no curves");
-    write_text_file(curves_path, curves_csv(r), diag);
+  if (!cmd.curves_path.empty()) {
+    if (r.curves.empty()) diag.warning(cmd.run_dir + "/map_history.csv", 0, "absent or no matched object in it: no curves");
+    write_text_file(cmd.curves_path, curves_csv(r), diag);
   }
-  if (!plot_map.empty()) {
-    // Everything in the ground-truth frame: the run is moved by the ATE
-    // alignment exactly when its map was.
-    Diagnostics quiet_diag;  // the files were already checked by evaluate()
-    std::vector<EstObject> est;
-    std::vector<GtObject> gt;
-    std::vector<TimedPose> traj, gt_traj;
-    read_map_csv(run_dir + "/map.csv", est, quiet_diag);
-    read_gt_objects(dataset_dir + "/objects.csv", gt, quiet_diag);
-    read_tum_trajectory(run_dir + "/trajectory.txt", traj, quiet_diag);
-    read_tum_trajectory(dataset_dir + "/groundtruth.txt", gt_traj, quiet_diag);
-    if (r.map_aligned) {
-      for (auto& e : est) e = transformed(e, r.ate.alignment);
-      for (auto& p : traj) p.pose = r.ate.alignment * p.pose;
-    }
-    TopDownMap m = make_top_down(gt, est);
-    m.title = run_dir;
-    PlotPolyline g, e;
-    g.name = "ground-truth trajectory";
-    g.has_color = true;
-    g.color = Rgb{120, 120, 120};
-    for (const auto& p : gt_traj) g.xyz.push_back(p.pose.t);
-    e.name = "estimated trajectory";
-    e.has_color = true;
-    e.color = palette(0);
-    for (const auto& p : traj) e.xyz.push_back(p.pose.t);
-    if (!g.xyz.empty()) m.trajectories.push_back(g);
-    if (!e.xyz.empty()) m.trajectories.push_back(e);
+  if (!cmd.plot_map.empty()) plot_map_figure(cmd, r, diag);
+  if (!cmd.plot_iou.empty()) {
     std::string err;
-    if (!write_top_down_png(plot_map, m, &err)) diag.error(plot_map, 0, err);
+    if (r.curves.empty()) diag.warning(cmd.plot_iou, 0, "no IoU curves (map_history.csv absent?): empty figure");
+    if (!write_line_plot_png(cmd.plot_iou, iou_error_plot(r), &err)) diag.error(cmd.plot_iou, 0, err);
   }
-  if (!plot_iou.empty()) {
-    std::string err;
-    if (r.curves.empty()) diag.warning(plot_iou, 0, "no IoU curves (map_history.csv absent?): empty figure");
-    if (!write_line_plot_png(plot_iou, iou_error_plot(r), &err)) diag.error(plot_iou, 0, err);
-  }
+}
 
+/// The metrics in three lines (to standard error when the JSON goes to standard output).
+void print_eval_summary(const EvalCommand& cmd, const EvalResult& r) {
+  std::FILE* o = cmd.json_path == "-" ? stderr : stdout;
+  std::fprintf(o, "objects: TP %zu  FP %zu  FN %zu  precision %.3f  recall %.3f\n", r.tp, r.fp, r.fn, r.precision,
+               r.recall);
+  if (r.tp > 0)
+    std::fprintf(o, "over TPs: 3D IoU %.3f  centroid error %.3f m  size error %.3f m\n", r.iou3d_mean,
+                 r.centroid_err_mean_m, r.size_err_mean_m);
+  if (r.ate.valid)
+    std::fprintf(o, "ATE RMSE %.4f m over %zu poses (mean %.4f, median %.4f, max %.4f)%s\n", r.ate.rmse, r.ate.pairs,
+                 r.ate.mean, r.ate.median, r.ate.max, r.map_aligned ? "; map aligned" : "");
+  else
+    std::fprintf(o, "ATE: not computed\n");
+}
+
+int run(int argc, char** argv) {
+  EvalCommand cmd;
+  const int parsed = parse_eval_command(argc, argv, &cmd);
+  if (parsed >= 0) return parsed;
+
+  Diagnostics diag;
+  const EvalResult r = evaluate(cmd.run_dir, cmd.dataset_dir, cmd.opt, diag);
+  write_eval_files(cmd, r, diag);
   diag.print(stderr);
-  if (!quiet) {
-    std::FILE* o = json_path == "-" ? stderr : stdout;
-    std::fprintf(o, "objects: TP %zu  FP %zu  FN %zu  precision %.3f  recall %.3f\n", r.tp, r.fp, r.fn, r.precision,
-                 r.recall);
-    if (r.tp > 0)
-      std::fprintf(o, "over TPs: 3D IoU %.3f  centroid error %.3f m  size error %.3f m\n", r.iou3d_mean,
-                   r.centroid_err_mean_m, r.size_err_mean_m);
-    if (r.ate.valid)
-      std::fprintf(o, "ATE RMSE %.4f m over %zu poses (mean %.4f, median %.4f, max %.4f)%s\n", r.ate.rmse, r.ate.pairs,
-                   r.ate.mean, r.ate.median, r.ate.max, r.map_aligned ? "; map aligned" : "");
-    else
-      std::fprintf(o, "ATE: not computed\n");
-  }
-  return diag.ok(strict) ? 0 : 1;
+  if (!cmd.quiet) print_eval_summary(cmd, r);
+  return diag.ok(cmd.strict) ? 0 : 1;
 }
 
 objslam::sim::CommandRegistrar reg("eval", "metrics of a run vs ground truth (objects, ATE, IoU over time)", &run);
