@@ -136,48 +136,65 @@ TopDownMap make_top_down(const std::vector<GtObject>& gt, const std::vector<EstO
   return m;
 }
 
-bool write_top_down_png(const std::string& path, const TopDownMap& map_in, std::string* err, std::size_t* left_out) {
-  if (!check_size(map_in.width, map_in.height, err)) return false;
-  if (map_in.fixed_view && !(map_in.view_x1 > map_in.view_x0 && map_in.view_y1 > map_in.view_y0)) {
-    if (err) *err = "empty fixed view";
-    return false;
-  }
-  cv::Mat img(map_in.height, map_in.width, CV_8UC3, kWhite);
-  // A fixed view leaves out what is centred outside it.
+namespace {
+
+/// The part of a map that a fixed view shows: what is centred outside it is
+/// left out (counted in *left_out).
+TopDownMap visible_part(const TopDownMap& map_in, std::size_t* left_out) {
   TopDownMap map = map_in;
   if (left_out) *left_out = 0;
-  if (map.fixed_view) {
-    auto inside = [&](const Vec3& c) {
-      return c.x() >= map.view_x0 && c.x() <= map.view_x1 && c.y() >= map.view_y0 && c.y() <= map.view_y1;
-    };
-    std::vector<PlotBox> b;
-    std::vector<PlotEllipsoid> e;
-    std::size_t n_out = 0;
-    for (const auto& x : map_in.boxes) {
-      if (inside(x.T.t)) b.push_back(x);
-      else ++n_out;
-    }
-    for (const auto& x : map_in.ellipsoids) {
-      if (inside(x.T.t)) e.push_back(x);
-      else ++n_out;
-    }
-    if (left_out) *left_out = n_out;
-    map.boxes = b;
-    map.ellipsoids = e;
+  if (!map.fixed_view) return map;
+  auto inside = [&](const Vec3& c) {
+    return c.x() >= map.view_x0 && c.x() <= map.view_x1 && c.y() >= map.view_y0 && c.y() <= map.view_y1;
+  };
+  std::vector<PlotBox> b;
+  std::vector<PlotEllipsoid> e;
+  std::size_t n_out = 0;
+  for (const auto& x : map_in.boxes) {
+    if (inside(x.T.t)) b.push_back(x);
+    else ++n_out;
   }
+  for (const auto& x : map_in.ellipsoids) {
+    if (inside(x.T.t)) e.push_back(x);
+    else ++n_out;
+  }
+  if (left_out) *left_out = n_out;
+  map.boxes = b;
+  map.ellipsoids = e;
+  return map;
+}
 
-  // Everything to draw, in world x-y.
+/// Everything to draw of a top-down map, in world x-y.
+struct TopDownShapes {
   std::vector<std::vector<Eigen::Vector2d>> boxes, ells, trajs;
-  for (const auto& b : map.boxes) boxes.push_back(box_corners_xy(b));
-  for (const auto& e : map.ellipsoids) ells.push_back(ellipse_xy(e));
+};
+
+TopDownShapes shapes_xy(const TopDownMap& map) {
+  TopDownShapes sh;
+  for (const auto& b : map.boxes) sh.boxes.push_back(box_corners_xy(b));
+  for (const auto& e : map.ellipsoids) sh.ells.push_back(ellipse_xy(e));
   for (const auto& t : map.trajectories) {
     std::vector<Eigen::Vector2d> p;
     for (const auto& q : t.xyz)
       if (q.allFinite()) p.push_back(q.head<2>());
-    trajs.push_back(p);
+    sh.trajs.push_back(p);
   }
+  return sh;
+}
+
+/// Where the plot area lies in the image and which part of the world it shows.
+struct TopDownLayout {
+  int left = 0, top = 0, pw = 0, ph = 0;
+  View v;
+  double wxmax = 0, wymin = 0;  ///< the world's right and bottom edges of the plot area
+  cv::Rect area;
+};
+
+/// Equal-scale view of the shapes' bounding box plus the margin (or the fixed
+/// view), centred in the plot area.
+TopDownLayout fit_layout(const TopDownMap& map, const TopDownShapes& sh) {
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
-  for (const auto* set : {&boxes, &ells, &trajs})
+  for (const auto* set : {&sh.boxes, &sh.ells, &sh.trajs})
     for (const auto& v : *set)
       for (const auto& p : v) {
         if (!p.allFinite()) continue;
@@ -192,94 +209,116 @@ bool write_top_down_png(const std::string& path, const TopDownMap& map_in, std::
   if (xmax - xmin < 1e-3) xmin -= 0.5, xmax += 0.5;
   if (ymax - ymin < 1e-3) ymin -= 0.5, ymax += 0.5;
 
-  const int left = 55, right = 15, top = map.title.empty() ? 15 : 40, bottom = 40;
-  const int pw = map.width - left - right, ph = map.height - top - bottom;
-  View v;
-  v.s = std::min(pw / (xmax - xmin), ph / (ymax - ymin));
+  TopDownLayout L;
+  const int right = 15, bottom = 40;
+  L.left = 55;
+  L.top = map.title.empty() ? 15 : 40;
+  L.pw = map.width - L.left - right;
+  L.ph = map.height - L.top - bottom;
+  View& v = L.v;
+  v.s = std::min(L.pw / (xmax - xmin), L.ph / (ymax - ymin));
   // Centre the used area.
   const double cx = 0.5 * (xmin + xmax), cy = 0.5 * (ymin + ymax);
-  v.xmin = cx - 0.5 * pw / v.s;
-  v.ymax = cy + 0.5 * ph / v.s;
-  v.x0 = left;
-  v.y0 = top;
-  const double wxmax = v.xmin + pw / v.s, wymin = v.ymax - ph / v.s;
+  v.xmin = cx - 0.5 * L.pw / v.s;
+  v.ymax = cy + 0.5 * L.ph / v.s;
+  v.x0 = L.left;
+  v.y0 = L.top;
+  L.wxmax = v.xmin + L.pw / v.s;
+  L.wymin = v.ymax - L.ph / v.s;
+  L.area = cv::Rect(L.left, L.top, L.pw, L.ph);
+  return L;
+}
 
-  // Grid and tick labels (metres).
-  const cv::Rect area(left, top, pw, ph);
-  for (double x : nice_ticks(v.xmin, wxmax, 8)) {
+/// Grid and tick labels (metres), frame, axis names and title.
+void draw_top_down_axes(cv::Mat& img, const TopDownLayout& L, const TopDownMap& map) {
+  const int left = L.left, top = L.top, pw = L.pw, ph = L.ph;
+  const View& v = L.v;
+  for (double x : nice_ticks(v.xmin, L.wxmax, 8)) {
     const int px = cvRound(v.px({x, 0}).x);
     cv::line(img, {px, top}, {px, top + ph}, kLightGrey, 1);
-    const std::string s = fmt_tick(x, nice_step(wxmax - v.xmin, 8));
+    const std::string s = fmt_tick(x, nice_step(L.wxmax - v.xmin, 8));
     text(img, s, {px - text_size(s, 0.4).width / 2, top + ph + 16}, 0.4, kBlack);
   }
-  for (double y : nice_ticks(wymin, v.ymax, 8)) {
+  for (double y : nice_ticks(L.wymin, v.ymax, 8)) {
     const int py = cvRound(v.px({0, y}).y);
     cv::line(img, {left, py}, {left + pw, py}, kLightGrey, 1);
-    const std::string s = fmt_tick(y, nice_step(v.ymax - wymin, 8));
+    const std::string s = fmt_tick(y, nice_step(v.ymax - L.wymin, 8));
     text(img, s, {left - 6 - text_size(s, 0.4).width, py + 4}, 0.4, kBlack);
   }
-  cv::rectangle(img, area, kGrey, 1);
+  cv::rectangle(img, L.area, kGrey, 1);
   text(img, "x [m]", {left + pw - 40, top + ph + 32}, 0.45, kBlack);
   text(img, "y [m]", {4, top - 4 > 12 ? top - 4 : 12}, 0.45, kBlack);
   if (!map.title.empty()) text(img, map.title, {left, 26}, 0.6, kBlack, 1);
+}
 
-  // Trajectories, then boxes, then ellipses (estimates on top), drawn on a
-  // copy whose plot area alone is copied back (lines clipped to the plot).
-  cv::Mat frame = img;
-  img = frame.clone();
-  for (std::size_t i = 0; i < trajs.size(); ++i) {
+/// Trajectories, then boxes with their labels, then ellipses (estimates on top).
+void draw_top_down_shapes(cv::Mat& img, const TopDownLayout& L, const TopDownMap& map, const TopDownShapes& sh) {
+  const View& v = L.v;
+  for (std::size_t i = 0; i < sh.trajs.size(); ++i) {
     const auto& t = map.trajectories[i];
     const cv::Scalar c = bgr(t.has_color ? t.color : palette(i));
-    polyline(img, to_px(v, trajs[i]), false, c, 2);
-    if (!trajs[i].empty()) cv::circle(img, v.px(trajs[i].front()), 4, c, cv::FILLED, cv::LINE_AA);
+    polyline(img, to_px(v, sh.trajs[i]), false, c, 2);
+    if (!sh.trajs[i].empty()) cv::circle(img, v.px(sh.trajs[i].front()), 4, c, cv::FILLED, cv::LINE_AA);
   }
-  for (std::size_t i = 0; i < boxes.size(); ++i) {
+  for (std::size_t i = 0; i < sh.boxes.size(); ++i) {
     std::vector<cv::Point> hull;
-    cv::convexHull(to_px(v, boxes[i]), hull);
+    cv::convexHull(to_px(v, sh.boxes[i]), hull);
     polyline(img, hull, true, kBoxColour, 2);
     const cv::Point2f c = v.px(map.boxes[i].T.t.head<2>());
     text(img, map.boxes[i].label, {cvRound(c.x) - text_size(map.boxes[i].label, 0.4).width / 2, cvRound(c.y) + 16},
          0.4, kBoxColour);
   }
-  for (std::size_t i = 0; i < ells.size(); ++i) {
-    polyline(img, to_px(v, ells[i]), true, kEllipseColour, 2);
+  for (std::size_t i = 0; i < sh.ells.size(); ++i) {
+    polyline(img, to_px(v, sh.ells[i]), true, kEllipseColour, 2);
     const cv::Point2f c = v.px(map.ellipsoids[i].T.t.head<2>());
     cv::drawMarker(img, c, kEllipseColour, cv::MARKER_CROSS, 8, 1, cv::LINE_AA);
   }
-  // Ellipse labels last, each where it overlaps no label placed before it
-  // (candidates on rings around the centre, nearest first; a leader line when
-  // it had to move away), on a white background so that lines do not cross it.
+}
+
+/// The place of a w x h label for centre c: right of and above it, or with
+/// map.avoid_label_overlap the candidate on rings around the centre, nearest
+/// first, that overlaps the fewest labels placed before and stays in the plot.
+/// *moved: not the classic spot (a leader line is drawn).
+cv::Rect label_place(const TopDownLayout& L, const TopDownMap& map, const std::vector<cv::Rect>& placed,
+                     cv::Point c, int w, int h, bool* moved) {
+  cv::Rect best(c.x + 5, c.y - 5 - h + 3, w, h);  // the classic spot: right of and above the centre
+  *moved = false;
+  if (!map.avoid_label_overlap) return best;
+  auto overlap = [&](const cv::Rect& r) {
+    int a = 0;
+    for (const auto& q : placed) a += (r & q).area();
+    if (!L.area.contains(r.tl()) || !L.area.contains(r.br() - cv::Point(1, 1))) a += w * h;  // outside the plot
+    return a;
+  };
+  int best_a = overlap(best);
+  for (int ring = 0; ring < 6 && best_a > 0; ++ring) {
+    const int d = 6 + ring * (h + 2);
+    const cv::Rect cand[] = {{c.x + d, c.y - h / 2, w, h},          {c.x - d - w, c.y - h / 2, w, h},
+                             {c.x - w / 2, c.y - d - h, w, h},      {c.x - w / 2, c.y + d, w, h},
+                             {c.x + d, c.y - d - h, w, h},          {c.x - d - w, c.y - d - h, w, h},
+                             {c.x + d, c.y + d, w, h},              {c.x - d - w, c.y + d, w, h}};
+    for (const auto& r : cand) {
+      const int a = overlap(r);
+      if (a < best_a) best_a = a, best = r, *moved = true;
+      if (a == 0) break;
+    }
+  }
+  return best;
+}
+
+/// Ellipse labels last, each where label_place puts it (a leader line when it
+/// had to move away), on a white background so that lines do not cross it.
+void draw_ellipse_labels(cv::Mat& img, const TopDownLayout& L, const TopDownMap& map, std::size_t n) {
   std::vector<cv::Rect> placed;
-  for (std::size_t i = 0; i < ells.size(); ++i) {
+  for (std::size_t i = 0; i < n; ++i) {
     const std::string& s = map.ellipsoids[i].label;
     if (s.empty()) continue;
-    const cv::Point2f cf = v.px(map.ellipsoids[i].T.t.head<2>());
+    const cv::Point2f cf = L.v.px(map.ellipsoids[i].T.t.head<2>());
     const cv::Point c(cvRound(cf.x), cvRound(cf.y));
     const cv::Size ts = text_size(s, map.label_scale);
     const int w = ts.width + 4, h = ts.height + 6;
-    cv::Rect best(c.x + 5, c.y - 5 - h + 3, w, h);  // the classic spot: right of and above the centre
     bool moved = false;
-    if (map.avoid_label_overlap) {
-      auto overlap = [&](const cv::Rect& r) {
-        int a = 0;
-        for (const auto& q : placed) a += (r & q).area();
-        if (!area.contains(r.tl()) || !area.contains(r.br() - cv::Point(1, 1))) a += w * h;  // outside the plot
-        return a;
-      };
-      int best_a = overlap(best);
-      for (int ring = 0; ring < 6 && best_a > 0; ++ring) {
-        const int d = 6 + ring * (h + 2);
-        const cv::Rect cand[] = {{c.x + d, c.y - h / 2, w, h},          {c.x - d - w, c.y - h / 2, w, h},
-                                 {c.x - w / 2, c.y - d - h, w, h},      {c.x - w / 2, c.y + d, w, h},
-                                 {c.x + d, c.y - d - h, w, h},          {c.x - d - w, c.y - d - h, w, h},
-                                 {c.x + d, c.y + d, w, h},              {c.x - d - w, c.y + d, w, h}};
-        for (const auto& r : cand) {
-          const int a = overlap(r);
-          if (a < best_a) best_a = a, best = r, moved = true;
-          if (a == 0) break;
-        }
-      }
-    }
+    const cv::Rect best = label_place(L, map, placed, c, w, h, &moved);
     placed.push_back(best);
     if (moved) {
       const cv::Point q(std::clamp(c.x, best.x, best.x + best.width), std::clamp(c.y, best.y, best.y + best.height));
@@ -288,11 +327,11 @@ bool write_top_down_png(const std::string& path, const TopDownMap& map_in, std::
     cv::rectangle(img, best, kWhite, cv::FILLED);
     text(img, s, {best.x + 2, best.y + h - 4}, map.label_scale, kEllipseColour);
   }
-  img(area).copyTo(frame(area));
-  img = frame;
-  cv::rectangle(img, area, kGrey, 1);
+}
 
-  // Legend (top left inside the plot).
+/// Legend (top left inside the plot) and scale bar (bottom right: a nice length near 1/5 width).
+void draw_top_down_legend(cv::Mat& img, const TopDownLayout& L, const TopDownMap& map) {
+  const int left = L.left, top = L.top, pw = L.pw, ph = L.ph;
   int ly = top + 18;
   auto legend = [&](const cv::Scalar& c, const std::string& name) {
     cv::line(img, {left + 10, ly - 4}, {left + 35, ly - 4}, c, 2, cv::LINE_AA);
@@ -306,32 +345,76 @@ bool write_top_down_png(const std::string& path, const TopDownMap& map_in, std::
     legend(bgr(t.has_color ? t.color : palette(i)), t.name.empty() ? "trajectory" : t.name);
   }
 
-  // Scale bar (bottom right inside the plot): a nice length near 1/5 width.
-  const double len = nice_step(pw / v.s, 5);
-  const int bar = cvRound(len * v.s);
+  const double len = nice_step(pw / L.v.s, 5);
+  const int bar = cvRound(len * L.v.s);
   const int bx1 = left + pw - 15, bx0 = bx1 - bar, by = top + ph - 15;
   cv::line(img, {bx0, by}, {bx1, by}, kBlack, 3);
   cv::line(img, {bx0, by - 5}, {bx0, by + 5}, kBlack, 1);
   cv::line(img, {bx1, by - 5}, {bx1, by + 5}, kBlack, 1);
   const std::string ls = fmt_tick(len, len) + " m";
   text(img, ls, {(bx0 + bx1) / 2 - text_size(ls, 0.45).width / 2, by - 8}, 0.45, kBlack);
+}
+
+}  // namespace
+
+bool write_top_down_png(const std::string& path, const TopDownMap& map_in, std::string* err, std::size_t* left_out) {
+  if (!check_size(map_in.width, map_in.height, err)) return false;
+  if (map_in.fixed_view && !(map_in.view_x1 > map_in.view_x0 && map_in.view_y1 > map_in.view_y0)) {
+    if (err) *err = "empty fixed view";
+    return false;
+  }
+  cv::Mat img(map_in.height, map_in.width, CV_8UC3, kWhite);
+  const TopDownMap map = visible_part(map_in, left_out);
+  const TopDownShapes sh = shapes_xy(map);
+  const TopDownLayout L = fit_layout(map, sh);
+  draw_top_down_axes(img, L, map);
+
+  // The shapes and labels are drawn on a copy whose plot area alone is copied
+  // back (lines clipped to the plot).
+  cv::Mat frame = img;
+  img = frame.clone();
+  draw_top_down_shapes(img, L, map, sh);
+  draw_ellipse_labels(img, L, map, sh.ells.size());
+  img(L.area).copyTo(frame(L.area));
+  img = frame;
+  cv::rectangle(img, L.area, kGrey, 1);
+
+  draw_top_down_legend(img, L, map);
   return save(path, img, err);
 }
 
-bool write_line_plot_png(const std::string& path, const LinePlot& plot, std::string* err) {
-  if (!check_size(plot.width, plot.height, err)) return false;
-  cv::Mat img(plot.height, plot.width, CV_8UC3, kWhite);
-  const int left = 75, right = 20, top = plot.title.empty() ? 20 : 45, bottom = 60;
-  const int pw = plot.width - left - right, ph = plot.height - top - bottom;
+namespace {
 
-  auto finite = [](const Series& s, std::size_t k) {
-    return k < s.y.size() && std::isfinite(s.x[k]) && std::isfinite(s.y[k]) &&
-           (s.band.empty() || (k < s.band.size() && std::isfinite(s.band[k])));
-  };
+/// Point k of a series is drawn: x, y (and its band, if any) finite.
+bool finite_point(const Series& s, std::size_t k) {
+  return k < s.y.size() && std::isfinite(s.x[k]) && std::isfinite(s.y[k]) &&
+         (s.band.empty() || (k < s.band.size() && std::isfinite(s.band[k])));
+}
+
+/// The plot area of a line plot in the image and the data range it shows.
+struct LinePlotFrame {
+  int left = 75, top = 0, pw = 0, ph = 0;
+  double xmin = 0, xmax = 1, ymin = 0, ymax = 1;
+  cv::Point2f px(double x, double y) const {
+    return cv::Point2f(static_cast<float>(left + (x - xmin) / (xmax - xmin) * pw),
+                       static_cast<float>(top + (ymax - y) / (ymax - ymin) * ph));
+  }
+};
+
+cv::Point to_px16(cv::Point2f p) { return cv::Point(cvRound(p.x * 16.0f), cvRound(p.y * 16.0f)); }
+
+/// The range of every finite point and band, padded by 5 % in y (not below
+/// zero when zero is included), in the plot area left after the margins.
+LinePlotFrame fit_line_plot(const LinePlot& plot) {
+  LinePlotFrame f;
+  const int right = 20, bottom = 60;
+  f.top = plot.title.empty() ? 20 : 45;
+  f.pw = plot.width - f.left - right;
+  f.ph = plot.height - f.top - bottom;
   double xmin = std::numeric_limits<double>::infinity(), xmax = -xmin, ymin = xmin, ymax = -xmin;
   for (const auto& s : plot.series)
     for (std::size_t k = 0; k < s.x.size(); ++k) {
-      if (!finite(s, k)) continue;
+      if (!finite_point(s, k)) continue;
       const double b = s.band.empty() ? 0.0 : std::fabs(s.band[k]);
       xmin = std::min(xmin, s.x[k]);
       xmax = std::max(xmax, s.x[k]);
@@ -345,24 +428,23 @@ bool write_line_plot_png(const std::string& path, const LinePlot& plot, std::str
   const double ypad = 0.05 * (ymax - ymin);
   if (!(plot.y_include_zero && ymin == 0.0)) ymin -= ypad;
   ymax += ypad;
+  f.xmin = xmin, f.xmax = xmax, f.ymin = ymin, f.ymax = ymax;
+  return f;
+}
 
-  auto px = [&](double x, double y) {
-    return cv::Point2f(static_cast<float>(left + (x - xmin) / (xmax - xmin) * pw),
-                       static_cast<float>(top + (ymax - y) / (ymax - ymin) * ph));
-  };
-  auto p16 = [](cv::Point2f p) { return cv::Point(cvRound(p.x * 16.0f), cvRound(p.y * 16.0f)); };
-
-  // Grid, ticks, labels.
-  const double xs = nice_step(xmax - xmin, 8), ys = nice_step(ymax - ymin, 6);
-  for (double x : nice_ticks(xmin, xmax, 8)) {
-    const int p = cvRound(px(x, ymin).x);
+/// Grid, ticks, tick labels, frame, title and axis labels (the y label turned 90 degrees).
+void draw_line_plot_axes(cv::Mat& img, const LinePlotFrame& f, const LinePlot& plot) {
+  const int left = f.left, top = f.top, pw = f.pw, ph = f.ph;
+  const double xs = nice_step(f.xmax - f.xmin, 8), ys = nice_step(f.ymax - f.ymin, 6);
+  for (double x : nice_ticks(f.xmin, f.xmax, 8)) {
+    const int p = cvRound(f.px(x, f.ymin).x);
     cv::line(img, {p, top}, {p, top + ph}, kLightGrey, 1);
     cv::line(img, {p, top + ph}, {p, top + ph + 5}, kBlack, 1);
     const std::string s = fmt_tick(x, xs);
     text(img, s, {p - text_size(s, 0.45).width / 2, top + ph + 22}, 0.45, kBlack);
   }
-  for (double y : nice_ticks(ymin, ymax, 6)) {
-    const int p = cvRound(px(xmin, y).y);
+  for (double y : nice_ticks(f.ymin, f.ymax, 6)) {
+    const int p = cvRound(f.px(f.xmin, y).y);
     cv::line(img, {left, p}, {left + pw, p}, kLightGrey, 1);
     cv::line(img, {left - 5, p}, {left, p}, kBlack, 1);
     const std::string s = fmt_tick(y, ys);
@@ -384,18 +466,20 @@ bool write_line_plot_png(const std::string& path, const LinePlot& plot, std::str
     const int y0 = std::max(0, top + ph / 2 - rot.rows / 2);
     if (rot.cols <= left && y0 + rot.rows <= img.rows) rot.copyTo(img(cv::Rect(4, y0, rot.cols, rot.rows)));
   }
+}
 
-  // Bands (translucent), then lines; clipped to the plot area.
-  cv::Mat plot_img = img(cv::Rect(left, top, pw, ph));
-  const cv::Point shift(-left * 16, -top * 16);
+/// Bands (translucent), then lines; clipped to the plot area.
+void draw_series(cv::Mat& img, const LinePlotFrame& f, const LinePlot& plot) {
+  cv::Mat plot_img = img(cv::Rect(f.left, f.top, f.pw, f.ph));
+  const cv::Point shift(-f.left * 16, -f.top * 16);
   for (std::size_t i = 0; i < plot.series.size(); ++i) {
     const Series& s = plot.series[i];
     if (s.band.empty()) continue;
     std::vector<cv::Point> poly;
     for (std::size_t k = 0; k < s.x.size(); ++k)
-      if (finite(s, k)) poly.push_back(p16(px(s.x[k], s.y[k] + std::fabs(s.band[k]))) + shift);
+      if (finite_point(s, k)) poly.push_back(to_px16(f.px(s.x[k], s.y[k] + std::fabs(s.band[k]))) + shift);
     for (std::size_t k = s.x.size(); k-- > 0;)
-      if (finite(s, k)) poly.push_back(p16(px(s.x[k], s.y[k] - std::fabs(s.band[k]))) + shift);
+      if (finite_point(s, k)) poly.push_back(to_px16(f.px(s.x[k], s.y[k] - std::fabs(s.band[k]))) + shift);
     if (poly.size() < 3) continue;
     cv::Mat overlay = plot_img.clone();
     const cv::Point* pts = poly.data();
@@ -407,32 +491,44 @@ bool write_line_plot_png(const std::string& path, const LinePlot& plot, std::str
     const Series& s = plot.series[i];
     std::vector<cv::Point> line;
     for (std::size_t k = 0; k < s.x.size(); ++k)
-      if (finite(s, k)) line.push_back(p16(px(s.x[k], s.y[k])) + shift);
+      if (finite_point(s, k)) line.push_back(to_px16(f.px(s.x[k], s.y[k])) + shift);
     if (line.size() == 1)
       cv::circle(plot_img, line[0], 3 * 16, series_colour(s, i), cv::FILLED, cv::LINE_AA, 4);
     polyline(plot_img, line, false, series_colour(s, i), 2);
   }
-  cv::rectangle(img, cv::Rect(left, top, pw, ph), kBlack, 1);
+}
 
-  // Legend, top right inside the plot.
+/// Legend of the named series, top right inside the plot.
+void draw_line_plot_legend(cv::Mat& img, const LinePlotFrame& f, const LinePlot& plot) {
   int wmax = 0, rows = 0;
   for (const auto& s : plot.series)
     if (!s.name.empty()) wmax = std::max(wmax, text_size(s.name, 0.45).width), ++rows;
-  if (rows > 0) {
-    const int lw = wmax + 50, lh = rows * 20 + 8, lx = left + pw - lw - 8, ly0 = top + 8;
-    cv::rectangle(img, cv::Rect(lx, ly0, lw, lh), kWhite, cv::FILLED);
-    cv::rectangle(img, cv::Rect(lx, ly0, lw, lh), kGrey, 1);
-    int ly = ly0 + 18;
-    for (std::size_t i = 0; i < plot.series.size(); ++i) {
-      const Series& s = plot.series[i];
-      if (s.name.empty()) continue;
-      if (!s.band.empty())
-        cv::rectangle(img, cv::Rect(lx + 8, ly - 10, 28, 12), series_colour(s, i) * 0.25 + kWhite * 0.75, cv::FILLED);
-      cv::line(img, {lx + 8, ly - 4}, {lx + 36, ly - 4}, series_colour(s, i), 2, cv::LINE_AA);
-      text(img, s.name, {lx + 42, ly}, 0.45, kBlack);
-      ly += 20;
-    }
+  if (rows == 0) return;
+  const int lw = wmax + 50, lh = rows * 20 + 8, lx = f.left + f.pw - lw - 8, ly0 = f.top + 8;
+  cv::rectangle(img, cv::Rect(lx, ly0, lw, lh), kWhite, cv::FILLED);
+  cv::rectangle(img, cv::Rect(lx, ly0, lw, lh), kGrey, 1);
+  int ly = ly0 + 18;
+  for (std::size_t i = 0; i < plot.series.size(); ++i) {
+    const Series& s = plot.series[i];
+    if (s.name.empty()) continue;
+    if (!s.band.empty())
+      cv::rectangle(img, cv::Rect(lx + 8, ly - 10, 28, 12), series_colour(s, i) * 0.25 + kWhite * 0.75, cv::FILLED);
+    cv::line(img, {lx + 8, ly - 4}, {lx + 36, ly - 4}, series_colour(s, i), 2, cv::LINE_AA);
+    text(img, s.name, {lx + 42, ly}, 0.45, kBlack);
+    ly += 20;
   }
+}
+
+}  // namespace
+
+bool write_line_plot_png(const std::string& path, const LinePlot& plot, std::string* err) {
+  if (!check_size(plot.width, plot.height, err)) return false;
+  cv::Mat img(plot.height, plot.width, CV_8UC3, kWhite);
+  const LinePlotFrame f = fit_line_plot(plot);
+  draw_line_plot_axes(img, f, plot);
+  draw_series(img, f, plot);
+  cv::rectangle(img, cv::Rect(f.left, f.top, f.pw, f.ph), kBlack, 1);
+  draw_line_plot_legend(img, f, plot);
   return save(path, img, err);
 }
 
