@@ -136,12 +136,16 @@ void usage() {
       "  --quiet             no summary line\n");
 }
 
-int run(int argc, char** argv) {
-  if (argc >= 2 && std::strcmp(argv[1], "drift") == 0) return run_drift(argc - 1, argv + 1);
+/// What the command line asks of `objslam synth` (scenes, not drift).
+struct SynthCommand {
   std::string scene = "office", out, depth_format = "png", shape;
   std::uint64_t seed = 1;
-  std::vector<std::pair<std::string, std::string>> sets;
+  std::vector<std::pair<std::string, std::string>> sets;  ///< scene settings, in order
   bool images = true, quiet = false;
+};
+
+/// Parses the command line into *cmd; -1 to go on, else the exit code (--help: 0, bad usage: 2).
+int parse_synth_command(int argc, char** argv, SynthCommand* cmd) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto next = [&](const char* what) -> const char* {
@@ -155,34 +159,34 @@ int run(int argc, char** argv) {
       usage();
       return 0;
     } else if (a == "--scene") {
-      scene = next("--scene");
+      cmd->scene = next("--scene");
     } else if (a == "--seed") {
       const char* v = next("--seed");
       char* end = nullptr;
-      seed = std::strtoull(v, &end, 10);
+      cmd->seed = std::strtoull(v, &end, 10);
       if (!*v || *end) {
         std::fprintf(stderr, "synth: --seed needs a non-negative integer, got '%s'\n", v);
         return 2;
       }
     } else if (a == "--out") {
-      out = next("--out");
+      cmd->out = next("--out");
     } else if (a == "--frames") {
-      sets.push_back({"frames", next("--frames")});
+      cmd->sets.push_back({"frames", next("--frames")});
     } else if (a == "--width") {
-      sets.push_back({"width", next("--width")});
+      cmd->sets.push_back({"width", next("--width")});
     } else if (a == "--height") {
-      sets.push_back({"height", next("--height")});
+      cmd->sets.push_back({"height", next("--height")});
     } else if (a == "--trajectory") {
-      sets.push_back({"trajectory", next("--trajectory")});
+      cmd->sets.push_back({"trajectory", next("--trajectory")});
     } else if (a == "--shape") {
-      shape = next("--shape");
-      if (shape != "ellipsoid" && shape != "box" && shape != "mixed") {
+      cmd->shape = next("--shape");
+      if (cmd->shape != "ellipsoid" && cmd->shape != "box" && cmd->shape != "mixed") {
         std::fprintf(stderr, "synth: --shape ellipsoid | box | mixed\n");
         return 2;
       }
     } else if (a == "--depth-format") {
-      depth_format = next("--depth-format");
-      if (depth_format != "png" && depth_format != "pgm") {
+      cmd->depth_format = next("--depth-format");
+      if (cmd->depth_format != "png" && cmd->depth_format != "pgm") {
         std::fprintf(stderr, "synth: --depth-format png | pgm\n");
         return 2;
       }
@@ -193,64 +197,81 @@ int run(int argc, char** argv) {
         std::fprintf(stderr, "synth: --set KEY=VALUE, got '%s'\n", kv.c_str());
         return 2;
       }
-      sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
+      cmd->sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
     } else if (a == "--no-images") {
-      images = false;
+      cmd->images = false;
     } else if (a == "--quiet") {
-      quiet = true;
+      cmd->quiet = true;
     } else {
       std::fprintf(stderr, "synth: unknown option '%s'\n", a.c_str());
       usage();
       return 2;
     }
   }
-  if (out.empty()) {
+  if (cmd->out.empty()) {
     std::fprintf(stderr, "synth: --out DIR is required\n");
     usage();
     return 2;
   }
-  objslam::sim::Diagnostics diag;
-  sy::SceneSpec spec;
-  if (!sy::named_scene(scene, &spec)) {
-    if (!sy::parse_scene_file(scene, &spec, &diag)) {
+  return -1;
+}
+
+/// The scene's spec: named or from a file, then the settings and --shape; -1 to
+/// go on, else the exit code (after printing why).
+int scene_spec(const SynthCommand& cmd, sy::SceneSpec* spec, objslam::sim::Diagnostics& diag) {
+  if (!sy::named_scene(cmd.scene, spec)) {
+    if (!sy::parse_scene_file(cmd.scene, spec, &diag)) {
       diag.print();
-      if (diag.items().empty()) std::fprintf(stderr, "synth: unknown scene '%s'\n", scene.c_str());
+      if (diag.items().empty()) std::fprintf(stderr, "synth: unknown scene '%s'\n", cmd.scene.c_str());
       return 1;
     }
   }
   // Explicit width/height without explicit intrinsics: K scales with them.
-  for (const auto& [k, v] : sets) {
+  for (const auto& [k, v] : cmd.sets) {
     std::string err;
-    if (!sy::apply_setting(&spec, k, v, &err)) {
+    if (!sy::apply_setting(spec, k, v, &err)) {
       std::fprintf(stderr, "synth: %s\n", err.c_str());
       return 2;
     }
   }
-  if (shape == "box") spec.box_fraction = 1.0;
-  if (shape == "ellipsoid") spec.box_fraction = 0.0, spec.desks_as_boxes = false;
-  if (shape == "mixed") spec.box_fraction = 0.5;
+  const std::string& shape = cmd.shape;
+  if (shape == "box") spec->box_fraction = 1.0;
+  if (shape == "ellipsoid") spec->box_fraction = 0.0, spec->desks_as_boxes = false;
+  if (shape == "mixed") spec->box_fraction = 0.5;
   if (shape == "ellipsoid" || shape == "box")
-    for (auto& o : spec.fixed_objects) o.shape = shape == "box" ? sy::Shape::kBox : sy::Shape::kEllipsoid;
+    for (auto& o : spec->fixed_objects) o.shape = shape == "box" ? sy::Shape::kBox : sy::Shape::kEllipsoid;
+  return -1;
+}
+
+int run(int argc, char** argv) {
+  if (argc >= 2 && std::strcmp(argv[1], "drift") == 0) return run_drift(argc - 1, argv + 1);
+  SynthCommand cmd;
+  const int parsed = parse_synth_command(argc, argv, &cmd);
+  if (parsed >= 0) return parsed;
+  objslam::sim::Diagnostics diag;
+  sy::SceneSpec spec;
+  const int specified = scene_spec(cmd, &spec, diag);
+  if (specified >= 0) return specified;
 
   const auto t_start = std::chrono::steady_clock::now();
   sy::Scene sc;
-  if (!sy::build_scene(spec, seed, &sc, &diag)) {
+  if (!sy::build_scene(spec, cmd.seed, &sc, &diag)) {
     diag.print();
     return 1;
   }
   sy::WriteOptions opt;
-  opt.images = images;
-  opt.depth_pgm = depth_format == "pgm";
-  if (!sy::write_dataset(sc, out, opt, &diag)) {
+  opt.images = cmd.images;
+  opt.depth_pgm = cmd.depth_format == "pgm";
+  if (!sy::write_dataset(sc, cmd.out, opt, &diag)) {
     diag.print();
     return 1;
   }
   diag.print();  // warnings
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
-  if (!quiet)
+  if (!cmd.quiet)
     std::printf("synth: scene '%s' seed %llu: %zu objects, %zu frames %dx%d -> %s (%.1f s)\n", sc.spec.name.c_str(),
-                static_cast<unsigned long long>(seed), sc.objects.size(), sc.gt.size(), sc.K.width, sc.K.height,
-                out.c_str(), secs);
+                static_cast<unsigned long long>(cmd.seed), sc.objects.size(), sc.gt.size(), sc.K.width, sc.K.height,
+                cmd.out.c_str(), secs);
   return 0;
 }
 
