@@ -25,10 +25,17 @@ void import_usage(std::FILE* f) {
 }
 }  // namespace
 
-int run_import_command(int argc, char** argv) {
+namespace {
+
+/// What the command line asks of `objslam import`.
+struct ImportCommand {
   std::string kind, input, output = "detections.csv", names, size, camera, rgb_list;
   double min_score = 0;
   bool strict = false;
+};
+
+/// Parses the command line into *cmd; -1 to go on, else the exit code (--help: 0, bad usage: 2).
+int parse_import_command(int argc, char** argv, ImportCommand* cmd) {
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
     auto value = [&](std::string& dst) {
@@ -41,91 +48,108 @@ int run_import_command(int argc, char** argv) {
       import_usage(stdout);
       return 0;
     } else if (a == "-o" || a == "--output") {
-      if (!value(output)) return import_usage(stderr), 2;
+      if (!value(cmd->output)) return import_usage(stderr), 2;
     } else if (a == "--names") {
-      if (!value(names)) return import_usage(stderr), 2;
+      if (!value(cmd->names)) return import_usage(stderr), 2;
     } else if (a == "--image-size") {
-      if (!value(size)) return import_usage(stderr), 2;
+      if (!value(cmd->size)) return import_usage(stderr), 2;
     } else if (a == "--camera") {
-      if (!value(camera)) return import_usage(stderr), 2;
+      if (!value(cmd->camera)) return import_usage(stderr), 2;
     } else if (a == "--rgb-list") {
-      if (!value(rgb_list)) return import_usage(stderr), 2;
+      if (!value(cmd->rgb_list)) return import_usage(stderr), 2;
     } else if (a == "--min-score") {
-      if (!value(tmp) || !parse_double(tmp, min_score)) {
+      if (!value(tmp) || !parse_double(tmp, cmd->min_score)) {
         std::fprintf(stderr, "import: --min-score needs a number\n");
         return 2;
       }
     } else if (a == "--strict") {
-      strict = true;
+      cmd->strict = true;
     } else if (!a.empty() && a[0] == '-') {
       std::fprintf(stderr, "import: unknown option %s\n", a.c_str());
       import_usage(stderr);
       return 2;
-    } else if (kind.empty()) {
-      kind = a;
-    } else if (input.empty()) {
-      input = a;
+    } else if (cmd->kind.empty()) {
+      cmd->kind = a;
+    } else if (cmd->input.empty()) {
+      cmd->input = a;
     } else {
       std::fprintf(stderr, "import: unexpected argument %s\n", a.c_str());
       return 2;
     }
   }
-  if (kind.empty() || input.empty()) {
+  if (cmd->kind.empty() || cmd->input.empty()) {
     import_usage(stderr);
     return 2;
   }
-  if (kind != "yolo" && kind != "oaslam" && kind != "eao" && kind != "ellipsoid") {
-    std::fprintf(stderr, "import: unknown kind '%s' (yolo|oaslam|eao|ellipsoid)\n", kind.c_str());
+  if (cmd->kind != "yolo" && cmd->kind != "oaslam" && cmd->kind != "eao" && cmd->kind != "ellipsoid") {
+    std::fprintf(stderr, "import: unknown kind '%s' (yolo|oaslam|eao|ellipsoid)\n", cmd->kind.c_str());
     return 2;
   }
-  Diagnostics diag;
-  ImportOptions opt;
-  opt.min_score = min_score;
-  if (!names.empty() && !read_class_names(names, opt.class_names, diag)) {
+  return -1;
+}
+
+/// The importers' options: class names, image size (--image-size or a
+/// camera's), file stem times; -1 to go on, else the exit code (after printing why).
+int import_options(const ImportCommand& cmd, ImportOptions* opt, Diagnostics& diag) {
+  opt->min_score = cmd.min_score;
+  if (!cmd.names.empty() && !read_class_names(cmd.names, opt->class_names, diag)) {
     diag.print();
     return 1;
   }
-  if (!size.empty()) {
-    const std::size_t x = size.find('x');
-    if (x == std::string::npos || !parse_int(size.substr(0, x), opt.image_width) ||
-        !parse_int(size.substr(x + 1), opt.image_height) || opt.image_width <= 0 || opt.image_height <= 0) {
+  if (!cmd.size.empty()) {
+    const std::size_t x = cmd.size.find('x');
+    if (x == std::string::npos || !parse_int(cmd.size.substr(0, x), opt->image_width) ||
+        !parse_int(cmd.size.substr(x + 1), opt->image_height) || opt->image_width <= 0 || opt->image_height <= 0) {
       std::fprintf(stderr, "import: --image-size needs WxH, e.g. 640x480\n");
       return 2;
     }
-  } else if (!camera.empty()) {
+  } else if (!cmd.camera.empty()) {
     CameraModel cam;
-    if (!camera_preset(camera, cam) && !read_camera_csv(camera, cam, diag)) {
+    if (!camera_preset(cmd.camera, cam) && !read_camera_csv(cmd.camera, cam, diag)) {
       diag.print();
       return 1;
     }
-    opt.image_width = cam.K.width;
-    opt.image_height = cam.K.height;
+    opt->image_width = cam.K.width;
+    opt->image_height = cam.K.height;
   }
-  if (!rgb_list.empty() && !stem_times_from_rgb_list(rgb_list, opt.stem_times, diag)) {
+  if (!cmd.rgb_list.empty() && !stem_times_from_rgb_list(cmd.rgb_list, opt->stem_times, diag)) {
     diag.print();
     return 1;
   }
+  return -1;
+}
+
+}  // namespace
+
+int run_import_command(int argc, char** argv) {
+  ImportCommand cmd;
+  const int parsed = parse_import_command(argc, argv, &cmd);
+  if (parsed >= 0) return parsed;
+  Diagnostics diag;
+  ImportOptions opt;
+  const int prepared = import_options(cmd, &opt, diag);
+  if (prepared >= 0) return prepared;
   std::vector<DetectionRow> rows;
   bool ok = false;
-  if (kind == "yolo") ok = import_yolo(input, opt, rows, diag);
-  if (kind == "oaslam") ok = import_oaslam(input, opt, rows, diag);
-  if (kind == "eao") ok = import_eao(input, opt, rows, diag);
-  if (kind == "ellipsoid") ok = import_ellipsoid(input, opt, rows, diag);
+  if (cmd.kind == "yolo") ok = import_yolo(cmd.input, opt, rows, diag);
+  if (cmd.kind == "oaslam") ok = import_oaslam(cmd.input, opt, rows, diag);
+  if (cmd.kind == "eao") ok = import_eao(cmd.input, opt, rows, diag);
+  if (cmd.kind == "ellipsoid") ok = import_ellipsoid(cmd.input, opt, rows, diag);
   diag.print();
-  if (!ok || !diag.ok(strict)) {
+  if (!ok || !diag.ok(cmd.strict)) {
     std::fprintf(stderr, "import: %zu error(s), %zu warning(s)%s; %s not written\n", diag.errors(), diag.warnings(),
-                 strict ? " (--strict)" : "", output.c_str());
+                 cmd.strict ? " (--strict)" : "", cmd.output.c_str());
     return 1;
   }
   std::string err;
-  if (!write_detections_csv(output, rows, &err)) {
+  if (!write_detections_csv(cmd.output, rows, &err)) {
     std::fprintf(stderr, "import: %s\n", err.c_str());
     return 1;
   }
   std::set<std::int64_t> frames;
   for (const auto& r : rows) frames.insert(r.t_ns);
   std::printf("imported %zu detections in %zu frames -> %s (%zu warning(s))\n", rows.size(), frames.size(),
-              output.c_str(), diag.warnings());
+              cmd.output.c_str(), diag.warnings());
   return 0;
 }
 
