@@ -207,6 +207,118 @@ HttpResult http_post_json(const std::string& url, const std::string& json_body, 
   return r;
 }
 
+namespace {
+
+/// The answer text of a chat-completion response; false with *why when the
+/// request failed, the server answered an HTTP error, the JSON is not a chat
+/// completion or the model refused.
+bool answer_content(const HttpResult& h, const std::string& host, const std::string& tag, const GenerateOptions& opt,
+                    std::string* content, std::string* why) {
+  if (!h.ok) {
+    if (h.timed_out)
+      *why = tag + ": request to " + host + " timed out after " + format_number(opt.timeout_s) + " s";
+    else
+      *why = tag + ": request to " + host + " failed: " + h.error;
+    return false;
+  }
+  nlohmann::json j = nlohmann::json::parse(h.body, nullptr, false);
+  if (h.status < 200 || h.status >= 300) {
+    std::string detail = excerpt(h.body);
+    if (!j.is_discarded() && j.is_object() && j.contains("error")) {
+      const auto& e = j["error"];
+      if (e.is_object() && e.contains("message") && e["message"].is_string())
+        detail = excerpt(e["message"].get<std::string>());
+      else if (e.is_string())
+        detail = excerpt(e.get<std::string>());
+    }
+    return *why = tag + ": " + host + " answered HTTP " + std::to_string(h.status) + ": " + detail, false;
+  }
+  if (j.is_discarded())
+    return *why = tag + ": malformed JSON in the response from " + host + ": " + excerpt(h.body, 80), false;
+  if (!j.is_object() || !j.contains("choices") || !j["choices"].is_array() || j["choices"].empty() ||
+      !j["choices"][0].is_object() || !j["choices"][0].contains("message") ||
+      !j["choices"][0]["message"].is_object())
+    return *why = tag + ": unexpected JSON from " + host + ": no choices[0].message", false;
+  const auto& msg = j["choices"][0]["message"];
+  if (msg.contains("refusal") && msg["refusal"].is_string() && !msg["refusal"].get<std::string>().empty())
+    return *why = tag + ": the model refused: " + excerpt(msg["refusal"].get<std::string>()), false;
+  const auto& ch = j["choices"][0];
+  if (ch.contains("finish_reason") && ch["finish_reason"].is_string() &&
+      ch["finish_reason"].get<std::string>() == "content_filter")
+    return *why = tag + ": the model refused (finish_reason content_filter)", false;
+  if (!msg.contains("content") || !msg["content"].is_string())
+    return *why = tag + ": unexpected JSON from " + host + ": choices[0].message.content is not a string", false;
+  *content = msg["content"].get<std::string>();
+  return true;
+}
+
+/// The rows of objects i0..i1 of the vocabulary from a validated table, in
+/// the vocabulary's order; false with *why when one is missing.
+bool batch_rows(const std::string& csv, const Vocabulary& voc, std::size_t i0, std::size_t i1, const std::string& tag,
+                std::vector<std::string>& rows, std::string* why) {
+  static PriorsTable t;
+  t.parse_csv(csv.data(), csv.size(), nullptr, nullptr);
+  for (std::size_t i = i0; i < i1; ++i) {
+    const ClassPrior* p = nullptr;
+    for (std::size_t k = 0; k < t.size(); ++k)
+      if (std::strcmp(t[k].name.c_str(), voc[i].c_str()) == 0) p = &t[k];
+    if (!p) return *why = tag + ": internal error: validated table lacks '" + voc[i].c_str() + "'", false;
+    rows[i] = csv_name(p->name.c_str()) + "," + format_number(p->length) + "," + format_number(p->width) + "," +
+              format_number(p->height) + "," + std::to_string(p->orientation);
+  }
+  return true;
+}
+
+/// One batch of the vocabulary (objects i0..i1, names in bvocab) asked of the
+/// model until its table validates, at most opt.retries times again with the
+/// problems; false with *why.
+bool generate_batch(const GenerateOptions& opt, const std::string& host, const Vocabulary& voc, std::size_t i0,
+                    std::size_t i1, const std::string& bvocab, const std::string& tag, const std::string& prompt,
+                    std::vector<std::string>& rows, GenerateResult& res, std::string* why) {
+  nlohmann::json messages = nlohmann::json::array();
+  messages.push_back({{"role", "user"}, {"content", prompt}});
+  for (int attempt = 0; attempt <= opt.retries; ++attempt) {
+    nlohmann::json req = {{"model", opt.model}, {"messages", messages}, {"temperature", opt.temperature}};
+    ++res.requests;
+    const HttpResult h = http_post_json(opt.endpoint, req.dump(), opt.api_key, opt.timeout_s);
+    std::string content;
+    if (!answer_content(h, host, tag, opt, &content, why)) return false;
+    const std::string csv = extract_csv(content);
+    ProblemList pl;
+    if (csv.empty()) {
+      pl.items.push_back({0, "no CSV table found in the answer"});
+    } else {
+      PriorsTable::check_against_vocab(csv.data(), csv.size(), bvocab.data(), bvocab.size(), &collect, &pl);
+    }
+    if (pl.items.empty()) {
+      if (!batch_rows(csv, voc, i0, i1, tag, rows, why)) return false;
+      res.log.push_back(tag + ": " + std::to_string(i1 - i0) + " objects valid after " + std::to_string(attempt + 1) +
+                        " request(s)");
+      return true;
+    }
+    std::string problems;
+    for (const auto& p : pl.items)
+      problems += (p.first > 0 ? "line " + std::to_string(p.first) + ": " : std::string()) + p.second + "\n";
+    res.log.push_back(scrub(tag + ": answer " + std::to_string(attempt + 1) + " invalid (" +
+                                std::to_string(pl.items.size()) + " problem(s))",
+                            opt.api_key));
+    if (attempt == opt.retries) {
+      *why = tag + ": the answer is still invalid after " + std::to_string(opt.retries) + " retr" +
+             (opt.retries == 1 ? "y" : "ies") + ":\n" + problems;
+      return false;
+    }
+    messages.push_back({{"role", "assistant"}, {"content", content}});
+    messages.push_back({{"role", "user"},
+                        {"content", "Your CSV has these problems (line numbers count from its header):\n" + problems +
+                                        "Reply with the corrected complete CSV only, with the header "
+                                        "object,length,width,height,orientation and exactly these " +
+                                        std::to_string(i1 - i0) + " objects, names copied exactly:\n" + bvocab}});
+  }
+  return true;  // opt.retries < 0: nothing asked
+}
+
+}  // namespace
+
 GenerateResult generate_priors(const std::string& vocab_text, const GenerateOptions& opt) {
   GenerateResult res;
   const std::string host = url_host(opt.endpoint);
@@ -242,85 +354,9 @@ GenerateResult generate_priors(const std::string& vocab_text, const GenerateOpti
     const std::size_t pn = build_prompt(bvocab.data(), bvocab.size(), pbuf.data(), pbuf.size());
     if (pn == 0) return fail("cannot build the prompt");
     const std::string tag = "batch " + std::to_string(b + 1) + "/" + std::to_string(nb);
-    nlohmann::json messages = nlohmann::json::array();
-    messages.push_back({{"role", "user"}, {"content", std::string(pbuf.data(), pn)}});
-    bool done = false;
-    for (int attempt = 0; attempt <= opt.retries && !done; ++attempt) {
-      nlohmann::json req = {{"model", opt.model}, {"messages", messages}, {"temperature", opt.temperature}};
-      ++res.requests;
-      const HttpResult h = http_post_json(opt.endpoint, req.dump(), opt.api_key, opt.timeout_s);
-      if (!h.ok) {
-        if (h.timed_out)
-          return fail(tag + ": request to " + host + " timed out after " + format_number(opt.timeout_s) + " s");
-        return fail(tag + ": request to " + host + " failed: " + h.error);
-      }
-      nlohmann::json j = nlohmann::json::parse(h.body, nullptr, false);
-      if (h.status < 200 || h.status >= 300) {
-        std::string detail = excerpt(h.body);
-        if (!j.is_discarded() && j.is_object() && j.contains("error")) {
-          const auto& e = j["error"];
-          if (e.is_object() && e.contains("message") && e["message"].is_string())
-            detail = excerpt(e["message"].get<std::string>());
-          else if (e.is_string())
-            detail = excerpt(e.get<std::string>());
-        }
-        return fail(tag + ": " + host + " answered HTTP " + std::to_string(h.status) + ": " + detail);
-      }
-      if (j.is_discarded()) return fail(tag + ": malformed JSON in the response from " + host + ": " + excerpt(h.body, 80));
-      if (!j.is_object() || !j.contains("choices") || !j["choices"].is_array() || j["choices"].empty() ||
-          !j["choices"][0].is_object() || !j["choices"][0].contains("message") ||
-          !j["choices"][0]["message"].is_object())
-        return fail(tag + ": unexpected JSON from " + host + ": no choices[0].message");
-      const auto& msg = j["choices"][0]["message"];
-      if (msg.contains("refusal") && msg["refusal"].is_string() && !msg["refusal"].get<std::string>().empty())
-        return fail(tag + ": the model refused: " + excerpt(msg["refusal"].get<std::string>()));
-      const auto& ch = j["choices"][0];
-      if (ch.contains("finish_reason") && ch["finish_reason"].is_string() &&
-          ch["finish_reason"].get<std::string>() == "content_filter")
-        return fail(tag + ": the model refused (finish_reason content_filter)");
-      if (!msg.contains("content") || !msg["content"].is_string())
-        return fail(tag + ": unexpected JSON from " + host + ": choices[0].message.content is not a string");
-      const std::string content = msg["content"].get<std::string>();
-      const std::string csv = extract_csv(content);
-      ProblemList pl;
-      if (csv.empty()) {
-        pl.items.push_back({0, "no CSV table found in the answer"});
-      } else {
-        PriorsTable::check_against_vocab(csv.data(), csv.size(), bvocab.data(), bvocab.size(), &collect, &pl);
-      }
-      if (pl.items.empty()) {
-        static PriorsTable t;
-        t.parse_csv(csv.data(), csv.size(), nullptr, nullptr);
-        for (std::size_t i = i0; i < i1; ++i) {
-          const ClassPrior* p = nullptr;
-          for (std::size_t k = 0; k < t.size(); ++k)
-            if (std::strcmp(t[k].name.c_str(), voc[i].c_str()) == 0) p = &t[k];
-          if (!p) return fail(tag + ": internal error: validated table lacks '" + voc[i].c_str() + "'");
-          rows[i] = csv_name(p->name.c_str()) + "," + format_number(p->length) + "," + format_number(p->width) +
-                    "," + format_number(p->height) + "," + std::to_string(p->orientation);
-        }
-        res.log.push_back(tag + ": " + std::to_string(i1 - i0) + " objects valid after " + std::to_string(attempt + 1) +
-                          " request(s)");
-        done = true;
-        break;
-      }
-      std::string problems;
-      for (const auto& p : pl.items)
-        problems += (p.first > 0 ? "line " + std::to_string(p.first) + ": " : std::string()) + p.second + "\n";
-      res.log.push_back(scrub(tag + ": answer " + std::to_string(attempt + 1) + " invalid (" +
-                                  std::to_string(pl.items.size()) + " problem(s))",
-                              opt.api_key));
-      if (attempt == opt.retries) {
-        return fail(tag + ": the answer is still invalid after " + std::to_string(opt.retries) + " retr" +
-                    (opt.retries == 1 ? "y" : "ies") + ":\n" + problems);
-      }
-      messages.push_back({{"role", "assistant"}, {"content", content}});
-      messages.push_back({{"role", "user"},
-                          {"content", "Your CSV has these problems (line numbers count from its header):\n" + problems +
-                                          "Reply with the corrected complete CSV only, with the header "
-                                          "object,length,width,height,orientation and exactly these " +
-                                          std::to_string(i1 - i0) + " objects, names copied exactly:\n" + bvocab}});
-    }
+    std::string why;
+    if (!generate_batch(opt, host, voc, i0, i1, bvocab, tag, std::string(pbuf.data(), pn), rows, res, &why))
+      return fail(why);
   }
   res.table_csv = std::string(kPriorsHeader) + "\n";
   for (const auto& r : rows) res.table_csv += r + "\n";
