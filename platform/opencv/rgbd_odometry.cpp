@@ -156,15 +156,9 @@ struct RgbdOdometry::Impl {
     return orthonormalise(T_cur_kf.R) && T_cur_kf.allFinite();
   }
 
-  bool update(const hal::RgbdFrame& frame, hal::OdometryMeasurement& out) {
-    out.t_ns = frame.t_ns;
-    out.kind = hal::OdometryMeasurement::Kind::kAbsolute;
-    out.valid = false;
-    const Intrinsics& in = frame.intrinsics;
-    cv::Mat gray, depth;
-    if (in.fx <= 0 || in.fy <= 0 || !to_gray(frame.colour, gray) || !to_depth_m(frame.depth, depth)) return false;
-    if (depth.size() != gray.size()) return false;
-    ++stats.frames;
+  /// The camera matrix of these intrinsics; the ORB detector and the ICP
+  /// odometry created on first use.
+  void prepare(const Intrinsics& in) {
     K = (cv::Mat_<double>(3, 3) << in.fx, 0, in.cx, 0, in.fy, in.cy, 0, 0, 1);
     if (!orb) orb = cv::ORB::create(opt.orb_features);
     if (!icp) {
@@ -180,6 +174,90 @@ struct RgbdOdometry::Impl {
       icp->setMaxRotation(opt.icp_max_rotation_deg);
     }
     icp->setCameraMatrix(K);
+  }
+
+  /// ICP: T_cur_kf from `init`; false (T_cur_kf untouched) when it fails or
+  /// moves further from `init` than one step may.
+  bool run_icp(cv::Ptr<cv::rgbd::OdometryFrame>& cur, const Pose& init, Pose& T_cur_kf) {
+    cv::Mat Rt;
+    if (!icp->compute(kf_frame, cur, Rt, to_rt(init)) || Rt.empty()) return false;
+    Pose T_icp = from_rt(Rt);
+    const bool rot_ok = orthonormalise(T_icp.R);
+    const Pose step = init.inverse() * T_icp;
+    if (!rot_ok || !T_icp.allFinite() || !(step.t.norm() <= opt.max_step_translation_m) ||
+        !(rot_deg(step.R) <= opt.max_step_rotation_deg))
+      return false;
+    T_cur_kf = T_icp;
+    return true;
+  }
+
+  struct Estimate {
+    Pose T_cur_kf;
+    int inliers = 0;
+    bool have_pnp = false, have_icp = false;
+  };
+
+  /// T_cur_kf by ICP and/or PnP, in the order opt.mode says, from the prediction.
+  Estimate estimate(const std::vector<cv::KeyPoint>& kps, const cv::Mat& desc,
+                    cv::Ptr<cv::rgbd::OdometryFrame>& cur, const Pose& T_cur_kf_pred) {
+    using Mode = RgbdOdometryOptions::Mode;
+    Estimate e;
+    const bool use_pnp = opt.mode != Mode::kIcpOnly;
+    const bool use_icp = opt.mode != Mode::kPnpOnly;
+    if (opt.mode == Mode::kIcpThenPnp) {
+      e.have_icp = run_icp(cur, T_cur_kf_pred, e.T_cur_kf);
+      if (!e.have_icp) e.have_pnp = pnp(kps, desc, &T_cur_kf_pred, e.T_cur_kf, e.inliers);
+    } else {
+      if (use_pnp) e.have_pnp = pnp(kps, desc, &T_cur_kf_pred, e.T_cur_kf, e.inliers);
+      if (use_icp) e.have_icp = run_icp(cur, e.have_pnp ? e.T_cur_kf : T_cur_kf_pred, e.T_cur_kf);
+    }
+    stats.last_inliers = e.inliers;
+    return e;
+  }
+
+  /// out's pose and covariance from the estimate, or the prediction with a
+  /// large covariance when tracking is lost (out.valid false); never NaN.
+  void measure(const Estimate& e, const Pose& T_w_pred, hal::OdometryMeasurement& out) {
+    Mat6 cov = Mat6::Zero();
+    Pose T_w_cur;
+    if (e.have_icp || e.have_pnp) {
+      T_w_cur = T_w_kf * e.T_cur_kf.inverse();
+      double st = 0.01, sr = 0.005;
+      if (e.have_icp) {
+        ++stats.icp_used;
+      } else {
+        ++stats.pnp_used;
+        const double s = std::sqrt(100.0 / std::max(e.inliers, 1));
+        st *= s;
+        sr *= s;
+      }
+      cov.diagonal() << st * st, st * st, st * st, sr * sr, sr * sr, sr * sr;
+      out.valid = true;
+      lost_run = 0;
+    } else {
+      T_w_cur = T_w_pred;
+      cov.diagonal() << 1.0, 1.0, 1.0, 0.25, 0.25, 0.25;
+      ++stats.lost;
+      ++lost_run;
+    }
+    if (!orthonormalise(T_w_cur.R) || !T_w_cur.allFinite()) {  // never hand out NaN
+      T_w_cur = T_w_prev;
+      out.valid = false;
+    }
+    out.pose = T_w_cur;
+    out.covariance = cov;
+  }
+
+  bool update(const hal::RgbdFrame& frame, hal::OdometryMeasurement& out) {
+    out.t_ns = frame.t_ns;
+    out.kind = hal::OdometryMeasurement::Kind::kAbsolute;
+    out.valid = false;
+    const Intrinsics& in = frame.intrinsics;
+    cv::Mat gray, depth;
+    if (in.fx <= 0 || in.fy <= 0 || !to_gray(frame.colour, gray) || !to_depth_m(frame.depth, depth)) return false;
+    if (depth.size() != gray.size()) return false;
+    ++stats.frames;
+    prepare(in);
 
     std::vector<cv::KeyPoint> kps;
     cv::Mat desc;
@@ -200,67 +278,15 @@ struct RgbdOdometry::Impl {
     Pose T_w_pred = T_w_prev;
     if (n_poses >= 2 && lost_run == 0) T_w_pred = T_w_prev * (T_w_prevprev.inverse() * T_w_prev);
     const Pose T_cur_kf_pred = T_w_pred.inverse() * T_w_kf;
+    const Estimate e = estimate(kps, desc, cur, T_cur_kf_pred);
+    measure(e, T_w_pred, out);
+    const Pose T_w_cur = out.pose;
 
     using Mode = RgbdOdometryOptions::Mode;
-    Pose T_cur_kf;
-    int inliers = 0;
-    bool have_pnp = false, have_icp = false;
-    const bool use_pnp = opt.mode != Mode::kIcpOnly;
-    const bool use_icp = opt.mode != Mode::kPnpOnly;
-    auto run_icp = [&](const Pose& init) {
-      cv::Mat Rt;
-      if (!icp->compute(kf_frame, cur, Rt, to_rt(init)) || Rt.empty()) return false;
-      Pose T_icp = from_rt(Rt);
-      const bool rot_ok = orthonormalise(T_icp.R);
-      const Pose step = init.inverse() * T_icp;
-      if (!rot_ok || !T_icp.allFinite() || !(step.t.norm() <= opt.max_step_translation_m) ||
-          !(rot_deg(step.R) <= opt.max_step_rotation_deg))
-        return false;
-      T_cur_kf = T_icp;
-      return true;
-    };
-    if (opt.mode == Mode::kIcpThenPnp) {
-      have_icp = run_icp(T_cur_kf_pred);
-      if (!have_icp) have_pnp = pnp(kps, desc, &T_cur_kf_pred, T_cur_kf, inliers);
-    } else {
-      if (use_pnp) have_pnp = pnp(kps, desc, &T_cur_kf_pred, T_cur_kf, inliers);
-      if (use_icp) have_icp = run_icp(have_pnp ? T_cur_kf : T_cur_kf_pred);
-    }
-    stats.last_inliers = inliers;
-
-    Mat6 cov = Mat6::Zero();
-    Pose T_w_cur;
-    if (have_icp || have_pnp) {
-      T_w_cur = T_w_kf * T_cur_kf.inverse();
-      double st = 0.01, sr = 0.005;
-      if (have_icp) {
-        ++stats.icp_used;
-      } else {
-        ++stats.pnp_used;
-        const double s = std::sqrt(100.0 / std::max(inliers, 1));
-        st *= s;
-        sr *= s;
-      }
-      cov.diagonal() << st * st, st * st, st * st, sr * sr, sr * sr, sr * sr;
-      out.valid = true;
-      lost_run = 0;
-    } else {
-      T_w_cur = T_w_pred;
-      cov.diagonal() << 1.0, 1.0, 1.0, 0.25, 0.25, 0.25;
-      ++stats.lost;
-      ++lost_run;
-    }
-    if (!orthonormalise(T_w_cur.R) || !T_w_cur.allFinite()) {  // never hand out NaN
-      T_w_cur = T_w_prev;
-      out.valid = false;
-    }
-    out.pose = T_w_cur;
-    out.covariance = cov;
-
     const Pose T_kf_cur = T_w_kf.inverse() * T_w_cur;
     const bool far = T_kf_cur.t.norm() > opt.keyframe_translation_m || rot_deg(T_kf_cur.R) > opt.keyframe_rotation_deg;
     // Few PnP inliers only matter where PnP carries the estimate.
-    const bool weak = (opt.mode == Mode::kPnpOnly || opt.mode == Mode::kPnpThenIcp) && inliers < opt.keyframe_min_inliers;
+    const bool weak = (opt.mode == Mode::kPnpOnly || opt.mode == Mode::kPnpThenIcp) && e.inliers < opt.keyframe_min_inliers;
     if (out.valid && (far || weak)) {
       make_keyframe(gray, depth, kps, desc, cur, T_w_cur, in);
     } else if (!out.valid && lost_run >= opt.max_lost) {
