@@ -301,134 +301,164 @@ CeresResult solve_with_ceres(const Solver& s, int max_iterations, ceres::LinearS
 }
 #endif
 
-}  // namespace
-
-int main(int argc, char** argv) {
+/// The command line: frames, scene settings, how often Ceres solves the same window.
+struct BenchArgs {
   int frames = 20000, ceres_every = 100;
   solverbench::SceneConfig cfg;
+};
+
+/// Parses the command line; -1 to go on, else the exit code.
+int parse_args(int argc, char** argv, BenchArgs* args) {
   for (int i = 1; i < argc; ++i) {
     const auto arg = [&](const char* name) { return std::strcmp(argv[i], name) == 0 && i + 1 < argc; };
-    if (arg("--frames")) frames = std::atoi(argv[++i]);
-    else if (arg("--objects")) cfg.num_objects = std::atoi(argv[++i]);
-    else if (arg("--detections")) cfg.max_detections = std::atoi(argv[++i]);
-    else if (arg("--ceres-every")) ceres_every = std::atoi(argv[++i]);
-    else if (arg("--seed")) cfg.seed = static_cast<std::uint64_t>(std::atoll(argv[++i]));
+    if (arg("--frames")) args->frames = std::atoi(argv[++i]);
+    else if (arg("--objects")) args->cfg.num_objects = std::atoi(argv[++i]);
+    else if (arg("--detections")) args->cfg.max_detections = std::atoi(argv[++i]);
+    else if (arg("--ceres-every")) args->ceres_every = std::atoi(argv[++i]);
+    else if (arg("--seed")) args->cfg.seed = static_cast<std::uint64_t>(std::atoll(argv[++i]));
     else {
       std::fprintf(stderr, "usage: %s [--frames N] [--objects N] [--detections N] [--ceres-every K] [--seed S]\n", argv[0]);
       return 2;
     }
   }
-  if (frames < 10) frames = 10;
-  solverbench::Scene scene(cfg);
-  FactorParams fp;
-  SolverParams sp;
-  auto solver = std::make_unique<Solver>();
-  if (solver->init(Solver::Mode::kOnline, sp, fp, scene.K()) != Status::kOk) {
-    std::fprintf(stderr, "init failed\n");
-    return 1;
-  }
+  if (args->frames < 10) args->frames = 10;
+  return -1;
+}
+
+/// What the frames measured, reported at the end.
+#ifdef OBJSLAM_HAVE_CERES
+bool sparse_schur_available() {
+  return ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
+         ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
+}
+#endif
+
+struct BenchTotals {
   std::vector<double> c_frame, c_opt, t_frame, t_opt, ceres_rel, ceres_ratio, ceres_ms, ours_ms;
   std::vector<double> ceres_dense_ms, ceres_sparse_ms;
-#ifdef OBJSLAM_HAVE_CERES
-  const bool sparse_schur_ok = ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::SUITE_SPARSE) ||
-                               ceres::IsSparseLinearAlgebraLibraryTypeAvailable(ceres::EIGEN_SPARSE);
-#endif
-  t_frame.reserve(frames);
-  t_opt.reserve(frames);
-  std::vector<bool> seen(cfg.num_objects, false);
-  std::array<solverbench::Observation, 64> obs;
   double worst_ms = 0;
   int worst_frame = -1, worst_iters = 0, worst_obs = 0;
   long news = 0, mallocs = 0, total_det = 0, iters = 0, rejected = 0;
   double err_sum_last = 0;
   int err_n = 0;
-  for (int f = 0; f < frames; ++f) {
-    const Pose u = f > 0 ? scene.odometry(f) : Pose{};
-    const int n = scene.observe(f, &obs);
-    std::array<Quadric, 64> init_q;
-    std::array<LandmarkPriors, 64> pri;
-    for (int i = 0; i < n; ++i) {
-      const int o = static_cast<int>(obs[i].object);
-      if (!seen[o]) {
-        init_q[i] = scene.initial_guess(o);
-        pri[i] = scene.priors(o, fp);
-      }
-    }
-    const Mat6 W = scene.odometry_sqrt_info();
-    const Pose T0 = scene.true_pose(0);
-    const bool compare = ceres_every > 0 && f > 0 && f % ceres_every == 0;
-    const long n0 = g_news, m0 = g_mallocs;
-    g_counting = true;
-    const double t0 = now_ms(), c0 = cpu_ms();
-    const std::int64_t id = solver->add_keyframe(f, f == 0 ? T0 : solver->latest_pose() * u, u, W);
-    for (int i = 0; i < n; ++i) {
-      const int o = static_cast<int>(obs[i].object);
-      if (!seen[o]) {
-        seen[o] = true;
-        solver->add_landmark(obs[i].object, init_q[i], pri[i]);
-      }
-      solver->add_observation(id, obs[i].object, obs[i].box, obs[i].mask);
-    }
-    g_counting = false;
-    const double t_add = now_ms() - t0, c_add = cpu_ms() - c0;
-#ifdef OBJSLAM_HAVE_CERES
-    // Same window problem, same initial values, solved by Ceres first (outside the timed/counted region).
-    // Both of Ceres' Schur solvers; the faster one on each problem is Ceres'
-    // time (its best setting for this problem, issue 14).
-    double c_ceres = 0, ms_ceres = 0;
-    if (compare) {
-      const CeresResult dense = solve_with_ceres(*solver, sp.max_iterations_online, ceres::DENSE_SCHUR);
-      CeresResult best = dense;
-      if (sparse_schur_ok) {
-        const CeresResult sparse = solve_with_ceres(*solver, sp.max_iterations_online, ceres::SPARSE_SCHUR);
-        ceres_sparse_ms.push_back(sparse.time_ms);
-        if (sparse.time_ms < dense.time_ms) best = sparse;
-      }
-      ceres_dense_ms.push_back(dense.time_ms);
-      c_ceres = best.cost;
-      ms_ceres = best.time_ms;
-    }
-#endif
-    g_counting = true;
-    const double t1 = now_ms(), c1 = cpu_ms();
-    const SolveReport rep = solver->optimize();
-    const double t2 = now_ms(), c2 = cpu_ms();
-    g_counting = false;
-    news += g_news - n0;
-    mallocs += g_mallocs - m0;
-    t_frame.push_back(t_add + (t2 - t1));
-    t_opt.push_back(t2 - t1);
-    c_frame.push_back(c_add + (c2 - c1));
-    c_opt.push_back(c2 - c1);
-    if (c2 - c1 > worst_ms) {
-      worst_ms = c2 - c1;
-      worst_frame = f;
-      worst_iters = rep.iterations;
-      worst_obs = rep.observations;
-    }
-    total_det += n;
-    iters += rep.iterations;
-    rejected += rep.rejected_steps;
-#ifdef OBJSLAM_HAVE_CERES
-    if (compare) {
-      ceres_rel.push_back((c_ceres - rep.final_cost) / std::max(1e-300, rep.final_cost));
-      ceres_ratio.push_back(ms_ceres / std::max(1e-6, c2 - c1));
-      ceres_ms.push_back(ms_ceres);
-      ours_ms.push_back(c2 - c1);
-    }
-#else
-    (void)compare;
-#endif
-    if (f >= frames - frames / 10) {
-      err_sum_last += (solver->latest_pose().t - scene.true_pose(f).t).norm();
-      ++err_n;
+};
+
+/// The solver and scene of the run, and the buffers its frames reuse.
+struct BenchRun {
+  const BenchArgs& args;
+  solverbench::Scene& scene;
+  Solver& solver;
+  const FactorParams& fp;
+  const SolverParams& sp;
+  std::vector<bool> seen;
+  std::array<solverbench::Observation, 64> obs;
+};
+
+/// Frame f: keyframe and observations added, then optimize(), timed and with
+/// the heap counted (Ceres, every ceres_every frames, solves the same window
+/// outside the counted region).
+void bench_frame(int f, BenchRun& run, BenchTotals& tot) {
+  solverbench::Scene& scene = run.scene;
+  Solver* solver = &run.solver;
+  auto& obs = run.obs;
+  auto& seen = run.seen;
+  const Pose u = f > 0 ? scene.odometry(f) : Pose{};
+  const int n = scene.observe(f, &obs);
+  std::array<Quadric, 64> init_q;
+  std::array<LandmarkPriors, 64> pri;
+  for (int i = 0; i < n; ++i) {
+    const int o = static_cast<int>(obs[i].object);
+    if (!seen[o]) {
+      init_q[i] = scene.initial_guess(o);
+      pri[i] = scene.priors(o, run.fp);
     }
   }
+  const Mat6 W = scene.odometry_sqrt_info();
+  const Pose T0 = scene.true_pose(0);
+  const bool compare = run.args.ceres_every > 0 && f > 0 && f % run.args.ceres_every == 0;
+  const long n0 = g_news, m0 = g_mallocs;
+  g_counting = true;
+  const double t0 = now_ms(), c0 = cpu_ms();
+  const std::int64_t id = solver->add_keyframe(f, f == 0 ? T0 : solver->latest_pose() * u, u, W);
+  for (int i = 0; i < n; ++i) {
+    const int o = static_cast<int>(obs[i].object);
+    if (!seen[o]) {
+      seen[o] = true;
+      solver->add_landmark(obs[i].object, init_q[i], pri[i]);
+    }
+    solver->add_observation(id, obs[i].object, obs[i].box, obs[i].mask);
+  }
+  g_counting = false;
+  const double t_add = now_ms() - t0, c_add = cpu_ms() - c0;
+#ifdef OBJSLAM_HAVE_CERES
+  // Same window problem, same initial values, solved by Ceres first (outside the timed/counted region).
+  // Both of Ceres' Schur solvers; the faster one on each problem is Ceres'
+  // time (its best setting for this problem, issue 14).
+  double c_ceres = 0, ms_ceres = 0;
+  if (compare) {
+    const CeresResult dense = solve_with_ceres(*solver, run.sp.max_iterations_online, ceres::DENSE_SCHUR);
+    CeresResult best = dense;
+    if (sparse_schur_available()) {
+      const CeresResult sparse = solve_with_ceres(*solver, run.sp.max_iterations_online, ceres::SPARSE_SCHUR);
+      tot.ceres_sparse_ms.push_back(sparse.time_ms);
+      if (sparse.time_ms < dense.time_ms) best = sparse;
+    }
+    tot.ceres_dense_ms.push_back(dense.time_ms);
+    c_ceres = best.cost;
+    ms_ceres = best.time_ms;
+  }
+#endif
+  g_counting = true;
+  const double t1 = now_ms(), c1 = cpu_ms();
+  const SolveReport rep = solver->optimize();
+  const double t2 = now_ms(), c2 = cpu_ms();
+  g_counting = false;
+  tot.news += g_news - n0;
+  tot.mallocs += g_mallocs - m0;
+  tot.t_frame.push_back(t_add + (t2 - t1));
+  tot.t_opt.push_back(t2 - t1);
+  tot.c_frame.push_back(c_add + (c2 - c1));
+  tot.c_opt.push_back(c2 - c1);
+  if (c2 - c1 > tot.worst_ms) {
+    tot.worst_ms = c2 - c1;
+    tot.worst_frame = f;
+    tot.worst_iters = rep.iterations;
+    tot.worst_obs = rep.observations;
+  }
+  tot.total_det += n;
+  tot.iters += rep.iterations;
+  tot.rejected += rep.rejected_steps;
+#ifdef OBJSLAM_HAVE_CERES
+  if (compare) {
+    tot.ceres_rel.push_back((c_ceres - rep.final_cost) / std::max(1e-300, rep.final_cost));
+    tot.ceres_ratio.push_back(ms_ceres / std::max(1e-6, c2 - c1));
+    tot.ceres_ms.push_back(ms_ceres);
+    tot.ours_ms.push_back(c2 - c1);
+  }
+#else
+  (void)compare;
+#endif
+  const int frames = run.args.frames;
+  if (f >= frames - frames / 10) {
+    tot.err_sum_last += (solver->latest_pose().t - scene.true_pose(f).t).norm();
+    ++tot.err_n;
+  }
+}
+
+/// Time, heap, accuracy and counters of the run; the Ceres comparison when built with Ceres.
+void print_results(const BenchRun& run, const BenchTotals& tot) {
+  const int frames = run.args.frames;
+  const SolverParams& sp = run.sp;
+  const Solver* solver = &run.solver;
+  const auto& c_frame = tot.c_frame;
+  const auto& c_opt = tot.c_opt;
+  const auto& t_frame = tot.t_frame;
+  const auto& t_opt = tot.t_opt;
   const int tenth = std::max(1, frames / 10);
   const std::vector<double> first(c_frame.begin(), c_frame.begin() + tenth);
   const std::vector<double> last(c_frame.end() - tenth, c_frame.end());
   std::printf("objslam-bench-solver: %d online frames, %d objects, %.2f detections/frame, window %d\n", frames,
-              cfg.num_objects, static_cast<double>(total_det) / frames, sp.window_keyframes);
+              run.args.cfg.num_objects, static_cast<double>(tot.total_det) / frames, sp.window_keyframes);
   std::printf("per-frame thread CPU time (add keyframe + observations + optimize), ms: p50 %.3f  p99 %.3f  max %.3f\n",
               percentile(c_frame, 0.5), percentile(c_frame, 0.99), percentile(c_frame, 1.0));
   std::printf("optimize() only, thread CPU ms: p50 %.3f  p99 %.3f  max %.3f\n", percentile(c_opt, 0.5),
@@ -439,14 +469,14 @@ int main(int argc, char** argv) {
               percentile(t_opt, 1.0));
   std::printf("thread CPU p99 first 10%%: %.3f ms, last 10%%: %.3f ms, ratio %.3f\n", percentile(first, 0.99),
               percentile(last, 0.99), percentile(last, 0.99) / percentile(first, 0.99));
-  std::printf("slowest optimize(): frame %d, %.3f ms CPU, %d iterations, %d observations\n", worst_frame, worst_ms,
-              worst_iters, worst_obs);
-  std::printf("mean LM iterations/frame %.2f, rejected steps/frame %.3f\n", static_cast<double>(iters) / frames,
-              static_cast<double>(rejected) / frames);
-  std::printf("heap allocations after init: operator new %ld, malloc family %ld\n", news, mallocs);
+  std::printf("slowest optimize(): frame %d, %.3f ms CPU, %d iterations, %d observations\n", tot.worst_frame,
+              tot.worst_ms, tot.worst_iters, tot.worst_obs);
+  std::printf("mean LM iterations/frame %.2f, rejected steps/frame %.3f\n", static_cast<double>(tot.iters) / frames,
+              static_cast<double>(tot.rejected) / frames);
+  std::printf("heap allocations after init: operator new %ld, malloc family %ld\n", tot.news, tot.mallocs);
   std::printf("memory: sizeof(Solver) %zu B + init-allocated %zu B = %.2f MB\n", sizeof(Solver),
               solver->allocated_bytes(), static_cast<double>(sizeof(Solver) + solver->allocated_bytes()) / 1048576.0);
-  std::printf("mean position error, last 10%% of frames: %.3f m\n", err_n ? err_sum_last / err_n : 0.0);
+  std::printf("mean position error, last 10%% of frames: %.3f m\n", tot.err_n ? tot.err_sum_last / tot.err_n : 0.0);
   const SolverCounters& c = solver->counters();
   std::printf("counters: marginalized %llu, obs refused %llu, landmarks pruned %llu, failed factorizations %llu\n",
               static_cast<unsigned long long>(c.keyframes_marginalized),
@@ -454,21 +484,45 @@ int main(int argc, char** argv) {
               static_cast<unsigned long long>(c.landmarks_pruned),
               static_cast<unsigned long long>(c.failed_factorizations));
 #ifdef OBJSLAM_HAVE_CERES
-  if (!ceres_rel.empty()) {
+  if (!tot.ceres_rel.empty()) {
     std::vector<double> abs_rel;
-    for (double r : ceres_rel) abs_rel.push_back(std::fabs(r));
+    for (double r : tot.ceres_rel) abs_rel.push_back(std::fabs(r));
     std::printf("Ceres %s on %zu window problems (LM, %d iterations max, 1 thread; analytic Jacobians):\n",
-                CERES_VERSION_STRING, ceres_rel.size(), sp.max_iterations_online);
+                CERES_VERSION_STRING, tot.ceres_rel.size(), sp.max_iterations_online);
     std::printf("  Solve() thread CPU medians: DENSE_SCHUR %.3f ms, SPARSE_SCHUR %s; Ceres' time = the faster per problem\n",
-                percentile(ceres_dense_ms, 0.5),
-                ceres_sparse_ms.empty() ? "not available" : (std::to_string(percentile(ceres_sparse_ms, 0.5)).substr(0, 5) + " ms").c_str());
+                percentile(tot.ceres_dense_ms, 0.5),
+                tot.ceres_sparse_ms.empty()
+                    ? "not available"
+                    : (std::to_string(percentile(tot.ceres_sparse_ms, 0.5)).substr(0, 5) + " ms").c_str());
     std::printf("  final cost (ceres - ours)/ours: median %.2e, median |.| %.2e, max |.| %.2e\n",
-                percentile(ceres_rel, 0.5), percentile(abs_rel, 0.5), percentile(abs_rel, 1.0));
+                percentile(tot.ceres_rel, 0.5), percentile(abs_rel, 0.5), percentile(abs_rel, 1.0));
     std::printf("  thread CPU time of Solve() %.3f ms vs our optimize() %.3f ms (medians); ratio ceres/ours median %.1f\n",
-                percentile(ceres_ms, 0.5), percentile(ours_ms, 0.5), percentile(ceres_ratio, 0.5));
+                percentile(tot.ceres_ms, 0.5), percentile(tot.ours_ms, 0.5), percentile(tot.ceres_ratio, 0.5));
   }
 #else
   std::printf("Ceres comparison: not built (Ceres not found)\n");
 #endif
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  BenchArgs args;
+  const int parsed = parse_args(argc, argv, &args);
+  if (parsed >= 0) return parsed;
+  solverbench::Scene scene(args.cfg);
+  FactorParams fp;
+  SolverParams sp;
+  auto solver = std::make_unique<Solver>();
+  if (solver->init(Solver::Mode::kOnline, sp, fp, scene.K()) != Status::kOk) {
+    std::fprintf(stderr, "init failed\n");
+    return 1;
+  }
+  BenchTotals tot;
+  tot.t_frame.reserve(args.frames);
+  tot.t_opt.reserve(args.frames);
+  BenchRun run{args, scene, *solver, fp, sp, std::vector<bool>(args.cfg.num_objects, false), {}};
+  for (int f = 0; f < args.frames; ++f) bench_frame(f, run, tot);
+  print_results(run, tot);
   return 0;
 }
