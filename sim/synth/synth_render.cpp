@@ -210,51 +210,64 @@ bool projected_box(const Object& o, const Pose& T_w_c, const Intrinsics& K, Box*
   return true;
 }
 
-void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
-  const Intrinsics& K = scene.K;
-  const int W = K.width, H = K.height;
-  const std::size_t N = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
-  out->width = W;
-  out->height = H;
-  out->depth.assign(N, 0.0);
-  out->instance.assign(N, -1);
-  const std::size_t no = scene.objects.size();
-  out->visible_pixels.assign(no, 0);
-  out->silhouette_pixels.assign(no, 0);
-  out->visible_rect.assign(no, {W, H, -1, -1});
-  constexpr double kFar = 1e300;
-  std::vector<double> zbuf(N, kFar);
-  std::vector<std::int16_t> id(N, -100);  // >= 0 object index, -1 - k plane k, -100 none
+namespace {
 
-  std::vector<double> xs(static_cast<std::size_t>(W)), ys(static_cast<std::size_t>(H));
-  for (int u = 0; u < W; ++u) xs[static_cast<std::size_t>(u)] = (u - K.cx) / K.fx;
-  for (int v = 0; v < H; ++v) ys[static_cast<std::size_t>(v)] = (v - K.cy) / K.fy;
+constexpr double kFar = 1e300;
 
-  // Room planes.
-  const std::vector<PlaneSurf> planes = room_planes(scene.spec.room);
+/// The rays of every pixel (camera frame, z = 1) and, per pixel, the depth
+/// along its ray and the index of what is nearest.
+struct RayCast {
+  int W = 0, H = 0;
+  std::vector<double> xs, ys;
+  std::vector<double> zbuf;
+  std::vector<std::int16_t> id;  // >= 0 object index, -1 - k plane k, -100 none
+};
+
+RayCast make_ray_cast(const Intrinsics& K) {
+  RayCast rc;
+  rc.W = K.width;
+  rc.H = K.height;
+  const std::size_t N = static_cast<std::size_t>(rc.W) * static_cast<std::size_t>(rc.H);
+  rc.zbuf.assign(N, kFar);
+  rc.id.assign(N, -100);
+  rc.xs.resize(static_cast<std::size_t>(rc.W));
+  rc.ys.resize(static_cast<std::size_t>(rc.H));
+  for (int u = 0; u < rc.W; ++u) rc.xs[static_cast<std::size_t>(u)] = (u - K.cx) / K.fx;
+  for (int v = 0; v < rc.H; ++v) rc.ys[static_cast<std::size_t>(v)] = (v - K.cy) / K.fy;
+  return rc;
+}
+
+/// The room's planes into the depth buffer.
+void cast_planes(const std::vector<PlaneSurf>& planes, const Pose& T_w_c, RayCast& rc) {
+  const int W = rc.W, H = rc.H;
   const Vec3& o = T_w_c.t;
   for (std::size_t k = 0; k < planes.size(); ++k) {
     const Vec3 nc = dm::tmul(T_w_c.R, planes[k].n);
     const double num = planes[k].d - dm::dot(planes[k].n, o);  // < 0 inside the room
     for (int v = 0; v < H; ++v) {
-      const double y = ys[static_cast<std::size_t>(v)];
+      const double y = rc.ys[static_cast<std::size_t>(v)];
       const double base = nc(1) * y + nc(2);
       std::size_t idx = static_cast<std::size_t>(v) * static_cast<std::size_t>(W);
       for (int u = 0; u < W; ++u, ++idx) {
-        const double den = nc(0) * xs[static_cast<std::size_t>(u)] + base;
+        const double den = nc(0) * rc.xs[static_cast<std::size_t>(u)] + base;
         if (den >= -1e-12) continue;
         const double t = num / den;
-        if (t > kNear && t < zbuf[idx]) {
-          zbuf[idx] = t;
-          id[idx] = static_cast<std::int16_t>(-1 - static_cast<int>(k));
+        if (t > kNear && t < rc.zbuf[idx]) {
+          rc.zbuf[idx] = t;
+          rc.id[idx] = static_cast<std::int16_t>(-1 - static_cast<int>(k));
         }
       }
     }
   }
+}
 
-  // Objects, each inside its screen rectangle.
+/// The objects into the depth buffer, each inside its screen rectangle; their
+/// silhouette sizes (occluded pixels included) into out.
+void cast_objects(const Scene& scene, const Pose& T_w_c, RayCast& rc, Frame* out) {
+  const Intrinsics& K = scene.K;
+  const int W = rc.W, H = rc.H;
   const Pose T_c_w = dm::inverse(T_w_c);
-  for (std::size_t k = 0; k < no; ++k) {
+  for (std::size_t k = 0; k < scene.objects.size(); ++k) {
     const Object& ob = scene.objects[k];
     double zmin, zmax;
     z_range(ob, T_c_w, &zmin, &zmax);
@@ -271,20 +284,85 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
     const ObjRay r = make_ray(ob, T_w_c);
     int sil = 0;
     for (int v = v0; v <= v1; ++v) {
-      const double y = ys[static_cast<std::size_t>(v)];
+      const double y = rc.ys[static_cast<std::size_t>(v)];
       std::size_t idx = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u0);
       for (int u = u0; u <= u1; ++u, ++idx) {
-        const double t = hit_object(r, xs[static_cast<std::size_t>(u)], y);
+        const double t = hit_object(r, rc.xs[static_cast<std::size_t>(u)], y);
         if (t <= 0) continue;
         ++sil;
-        if (t < zbuf[idx]) {
-          zbuf[idx] = t;
-          id[idx] = static_cast<std::int16_t>(k);
+        if (t < rc.zbuf[idx]) {
+          rc.zbuf[idx] = t;
+          rc.id[idx] = static_cast<std::int16_t>(k);
         }
       }
     }
     out->silhouette_pixels[k] = sil;
   }
+}
+
+/// Surface normal (world), albedo and texture of object ob at world point p.
+void object_surface(const Object& ob, const Vec3& p, Vec3* n, Vec3* albedo, double* tex) {
+  const Vec3 pl = dm::tmul(ob.R, Vec3(p - ob.c));
+  Vec3 nl;
+  if (ob.shape == Shape::kBox) {
+    int f = 0;
+    double best = -1;
+    for (int a = 0; a < 3; ++a) {
+      const double q = std::fabs(pl(a)) / ob.half(a);
+      if (q > best) best = q, f = a;
+    }
+    nl = Vec3::Zero();
+    nl(f) = pl(f) < 0 ? -1.0 : 1.0;
+  } else {
+    nl = pl.cwiseQuotient(ob.half.cwiseProduct(ob.half));
+  }
+  *n = dm::unit(dm::mul(ob.R, nl));
+  *albedo = ob.colour;
+  *tex = texture(pl, ob.tex_scale, ob.tex_seed);
+}
+
+/// The colour of a pixel whose ray (camera frame dc) hits surface i at depth t:
+/// textured albedo, ambient + Lambert (light) + view-angle terms.
+void shade_pixel(const Scene& scene, const std::vector<PlaneSurf>& planes, const Pose& T_w_c, const Vec3& light,
+                 int i, double t, const Vec3& dc, std::uint8_t* px) {
+  const Vec3 dw = dm::mul(T_w_c.R, dc);
+  const Vec3 p = T_w_c.t + t * dw;
+  Vec3 n, albedo;
+  double tex;
+  if (i >= 0) {
+    object_surface(scene.objects[static_cast<std::size_t>(i)], p, &n, &albedo, &tex);
+  } else {
+    const PlaneSurf& ps = planes[static_cast<std::size_t>(-1 - i)];
+    n = ps.n;
+    albedo = ps.colour;
+    tex = texture(p, ps.cell, ps.seed);
+  }
+  const double view = std::fabs(dm::dot(n, dw)) / dm::norm(dw);
+  const double lam = std::max(0.0, dm::dot(n, light));
+  const double s = tex * (0.3 + 0.45 * lam + 0.25 * view);
+  px[0] = to8(albedo(0) * s);
+  px[1] = to8(albedo(1) * s);
+  px[2] = to8(albedo(2) * s);
+}
+
+}  // namespace
+
+void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
+  const Intrinsics& K = scene.K;
+  const int W = K.width, H = K.height;
+  const std::size_t N = static_cast<std::size_t>(W) * static_cast<std::size_t>(H);
+  out->width = W;
+  out->height = H;
+  out->depth.assign(N, 0.0);
+  out->instance.assign(N, -1);
+  const std::size_t no = scene.objects.size();
+  out->visible_pixels.assign(no, 0);
+  out->silhouette_pixels.assign(no, 0);
+  out->visible_rect.assign(no, {W, H, -1, -1});
+  RayCast rc = make_ray_cast(K);
+  const std::vector<PlaneSurf> planes = room_planes(scene.spec.room);
+  cast_planes(planes, T_w_c, rc);
+  cast_objects(scene, T_w_c, rc, out);
 
   // Outputs: depth, mask, visible extents, colour.
   if (shade) out->rgb.assign(N * 3, 0);
@@ -293,54 +371,19 @@ void render(const Scene& scene, const Pose& T_w_c, Frame* out, bool shade) {
   for (int v = 0; v < H; ++v) {
     for (int u = 0; u < W; ++u) {
       const std::size_t idx = static_cast<std::size_t>(v) * static_cast<std::size_t>(W) + static_cast<std::size_t>(u);
-      const double t = zbuf[idx] < kFar ? zbuf[idx] : 0.0;
+      const double t = rc.zbuf[idx] < kFar ? rc.zbuf[idx] : 0.0;
       out->depth[idx] = t;
-      const int i = id[idx];
+      const int i = rc.id[idx];
       if (i >= 0) {
         out->instance[idx] = static_cast<std::int16_t>(i);
         const std::size_t ki = static_cast<std::size_t>(i);
         ++out->visible_pixels[ki];
-        auto& rc = out->visible_rect[ki];
-        rc[0] = std::min(rc[0], u), rc[1] = std::min(rc[1], v), rc[2] = std::max(rc[2], u), rc[3] = std::max(rc[3], v);
+        auto& r = out->visible_rect[ki];
+        r[0] = std::min(r[0], u), r[1] = std::min(r[1], v), r[2] = std::max(r[2], u), r[3] = std::max(r[3], v);
       }
       if (!shade || i == -100) continue;
-      const Vec3 dc(xs[static_cast<std::size_t>(u)], ys[static_cast<std::size_t>(v)], 1.0);
-      const Vec3 dw = dm::mul(T_w_c.R, dc);
-      const Vec3 p = o + t * dw;
-      Vec3 n, albedo;
-      double tex;
-      if (i >= 0) {
-        const Object& ob = scene.objects[static_cast<std::size_t>(i)];
-        const Vec3 pl = dm::tmul(ob.R, Vec3(p - ob.c));
-        Vec3 nl;
-        if (ob.shape == Shape::kBox) {
-          int f = 0;
-          double best = -1;
-          for (int a = 0; a < 3; ++a) {
-            const double q = std::fabs(pl(a)) / ob.half(a);
-            if (q > best) best = q, f = a;
-          }
-          nl = Vec3::Zero();
-          nl(f) = pl(f) < 0 ? -1.0 : 1.0;
-        } else {
-          nl = pl.cwiseQuotient(ob.half.cwiseProduct(ob.half));
-        }
-        n = dm::unit(dm::mul(ob.R, nl));
-        albedo = ob.colour;
-        tex = texture(pl, ob.tex_scale, ob.tex_seed);
-      } else {
-        const PlaneSurf& ps = planes[static_cast<std::size_t>(-1 - i)];
-        n = ps.n;
-        albedo = ps.colour;
-        tex = texture(p, ps.cell, ps.seed);
-      }
-      const double view = std::fabs(dm::dot(n, dw)) / dm::norm(dw);
-      const double lam = std::max(0.0, dm::dot(n, light));
-      const double s = tex * (0.3 + 0.45 * lam + 0.25 * view);
-      std::uint8_t* px = &out->rgb[idx * 3];
-      px[0] = to8(albedo(0) * s);
-      px[1] = to8(albedo(1) * s);
-      px[2] = to8(albedo(2) * s);
+      const Vec3 dc(rc.xs[static_cast<std::size_t>(u)], rc.ys[static_cast<std::size_t>(v)], 1.0);
+      shade_pixel(scene, planes, T_w_c, light, i, t, dc, &out->rgb[idx * 3]);
     }
   }
 }
