@@ -31,7 +31,9 @@ cd "$ROOT"
 if [ $# -eq 0 ]; then set -- core hal io platform sim; fi
 
 SCAN=$(cat <<'PY'
-import re, sys
+import re, signal, sys
+
+signal.signal(signal.SIGPIPE, signal.SIG_DFL)  # quiet under `| head`
 
 LIMIT = int(sys.argv[1])
 
@@ -97,8 +99,14 @@ def header_kind(toks):
     if words[0] in ('namespace', 'extern') or words[:2] == ['inline', 'namespace']:
         return 'scope', None
     if words[0] in ('class', 'struct', 'union') or words[:2] in (['typedef', 'struct'], ['typedef', 'class']):
-        names = [w for w in words[1:] if re.match(r'[A-Za-z_]\w*$', w) and w not in ('struct', 'class', 'final', 'alignas')]
-        return 'scope', (names[0] if names else None)
+        # The (possibly qualified) name: "struct A::Impl : Base" -> A::Impl.
+        k = 1 if words[0] != 'typedef' else 2
+        name = ''
+        while k < len(words) and (re.match(r'[A-Za-z_]\w*$', words[k]) or words[k] == '::'):
+            if words[k] not in ('final', 'alignas'):
+                name += words[k]
+            k += 1
+        return 'scope', (name or None)
     if words[0] == 'enum' or words[:2] == ['typedef', 'enum']:
         return 'block', None
     if '(' not in words:
