@@ -8,8 +8,8 @@
 # included; lambdas and local classes count toward the function that holds them.
 # Member functions defined inside a class count on their own. Comments, string
 # literals (raw strings too) and preprocessor lines are skipped before scanning.
-# Left out: tests/, sim/fuzz/corpus and generated data (core/src/frontend/
-# embeddings_data.cpp, priors_data.cpp: tables, not code).
+# Left out: tests/, sim/fuzz/corpus and generated data (core/generated/, and
+# embeddings_data.cpp, priors_data.cpp wherever they are: tables, not code).
 #
 # A rough scan (brace matching, no real parser): a function whose body is built
 # by macros may be missed. Exit status: 0 when none is over N, 1 when some are,
@@ -218,6 +218,6 @@ PY
 )
 
 find "$@" -type f \( -name '*.cpp' -o -name '*.cc' -o -name '*.hpp' -o -name '*.h' \) \
-     -not -path '*/tests/*' -not -path 'tests/*' -not -path '*/fuzz/corpus/*' \
+     -not -path '*/tests/*' -not -path 'tests/*' -not -path '*/fuzz/corpus/*' -not -path 'core/generated/*' \
      -not -name 'embeddings_data.cpp' -not -name 'priors_data.cpp' | sort |
 python3 -c "$SCAN" "$N"
