@@ -264,6 +264,43 @@ void LandmarkTable::prune(std::uint32_t frame, const FrontendParams& p,
 
 static double mean_axis(const Quadric& q) { return (q.s[0] + q.s[1] + q.s[2]) / 3.0; }
 
+// merge(): keep takes over drop's evidence, views, co-visibility, time span and tracks.
+void LandmarkTable::absorb(LandmarkMeta* keep, const LandmarkMeta* drop, const FrontendParams& p) {
+  keep->observations += drop->observations;
+  keep->depth_observations += drop->depth_observations;
+  for (const ViewRay& v : drop->views) record_view(keep, v, p);
+  if (drop->parallax_deg > keep->parallax_deg) keep->parallax_deg = drop->parallax_deg;
+  // Co-visibility is inherited: whatever was seen with either was seen with the kept one.
+  keep->covisible |= drop->covisible;
+  keep->covisible.reset(keep->slot);
+  for (LandmarkMeta& o : lm_)
+    if (o.covisible.test(drop->slot)) {
+      o.covisible.set(keep->slot);
+      keep->covisible.set(o.slot);
+    }
+  if (drop->first_frame < keep->first_frame) {
+    keep->first_frame = drop->first_frame;
+    keep->first_t_ns = drop->first_t_ns;
+  }
+  if (drop->last_frame > keep->last_frame) {
+    keep->last_frame = drop->last_frame;
+    keep->last_t_ns = drop->last_t_ns;
+  }
+  // Confirmation of the kept landmark is confirm()'s (evidence rule), next frame.
+  if (drop->confirmed && !keep->confirmed) {
+    keep->confirmed = true;  // the dropped one's evidence already passed the rule
+    ++events_.confirmed;
+  }
+  for (std::int32_t t : drop->tracks) {
+    bool have = false;
+    for (std::int32_t k : keep->tracks) have = have || k == t;
+    if (!have) {
+      if (keep->tracks.full()) keep->tracks.erase(0);
+      keep->tracks.push_back(t);
+    }
+  }
+}
+
 void LandmarkTable::merge(const MapView& map, const FrontendParams& p,
                           StaticVector<LandmarkMerge, cap::kMaxLandmarks>* merges) {
   std::size_t m = map.landmarks ? map.count : 0;
@@ -318,39 +355,7 @@ void LandmarkTable::merge(const MapView& map, const FrontendParams& p,
     const bool keep_a = a.observations > b->observations || (a.observations == b->observations && a.id < b->id);
     LandmarkMeta* keep = keep_a ? &a : b;
     LandmarkMeta* drop = keep_a ? b : &a;
-    keep->observations += drop->observations;
-    keep->depth_observations += drop->depth_observations;
-    for (const ViewRay& v : drop->views) record_view(keep, v, p);
-    if (drop->parallax_deg > keep->parallax_deg) keep->parallax_deg = drop->parallax_deg;
-    // Co-visibility is inherited: whatever was seen with either was seen with the kept one.
-    keep->covisible |= drop->covisible;
-    keep->covisible.reset(keep->slot);
-    for (LandmarkMeta& o : lm_)
-      if (o.covisible.test(drop->slot)) {
-        o.covisible.set(keep->slot);
-        keep->covisible.set(o.slot);
-      }
-    if (drop->first_frame < keep->first_frame) {
-      keep->first_frame = drop->first_frame;
-      keep->first_t_ns = drop->first_t_ns;
-    }
-    if (drop->last_frame > keep->last_frame) {
-      keep->last_frame = drop->last_frame;
-      keep->last_t_ns = drop->last_t_ns;
-    }
-    // Confirmation of the kept landmark is confirm()'s (evidence rule), next frame.
-    if (drop->confirmed && !keep->confirmed) {
-      keep->confirmed = true;  // the dropped one's evidence already passed the rule
-      ++events_.confirmed;
-    }
-    for (std::int32_t t : drop->tracks) {
-      bool have = false;
-      for (std::int32_t k : keep->tracks) have = have || k == t;
-      if (!have) {
-        if (keep->tracks.full()) keep->tracks.erase(0);
-        keep->tracks.push_back(t);
-      }
-    }
+    absorb(keep, drop, p);
     keep->merge_partner = -1;
     keep->merge_streak = 0;
     if (merges) merges->push_back(LandmarkMerge{keep->id, drop->id});

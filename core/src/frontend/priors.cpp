@@ -238,6 +238,30 @@ struct ParseOut {
   bool capacity_reported = false;
 };
 
+// The three dimension fields of a row: numbers, finite, in (0, 1000] metres.
+// Each bad field is reported; false if any was.
+bool check_dims(long line, const Fields& f, Reporter& rep, double dims[3]) {
+  bool ok = true;
+  for (std::size_t c = 1; c <= 3 && c < f.count && c < Fields::kMax; ++c) {
+    const Span s = f.f[c];
+    const NumError e = parse_number(s, dims[c - 1]);
+    if (e == NumError::kNotNumber) {
+      rep(line, Msg().add(kColumnNames[c]).add(" ").quote(s).add(" is not a number"));
+      ok = false;
+    } else if (e == NumError::kNotFinite) {
+      rep(line, Msg().add(kColumnNames[c]).add(" ").quote(s).add(" is not a finite number"));
+      ok = false;
+    } else if (!(dims[c - 1] > 0.0)) {
+      rep(line, Msg().add(kColumnNames[c]).add(" ").quote(s).add(" must be > 0 metres"));
+      ok = false;
+    } else if (dims[c - 1] > kMaxPriorMetres) {
+      rep(line, Msg().add(kColumnNames[c]).add(" ").quote(s).add(" exceeds 1000 metres"));
+      ok = false;
+    }
+  }
+  return ok;
+}
+
 void check_row(long line, const Fields& f, Reporter& rep, ParseOut& out) {
   ++out.data_rows;
   if (f.unterminated_quote) rep(line, Msg().add("unterminated double quote"));
@@ -271,23 +295,7 @@ void check_row(long line, const Fields& f, Reporter& rep, ParseOut& out) {
   }
   // Dimensions.
   double dims[3] = {0, 0, 0};
-  for (std::size_t c = 1; c <= 3 && c < f.count && c < Fields::kMax; ++c) {
-    const Span s = f.f[c];
-    const NumError e = parse_number(s, dims[c - 1]);
-    if (e == NumError::kNotNumber) {
-      rep(line, Msg().add(kColumnNames[c]).add(" ").quote(s).add(" is not a number"));
-      ok = false;
-    } else if (e == NumError::kNotFinite) {
-      rep(line, Msg().add(kColumnNames[c]).add(" ").quote(s).add(" is not a finite number"));
-      ok = false;
-    } else if (!(dims[c - 1] > 0.0)) {
-      rep(line, Msg().add(kColumnNames[c]).add(" ").quote(s).add(" must be > 0 metres"));
-      ok = false;
-    } else if (dims[c - 1] > kMaxPriorMetres) {
-      rep(line, Msg().add(kColumnNames[c]).add(" ").quote(s).add(" exceeds 1000 metres"));
-      ok = false;
-    }
-  }
+  if (!check_dims(line, f, rep, dims)) ok = false;
   // Orientation code.
   if (f.count >= 5) {
     const Span s = f.f[4];

@@ -186,19 +186,35 @@ LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quad
 Status System::track_and_associate(const SystemInput& in) {
   if (!impl_) return Status::kInvalidInput;
   Impl& m = *impl_;
-  const FactorParams& fa = cfg_.params.factor;
-  const PipelineParams& pp = cfg_.params.pipeline;
   ++counters_.frames;
   last_keyframe_ = false;
   const std::uint32_t frame = m.frame_index++;
+  Pose T_pred, rel_kf;
+  bool odom_ok = false;
+  if (!predict_pose(in, &T_pred, &rel_kf, &odom_ok)) return Status::kOk;  // held: no output
+  Vec3 up;
+  const Status fs = run_frontend(in, T_pred, &up);
+  if (fs != Status::kOk) return fs;
+  const bool keyframe = decide_keyframe(in, T_pred, odom_ok, frame, &rel_kf);
+  m.started = true;
+  feed_solver(keyframe, up);
+  anchor_kf_ = m.kf_id;
+  anchor_rel_ = rel_kf;
+  current_pose_ = m.kf_est * rel_kf;
+  m.last_est = current_pose_;
+  return Status::kOk;
+}
 
-  // --- 1. pose prediction from odometry -------------------------------------
+// 1. Pose prediction. False when the frame is held (odometry expected but missing).
+bool System::predict_pose(const SystemInput& in, Pose* T_pred_out, Pose* rel_kf_out, bool* odom_ok_out) {
+  Impl& m = *impl_;
   // The prediction is the last keyframe's estimate composed with the
   // odometry delta since that keyframe, T_kf^odom^-1 T_cur^odom. Keyframes
   // are only taken on frames with odometry, so T_kf^odom is always a real
   // reading: after a gap the same formula bridges it with the delta across
   // the gap, and no odometry factor is ever built from a held pose.
   const bool odom_ok = in.odom_valid && in.odom_T_w_c.allFinite();
+  *odom_ok_out = odom_ok;
   if (!odom_ok) ++counters_.odometry_lost;
   if (cfg_.odometry_expected && !odom_ok) {
     last_keyframe_ = false;
@@ -210,7 +226,7 @@ Status System::track_and_associate(const SystemInput& in) {
       m.in_gap = true;
       ++counters_.frames_held;  // hold and flag: the held pose is not output
     }
-    return Status::kOk;
+    return false;
   }
   if (cfg_.odometry_expected && m.started && in.odom_reset) {
     // New odometry frame: re-anchor it on the last estimate; the motion since
@@ -223,8 +239,8 @@ Status System::track_and_associate(const SystemInput& in) {
   }
   m.in_gap = false;
   pose_valid_ = true;
-  Pose T_pred;
-  Pose rel_kf;  // T_kf_cur
+  Pose& T_pred = *T_pred_out;
+  Pose& rel_kf = *rel_kf_out;  // T_kf_cur
   if (!m.started) {
     T_pred = odom_ok ? in.odom_T_w_c : Pose::Identity();
   } else if (odom_ok) {
@@ -237,8 +253,12 @@ Status System::track_and_associate(const SystemInput& in) {
   }
   T_pred.R = so3::normalize(T_pred.R);
   if (!m.started) m.up_default = T_pred.R * Vec3(0, -1, 0);  // level-camera assumption (last resort)
+  return true;
+}
 
-  // --- 2. front end: gravity, SORT, association, initialisation, life cycle ---
+// 2. Front end (gravity, SORT, association, initialisation, life cycle) and the up vector.
+Status System::run_frontend(const SystemInput& in, const Pose& T_pred, Vec3* up_out) {
+  Impl& m = *impl_;
   m.fin.t_ns = in.t_ns;
   m.fin.detections.clear();
   counters_.detections += in.num_detections;
@@ -261,8 +281,16 @@ Status System::track_and_associate(const SystemInput& in) {
       else up = m.up_default;
   }
   up_w_ = up;
+  *up_out = up;
+  return Status::kOk;
+}
 
-  // --- 3. keyframe decision ------------------------------------------------------
+// 3. Keyframe decision and, on a keyframe, its odometry factor.
+bool System::decide_keyframe(const SystemInput& in, const Pose& T_pred, bool odom_ok, std::uint32_t frame,
+                             Pose* rel_kf) {
+  Impl& m = *impl_;
+  const FactorParams& fa = cfg_.params.factor;
+  const PipelineParams& pp = cfg_.params.pipeline;
   bool has_new = false, has_obs = false;
   for (const DetectionOutcome& o : m.fout.detections) {
     has_new |= o.action == DetectionAction::kNewLandmark;
@@ -292,14 +320,18 @@ Status System::track_and_associate(const SystemInput& in) {
       m.kf_est = T_pred;
       if (odom_ok) m.kf_odom = in.odom_T_w_c;
       m.weak_next_link = false;
-      rel_kf = Pose::Identity();
+      *rel_kf = Pose::Identity();
       ++counters_.keyframes;
       last_keyframe_ = true;
     }
   }
-  m.started = true;
+  return keyframe;
+}
 
-  // --- 4. the solver's side: remove pruned/merged, add new landmarks and box factors
+// 4. The solver's side: remove pruned/merged, add new landmarks and box factors.
+void System::feed_solver(bool keyframe, const Vec3& up) {
+  Impl& m = *impl_;
+  const FactorParams& fa = cfg_.params.factor;
   for (std::int32_t id : m.fout.pruned)
     if (m.solver.remove_landmark(static_cast<std::uint32_t>(id)) == Status::kOk) ++counters_.landmarks_pruned;
   for (const LandmarkMerge& g : m.fout.merged)
@@ -323,12 +355,6 @@ Status System::track_and_associate(const SystemInput& in) {
     if (m.solver.add_observation(m.kf_id, static_cast<std::uint32_t>(o.landmark_id), d.box, mask) == Status::kOk)
       ++counters_.observations;
   }
-
-  anchor_kf_ = m.kf_id;
-  anchor_rel_ = rel_kf;
-  current_pose_ = m.kf_est * rel_kf;
-  m.last_est = current_pose_;
-  return Status::kOk;
 }
 
 SolveReport System::optimise() {

@@ -633,6 +633,36 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
 // Marginalisation of the oldest window keyframe (online mode)
 // ----------------------------------------------------------------------------
 
+// Box factors of the oldest keyframe (slot s0) for its marginalisation: pose
+// terms into H00/g0, the landmark blocks into im.marg, ok[j] when term j
+// entered. With fixed_observations > 0 each one stays in the problem as a
+// landmark-only factor at k0's final pose (re-linearised at every solve)
+// instead of entering the marginal priors, so it takes no part in
+// marginalising k0 either; the landmark's oldest fixed factor is folded into
+// its marginal prior when the ring is full.
+void Solver::marginal_box_terms(int s0, Mat6* H00, Vec6* g0, std::array<bool, kObsPerKf>* ok) {
+  Impl& im = *impl_;
+  const KfSlot& k0 = im.kf[s0];
+  const ObsData* o = im.obs + static_cast<std::size_t>(s0) * kObsPerKf;
+  for (int j = 0; j < k0.n_obs; ++j) {
+    if (keep_fixed(im.lm[o[j].lm], k0.T, o[j], sp_, K_, fp_)) continue;
+    const LmSlot& l = im.lm[o[j].lm];
+    BoxEval e;
+    (*ok)[j] = eval_box(k0.T, l.q, K_, o[j].z, o[j].mask, fp_, &e) == Status::kOk;
+    if (!(*ok)[j]) continue;
+    MargScratch& m = im.marg[j];
+    if (couples_pose(l, e, sp_, fp_)) {
+      H00->noalias() += e.J_x.transpose() * e.J_x;
+      g0->noalias() += e.J_x.transpose() * e.r;
+      m.Hxl.noalias() = e.J_x.transpose() * e.J_q;
+    } else {
+      m.Hxl.setZero();  // the landmark is conditioned on the held pose
+    }
+    m.Hll.noalias() = e.J_q.transpose().lazyProduct(e.J_q);
+    m.gl.noalias() = e.J_q.transpose() * e.r;
+  }
+}
+
 void Solver::marginalize_oldest() {
   Impl& im = *impl_;
   const int s0 = kf_slot(0);
@@ -668,29 +698,8 @@ void Solver::marginalize_oldest() {
         g1.noalias() = e.J_j.transpose() * e.r;
       }
     }
-    // Box factors of k0. With fixed_observations > 0 each one stays in the
-    // problem as a landmark-only factor at k0's final pose (re-linearised at
-    // every solve) instead of entering the marginal priors, so it takes no
-    // part in marginalising k0 either; the landmark's oldest fixed factor is
-    // folded into its marginal prior when the ring is full.
     std::array<bool, kObsPerKf> ok{};
-    for (int j = 0; j < k0.n_obs; ++j) {
-      if (keep_fixed(im.lm[o[j].lm], k0.T, o[j], sp_, K_, fp_)) continue;
-      const LmSlot& l = im.lm[o[j].lm];
-      BoxEval e;
-      ok[j] = eval_box(k0.T, l.q, K_, o[j].z, o[j].mask, fp_, &e) == Status::kOk;
-      if (!ok[j]) continue;
-      MargScratch& m = im.marg[j];
-      if (couples_pose(l, e, sp_, fp_)) {
-        H00.noalias() += e.J_x.transpose() * e.J_x;
-        g0.noalias() += e.J_x.transpose() * e.r;
-        m.Hxl.noalias() = e.J_x.transpose() * e.J_q;
-      } else {
-        m.Hxl.setZero();  // the landmark is conditioned on the held pose
-      }
-      m.Hll.noalias() = e.J_q.transpose().lazyProduct(e.J_q);
-      m.gl.noalias() = e.J_q.transpose() * e.r;
-    }
+    marginal_box_terms(s0, &H00, &g0, &ok);
     Eigen::LLT<Mat6> llt0(H00);
     if (llt0.info() == Eigen::Success && H00.allFinite()) {
       // New prior on k1 (conditional on the landmarks: cross terms dropped).

@@ -132,6 +132,7 @@ class LandmarkTable {
   const LandmarkEvents& events() const { return events_; }
 
  private:
+  void absorb(LandmarkMeta* keep, const LandmarkMeta* drop, const FrontendParams& p);
   StaticVector<LandmarkMeta, cap::kMaxLandmarks> lm_;
   std::bitset<cap::kMaxLandmarks> slot_used_;
   std::int32_t next_id_ = 0;

@@ -155,6 +155,11 @@ class System {
 
  private:
   LandmarkPriors priors_of(const DetectionOutcome& o, const Vec3& up, Quadric* q0) const;
+  // The steps of track_and_associate(), in order.
+  bool predict_pose(const SystemInput& in, Pose* T_pred, Pose* rel_kf, bool* odom_ok);
+  Status run_frontend(const SystemInput& in, const Pose& T_pred, Vec3* up);
+  bool decide_keyframe(const SystemInput& in, const Pose& T_pred, bool odom_ok, std::uint32_t frame, Pose* rel_kf);
+  void feed_solver(bool keyframe, const Vec3& up);
 
   SystemConfig cfg_;
   Intrinsics K_;

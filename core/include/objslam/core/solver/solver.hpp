@@ -33,6 +33,7 @@
 // results.
 //
 // Thread-safety: none; one thread owns a Solver.
+#include <array>
 #include <cstdint>
 
 #include "objslam/core/capacity.hpp"
@@ -216,6 +217,7 @@ class Solver {
   double delta_cost(int buf_new, int buf_old) const;
   bool solve_step(double lambda, double* predicted_decrease);
   double stale_decrement() const;
+  void marginal_box_terms(int s0, Mat6* H00, Vec6* g0, std::array<bool, cap::kMaxObsPerKeyframe>* ok);
   void begin_solve(SolveReport* rep);
   void report_ill_conditioned(SolveReport* rep) const;
   bool form_trial(double* max_step);
