@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "alloc_hook.hpp"
+#include "bench_clock.hpp"
 #include "objslam/core/solver/solver.hpp"
 #include "solver_scene.hpp"
 
@@ -26,12 +27,7 @@ using namespace objslam;
 
 namespace {
 
-// CPU time of this thread (immune to preemption by other processes on a shared machine).
-double cpu_ms() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
+double cpu_ms() { return bench::thread_cpu_ms(); }
 
 double now_ms() {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now().time_since_epoch()).count();

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "alloc_hook.hpp"
+#include "bench_clock.hpp"
 #include "objslam/core/params.hpp"
 #include "objslam/core/pipeline/system.hpp"
 #include "solver_scene.hpp"
@@ -27,11 +28,7 @@
 using namespace objslam;
 
 namespace {
-double thread_ms() {
-  timespec ts;
-  clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
-  return static_cast<double>(ts.tv_sec) * 1e3 + static_cast<double>(ts.tv_nsec) * 1e-6;
-}
+double thread_ms() { return bench::thread_cpu_ms(); }
 double pct(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());

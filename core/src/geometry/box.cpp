@@ -301,38 +301,48 @@ BoxMask border_mask(const Box& m, const Intrinsics& K, double margin_px) {
   return mask;
 }
 
-Status predict_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Box* box,
-                   Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
+namespace {
+// The box of the projected conic with d(box)/dk: cut by the image border
+// (truncated) or the conic's own tangent box.
+bool conic_box(const ConicParams& k, const Intrinsics& K, bool truncated, Box* b,
+               Eigen::Matrix<double, 4, 5>* db_dk) {
+  if (truncated) {
+    CandidateSet cs;
+    truncated_candidates(k, static_cast<double>(K.width), static_cast<double>(K.height), &cs);
+    return candidates_box(cs, b, db_dk);
+  }
+  std::array<Candidate, 4> t;
+  tangent_points(k, &t);
+  (*b) << t[0].x, t[2].y, t[1].x, t[3].y;
+  db_dk->row(0) = t[0].dx;
+  db_dk->row(1) = t[2].dy;
+  db_dk->row(2) = t[1].dx;
+  db_dk->row(3) = t[3].dy;
+  return true;
+}
+
+Status predict(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool truncated, Box* box,
+               Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
   const bool want_J = d_box_d_pose != nullptr || d_box_d_q != nullptr;
   ConicParams k;
   Mat5x15 Jk;
   const Status st = projected_conic(T_w_c, q, K, &k, want_J ? &Jk : nullptr);
   if (st != Status::kOk) return st;
-  CandidateSet cs;
-  truncated_candidates(k, static_cast<double>(K.width), static_cast<double>(K.height), &cs);
   Box b;
   Eigen::Matrix<double, 4, 5> db_dk;
-  if (!candidates_box(cs, &b, &db_dk)) return Status::kOutsideImage;
+  if (!conic_box(k, K, truncated, &b, &db_dk)) return Status::kOutsideImage;
   return finish(b, db_dk, want_J ? &Jk : nullptr, box, d_box_d_pose, d_box_d_q);
+}
+}  // namespace
+
+Status predict_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Box* box,
+                   Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
+  return predict(T_w_c, q, K, true, box, d_box_d_pose, d_box_d_q);
 }
 
 Status predict_box_untruncated(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Box* box,
                                Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
-  const bool want_J = d_box_d_pose != nullptr || d_box_d_q != nullptr;
-  ConicParams k;
-  Mat5x15 Jk;
-  const Status st = projected_conic(T_w_c, q, K, &k, want_J ? &Jk : nullptr);
-  if (st != Status::kOk) return st;
-  std::array<Candidate, 4> t;
-  tangent_points(k, &t);
-  Box b;
-  b << t[0].x, t[2].y, t[1].x, t[3].y;
-  Eigen::Matrix<double, 4, 5> db_dk;
-  db_dk.row(0) = t[0].dx;
-  db_dk.row(1) = t[2].dy;
-  db_dk.row(2) = t[1].dx;
-  db_dk.row(3) = t[3].dy;
-  return finish(b, db_dk, want_J ? &Jk : nullptr, box, d_box_d_pose, d_box_d_q);
+  return predict(T_w_c, q, K, false, box, d_box_d_pose, d_box_d_q);
 }
 
 Status truncated_ellipse_box(const Ellipse2& e, int width, int height, Box* box) {
