@@ -109,6 +109,17 @@ int parse_options(int argc, char** argv, Options& o) {
   return -1;
 }
 
+/// c once started, or null after saying why it would not start.
+template <class Cam>
+std::unique_ptr<hal::Camera> started(std::unique_ptr<Cam> c) {
+  const int r = c->start();
+  if (r < 0) {
+    std::fprintf(stderr, "objslam-live: no camera: %s (%s)\n", c->last_error().c_str(), std::strerror(-r));
+    return nullptr;
+  }
+  return c;
+}
+
 /// Started camera, or null with `status` set (1 bad argument, 2 no camera).
 std::unique_ptr<hal::Camera> open_camera(const Options& opt, bool& is_file, int& status) {
   status = 2;
@@ -116,13 +127,7 @@ std::unique_ptr<hal::Camera> open_camera(const Options& opt, bool& is_file, int&
 #if defined(OBJSLAM_HAVE_LIBCAMERA)
     LibcameraOptions o;
     if (opt.have_K) o.intrinsics = opt.K;
-    auto c = std::make_unique<LibcameraCamera>(o);
-    const int r = c->start();
-    if (r < 0) {
-      std::fprintf(stderr, "objslam-live: no camera: %s (%s)\n", c->last_error().c_str(), std::strerror(-r));
-      return nullptr;
-    }
-    return c;
+    return started(std::make_unique<LibcameraCamera>(o));
 #else
     std::fprintf(stderr, "objslam-live: no camera: built without libcamera\n");
     return nullptr;
@@ -142,13 +147,7 @@ std::unique_ptr<hal::Camera> open_camera(const Options& opt, bool& is_file, int&
     o.index = static_cast<int>(idx);
   }
   if (opt.have_K) o.intrinsics = opt.K;
-  auto c = std::make_unique<VideoCamera>(o);
-  const int r = c->start();
-  if (r < 0) {
-    std::fprintf(stderr, "objslam-live: no camera: %s (%s)\n", c->last_error().c_str(), std::strerror(-r));
-    return nullptr;
-  }
-  return c;
+  return started(std::make_unique<VideoCamera>(o));
 }
 
 /// The ONNX detector (`onnx` set) or, without --model, the stub; null when

@@ -16,13 +16,8 @@
 namespace {
 std::map<std::string, std::vector<double>> read_glove() {
   std::map<std::string, std::vector<double>> out;
-  std::FILE* f = std::fopen((objslam::test::shared_dir() + "/data/semantic/coco80_glove300.csv").c_str(), "rb");
-  if (!f) return out;
-  std::string all;
-  char buf[8192];
-  std::size_t n;
-  while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) all.append(buf, n);
-  std::fclose(f);
+  const std::string all = objslam::test::slurp(objslam::test::shared_dir() + "/data/semantic/coco80_glove300.csv");
+  if (all.empty()) return out;
   std::istringstream in(all);
   std::string line;
   std::getline(in, line);  // header

@@ -25,17 +25,6 @@ void collect(void* ctx, long line, const char* message) {
   static_cast<std::vector<Problem>*>(ctx)->push_back({line, message});
 }
 
-std::string read_file(const std::string& path) {
-  std::string s;
-  if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
-    std::fclose(f);
-  }
-  return s;
-}
-
 std::vector<Problem> check(const std::string& answer, const std::string& vocab, Status* st = nullptr) {
   std::vector<Problem> p;
   const Status s = PriorsTable::check_against_vocab(answer.data(), answer.size(), vocab.data(), vocab.size(), &collect, &p);
@@ -257,8 +246,8 @@ TEST_CASE("shipped tables pass validation against their vocabularies", "[priors]
     // The compiled-in bytes are the files in core/data/ (regenerate with
     // tools/make_embeddings.py after editing them).
     const std::string dir = objslam::test::source_dir() + "/core/data/";
-    REQUIRE(std::string(pr.text, pr.len) == read_file(dir + "priors_" + which + ".csv"));
-    REQUIRE(std::string(vo.text, vo.len) == read_file(dir + "vocab_" + which + ".txt"));
+    REQUIRE(std::string(pr.text, pr.len) == objslam::test::slurp(dir + "priors_" + which + ".csv"));
+    REQUIRE(std::string(vo.text, vo.len) == objslam::test::slurp(dir + "vocab_" + which + ".txt"));
   }
   const PriorsTable& coco = PriorsTable::builtin_coco80();
   REQUIRE(PriorsTable::builtin_status("coco80") == Status::kOk);
@@ -288,7 +277,7 @@ TEST_CASE("shipped tables pass validation against their vocabularies", "[priors]
   REQUIRE(indoor.find("radiator") != nullptr);
   // COCO class names against the shared GloVe file's order (when present).
   OBJSLAM_REQUIRE_SHARED();
-  const std::string glove = read_file(objslam::test::shared_dir() + "/data/semantic/coco80_glove300.csv");
+  const std::string glove = objslam::test::slurp(objslam::test::shared_dir() + "/data/semantic/coco80_glove300.csv");
   std::size_t pos = glove.find('\n') + 1;
   for (std::size_t i = 0; i < 80; ++i) {
     const std::size_t comma = glove.find(',', pos);

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "objslam/io/diag.hpp"
+#include "test_support.hpp"
 
 namespace objslam::test_io {
 
@@ -31,16 +32,7 @@ struct TempDir {
     std::fwrite(text.data(), 1, text.size(), f);
     std::fclose(f);
   }
-  std::string read(const std::string& name) const {
-    std::string s;
-    std::FILE* f = std::fopen(file(name).c_str(), "rb");
-    if (!f) return s;
-    char buf[4096];
-    std::size_t n;
-    while ((n = std::fread(buf, 1, sizeof buf, f)) > 0) s.append(buf, n);
-    std::fclose(f);
-    return s;
-  }
+  std::string read(const std::string& name) const { return objslam::test::slurp(file(name)); }
   void mkdir(const std::string& name) const {
     const std::string cmd = "mkdir -p '" + file(name) + "'";
     if (std::system(cmd.c_str()) != 0) std::fprintf(stderr, "mkdir failed\n");
