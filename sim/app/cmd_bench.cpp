@@ -9,6 +9,7 @@
 #include "objslam/platform/rgbd_odometry.hpp"
 #include "objslam/sim/command.hpp"
 #include "objslam/sim/experiment.hpp"
+#include "objslam/sim/runner.hpp"
 
 namespace objslam::sim {
 namespace {
@@ -36,6 +37,7 @@ void usage() {
       "  --no-real          skip the real-data runs\n"
       "  --only-real        only the real-data runs (no Tables I-IV, long run, priors evaluation)\n"
       "  --real-seeds N     fr2_desk drifting-odometry seeds 1..N (default 5; --quick 1)\n"
+      "  --param KEY=VALUE  a core parameter for every run (repeatable; objslam run --help lists them)\n"
       "  --quiet            no progress lines\n",
       default_shared_dir().c_str());
 }
@@ -68,6 +70,16 @@ int cmd_bench(int argc, char** argv) {
       opt.only_real = true;
     } else if (a == "--quiet") {
       opt.log = nullptr;
+    } else if (a == "--param") {
+      RunOptions ro;
+      int consumed = 0;
+      std::string err;
+      if (!parse_run_option(argc, argv, i, ro, &consumed, err) || consumed < 2) {
+        std::fprintf(stderr, "objslam bench: %s\n", err.empty() ? "--param needs KEY=VALUE" : err.c_str());
+        return 2;
+      }
+      opt.params.insert(opt.params.end(), ro.params.begin(), ro.params.end());
+      i += consumed - 1;
     } else if (a == "--out" || a == "--shared" || a == "--seeds" || a == "--frames-scale" || a == "--long-frames" ||
                a == "--real-seeds") {
       const char* v = value(a.c_str());

@@ -386,6 +386,7 @@ class Bench {
     OpenCvImageLoader loader;
     e->run_dir = out_ + "/" + rel_run;
     e->run.checkpoint_frames = 0;
+    e->run.params.insert(e->run.params.begin(), opt_.params.begin(), opt_.params.end());
     e->run.progress = false;
     e->run.quiet = true;
     const auto t = Clock::now();
@@ -1224,6 +1225,11 @@ std::string Bench::report_intro() const {
                 opt_.quick ? "--quick" : "default", scale_, seeds_, sparse_frames_, long_frames_,
                 seconds_since(t0_), gen_s_);
   md += cfg;
+  if (!opt_.params.empty()) {
+    md += "Core parameters set for every run (`--param`):";
+    for (const auto& [k, v] : opt_.params) md += " `" + k + "=" + fmt(v, 6) + "`";
+    md += ".\n\n";
+  }
   md += "**The data differ from the paper's.** All object scenes are synthetic analogues (`objslam synth`: named "
         "scenes `fr1-like`, `fr2-like`, `fr3-like`, `3rscan-like`) with simulated detector noise, misses, label "
         "confusion and false positives, and a drifting `odometry.txt`; the paper used real TUM RGB-D / 3RScan "

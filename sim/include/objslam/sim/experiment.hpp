@@ -89,6 +89,9 @@ struct PaperBenchOptions {
   int real_seeds = 0;
   int real_max_frames = 0;
   bool only_real = false;
+  /// --param KEY=VALUE for every run (before each run's own settings): an
+  /// ablation of one core parameter over the whole bench.
+  std::vector<std::pair<std::string, double>> params;
   std::FILE* log = nullptr;       ///< progress lines; nullptr: silent
 };
 
