@@ -354,6 +354,7 @@ JsonObject counters_json(const SystemCounters& c, const Backends& be) {
   counters.add("detections", static_cast<std::int64_t>(c.detections))
       .add("detections_refused", static_cast<std::int64_t>(c.detections_refused))
       .add("observations", static_cast<std::int64_t>(c.observations))
+      .add("sides_occluded", static_cast<std::int64_t>(c.sides_occluded))
       .add("landmarks_created", static_cast<std::int64_t>(c.landmarks_created))
       .add("landmarks_confirmed", static_cast<std::int64_t>(c.landmarks_confirmed))
       .add("landmarks_merged", static_cast<std::int64_t>(c.landmarks_merged))

@@ -302,6 +302,32 @@ BoxMask border_mask(const Box& m, const Intrinsics& K, double margin_px) {
 }
 
 namespace {
+/// Length of the overlap of [a0, a1] and [b0, b1].
+double overlap(double a0, double a1, double b0, double b1) {
+  return std::fmax(0.0, std::fmin(a1, b1) - std::fmax(a0, b0));
+}
+}  // namespace
+
+int occluded_sides(const Box& b, const Box& o, double m, BoxMask* mask) {
+  int n = 0;
+  const double w = b(2) - b(0), h = b(3) - b(1);
+  const bool spans_v = overlap(b(1), b(3), o(1), o(3)) >= 0.5 * h;
+  const bool spans_h = overlap(b(0), b(2), o(0), o(2)) >= 0.5 * w;
+  for (int k = 0; k < 4; ++k) {
+    if (!mask->use[static_cast<std::size_t>(k)]) continue;
+    const bool vertical_side = (k % 2) == 0;  // left or right: a vertical line
+    const int c = vertical_side ? 0 : 1;      // its coordinate: x or y
+    const double v = b(k);
+    const bool inside = v >= o(c) - m && v <= o(c + 2) + m;
+    if (inside && (vertical_side ? spans_v : spans_h)) {
+      mask->use[static_cast<std::size_t>(k)] = false;
+      ++n;
+    }
+  }
+  return n;
+}
+
+namespace {
 // The box of the projected conic with d(box)/dk: cut by the image border
 // (truncated) or the conic's own tangent box.
 bool conic_box(const ConicParams& k, const Intrinsics& K, bool truncated, Box* b,

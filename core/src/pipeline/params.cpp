@@ -80,6 +80,8 @@ const Entry kEntries[] = {
     OBJSLAM_P(pipeline, odom_noise_rot_per_rad, Kind::kDouble),
     OBJSLAM_P(pipeline, odom_noise_trans_floor, Kind::kDouble),
     OBJSLAM_P(pipeline, odom_noise_rot_floor, Kind::kDouble),
+    OBJSLAM_P(pipeline, mask_occluded_sides, Kind::kBool),
+    OBJSLAM_P(pipeline, occlusion_margin_px, Kind::kDouble),
 };
 
 #undef OBJSLAM_P

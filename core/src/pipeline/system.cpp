@@ -3,6 +3,7 @@
 // use only the fixed-size members of Impl.
 #include "objslam/core/pipeline/system.hpp"
 
+#include <array>
 #include <cmath>
 #include <Eigen/Cholesky>
 #include <new>
@@ -39,6 +40,24 @@ Mat6 sqrt_info_of_motion(const Pose& u, const PipelineParams& pp, int frames) {
   const double sr =
       std::sqrt(sq(pp.odom_noise_rot_per_m * d + pp.odom_noise_rot_per_rad * th) + n * sq(pp.odom_noise_rot_floor));
   return odometry_sqrt_info(st, sr);
+}
+
+/// Depth interval of a landmark along the camera's optical axis n: centroid
+/// depth -+ the ellipsoid's support half-width along n, |diag(s) R^T n|.
+struct DepthSpan {
+  bool ok = false;
+  double near = 0, far = 0;
+};
+DepthSpan depth_span(const Quadric& q, const Pose& T_w_c) {
+  DepthSpan d;
+  const Vec3 n = T_w_c.R.col(2);
+  const double z = n.dot(q.t - T_w_c.t);
+  const double h = q.s.cwiseProduct(q.R.transpose() * n).norm();
+  if (!std::isfinite(z) || !std::isfinite(h)) return d;
+  d.ok = true;
+  d.near = z - h;
+  d.far = z + h;
+  return d;
 }
 }  // namespace
 
@@ -337,21 +356,43 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
   for (const LandmarkMerge& g : m.fout.merged)
     if (m.solver.remove_landmark(static_cast<std::uint32_t>(g.removed)) == Status::kOk) ++counters_.landmarks_merged;
   counters_.landmarks_confirmed += m.fout.confirmed.size();
-  for (std::size_t i = 0; i < m.fout.detections.size(); ++i) {
+  if (!keyframe) return;
+  const std::size_t n = m.fout.detections.size();
+  std::array<bool, cap::kMaxDetections> failed{};
+  for (std::size_t i = 0; i < n; ++i) {
     const DetectionOutcome& o = m.fout.detections[i];
-    if (o.action == DetectionAction::kIgnored || !keyframe) continue;
-    const Detection& d = m.fin.detections[i];
-    if (o.action == DetectionAction::kNewLandmark) {
-      Quadric q0;
-      const LandmarkPriors pr = priors_of(o, up, &q0);
-      if (!o.prior) ++counters_.no_prior_class;
-      if (m.solver.add_landmark(static_cast<std::uint32_t>(o.landmark_id), q0, pr) != Status::kOk) {
-        ++counters_.init_failed;
-        continue;
-      }
-      ++counters_.landmarks_created;
+    if (o.action != DetectionAction::kNewLandmark) continue;
+    Quadric q0;
+    const LandmarkPriors pr = priors_of(o, up, &q0);
+    if (!o.prior) ++counters_.no_prior_class;
+    if (m.solver.add_landmark(static_cast<std::uint32_t>(o.landmark_id), q0, pr) != Status::kOk) {
+      ++counters_.init_failed;
+      failed[i] = true;
+      continue;
     }
-    const BoxMask mask = border_mask(d.box, K_, fa.border_margin_px);
+    ++counters_.landmarks_created;
+  }
+  // Depth spans of the observed landmarks at this keyframe, for the occlusion
+  // masks (a side hidden by a nearer object is not the object's outline).
+  const PipelineParams& pp = cfg_.params.pipeline;
+  std::array<DepthSpan, cap::kMaxDetections> span{};
+  for (std::size_t i = 0; i < n && pp.mask_occluded_sides; ++i) {
+    const DetectionOutcome& o = m.fout.detections[i];
+    Quadric q;
+    if (o.action != DetectionAction::kIgnored && !failed[i] && m.solver.landmark(static_cast<std::uint32_t>(o.landmark_id), &q))
+      span[i] = depth_span(q, m.kf_est);
+  }
+  for (std::size_t i = 0; i < n; ++i) {
+    const DetectionOutcome& o = m.fout.detections[i];
+    if (o.action == DetectionAction::kIgnored || failed[i]) continue;
+    const Detection& d = m.fin.detections[i];
+    BoxMask mask = border_mask(d.box, K_, fa.border_margin_px);
+    for (std::size_t j = 0; j < n && span[i].ok; ++j) {
+      const DetectionOutcome& oj = m.fout.detections[j];
+      if (j == i || !span[j].ok || oj.landmark_id == o.landmark_id || !(span[j].far < span[i].near)) continue;
+      counters_.sides_occluded +=
+          static_cast<std::uint64_t>(occluded_sides(d.box, m.fin.detections[j].box, pp.occlusion_margin_px, &mask));
+    }
     if (m.solver.add_observation(m.kf_id, static_cast<std::uint32_t>(o.landmark_id), d.box, mask) == Status::kOk)
       ++counters_.observations;
   }

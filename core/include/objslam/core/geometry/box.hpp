@@ -26,6 +26,17 @@ struct BoxMask {
 /// Masks every side of `measured` within margin_px of the image border.
 BoxMask border_mask(const Box& measured, const Intrinsics& K, double margin_px);
 
+/// Masks the sides of `measured` that lie within the box `occluder` (of an
+/// object wholly in front of it), or less than margin_px outside its edge,
+/// where `occluder` spans at least half of the side; returns how many it
+/// masked. A detector boxes the visible part of an object, so such a side is
+/// where the occluder hides it, not the object's outline: a refrigerator
+/// behind a table ends at (or, seen obliquely, below) the table's top edge.
+/// The caller decides which object is wholly in front (a cup standing on a
+/// table is not behind it).
+/// Sides: 0 left (x = b0), 1 top (y = b1), 2 right (x = b2), 3 bottom (y = b3).
+int occluded_sides(const Box& measured, const Box& occluder, double margin_px, BoxMask* mask);
+
 /// Predicted box with truncation; Jacobians optional (nullptr = not computed).
 /// d_box_d_pose: right perturbation (rho, phi) of T_w_c; d_box_d_q: (dtheta, dt, ds).
 /// Errors: see check_projectable; kNotEllipse (numerically not an ellipse);

@@ -37,6 +37,19 @@ struct PipelineParams {
   double odom_noise_rot_per_rad = 0.01;   ///< Range [0.002, 0.1].
   double odom_noise_trans_floor = 2e-4;   ///< metres per sqrt(frame). Range [1e-5, 1e-2].
   double odom_noise_rot_floor = 2e-4;     ///< rad per sqrt(frame). Range [1e-5, 1e-2].
+
+  // ---- occlusion (box sides that are not the object's outline) ----
+  /// A detector boxes the visible part of an object (a modal box). A side of
+  /// the box that lies inside the box of another landmark seen in the same
+  /// frame, and wholly in front of it, is where that object hides it: the
+  /// side is masked in the box factor like a side at the image border
+  /// (docs/SOLVER.md, "Occluded sides"). false: every side inside the image
+  /// constrains.
+  bool mask_occluded_sides = true;
+  /// ... a side counts as hidden when it lies within the occluder's box or less
+  /// than this many pixels outside it (a modal box ends at the occluder's
+  /// edge), and the occluder's box spans at least half of it. Range [0, 50].
+  double occlusion_margin_px = 4.0;
 };
 
 }  // namespace objslam
