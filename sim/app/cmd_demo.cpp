@@ -76,6 +76,14 @@ int cmd_demo(int argc, char** argv) {
           (r.ate.valid ? fmt(r.ate.rmse) : std::string("n/a")) + " | " + std::to_string(e->result.landmarks) + " | " +
           std::to_string(e->result.keyframes) + " |\n";
   }
+  for (const Experiment* e : {&ours, &none}) {
+    const IouTrend& t = e->eval.iou_trend;
+    if (!t.valid) continue;
+    md += std::string(e == &ours ? "\n" : "") + "IoU error over time, " + e->name + ": mean 1 - IoU of the " +
+          std::to_string(t.objects) + " most observed objects " + fmt(t.first_second) +
+          " in the first second after each was first seen, " + fmt(t.last) + " at its last snapshot (" +
+          fmt(t.ratio(), 2) + "x).\n";
+  }
   const LatencyStats ls = latency_stats(ours.result);
   md += "\nPer-frame time of association + optimisation (ours): mean " + fmt(ls.mean_ms) + " ms, p50 " +
         fmt(ls.p50_ms) + " ms, p99 " + fmt(ls.p99_ms) + " ms, max " + fmt(ls.max_ms) + " ms; p99 of the first 10% " +

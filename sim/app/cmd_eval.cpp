@@ -208,6 +208,9 @@ void print_eval_summary(const EvalCommand& cmd, const EvalResult& r) {
   if (r.tp > 0)
     std::fprintf(o, "over TPs: 3D IoU %.3f  centroid error %.3f m  size error %.3f m\n", r.iou3d_mean,
                  r.centroid_err_mean_m, r.size_err_mean_m);
+  if (r.iou_trend.valid)
+    std::fprintf(o, "1 - IoU of the %d most observed TPs: first second %.3f, last %.3f (%.2fx)\n", r.iou_trend.objects,
+                 r.iou_trend.first_second, r.iou_trend.last, r.iou_trend.ratio());
   if (r.ate.valid)
     std::fprintf(o, "ATE RMSE %.4f m over %zu poses (mean %.4f, median %.4f, max %.4f)%s\n", r.ate.rmse, r.ate.pairs,
                  r.ate.mean, r.ate.median, r.ate.max, r.map_aligned ? "; map aligned" : "");

@@ -1270,6 +1270,21 @@ std::string Bench::table1_report() const {
     }
   }
   md += "\nCSV: `table1.csv` (with run folders; each holds `eval.json`).\n\n";
+  md += "Does the map improve as it sees more? Mean 1 - IoU of the " + std::to_string(IouTrend::kTrendObjects) +
+        " most observed TPs over the first second after each was first seen, and of each one's last snapshot "
+        "(the paper's IoU-error-over-time figure; `iou_error_<scene>.png`; target last <= 0.7x first):\n\n"
+        "| scene | priors | objects | first second | last | last / first |\n|---|---|---|---|---|---|\n";
+  for (const auto& sr : scenes_) {
+    if (!sr.in_table1) continue;
+    for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
+      const std::size_t k = static_cast<std::size_t>(m);
+      if (!sr.ok[k] || !sr.runs[k].eval.iou_trend.valid) continue;
+      const IouTrend& t = sr.runs[k].eval.iou_trend;
+      md += "| " + sr.scene + " | " + prior_mode_name(m) + " | " + std::to_string(t.objects) + " | " +
+            fmt(t.first_second) + " | " + fmt(t.last) + " | " + fmt(t.ratio(), 2) + " |\n";
+    }
+  }
+  md += "\n";
   return md;
 }
 

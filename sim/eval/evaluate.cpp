@@ -62,8 +62,6 @@ void build_curves(const std::vector<EstObject>& history, const std::vector<GtObj
   std::stable_sort(top.begin(), top.end(), [](const ObjectMatch* a, const ObjectMatch* b) {
     return a->observations != b->observations ? a->observations > b->observations : a->est_id < b->est_id;
   });
-  if (opt.curve_objects > 0 && top.size() > static_cast<std::size_t>(opt.curve_objects))
-    top.resize(static_cast<std::size_t>(opt.curve_objects));
   std::map<long, const GtObject*> gt_by_inst;
   for (const auto& g : gt) gt_by_inst[g.instance] = &g;
   for (const ObjectMatch* m : top) {
@@ -86,6 +84,24 @@ void build_curves(const std::vector<EstObject>& history, const std::vector<GtObj
     }
     r->curves.push_back(std::move(c));
   }
+  // The trend over the most observed ones (curves are in that order), then
+  // only the curves asked for.
+  double first_sum = 0, last_sum = 0;
+  int first_n = 0, objects = 0;
+  for (const IouCurve& c : r->curves) {
+    if (objects == IouTrend::kTrendObjects) break;
+    ++objects;
+    last_sum += c.iou_err.back();
+    for (std::size_t k = 0; k < c.dt_s.size() && c.dt_s[k] < 1.0; ++k) first_sum += c.iou_err[k], ++first_n;
+  }
+  if (objects > 0 && first_n > 0) {
+    r->iou_trend.valid = true;
+    r->iou_trend.objects = objects;
+    r->iou_trend.first_second = first_sum / first_n;
+    r->iou_trend.last = last_sum / objects;
+  }
+  if (opt.curve_objects > 0 && r->curves.size() > static_cast<std::size_t>(opt.curve_objects))
+    r->curves.resize(static_cast<std::size_t>(opt.curve_objects));
 }
 
 }  // namespace
@@ -181,6 +197,13 @@ std::string eval_json(const EvalResult& r) {
     curves.push_back({{"id", c.est_id}, {"gt_instance", c.gt_instance}, {"label", c.label},
                       {"observations", c.observations}, {"dt_s", c.dt_s}, {"iou_err", c.iou_err}});
   j["curves"] = curves;
+  if (r.iou_trend.valid)
+    j["iou_error_trend"] = {{"objects", r.iou_trend.objects},
+                            {"first_second", r.iou_trend.first_second},
+                            {"last", r.iou_trend.last},
+                            {"ratio", r.iou_trend.ratio()}};
+  else
+    j["iou_error_trend"] = nullptr;
   return j.dump(2) + "\n";
 }
 

@@ -509,4 +509,18 @@ TEST_CASE("IoU error over time from map_history.csv", "[eval][files]") {
   REQUIRE(std::fabs(c.iou_err[1]) < 1e-6);
   const std::string csv = curves_csv(r);
   REQUIRE(csv.rfind("id,gt_instance,label,dt_s,iou,iou_err\n30,3,tv,0.000000,", 0) == 0);
+  // The trend uses the most observed TPs with a history (both, although one
+  // curve was asked for): first second 1 - 1/8 each, last 0 each.
+  REQUIRE(r.iou_trend.valid);
+  REQUIRE(r.iou_trend.objects == 2);
+  REQUIRE(std::fabs(r.iou_trend.first_second - 7.0 / 8.0) < 1e-6);
+  REQUIRE(std::fabs(r.iou_trend.last) < 1e-6);
+  REQUIRE(std::fabs(r.iou_trend.ratio()) < 1e-6);
+  REQUIRE(eval_json(r).find("\"iou_error_trend\"") != std::string::npos);
+  // Without map_history.csv there is no trend (JSON null).
+  std::filesystem::remove(run + "/map_history.csv");
+  Diagnostics d2;
+  const EvalResult r2 = evaluate(run, ds, o, d2);
+  REQUIRE_FALSE(r2.iou_trend.valid);
+  REQUIRE(eval_json(r2).find("\"iou_error_trend\": null") != std::string::npos);
 }

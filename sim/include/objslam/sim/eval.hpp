@@ -118,6 +118,18 @@ struct IouCurve {
   std::vector<double> iou_err;
 };
 
+/// Does the map improve as it sees more? The paper's Fig. (IoU error over
+/// time) for the kTrendObjects TPs with the most observations: the mean 1 - IoU
+/// of their snapshots in the first second after each was first seen, and the
+/// mean of each one's last snapshot (issue 12 asks last <= 0.7x first).
+struct IouTrend {
+  static constexpr int kTrendObjects = 10;
+  bool valid = false;  ///< false: no map_history.csv or no TP with a snapshot
+  int objects = 0;
+  double first_second = 0, last = 0;
+  double ratio() const { return first_second > 0 ? last / first_second : 0.0; }
+};
+
 struct EvalResult {
   bool ok = false;  ///< inputs read without errors (see the Diagnostics)
   std::size_t tp = 0, fp = 0, fn = 0;
@@ -130,6 +142,7 @@ struct EvalResult {
   std::vector<long> fp_ids;          ///< unmatched estimated ids
   std::vector<long> fn_instances;    ///< unmatched ground-truth instances
   std::vector<IouCurve> curves;      ///< empty without map_history.csv
+  IouTrend iou_trend;                ///< from the curves of the most observed TPs
 };
 
 /// Objects only: match est to gt and fill tp/fp/fn, matches, means.
