@@ -88,11 +88,8 @@ objslam::sim::RunOptions case_options(const std::string& dir) {
   return opt;
 }
 
-std::string temp_dir(const std::string& tag) {
-  std::string t = "/tmp/objslam_golden_" + tag + "_XXXXXX";
-  REQUIRE(::mkdtemp(t.data()) != nullptr);
-  return t;
-}
+/// Removed when the suite exits (tests/support).
+std::string temp_dir(const std::string& tag) { return objslam::test::make_temp_dir("objslam_golden_" + tag); }
 
 /// Compares two CSV-like files cell by cell: non-numeric cells exactly,
 /// numeric cells within `tol` (absolute). `sep` is ',' or ' '.

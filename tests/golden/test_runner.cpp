@@ -24,11 +24,8 @@ std::string read_all(const std::string& p) {
 }
 void write_all(const std::string& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
-std::string temp_dir() {
-  std::string t = "/tmp/objslam_runner_XXXXXX";
-  REQUIRE(::mkdtemp(t.data()) != nullptr);
-  return t;
-}
+/// Removed when the suite exits (tests/support).
+std::string temp_dir() { return objslam::test::make_temp_dir("objslam_runner"); }
 
 /// A copy of the tiny golden dataset (text files and depth) to corrupt.
 std::string copy_dataset() {

@@ -23,8 +23,7 @@ using namespace objslam;
 TEST_CASE("fr2_desk real detections: one landmark per object, no junk landmarks", "[real][frontend]") {
   OBJSLAM_REQUIRE_SHARED();
   const std::string src = test::shared_dir() + "/data/tum_fr2_desk";
-  std::string dir = "/tmp/objslam_fr2fe_XXXXXX";
-  REQUIRE(::mkdtemp(dir.data()) != nullptr);
+  const std::string dir = test::make_temp_dir("objslam_fr2fe");  // removed at exit
   const std::string ds = dir + "/ds", out = dir + "/out";
   REQUIRE(std::system(("mkdir -p '" + ds + "' && cp '" + src + "/groundtruth.txt' '" + ds + "/'").c_str()) == 0);
 
