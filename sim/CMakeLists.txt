@@ -29,14 +29,21 @@ if(_app_srcs AND NOT OBJSLAM_CORE_ONLY)
   objslam_project_flags(objslam)
 endif()
 
+# The solver benchmarks' synthetic scene and counting allocation hook
+# (header-only, Eigen + core): shared by the benchmark programs and the core
+# suites (tests/core), and cross-built with them.
+add_library(objslam_solverbench_support INTERFACE)
+target_include_directories(objslam_solverbench_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/solverbench/include)
+target_link_libraries(objslam_solverbench_support INTERFACE objslam_core)
+
 # Solver benchmark (owned by the solver, not a test): objslam-bench-solver.
 if(NOT OBJSLAM_CORE_ONLY)
   add_executable(objslam-bench-solver ${CMAKE_CURRENT_SOURCE_DIR}/solverbench/main.cpp)
-  target_link_libraries(objslam-bench-solver PRIVATE objslam_core)
+  target_link_libraries(objslam-bench-solver PRIVATE objslam_solverbench_support objslam_core)
   objslam_project_flags(objslam-bench-solver)
   # The whole per-frame core path (front end + online solve): objslam-bench-system.
   add_executable(objslam-bench-system ${CMAKE_CURRENT_SOURCE_DIR}/solverbench/system_bench.cpp)
-  target_link_libraries(objslam-bench-system PRIVATE objslam_core)
+  target_link_libraries(objslam-bench-system PRIVATE objslam_solverbench_support objslam_core)
   objslam_project_flags(objslam-bench-system)
   if(Ceres_FOUND)
     target_link_libraries(objslam-bench-solver PRIVATE Ceres::ceres)

@@ -7,7 +7,7 @@ target_compile_definitions(objslam_catch_main PUBLIC
 target_include_directories(objslam_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
 
 # Label "core"/"hal"/"io"/"sim_io"/"golden" suites also run cross-built under qemu.
-objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/core core LIBS objslam_core)
+objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/core core LIBS objslam_core objslam_solverbench_support)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/hal hal LIBS objslam_hal objslam_core)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/io io LIBS objslam_io)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim_io sim_io LIBS objslam_sim_io)

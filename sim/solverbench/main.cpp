@@ -14,10 +14,10 @@
 #include <string>
 #include <vector>
 
-#include "alloc_hook.hpp"
 #include "bench_clock.hpp"
 #include "objslam/core/solver/solver.hpp"
-#include "solver_scene.hpp"
+#include "objslam/solverbench/alloc_hook.hpp"
+#include "objslam/solverbench/solver_scene.hpp"
 
 #ifdef OBJSLAM_HAVE_CERES
 #include <ceres/ceres.h>

@@ -19,11 +19,11 @@
 #include <memory>
 #include <vector>
 
-#include "alloc_hook.hpp"
 #include "bench_clock.hpp"
 #include "objslam/core/params.hpp"
 #include "objslam/core/pipeline/system.hpp"
-#include "solver_scene.hpp"
+#include "objslam/solverbench/alloc_hook.hpp"
+#include "objslam/solverbench/solver_scene.hpp"
 
 using namespace objslam;
 

@@ -6,10 +6,10 @@
 
 #include <memory>
 
-#include "../../sim/solverbench/solver_scene.hpp"
 #include "objslam/core/solver/solver.hpp"
+#include "objslam/solverbench/solver_scene.hpp"
 
-#include "../../sim/solverbench/alloc_hook.hpp"
+#include "objslam/solverbench/alloc_hook.hpp"
 
 using namespace objslam;
 

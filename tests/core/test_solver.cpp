@@ -9,9 +9,9 @@
 #include <memory>
 #include <vector>
 
-#include "../../sim/solverbench/solver_scene.hpp"
 #include "objslam/core/solver/dense_cholesky.hpp"
 #include "objslam/core/solver/solver.hpp"
+#include "objslam/solverbench/solver_scene.hpp"
 
 using namespace objslam;
 using solverbench::Rng;

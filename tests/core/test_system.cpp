@@ -7,10 +7,10 @@
 #include <memory>
 #include <vector>
 
-#include "../../sim/solverbench/alloc_hook.hpp"
-#include "../../sim/solverbench/solver_scene.hpp"
 #include "objslam/core/geometry/box.hpp"
 #include "objslam/core/pipeline/system.hpp"
+#include "objslam/solverbench/alloc_hook.hpp"
+#include "objslam/solverbench/solver_scene.hpp"
 
 using namespace objslam;
 
