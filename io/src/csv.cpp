@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstring>
+#include <ctime>
 #include <limits>
 
 namespace objslam::io {
@@ -259,6 +260,15 @@ std::string format_timestamp(std::int64_t t_ns) {
   char buf[48];
   std::snprintf(buf, sizeof buf, "%s%llu.%06llu", neg ? "-" : "", static_cast<unsigned long long>(us / 1000000u),
                 static_cast<unsigned long long>(us % 1000000u));
+  return buf;
+}
+
+std::string utc_now(const char* format) {
+  const std::time_t now = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&now, &tm);
+  char buf[64];
+  if (std::strftime(buf, sizeof buf, format, &tm) == 0) return std::string();
   return buf;
 }
 

@@ -22,7 +22,6 @@
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
-#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <limits>
@@ -210,15 +209,6 @@ std::string machine_description() {
   return cpu + ", " + std::to_string(n) + " logical CPU(s) online, " + os;
 }
 
-std::string utc_now() {
-  const std::time_t t = std::time(nullptr);
-  std::tm tm {};
-  gmtime_r(&t, &tm);
-  char b[64];
-  std::strftime(b, sizeof b, "%Y-%m-%d %H:%M UTC", &tm);
-  return b;
-}
-
 std::string ms_or_na(bool ok, double v, int dec = 3) { return ok ? fmt(v, dec) : std::string("n/a"); }
 
 // ---------------------------------------------------------------------------
@@ -246,6 +236,29 @@ struct SparseRun {
   Experiment e;
   bool ok = false;
 };
+
+/// The sparse runs of one solver and prior mode, pooled (table3.csv and the
+/// report's Table III): counts and TP totals over all of them, and each run's
+/// mean 3D IoU, centroid and size error where it has a TP.
+struct SparseAggregate {
+  std::vector<double> iou, cen, siz;
+  std::size_t n = 0, tp = 0, fp = 0, fn = 0;
+};
+SparseAggregate aggregate_sparse(const std::vector<SparseRun>& runs, SolveMode solve, PriorMode m) {
+  SparseAggregate a;
+  for (const auto& sr : runs) {
+    if (!sr.ok || sr.solve != solve || sr.priors != m) continue;
+    ++a.n;
+    a.tp += sr.e.eval.tp;
+    a.fp += sr.e.eval.fp;
+    a.fn += sr.e.eval.fn;
+    if (sr.e.eval.tp == 0) continue;
+    a.iou.push_back(sr.e.eval.iou3d_mean);
+    a.cen.push_back(sr.e.eval.centroid_err_mean_m);
+    a.siz.push_back(sr.e.eval.size_err_mean_m);
+  }
+  return a;
+}
 
 /// One run of the short-arc sparse study (table3_short.csv): 12 frames on a
 /// 0.4-0.9 rad arc, so most objects are seen in 2-6 frames (issue 13).
@@ -603,22 +616,10 @@ void Bench::sparse_table() {
   }
   for (SolveMode solve : {SolveMode::kOnline, SolveMode::kBatch}) {
     for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
-      std::vector<double> iou, cen, siz;
-      std::size_t n = 0, tp = 0, fp = 0, fn = 0;
-      for (const auto& sr : sparse_) {
-        if (!sr.ok || sr.solve != solve || sr.priors != m) continue;
-        ++n;
-        tp += sr.e.eval.tp;
-        fp += sr.e.eval.fp;
-        fn += sr.e.eval.fn;
-        if (sr.e.eval.tp == 0) continue;
-        iou.push_back(sr.e.eval.iou3d_mean);
-        cen.push_back(sr.e.eval.centroid_err_mean_m);
-        siz.push_back(sr.e.eval.size_err_mean_m);
-      }
-      agg.rows.push_back({solve == SolveMode::kOnline ? "online" : "batch", prior_mode_name(m), num(n), num(iou.size()),
-                          num(tp), num(fp), num(fn), num(mean_of(iou)), num(std_of(iou)), num(mean_of(cen)),
-                          num(std_of(cen)), num(mean_of(siz)), num(std_of(siz))});
+      const SparseAggregate a = aggregate_sparse(sparse_, solve, m);
+      agg.rows.push_back({solve == SolveMode::kOnline ? "online" : "batch", prior_mode_name(m), num(a.n),
+                          num(a.iou.size()), num(a.tp), num(a.fp), num(a.fn), num(mean_of(a.iou)), num(std_of(a.iou)),
+                          num(mean_of(a.cen)), num(std_of(a.cen)), num(mean_of(a.siz)), num(std_of(a.siz))});
     }
   }
   write("table3_runs.csv", runs.text());
@@ -1217,7 +1218,7 @@ std::string Bench::report() const {
 
 std::string Bench::report_intro() const {
   std::string md = "# objslam bench paper\n\n";
-  md += "Date: " + utc_now() + ". Machine: " + machine_description() + ". Runs one after another in one thread; wall-clock timing.\n\n";
+  md += "Date: " + io::utc_now("%Y-%m-%d %H:%M UTC") + ". Machine: " + machine_description() + ". Runs one after another in one thread; wall-clock timing.\n\n";
   char cfg[512];
   std::snprintf(cfg, sizeof cfg,
                 "Configuration: %s, frames scale %.3g, Table III seeds %d (%d frames each), long run %d frames. "
@@ -1321,27 +1322,15 @@ std::string Bench::table3_report() const {
         "(IoU / centroid / size) |\n|---|---|---|---|---|---|---|---|\n";
   for (SolveMode solve : {SolveMode::kOnline, SolveMode::kBatch}) {
     for (PriorMode m : {PriorMode::kNone, PriorMode::kFull}) {
-      std::vector<double> iou, cen, siz;
-      std::size_t n = 0, tp = 0, fp = 0, fn = 0;
-      for (const auto& sr : sparse_) {
-        if (!sr.ok || sr.solve != solve || sr.priors != m) continue;
-        ++n;
-        tp += sr.e.eval.tp;
-        fp += sr.e.eval.fp;
-        fn += sr.e.eval.fn;
-        if (sr.e.eval.tp == 0) continue;
-        iou.push_back(sr.e.eval.iou3d_mean);
-        cen.push_back(sr.e.eval.centroid_err_mean_m);
-        siz.push_back(sr.e.eval.size_err_mean_m);
-      }
+      const SparseAggregate a = aggregate_sparse(sparse_, solve, m);
       std::string paper = "-";
       if (solve == SolveMode::kOnline) paper = paper_rscan(m == PriorMode::kNone ? 0 : 1);
       md += std::string("| ") + (solve == SolveMode::kOnline ? "online" : "batch") + " | " +
-            (m == PriorMode::kFull ? "full (ours)" : "none") + " | " + std::to_string(n) + " (" +
-            std::to_string(iou.size()) + ") | " + std::to_string(tp) + " / " + std::to_string(fp) + " / " +
-            std::to_string(fn) + " | " + fmt(mean_of(iou)) + " +- " + fmt(std_of(iou)) + " | " + fmt(mean_of(cen)) +
-            " +- " + fmt(std_of(cen)) + " | " + fmt(mean_of(siz)) + " +- " + fmt(std_of(siz)) + " | " + paper +
-            " |\n";
+            (m == PriorMode::kFull ? "full (ours)" : "none") + " | " + std::to_string(a.n) + " (" +
+            std::to_string(a.iou.size()) + ") | " + std::to_string(a.tp) + " / " + std::to_string(a.fp) + " / " +
+            std::to_string(a.fn) + " | " + fmt(mean_of(a.iou)) + " +- " + fmt(std_of(a.iou)) + " | " +
+            fmt(mean_of(a.cen)) + " +- " + fmt(std_of(a.cen)) + " | " + fmt(mean_of(a.siz)) + " +- " +
+            fmt(std_of(a.siz)) + " | " + paper + " |\n";
     }
   }
   md += "\nCSV: `table3.csv` (aggregated), `table3_runs.csv` (every seed).\n\n";

@@ -3,7 +3,6 @@
 #include <cmath>
 #include <cstdlib>
 #include <cstring>
-#include <ctime>
 #include <string>
 #include <vector>
 
@@ -134,15 +133,6 @@ int cmd_check(const Args& a, std::FILE* out, std::FILE* err) {
   return 0;
 }
 
-std::string utc_now() {
-  const std::time_t now = std::time(nullptr);
-  std::tm tm{};
-  gmtime_r(&now, &tm);
-  char buf[32];
-  std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
-  return buf;
-}
-
 int cmd_generate(const Args& a, std::FILE* out, std::FILE* err) {
   const std::string* vf = a.get("--vocab");
   const std::string* ep = a.get("--endpoint");
@@ -185,7 +175,7 @@ int cmd_generate(const Args& a, std::FILE* out, std::FILE* err) {
   std::string content;
   content += "# model: " + o.model + "\n";
   content += "# endpoint host: " + url_host(o.endpoint) + "\n";
-  content += "# date: " + utc_now() + "\n";
+  content += "# date: " + io::utc_now("%Y-%m-%dT%H:%M:%SZ") + "\n";
   content += "# prompt sha256: " + r.prompt_sha256 + "\n";
   content += "# vocabulary: " + path_filename(*vf) + " (" + std::to_string(r.batches) + " batch(es) of up to " +
              std::to_string(o.batch) + " names, " + std::to_string(r.requests) + " request(s))\n";

@@ -59,6 +59,9 @@ bool parse_timestamp_ns(const std::string& s, std::int64_t& t_ns);
 /// Seconds with 6 decimals from nanoseconds, exact (integer arithmetic,
 /// rounded half away from zero): 1341841278842700000 -> "1341841278.842700".
 std::string format_timestamp(std::int64_t t_ns);
+/// The current UTC wall-clock time through strftime(`format`), e.g.
+/// "%Y-%m-%dT%H:%M:%SZ": the date line of reports and generated files.
+std::string utc_now(const char* format);
 
 /// A CSV file with a header line. Columns are found by name, so their order
 /// is free; `required` columns must all be present, `optional` may be, and any
