@@ -5,6 +5,15 @@ target_compile_definitions(objslam_catch_main PUBLIC
   OBJSLAM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   OBJSLAM_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared")
 target_include_directories(objslam_catch_main PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/support)
+# Catch2's own implementation (the test runner, not code under test) at -O1,
+# and without the sanitizers' instrumentation in the sanitizer build, where it
+# was the second-longest compilation (85 s; issue 15, CI time). Memory the
+# runner allocates still goes through ASan's malloc, and every suite's own
+# code stays instrumented.
+target_compile_options(objslam_catch_main PRIVATE -O1)
+if(OBJSLAM_SANITIZE)
+  target_compile_options(objslam_catch_main PRIVATE -fno-sanitize=all)
+endif()
 
 # Label "core"/"hal"/"io"/"sim_io"/"golden" suites also run cross-built under qemu.
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/core core LIBS objslam_core objslam_solverbench_support)
@@ -27,3 +36,16 @@ if(NOT OBJSLAM_CORE_ONLY)
     objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/libcamera libcamera LIBS objslam_platform_libcamera objslam_hal objslam_core)
   endif()
 endif()
+
+# ctest -j starts the costliest suites first: a new build folder has no timing
+# history (Testing/Temporary/CTestCostData.txt), and the longest suite, started
+# last in name order, would run alone at the end. Seconds under ASan+UBSan.
+foreach(_cost IN ITEMS sim_test_bench_paper:130 core_test_system:39 platform_test_vo_tum:23 sim_test_real_fr2_frontend:22
+                       core_test_solver:16 sim_io_test_importers:10 sim_io_test_import_cli:8 golden_test_golden:3)
+  string(REPLACE ":" ";" _cost ${_cost})
+  list(GET _cost 0 _name)
+  list(GET _cost 1 _seconds)
+  if(TEST ${_name})
+    set_tests_properties(${_name} PROPERTIES COST ${_seconds})
+  endif()
+endforeach()

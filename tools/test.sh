@@ -17,9 +17,13 @@ mkdir -p "$BUILD"
 bash tools/setup.sh
 
 step() { echo; echo "=== $* ==="; }
+# A new build folder is configured for Ninja (it keeps both cores busy across
+# targets: a suite compiles while the libraries it links still build); one
+# configured before keeps its generator.
+gen() { [ -f "$1/CMakeCache.txt" ] || ! command -v ninja > /dev/null || echo "-GNinja"; }
 
 step "native build (Release)"
-cmake -S . -B "$BUILD/native" -DCMAKE_BUILD_TYPE=Release > "$BUILD/native.configure.log" 2>&1 || { cat "$BUILD/native.configure.log"; exit 1; }
+cmake -S . -B "$BUILD/native" $(gen "$BUILD/native") -DCMAKE_BUILD_TYPE=Release > "$BUILD/native.configure.log" 2>&1 || { cat "$BUILD/native.configure.log"; exit 1; }
 cmake --build "$BUILD/native" -j "$JOBS"
 step "native tests"
 ctest --test-dir "$BUILD/native" --output-on-failure -j "$JOBS"
@@ -29,7 +33,7 @@ step "sanitizer build (ASan + UBSan)"
 # compile time of -O2 -g, which made this build the longest stage of CI
 # (24 of 40 minutes; solver.cpp alone 177 s vs 93 s, measured). Only the test
 # suites and what they link are built here: the apps and benchmarks are not run.
-cmake -S . -B "$BUILD/asan" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
+cmake -S . -B "$BUILD/asan" $(gen "$BUILD/asan") -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" \
   -DCMAKE_C_FLAGS_RELWITHDEBINFO="-O1 -g1 -DNDEBUG" -DOBJSLAM_SANITIZE=ON > "$BUILD/asan.configure.log" 2>&1 || { cat "$BUILD/asan.configure.log"; exit 1; }
 cmake --build "$BUILD/asan" -j "$JOBS" --target objslam_tests
 step "sanitizer tests"
@@ -45,7 +49,7 @@ step "fuzzing the CSV/JSON/TUM/PGM parsers (libFuzzer, 15 s each)"
 FUZZ_BUILD_DIR="$BUILD/fuzz" JOBS="$JOBS" bash tools/fuzz.sh 15
 
 step "aarch64 cross build (core, hal, io, sim_io, golden)"
-cmake -S . -B "$BUILD/aarch64" -DCMAKE_TOOLCHAIN_FILE=toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release > "$BUILD/aarch64.configure.log" 2>&1 || { cat "$BUILD/aarch64.configure.log"; exit 1; }
+cmake -S . -B "$BUILD/aarch64" $(gen "$BUILD/aarch64") -DCMAKE_TOOLCHAIN_FILE=toolchains/aarch64-linux-gnu.cmake -DCMAKE_BUILD_TYPE=Release > "$BUILD/aarch64.configure.log" 2>&1 || { cat "$BUILD/aarch64.configure.log"; exit 1; }
 cmake --build "$BUILD/aarch64" -j "$JOBS"
 bash tools/check_core.sh "$BUILD/aarch64" aarch64-linux-gnu-nm
 step "aarch64 tests under qemu-aarch64"
