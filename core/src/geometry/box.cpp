@@ -395,10 +395,8 @@ double box_area(const Box& b) { return box_valid(b) ? (b(2) - b(0)) * (b(3) - b(
 
 double box_iou(const Box& a, const Box& b) {
   if (!box_valid(a) || !box_valid(b)) return 0.0;
-  const double w = std::fmin(a(2), b(2)) - std::fmax(a(0), b(0));
-  const double h = std::fmin(a(3), b(3)) - std::fmax(a(1), b(1));
-  if (!(w > 0.0) || !(h > 0.0)) return 0.0;
-  const double inter = w * h;
+  const double inter = overlap(a(0), a(2), b(0), b(2)) * overlap(a(1), a(3), b(1), b(3));
+  if (!(inter > 0.0)) return 0.0;
   const double uni = box_area(a) + box_area(b) - inter;
   return uni > 0.0 ? inter / uni : 0.0;
 }
