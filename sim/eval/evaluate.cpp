@@ -64,7 +64,12 @@ void build_curves(const std::vector<EstObject>& history, const std::vector<GtObj
   });
   std::map<long, const GtObject*> gt_by_inst;
   for (const auto& g : gt) gt_by_inst[g.instance] = &g;
+  // Curves for the ones asked for and for the trend below, whichever is more.
+  const std::size_t need = opt.curve_objects > 0
+                               ? static_cast<std::size_t>(std::max(opt.curve_objects, IouTrend::kTrendObjects))
+                               : top.size();
   for (const ObjectMatch* m : top) {
+    if (r->curves.size() == need) break;
     IouCurve c;
     c.est_id = m->est_id;
     c.gt_instance = m->gt_instance;
