@@ -343,6 +343,7 @@ void finish_run(const RunContext& ctx, System& sys, LoopState& st) {
   }
   res.map = map_rows(sys);
   res.counters = sys.counters();
+  res.box_correlation = sys.solver().box_correlation();
   res.keyframes = res.counters.keyframes;
   res.landmarks = res.map.size();
   if (ctx.opt.write_history && !res.trajectory.empty()) append_history(st.history, res.trajectory.back().t_ns, res.map);
@@ -395,7 +396,8 @@ JsonObject run_summary(const RunContext& ctx, const Dataset& ds, const std::stri
       .add("depth", depth)
       .add("every", opt.every)
       .add("seed", static_cast<std::int64_t>(opt.seed))
-      .add("camera", ds.camera.source);
+      .add("camera", ds.camera.source)
+      .add("box_correlation", res.box_correlation);
   summary.add("counters", counters_json(res.counters, be));
   summary.add("warnings", ctx.diag.warnings()).add("errors", ctx.diag.errors());
   return summary;

@@ -134,7 +134,7 @@ class BoxCost : public ceres::SizedCostFunction<4, 12, 15> {
   bool Evaluate(double const* const* p, double* r, double** jac) const override {
     BoxEval e;
     const Status st = eval_box(unpack_pose(p[0]), unpack_quadric(p[1]), s_->intrinsics(), o_.box, o_.mask,
-                               s_->factor_params(), &e);
+                               s_->factor_params(), &e, o_.weight);
     if (st != Status::kOk) e = BoxEval{};
     Eigen::Map<Vec4>{r} = e.r;
     put_jac<4>(jac, 0, 12, e.J_x);

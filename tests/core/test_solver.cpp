@@ -4,6 +4,7 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Dense>
+#include <cmath>
 #include <cstring>
 #include <limits>
 #include <memory>
@@ -77,7 +78,8 @@ struct DenseProblem {
         s->window_observation(k, j, &ov);
         const int a = lm_index(ov.landmark);
         BoxEval e;
-        if (eval_box(P[k], Q[a], s->intrinsics(), ov.box, ov.mask, s->factor_params(), &e) != Status::kOk) continue;
+        if (eval_box(P[k], Q[a], s->intrinsics(), ov.box, ov.mask, s->factor_params(), &e, ov.weight) != Status::kOk)
+          continue;
         Eigen::MatrixXd Jf = Eigen::MatrixXd::Zero(4, n);
         Jf.block(0, 6 * k, 4, 6) = e.J_x;
         Jf.block(0, 6 * np + 9 * a, 4, 9) = e.J_q;
@@ -782,6 +784,147 @@ TEST_CASE("a box far outside its chi^2 gate refines the landmark but not the pos
   const SolveReport rep = s->optimize();
   REQUIRE(rep.accepted_steps > 0);
   REQUIRE(max_pose_change(*s, T) < 1e-12);
+}
+
+TEST_CASE("a weighted box scales its information, not its chi^2", "[factors][box]") {
+  FactorParams fp;
+  fp.box_kernel = RobustKernel::kHuber;  // the weight applies after the kernel
+  fp.box_kernel_width = 1.0;
+  const Intrinsics K = solverbench::scene_intrinsics();
+  const Pose T = solverbench::camera_pose(Vec3(0, 0, 1.4), 1.5707963267948966, 0.0);
+  Quadric q;
+  q.s = Vec3(0.3, 0.3, 0.4);
+  q.t = Vec3(0, 4, 1.3);
+  Box b;
+  REQUIRE(predict_box(T, q, K, &b) == Status::kOk);
+  b += Box(9, -7, 12, 5);  // outside the kernel's quadratic zone
+  BoxEval full, weighted;
+  REQUIRE(eval_box(T, q, K, b, BoxMask{}, fp, &full) == Status::kOk);
+  REQUIRE(eval_box(T, q, K, b, BoxMask{}, fp, &weighted, 0.25) == Status::kOk);
+  REQUIRE(full.chi2 > 1.0);
+  REQUIRE(weighted.chi2 == full.chi2);
+  REQUIRE(weighted.cost == Approx(0.25 * full.cost).epsilon(1e-14));
+  REQUIRE((weighted.r - 0.5 * full.r).norm() <= 1e-12 * full.r.norm());
+  REQUIRE((weighted.J_x - 0.5 * full.J_x).norm() <= 1e-12 * full.J_x.norm());
+  REQUIRE((weighted.J_q - 0.5 * full.J_q).norm() <= 1e-12 * full.J_q.norm());
+}
+
+namespace {
+// Keyframes at the given camera centres, all looking at one landmark at
+// (0, 4, 1), which every keyframe observes once.
+std::unique_ptr<Solver> correlation_problem(const SolverParams& sp, const std::vector<Vec3>& centres) {
+  const Intrinsics K = solverbench::scene_intrinsics();
+  auto s = std::make_unique<Solver>();
+  REQUIRE(s->init(Solver::Mode::kOnline, sp, FactorParams{}, K) == Status::kOk);
+  Quadric q;
+  q.s = Vec3(0.3, 0.3, 0.4);
+  q.t = Vec3(0, 4, 1);
+  Pose prev;
+  for (std::size_t k = 0; k < centres.size(); ++k) {
+    const Vec3 d = q.t - centres[k];
+    const Pose T = solverbench::camera_pose(centres[k], std::atan2(d.y(), d.x()), std::atan2(d.z(), d.head<2>().norm()));
+    REQUIRE(s->add_keyframe(static_cast<std::int64_t>(1000 * k), T, k > 0 ? prev.inverse() * T : Pose{},
+                            Mat6::Identity() * 50.0) == static_cast<std::int64_t>(k));
+    if (k == 0) REQUIRE(s->add_landmark(7, q, LandmarkPriors{}) == Status::kOk);
+    Box b;
+    REQUIRE(predict_box(T, q, K, &b) == Status::kOk);
+    REQUIRE(s->add_observation(static_cast<std::int64_t>(k), 7, b, BoxMask{}) == Status::kOk);
+    prev = T;
+  }
+  return s;
+}
+// The AR(1) weight for the angle at (0, 4, 1) between two camera centres.
+double expected_weight(const SolverParams& sp, const Vec3& a, const Vec3& b) {
+  const Vec3 l(0, 4, 1);
+  const double ang = std::acos((a - l).normalized().dot((b - l).normalized())) * 180.0 / 3.14159265358979323846;
+  const double rho = sp.box_corr_rho0 * std::exp(-ang / sp.box_corr_angle_deg);
+  return (1 - rho) / (1 + rho);
+}
+}  // namespace
+
+TEST_CASE("boxes from nearly the same direction count as correlated", "[solver][correlation]") {
+  SolverParams sp;
+  sp.box_corr_angle_deg = 8.0;
+  sp.box_corr_rho0 = 0.9;
+  // Three views from one place, then one 1 m aside (14 deg at 4 m), then one
+  // from the opposite side of the landmark.
+  const std::vector<Vec3> c = {Vec3(0, 0, 1), Vec3(0, 0, 1), Vec3(0, 0, 1), Vec3(1, 0, 1), Vec3(0, 8, 1)};
+  auto s = correlation_problem(sp, c);
+  double w[5];
+  for (int k = 0; k < 5; ++k) REQUIRE(s->observation_weight(k, 7, &w[k]));
+  REQUIRE(w[0] == 1.0);                                   // the first view is new information
+  REQUIRE(w[1] == Approx((1 - 0.9) / (1 + 0.9)).epsilon(1e-12));  // the same view again: 0.053
+  REQUIRE(w[2] == Approx(w[1]).epsilon(1e-12));
+  REQUIRE(w[3] == Approx(expected_weight(sp, c[2], c[3])).epsilon(1e-9));
+  REQUIRE(w[3] > 0.5);
+  REQUIRE(w[4] == Approx(expected_weight(sp, c[3], c[4])).epsilon(1e-9));
+  REQUIRE(w[4] > 0.999999);  // from the other side: independent
+  REQUIRE_FALSE(s->observation_weight(5, 7, &w[0]));
+  REQUIRE_FALSE(s->observation_weight(0, 8, &w[0]));
+  // Off: every box counts fully.
+  sp.box_corr_angle_deg = 0;
+  auto s0 = correlation_problem(sp, c);
+  for (int k = 0; k < 5; ++k) {
+    REQUIRE(s0->observation_weight(k, 7, &w[k]));
+    REQUIRE(w[k] == 1.0);
+  }
+  // rho0 must leave a positive weight.
+  sp.box_corr_angle_deg = 8;
+  sp.box_corr_rho0 = 1.0;
+  Solver bad;
+  REQUIRE(bad.init(Solver::Mode::kOnline, sp, FactorParams{}, solverbench::scene_intrinsics()) == Status::kInvalidInput);
+}
+
+namespace {
+// The online solver's estimate of the box-error correlation after 150
+// keyframes of a camera creeping 2 mm per keyframe past five landmarks, their
+// boxes the true ones plus AR(1) noise of correlation rho per side.
+double estimated_correlation(double rho, double prior_pairs = 200.0) {
+  const Intrinsics K = solverbench::scene_intrinsics();
+  SolverParams sp;
+  sp.box_corr_angle_deg = 8.0;
+  sp.box_corr_estimate = true;
+  sp.box_corr_rho0 = 0.5;
+  sp.box_corr_prior_pairs = prior_pairs;
+  FactorParams fp;
+  auto s = std::make_unique<Solver>();
+  REQUIRE(s->init(Solver::Mode::kOnline, sp, fp, K) == Status::kOk);
+  Rng rng(7);
+  Quadric q[5];
+  Vec4 noise[5];
+  for (int i = 0; i < 5; ++i) {
+    q[i].s = Vec3(0.2, 0.25, 0.3);
+    q[i].t = Vec3(-1.0 + 0.5 * i, 3.0, 1.0 + 0.1 * i);
+    for (int k = 0; k < 4; ++k) noise[i](k) = 6.0 * rng.normal();
+  }
+  Pose prev;
+  for (int f = 0; f < 150; ++f) {
+    const Pose T = solverbench::camera_pose(Vec3(0.002 * f, 0, 1.2), 1.5707963267948966, 0.0);
+    const std::int64_t id = s->add_keyframe(1000 * f, T, f > 0 ? prev.inverse() * T : Pose{}, Mat6::Identity() * 1e4);
+    REQUIRE(id == f);
+    for (int i = 0; i < 5; ++i) {
+      if (f == 0) REQUIRE(s->add_landmark(static_cast<std::uint32_t>(i), q[i], LandmarkPriors{}) == Status::kOk);
+      for (int k = 0; k < 4; ++k) noise[i](k) = rho * noise[i](k) + std::sqrt(1 - rho * rho) * 6.0 * rng.normal();
+      Box b;
+      REQUIRE(predict_box(T, q[i], K, &b) == Status::kOk);
+      REQUIRE(s->add_observation(id, static_cast<std::uint32_t>(i), b + noise[i], BoxMask{}) == Status::kOk);
+    }
+    s->optimize();
+    prev = T;
+  }
+  return s->box_correlation();
+}
+}  // namespace
+
+TEST_CASE("the online solver estimates how correlated the boxes are", "[solver][correlation]") {
+  const double c8 = estimated_correlation(0.8), c0 = estimated_correlation(0.0);
+  // With the prior at 0.5 of 200 pairs. The estimate is biased upwards by
+  // the landmark's own error, which both residuals of a pair share (without
+  // the prior: 0.06 / 0.48 / 0.61 / 0.87 for 0 / 0.3 / 0.5 / 0.8).
+  INFO("estimate for rho 0.8: " << c8 << ", for independent boxes: " << c0);
+  REQUIRE(c8 > 0.7);
+  REQUIRE(c8 < 0.9);
+  REQUIRE(c0 < 0.25);
 }
 
 TEST_CASE("box sigma grows with the box side", "[factors][box]") {

@@ -236,6 +236,7 @@ struct Fold {
   bool on = false;
   std::int64_t kf = -1;
   const std::vector<std::vector<Box>>* boxes = nullptr;  ///< [keyframe][landmark id - 10], all sides used
+  const std::vector<std::vector<double>>* weights = nullptr;  ///< their correlation weights, same indexing
 };
 
 DenseMarginal dense_marginal(const Solver& s, const Fold& fold) {
@@ -296,14 +297,16 @@ DenseMarginal dense_marginal(const Solver& s, const Fold& fold) {
     Pose Pb = k0.T;
     Box z = ov[j].box;
     BoxMask mask = ov[j].mask;
+    double w = ov[j].weight;
     if (fold.on) {
       REQUIRE(s.pose(fold.kf, &Pb));
       z = (*fold.boxes)[static_cast<std::size_t>(fold.kf)][lv[j].id - 10];
+      w = (*fold.weights)[static_cast<std::size_t>(fold.kf)][lv[j].id - 10];
       mask = BoxMask{};
     }
     const auto f = [&](const Pose& P, const Vec9& c) {
       BoxEval e;
-      REQUIRE(eval_box(P, retract(ref, c), s.intrinsics(), z, mask, s.factor_params(), &e) == Status::kOk);
+      REQUIRE(eval_box(P, retract(ref, c), s.intrinsics(), z, mask, s.factor_params(), &e, w) == Status::kOk);
       return e.r;
     };
     r.segment<4>(row) = f(Pb, c_star[j]);
@@ -311,7 +314,7 @@ DenseMarginal dense_marginal(const Solver& s, const Fold& fold) {
     // inside the chi^2 gate (docs/SOLVER.md); otherwise the landmark is
     // conditioned on the held pose: no pose columns, no Schur term.
     BoxEval e0;
-    REQUIRE(eval_box(Pb, lv[j].q, s.intrinsics(), z, mask, s.factor_params(), &e0) == Status::kOk);
+    REQUIRE(eval_box(Pb, lv[j].q, s.intrinsics(), z, mask, s.factor_params(), &e0, w) == Status::kOk);
     const bool couples = !fold.on && s.params().objects_act_on_poses && s.landmark_mature(lv[j].id) &&
                          e0.chi2 <= s.factor_params().box_pose_gate_chi2;
     out.coupled += couples;
@@ -428,6 +431,7 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
     for (int k = 0; k < frames; ++k)
       truth.push_back(look_at(Vec3(-1.0 + 0.4 * k, 0.05 * k, 1.4), target + rng.vec(-0.1, 0.1)));
     std::vector<std::vector<Box>> boxes(frames, std::vector<Box>(3, Box::Zero()));
+    std::vector<std::vector<double>> weights(frames, std::vector<double>(3, 1.0));
     std::vector<Quadric> quads(3);
     const Vec3 centres[3] = {Vec3(-0.6, 3.8, 0.9), Vec3(0.5, 4.3, 1.1), Vec3(0.0, 3.5, 0.7)};
     for (int i = 0; i < 3; ++i) {
@@ -452,6 +456,7 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
         fold.on = fixed;
         fold.kf = x0.id - sp.fixed_observations;  // every landmark is seen from every keyframe
         fold.boxes = &boxes;
+        fold.weights = &weights;
         dm = dense_marginal(*s, fold);
       }
       const Pose init = k == 0 ? truth[0] : s->latest_pose() * u;
@@ -521,6 +526,7 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
         b += Vec4(rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2));
         boxes[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] = b;
         REQUIRE(s->add_observation(k, 10 + i, b, BoxMask{}) == Status::kOk);
+        REQUIRE(s->observation_weight(k, 10 + i, &weights[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)]));
       }
       REQUIRE(s->optimize().status == Status::kOk);
     }

@@ -3,7 +3,9 @@
 // objects), each within 4 m of the nearest camera position, none of a class detected in fewer
 // than 1 % of the frames unless seen in at least 10. Before the evidence rule and duplicate
 // merging (06d1b81) the map held 57, with a 'giraffe' of 3 detections 14.5 m from the path.
-// Skips cleanly without ../shared.
+// Issue 12 on the same run: the ground-truth trajectory comes out within 1 cm (ATE RMSE after
+// alignment): the objects must not pull a correct trajectory away (0.022 m before the
+// correlation weight of the boxes, SolverParams::box_corr_*). Skips cleanly without ../shared.
 #include <unistd.h>
 
 #include <catch2/catch.hpp>
@@ -13,7 +15,9 @@
 #include <set>
 #include <string>
 
+#include "objslam/io/ate.hpp"
 #include "objslam/io/detections.hpp"
+#include "objslam/io/tum.hpp"
 #include "objslam/sim/importers.hpp"
 #include "objslam/sim/runner.hpp"
 #include "test_support.hpp"
@@ -71,5 +75,14 @@ TEST_CASE("fr2_desk real detections: one landmark per object, no junk landmarks"
   INFO("landmarks " << res.map.size() << ": " << classes);
   REQUIRE(res.map.size() >= 22);
   REQUIRE(res.map.size() <= 36);
+
+  std::vector<io::TimedPose> gt, est;
+  REQUIRE(io::read_tum_trajectory(ds + "/groundtruth.txt", gt, diag));
+  REQUIRE(io::read_tum_trajectory(out + "/trajectory.txt", est, diag));
+  const io::AteStats ate = io::ate(est, gt);
+  INFO("ATE " << ate.rmse << " m over " << ate.pairs << " poses; box correlation " << res.box_correlation);
+  REQUIRE(ate.valid);
+  REQUIRE(ate.pairs > 2000);
+  REQUIRE(ate.rmse <= 0.01);
   if (std::system(("rm -rf '" + dir + "'").c_str()) != 0) WARN("could not remove " << dir);
 }

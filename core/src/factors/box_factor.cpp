@@ -14,7 +14,7 @@ Vec4 box_side_sigma(const Box& measured, const FactorParams& p) {
 }
 
 Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured, const BoxMask& mask,
-                const FactorParams& p, BoxEval* out) {
+                const FactorParams& p, BoxEval* out, double weight) {
   if (!measured.allFinite() || !(p.sigma_px > 0.0) || !std::isfinite(p.sigma_px)) return Status::kInvalidInput;
   Box beta;
   Eigen::Matrix<double, 4, 6> Bx;
@@ -34,9 +34,14 @@ Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const 
   o.chi2 = o.r.squaredNorm();
   const RobustValue rv = robust_value(p.box_kernel, p.box_kernel_width, o.chi2);
   o.cost = rv.cost;
-  o.r *= rv.sqrt_w;
-  o.J_x *= rv.sqrt_w;
-  o.J_q *= rv.sqrt_w;
+  double sw = rv.sqrt_w;
+  if (weight != 1.0) {
+    sw *= std::sqrt(weight);
+    o.cost *= weight;
+  }
+  o.r *= sw;
+  o.J_x *= sw;
+  o.J_q *= sw;
   if (!o.r.allFinite() || !o.J_x.allFinite() || !o.J_q.allFinite() || !std::isfinite(o.cost)) {
     return Status::kNotEllipse;
   }

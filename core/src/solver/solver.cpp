@@ -30,12 +30,14 @@ struct FixedObs {
   Pose T;
   Box z = Box::Zero();
   BoxMask mask;
+  double w = 1;  ///< correlation weight (SolverParams::box_corr_angle_deg)
 };
 
 struct ObsData {
   int lm = -1;  ///< landmark slot
   Box z = Box::Zero();
   BoxMask mask;
+  double w = 1;  ///< correlation weight (SolverParams::box_corr_angle_deg)
 };
 
 struct ObsLin {
@@ -59,6 +61,7 @@ struct ObsMemo {
   Quadric q;
   Box z = Box::Zero();
   BoxMask mask;
+  double w = 1;
   BoxEval e;
 };
 
@@ -76,9 +79,11 @@ inline bool same_bits(const Quadric& a, const Quadric& b) {
 inline const BoxEval* eval_box_memo(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o,
                                     const FactorParams& fp, ObsMemo* m) {
   const bool hit = m->set && same_bits(m->T, T) && same_bits(m->q, q) &&
-                   std::memcmp(m->z.data(), o.z.data(), sizeof(double) * 4) == 0 && m->mask.use == o.mask.use;
+                   std::memcmp(m->z.data(), o.z.data(), sizeof(double) * 4) == 0 && m->mask.use == o.mask.use &&
+                   std::memcmp(&m->w, &o.w, sizeof(double)) == 0;
   if (!hit) {
-    m->status = eval_box(T, q, K, o.z, o.mask, fp, &m->e);
+    m->status = eval_box(T, q, K, o.z, o.mask, fp, &m->e, o.w);
+    m->w = o.w;
     m->T = T;
     m->q = q;
     m->z = o.z;
@@ -135,6 +140,11 @@ struct LmSlot {
   bool has_first_cam = false;
   Vec3 first_cam = Vec3::Zero();
   double parallax_rad = 0;
+  // The camera centre of the latest observation (correlation weight), and
+  // the keyframe of the one before it (correlation estimate).
+  bool has_last_cam = false;
+  Vec3 last_cam = Vec3::Zero();
+  std::int64_t last_kf = -1, prev_kf = -1;
   // Ring of fixed-pose observations (oldest at fixed_head).
   std::array<FixedObs, kFixed> fixed{};
   int n_fixed = 0, fixed_head = 0;
@@ -344,6 +354,12 @@ Status Solver::init(Mode mode, const SolverParams& sp, const FactorParams& fp, c
       !(sp.weak_sigma_trans > 0) || !(sp.weak_sigma_size > 0) || !(sp.lambda_initial > 0) ||
       !(sp.lambda_max > sp.lambda_min) || sp.max_iterations_online < 0 || sp.max_iterations_batch < 0)
     return Status::kInvalidInput;
+  // The correlation weight needs rho0 in [0, 1) (w > 0) and a finite angle.
+  if (!(sp.box_corr_angle_deg >= 0) || !std::isfinite(sp.box_corr_angle_deg) || !(sp.box_corr_rho0 >= 0) ||
+      !(sp.box_corr_rho0 < 1) || !(sp.box_corr_prior_pairs > 0) || !std::isfinite(sp.box_corr_prior_pairs))
+    return Status::kInvalidInput;
+  corr_num_ = sp.box_corr_rho0 * sp.box_corr_prior_pairs;
+  corr_den_ = sp.box_corr_prior_pairs;
   mode_ = mode;
   sp_ = sp;
   fp_ = fp;
@@ -394,6 +410,8 @@ void Solver::reset() {
   head_ = 0;
   next_kf_id_ = 0;
   counters_ = SolverCounters{};
+  corr_num_ = sp_.box_corr_rho0 * sp_.box_corr_prior_pairs;
+  corr_den_ = sp_.box_corr_prior_pairs;
   for (int i = 0; i < kf_cap_; ++i) impl_->kf[i] = KfSlot{};
   for (int i = 0; i < kHistory; ++i) impl_->hist[i] = HistEntry{};
   for (auto& l : impl_->lm) l = LmSlot{};
@@ -539,6 +557,25 @@ Status Solver::remove_landmark(std::uint32_t id) {
 
 namespace {
 // Maturity of a landmark after an observation from camera centre `cam`.
+/// The information weight of a new box of landmark l seen from camera centre
+/// cam (SolverParams::box_corr_angle_deg), and cam becomes the landmark's
+/// latest camera.
+double correlation_weight(LmSlot& l, const Vec3& cam, double rho0, const SolverParams& sp) {
+  double w = 1.0;
+  if (sp.box_corr_angle_deg > 0 && l.has_last_cam) {
+    const Vec3 a = l.last_cam - l.q.t, b = cam - l.q.t;
+    const double na = a.norm(), nb = b.norm();
+    if (na > 1e-9 && nb > 1e-9) {
+      const double c = std::fmax(-1.0, std::fmin(1.0, a.dot(b) / (na * nb)));
+      const double rho = rho0 * std::exp(-std::acos(c) * (180.0 / M_PI) / sp.box_corr_angle_deg);
+      w = (1.0 - rho) / (1.0 + rho);
+    }
+  }
+  l.has_last_cam = true;
+  l.last_cam = cam;
+  return w;
+}
+
 void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
   if (!l.has_first_cam) {
     l.has_first_cam = true;
@@ -619,8 +656,11 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
   o[s.n_obs].lm = li;
   o[s.n_obs].z = measured;
   o[s.n_obs].mask = mask;
-  ++s.n_obs;
   LmSlot& l = impl_->lm[li];
+  o[s.n_obs].w = correlation_weight(l, s.T.t, box_correlation(), sp_);
+  l.prev_kf = l.last_kf;
+  l.last_kf = keyframe;
+  ++s.n_obs;
   ++l.n_obs_total;
   ++l.window_obs;
   if (keyframe > l.last_seen) l.last_seen = keyframe;
@@ -648,7 +688,7 @@ void Solver::marginal_box_terms(int s0, Mat6* H00, Vec6* g0, std::array<bool, kO
     if (keep_fixed(im.lm[o[j].lm], k0.T, o[j], sp_, K_, fp_)) continue;
     const LmSlot& l = im.lm[o[j].lm];
     BoxEval e;
-    (*ok)[j] = eval_box(k0.T, l.q, K_, o[j].z, o[j].mask, fp_, &e) == Status::kOk;
+    (*ok)[j] = eval_box(k0.T, l.q, K_, o[j].z, o[j].mask, fp_, &e, o[j].w) == Status::kOk;
     if (!(*ok)[j]) continue;
     MargScratch& m = im.marg[j];
     if (couples_pose(l, e, sp_, fp_)) {
@@ -765,7 +805,7 @@ bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams&
     // at the landmark's current estimate (its pose is fixed: no Schur term).
     FixedObs& old = l.fixed[static_cast<std::size_t>(l.fixed_head)];
     BoxEval e;
-    if (eval_box(old.T, l.q, K, old.z, old.mask, fp, &e) == Status::kOk) {
+    if (eval_box(old.T, l.q, K, old.z, old.mask, fp, &e, old.w) == Status::kOk) {
       const Mat9 Ha = e.J_q.transpose().lazyProduct(e.J_q);
       const Vec9 ga = e.J_q.transpose() * e.r;
       if (Ha.allFinite() && ga.allFinite()) add_marginal(l, Ha, ga, sp);
@@ -777,6 +817,7 @@ bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams&
   f.T = T;
   f.z = od.z;
   f.mask = od.mask;
+  f.w = od.w;
   ++l.n_fixed;
   return true;
 }
@@ -867,7 +908,7 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, c
     for (int k = 0; k < l.n_fixed && all; ++k) {
       const FixedObs& f = l.fixed[static_cast<std::size_t>((l.fixed_head + k) % kFixed)];
       BoxEval e;
-      all = eval_box(f.T, q, K, f.z, f.mask, fp, &e) == Status::kOk;
+      all = eval_box(f.T, q, K, f.z, f.mask, fp, &e, f.w) == Status::kOk;
       if (!all) break;
       c += e.cost;
       if (accumulate) {
@@ -991,7 +1032,7 @@ double Solver::linearize(int b, bool trial) {
       const BoxEval* ep = nullptr;
       if (im.obs_memo[b]) {
         ep = eval_box_memo(T, q, K_, o[j], fp_, im.obs_memo[b] + static_cast<std::size_t>(slot) * kObsPerKf + j);
-      } else if (eval_box(T, q, K_, o[j].z, o[j].mask, fp_, &fresh) == Status::kOk) {
+      } else if (eval_box(T, q, K_, o[j].z, o[j].mask, fp_, &fresh, o[j].w) == Status::kOk) {
         ep = &fresh;
       }
       if (!ep) {
@@ -1388,6 +1429,7 @@ SolveReport Solver::optimize() {
   rep.final_lambda = lambda;
   if (!any_solved && rep.failed_factorizations > 0) rep.status = Status::kIllConditioned;
   report_final_state(&rep);
+  update_correlation();
   counters_.rejected_steps += static_cast<std::uint64_t>(rep.rejected_steps);
   counters_.failed_factorizations += static_cast<std::uint64_t>(rep.failed_factorizations);
   return rep;
@@ -1414,7 +1456,7 @@ double Solver::window_cost(const Pose* poses, const Quadric* quadrics) const {
     const ObsData* o = im.obs + static_cast<std::size_t>(slot) * kObsPerKf;
     for (int j = 0; j < s.n_obs; ++j) {
       BoxEval e;
-      if (eval_box(P(k), Q(o[j].lm), K_, o[j].z, o[j].mask, fp_, &e) == Status::kOk) cost += e.cost;
+      if (eval_box(P(k), Q(o[j].lm), K_, o[j].z, o[j].mask, fp_, &e, o[j].w) == Status::kOk) cost += e.cost;
     }
   }
   for (int a = 0; a < kLm; ++a) {
@@ -1456,6 +1498,7 @@ bool Solver::window_observation(int k, int j, ObservationView* out) const {
   out->landmark = impl_->lm[o.lm].id;
   out->box = o.z;
   out->mask = o.mask;
+  out->weight = o.w;
   return true;
 }
 
@@ -1485,6 +1528,81 @@ bool Solver::landmark_view(int slot, LandmarkView* out) const {
 bool Solver::landmark_mature(std::uint32_t id) const {
   const int li = impl_ ? find_landmark(id) : -1;
   return li >= 0 && impl_->lm[li].mature;
+}
+
+double Solver::box_correlation() const {
+  if (!(corr_den_ > 0)) return sp_.box_corr_rho0;
+  // At most 0.95: a weight >= 0.026 keeps every box in the problem.
+  return std::fmax(0.0, std::fmin(0.95, corr_num_ / corr_den_));
+}
+
+namespace {
+/// Whitened residual (measured - predicted) / sigma of one box before any
+/// kernel, masked sides 0; false if the box does not project.
+bool raw_residual(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o, const FactorParams& fp,
+                  Vec4* r) {
+  Box b;
+  if (predict_box(T, q, K, &b) != Status::kOk) return false;
+  const Vec4 sigma = box_side_sigma(o.z, fp);
+  for (int k = 0; k < 4; ++k) (*r)(k) = o.mask.use[static_cast<std::size_t>(k)] ? (o.z(k) - b(k)) / sigma(k) : 0.0;
+  return r->allFinite();
+}
+}  // namespace
+
+// The correlation at no change of view (SolverParams::box_corr_estimate):
+// for each box of the newest keyframe and the box before it of the same
+// landmark (still in the window), their whitened residuals at the solved
+// state, and the least-squares fit of r_a r_b = rho0 e (r_a^2 + r_b^2) / 2 over
+// the sides both use, e = exp(-dtheta / box_corr_angle_deg) the decay the
+// weight assumes: rho0 = sum e r_a r_b / sum e^2 (r_a^2 + r_b^2) / 2. Pairs outside
+// the pose gate are left out (an outlier is not the detector's noise).
+void Solver::update_correlation() {
+  if (mode_ != Mode::kOnline || !sp_.box_corr_estimate || !(sp_.box_corr_angle_deg > 0) || n_kf_ < 2) return;
+  Impl& im = *impl_;
+  const std::int64_t oldest = im.kf[head_].id;
+  const int sn = kf_slot(n_kf_ - 1);
+  const KfSlot& kn = im.kf[sn];
+  const ObsData* on = im.obs + static_cast<std::size_t>(sn) * kObsPerKf;
+  for (int j = 0; j < kn.n_obs; ++j) {
+    const LmSlot& l = im.lm[on[j].lm];
+    if (l.last_kf != kn.id || l.prev_kf < oldest) continue;
+    const int sa = kf_slot(static_cast<int>(l.prev_kf - oldest));
+    const KfSlot& ka = im.kf[sa];
+    const ObsData* oa = im.obs + static_cast<std::size_t>(sa) * kObsPerKf;
+    int ja = -1;
+    for (int i = 0; i < ka.n_obs; ++i)
+      if (oa[i].lm == on[j].lm) ja = i;
+    Vec4 ra, rb;
+    if (ja < 0 || !raw_residual(ka.T, l.q, K_, oa[ja], fp_, &ra) || !raw_residual(kn.T, l.q, K_, on[j], fp_, &rb))
+      continue;
+    if (ra.squaredNorm() > fp_.box_pose_gate_chi2 || rb.squaredNorm() > fp_.box_pose_gate_chi2) continue;
+    const Vec3 a = ka.T.t - l.q.t, b = kn.T.t - l.q.t;
+    const double na = a.norm(), nb = b.norm();
+    if (!(na > 1e-9) || !(nb > 1e-9)) continue;
+    const double c = std::fmax(-1.0, std::fmin(1.0, a.dot(b) / (na * nb)));
+    const double e = std::exp(-std::acos(c) * (180.0 / M_PI) / sp_.box_corr_angle_deg);
+    for (int k = 0; k < 4; ++k) {
+      const std::size_t u = static_cast<std::size_t>(k);
+      if (!oa[ja].mask.use[u] || !on[j].mask.use[u]) continue;
+      corr_num_ += e * ra(k) * rb(k);
+      corr_den_ += e * e * 0.5 * (ra(k) * ra(k) + rb(k) * rb(k));
+    }
+  }
+}
+
+bool Solver::observation_weight(std::int64_t keyframe, std::uint32_t landmark, double* w) const {
+  if (!impl_ || n_kf_ == 0) return false;
+  const std::int64_t oldest = impl_->kf[head_].id;
+  const int li = find_landmark(landmark);
+  if (li < 0 || keyframe < oldest || keyframe >= oldest + n_kf_) return false;
+  const int slot = kf_slot(static_cast<int>(keyframe - oldest));
+  const ObsData* o = impl_->obs + static_cast<std::size_t>(slot) * kObsPerKf;
+  for (int j = 0; j < impl_->kf[slot].n_obs; ++j) {
+    if (o[j].lm != li) continue;
+    if (w) *w = o[j].w;
+    return true;
+  }
+  return false;
 }
 
 bool Solver::pose(std::int64_t keyframe, Pose* out) const {

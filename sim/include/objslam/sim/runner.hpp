@@ -64,6 +64,7 @@ struct RunResult {
   std::vector<TrajectoryRow> trajectory;
   std::vector<MapRow> map;
   SystemCounters counters;
+  double box_correlation = 0;       ///< box-error correlation the solver ended with (SolverParams::box_corr_*)
   std::string frame = "odometry";   ///< frame of the outputs: "groundtruth" with --odometry gt
 };
 

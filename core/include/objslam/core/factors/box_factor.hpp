@@ -29,7 +29,11 @@ Vec4 box_side_sigma(const Box& measured, const FactorParams& p);
 /// On an invalid projection returns the status of predict_box and leaves *out
 /// untouched (the solver drops the term for that iteration); never writes NaN.
 /// kInvalidInput also for a non-finite measured box or sigma_px <= 0.
+/// weight in (0, 1] scales the term's information (r and J by sqrt(weight),
+/// cost by weight) after the kernel; chi2 stays the unweighted one, so the
+/// kernel and the pose gate judge the box itself (the solver's correlation
+/// weight, SolverParams::box_corr_angle_deg).
 Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured, const BoxMask& mask,
-                const FactorParams& p, BoxEval* out);
+                const FactorParams& p, BoxEval* out, double weight = 1.0);
 
 }  // namespace objslam

@@ -116,6 +116,7 @@ struct ObservationView {
   std::uint32_t landmark = 0;
   Box box = Box::Zero();
   BoxMask mask;
+  double weight = 1.0;  ///< correlation weight (SolverParams::box_corr_angle_deg)
 };
 struct LandmarkView {
   std::uint32_t id = 0;
@@ -181,6 +182,13 @@ class Solver {
   bool landmark(std::uint32_t id, Quadric* out) const;
   /// Whether the landmark acts on poses yet (false also for an unknown id).
   bool landmark_mature(std::uint32_t id) const;
+  /// The correlation weight (SolverParams::box_corr_angle_deg) of the box of
+  /// `landmark` in `keyframe`; false when that keyframe is not in the window or
+  /// holds no box of it.
+  bool observation_weight(std::int64_t keyframe, std::uint32_t landmark, double* w) const;
+  /// The box-error correlation at no change of view in use
+  /// (SolverParams::box_corr_rho0, or its online estimate).
+  double box_correlation() const;
   Pose latest_pose() const;
   std::int64_t latest_keyframe() const { return next_kf_id_ - 1; }
   const SolverCounters& counters() const { return counters_; }
@@ -223,6 +231,7 @@ class Solver {
   bool form_trial(double* max_step);
   void accept_trial(int bt);
   void report_final_state(SolveReport* rep) const;
+  void update_correlation();
 
   Mode mode_ = Mode::kOnline;
   SolverParams sp_;
@@ -234,6 +243,8 @@ class Solver {
   int head_ = 0;            ///< slot of the oldest window keyframe
   std::int64_t next_kf_id_ = 0;
   SolverCounters counters_;
+  // Running sums of the box-residual correlation estimate (update_correlation).
+  double corr_num_ = 0, corr_den_ = 0;
   std::size_t allocated_bytes_ = 0;
   Impl* impl_ = nullptr;
 };

@@ -68,6 +68,29 @@ struct SolverParams {
   double mature_min_parallax_deg = 8.0;
   /// false: box factors never act on poses (mapping on a trusted trajectory).
   bool objects_act_on_poses = true;
+  /// Box errors are correlated between views of a landmark from nearly the
+  /// same direction. fr2_desk's real YOLOv5 boxes against landmarks fitted on
+  /// the ground-truth poses: correlation 0.9 below 0.5 deg of change in the
+  /// direction landmark -> camera, 0.6 at 2-4 deg, 0.45 at 4-8, ~0 beyond 16,
+  /// nearly independent of the time between them; the synthetic detector
+  /// (visible-pixel extent plus independent pixel noise): 0.35 below 1 deg.
+  /// Counted as independent, the 250 keyframes of a slow sequence over-weight
+  /// the objects against the odometry by about (1+rho)/(1-rho) (fr2_desk: 19x)
+  /// and pull a correct trajectory away. With box_corr_angle_deg > 0 a box
+  /// after a landmark's first gets the AR(1) information weight
+  /// w = (1-rho)/(1+rho), rho = rho0 exp(-dtheta/box_corr_angle_deg), dtheta
+  /// the angle at the landmark between this camera and the one of its
+  /// previous box (a fit of that form to the fr2_desk measurements: rho0 0.9,
+  /// 8 deg). rho0 is the detector's: with box_corr_estimate the online solver
+  /// estimates it from the residuals of consecutive boxes of a landmark at the
+  /// solved state (Solver::box_correlation(), summary.json), starting from
+  /// box_corr_rho0 with the weight of box_corr_prior_pairs unit-variance side
+  /// pairs (fr2_desk ends at 0.90, the synthetic scenes at 0.35-0.49); batch
+  /// uses box_corr_rho0. 0: every box counts fully.
+  double box_corr_angle_deg = 8.0;
+  double box_corr_rho0 = 0.5;
+  bool box_corr_estimate = true;
+  double box_corr_prior_pairs = 200.0;
 
   /// Online: a keyframe leaving the window leaves each of its box
   /// observations in the problem as a landmark-only factor at its final
