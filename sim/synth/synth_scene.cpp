@@ -205,79 +205,60 @@ std::vector<std::string> confusable(const std::string& label) {
 // ---------------------------------------------------------------------------
 // Named scenes and settings
 // ---------------------------------------------------------------------------
-std::vector<std::string> scene_names() { return {"office", "fr1-like", "fr2-like", "fr3-like", "3rscan-like", "tiny"}; }
+namespace {
+
+/// A named scene: the settings of a .scene file (apply_setting, "key=value"
+/// separated by ';') over the defaults of SceneSpec.
+struct NamedScene {
+  const char* name;
+  const char* settings;
+};
+
+const NamedScene kNamedScenes[] = {
+    // the defaults with one desk of 10 objects, 7 around, a hand-held walk of 300 frames
+    {"office", "desk_objects=10; floor_objects=7"},
+    {"fr1-like", "room=5.0,4.5,2.7; desk_objects=14; floor_objects=3; "
+                 "desk_classes=keyboard,mouse,cup,bottle,book,cell phone,laptop,tv,teddy bear; speed=0.6; "
+                 "shake=0.012; look_dwell=1.2; odo_trans_noise=0.04; odo_rot_noise=0.04"},
+    // 21 + 6 + 2 desks = 29 objects
+    {"fr2-like", "room=6.0,6.0,2.8; desks=2; desk_objects=21; floor_objects=6; frames=600; trajectory=orbit; "
+                 "orbit_radius=1.9; orbit_height=1.45; speed=0.2; shake=0.002"},
+    // 12 + 6 + 2 desks = 20
+    {"fr3-like", "room=8.0,7.0,2.8; desks=2; desk_objects=12; floor_objects=6; frames=900; trajectory=orbit; "
+                 "orbit_radius=2.6; orbit_height=1.35; speed=0.35"},
+    // 8 + 17 + 2 desks = 27 asked, ~25 placed
+    {"3rscan-like", "room=8.0,6.5,2.7; desks=2; desk_objects=8; floor_objects=17; "
+                    "floor_classes=chair,couch,bed,potted plant,suitcase,refrigerator,chair,chair; frames=40; "
+                    "fps=1.0; speed=0.5; look_dwell=1.0; shake=0.0; odo_trans_noise=0.05; odo_rot_noise=0.05"},
+    {"tiny", "room=4.0,4.0,2.5; width=160; height=120; frames=30; desks=1; desk_objects=2; floor_objects=1; "
+             "desk_classes=laptop,cup,bottle,tv; floor_classes=chair; trajectory=orbit; orbit_radius=1.6; "
+             "orbit_sweep=1.2; speed=0.3; det_false_positive=0.05"},
+};
+
+}  // namespace
+
+std::vector<std::string> scene_names() {
+  std::vector<std::string> names;
+  for (const NamedScene& n : kNamedScenes) names.push_back(n.name);
+  return names;
+}
 
 bool named_scene(const std::string& name, SceneSpec* out) {
-  SceneSpec s;
-  s.name = name;
-  if (name == "office") {
-    // defaults: one desk with 9 objects, 7 around, hand-held walk, 300 frames.
-    s.desk_objects = 10;
-    s.floor_objects = 7;
-  } else if (name == "fr1-like") {
-    s.room = Vec3(5.0, 4.5, 2.7);
-    s.desk_objects = 14;
-    s.floor_objects = 3;
-    s.desk_classes = {"keyboard", "mouse", "cup", "bottle", "book", "cell phone", "laptop", "tv", "teddy bear"};
-    s.speed = 0.6;
-    s.shake = 0.012;
-    s.look_dwell = 1.2;
-    s.odo_trans_noise = 0.04;
-    s.odo_rot_noise = 0.04;
-  } else if (name == "fr2-like") {
-    s.room = Vec3(6.0, 6.0, 2.8);
-    s.desks = 2;
-    s.desk_objects = 21;
-    s.floor_objects = 6;  // + 2 desks = 29 objects
-    s.frames = 600;
-    s.trajectory = TrajectoryKind::kOrbit;
-    s.orbit_radius = 1.9;
-    s.orbit_height = 1.45;
-    s.speed = 0.2;
-    s.shake = 0.002;
-  } else if (name == "fr3-like") {
-    s.room = Vec3(8.0, 7.0, 2.8);
-    s.desks = 2;
-    s.desk_objects = 12;
-    s.floor_objects = 6;  // + 2 desks = 20
-    s.frames = 900;
-    s.trajectory = TrajectoryKind::kOrbit;
-    s.orbit_radius = 2.6;
-    s.orbit_height = 1.35;
-    s.speed = 0.35;
-  } else if (name == "3rscan-like") {
-    s.room = Vec3(8.0, 6.5, 2.7);
-    s.desks = 2;
-    s.desk_objects = 8;
-    s.floor_objects = 17;  // + 2 desks = 27 asked, ~25 placed
-    s.floor_classes = {"chair", "couch", "bed", "potted plant", "suitcase", "refrigerator", "chair", "chair"};
-    s.frames = 40;
-    s.fps = 1.0;
-    s.speed = 0.5;
-    s.look_dwell = 1.0;
-    s.shake = 0.0;
-    s.odo_trans_noise = 0.05;
-    s.odo_rot_noise = 0.05;
-  } else if (name == "tiny") {
-    s.room = Vec3(4.0, 4.0, 2.5);
-    s.width = 160;
-    s.height = 120;
-    s.frames = 30;
-    s.desks = 1;
-    s.desk_objects = 2;
-    s.floor_objects = 1;
-    s.desk_classes = {"laptop", "cup", "bottle", "tv"};
-    s.floor_classes = {"chair"};
-    s.trajectory = TrajectoryKind::kOrbit;
-    s.orbit_radius = 1.6;
-    s.orbit_sweep = 1.2;
-    s.speed = 0.3;
-    s.det_false_positive = 0.05;
-  } else {
-    return false;
+  for (const NamedScene& n : kNamedScenes) {
+    if (name != n.name) continue;
+    SceneSpec s;
+    s.name = name;
+    std::stringstream ss(n.settings);
+    std::string item, err;
+    while (std::getline(ss, item, ';')) {
+      const std::size_t eq = item.find('=');
+      if (eq == std::string::npos || !apply_setting(&s, trim(item.substr(0, eq)), trim(item.substr(eq + 1)), &err))
+        return false;  // a broken table entry (the suites generate every named scene)
+    }
+    *out = s;
+    return true;
   }
-  *out = s;
-  return true;
+  return false;
 }
 
 bool apply_setting(SceneSpec* s, const std::string& key, const std::string& value, std::string* err) {
