@@ -1,6 +1,7 @@
 # sim: dataset replay backend, readers/importers, synthetic generator,
-# evaluation and the `objslam` command-line program. The file formats shared
-# with platform/ (TUM, detections.csv, map.csv, atomic writes, ATE) are in io/.
+# evaluation, LLM priors tools, the paper bench and the solver benchmarks. The
+# file formats shared with platform/ (TUM, detections.csv, map.csv, atomic
+# writes, ATE) are in io/; the `objslam` program and its option parsing in apps/.
 #  sim/io      (no OpenCV: the dataset folder, replay backends, importers of
 #              other systems' detections, JSON, PGM, objects.csv, camera) - also cross-built
 #  sim/...     OpenCV-dependent parts only in the native build
@@ -22,13 +23,6 @@ if(NOT OBJSLAM_CORE_ONLY)
     target_link_libraries(objslam_sim_llm PUBLIC nlohmann_json::nlohmann_json)
   endif()
 endif()
-file(GLOB _app_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/app/*.cpp)
-if(_app_srcs AND NOT OBJSLAM_CORE_ONLY)
-  add_executable(objslam ${_app_srcs})
-  target_link_libraries(objslam PRIVATE objslam_sim_bench objslam_sim_eval objslam_sim_synth objslam_sim_llm objslam_sim_imageio objslam_sim_io objslam_platform_opencv)
-  objslam_project_flags(objslam)
-endif()
-
 # The solver benchmarks' synthetic scene and counting allocation hook
 # (header-only, Eigen + core): shared by the benchmark programs and the core
 # suites (tests/core), and cross-built with them.

@@ -19,10 +19,10 @@ endif()
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/core core LIBS objslam_core objslam_solverbench_support)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/hal hal LIBS objslam_hal objslam_core)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/io io LIBS objslam_io)
-objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim_io sim_io LIBS objslam_sim_io)
-objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/golden golden LIBS objslam_sim_runner objslam_sim_io)
+objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim_io sim_io LIBS objslam_commands objslam_sim_io)
+objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/golden golden LIBS objslam_commands objslam_sim_runner objslam_sim_io)
 if(NOT OBJSLAM_CORE_ONLY)
-  objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim sim LIBS objslam_sim_bench objslam_sim_eval objslam_sim_synth objslam_sim_llm objslam_sim_imageio objslam_sim_io objslam_platform_opencv)
+  objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim sim LIBS objslam_commands objslam_sim_bench objslam_sim_eval objslam_sim_synth objslam_sim_llm objslam_sim_imageio objslam_sim_io objslam_platform_opencv)
   objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/platform platform LIBS objslam_platform_opencv objslam_io objslam_hal objslam_core)
   # tests/apps run the built programs (paths compiled in). Not in the
   # sanitizer build, which builds only the suites and what they link.

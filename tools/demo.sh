@@ -13,4 +13,4 @@ mkdir -p "$BUILD"
 bash tools/setup.sh
 cmake -S . -B "$BUILD/native" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$BUILD/native" -j "$JOBS" --target objslam
-"$BUILD/native/sim/objslam" demo --out "$OUT"
+"$BUILD/native/apps/objslam" demo --out "$OUT"

@@ -8,7 +8,7 @@ cd "$(dirname "$0")/.."
 BUILD=${OBJSLAM_BUILD_ROOT:-$PWD/build}
 cmake -S . -B "$BUILD/native" -DCMAKE_BUILD_TYPE=Release > /dev/null
 cmake --build "$BUILD/native" -j "$(nproc)" --target objslam
-BIN="$BUILD/native/sim/objslam"
+BIN="$BUILD/native/apps/objslam"
 gen() {  # case scene seed frames run-options...
   # DROP_DEPTH=1: also drop depth/ and depth.txt (a monocular fixture with
   # no images at all; run it with --depth off).

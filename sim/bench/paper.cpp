@@ -524,7 +524,7 @@ void Bench::tum_tables() {
       const std::size_t k = static_cast<std::size_t>(m);
       Experiment& e = sr.runs[k];
       e.name = name + ": " + (m == PriorMode::kFull ? std::string("ours (priors full)") : std::string("priors ") + prior_mode_name(m));
-      e.run.odometry = "file";
+      e.run.odometry = OdometryInput::kFile;
       e.run.association = AssociationMode::kFull;
       e.run.solve = SolveMode::kOnline;
       e.run.priors = m;
@@ -588,7 +588,7 @@ void Bench::sparse_table() {
         sr.solve = solve;
         sr.priors = m;
         sr.e.name = std::string(solve == SolveMode::kOnline ? "online" : "batch") + " priors " + prior_mode_name(m);
-        sr.e.run.odometry = "gt";
+        sr.e.run.odometry = OdometryInput::kGroundTruth;
         sr.e.run.association = AssociationMode::kOracle;
         sr.e.run.solve = solve;
         sr.e.run.priors = m;
@@ -665,7 +665,7 @@ void Bench::short_arcs() {
       r.sweep_rad = sweep;
       r.priors = m;
       r.e.name = std::string("short arc priors ") + prior_mode_name(m);
-      r.e.run.odometry = "gt";
+      r.e.run.odometry = OdometryInput::kGroundTruth;
       r.e.run.association = AssociationMode::kOracle;
       r.e.run.solve = SolveMode::kOnline;
       r.e.run.priors = m;
@@ -710,7 +710,7 @@ void Bench::long_run() {
   long_ds_ = dataset(opt_.long_scene, 1, long_frames_, false);
   if (long_ds_.empty()) return;
   long_.name = "long run (" + opt_.long_scene + ", " + std::to_string(long_frames_) + " frames, monocular)";
-  long_.run.odometry = "file";
+  long_.run.odometry = OdometryInput::kFile;
   long_.run.depth = false;
   long_ok_ = run_one(long_ds_, "runs/long/" + opt_.long_scene + "-s1/full", &long_, nullptr, true);
   if (long_ok_) {
@@ -866,7 +866,7 @@ void Bench::fr3_cabinet(const std::string& cab_src) {
     rr.sequence = "fr3_cabinet";
     rr.odometry = vo ? "vo" : "gt";
     rr.e.name = "fr3_cabinet --odometry " + rr.odometry;
-    rr.e.run.odometry = rr.odometry;
+    rr.e.run.odometry = vo ? OdometryInput::kVisual : OdometryInput::kGroundTruth;
     rr.e.run.camera = "fr3";
     if (!vo) {
       rr.e.run.gravity_given = true;  // ground truth is z-up: gravity only for this run
@@ -1021,14 +1021,14 @@ void Bench::fr2_odometry_datasets(const std::string& src, const std::string& ds,
 
 /// The run options of one fr2_desk run: fr2 camera, monocular, z up.
 void Bench::fr2_configure(Fr2Run& r) const {
-  r.e.run.odometry = r.odometry == "gt" ? "gt" : "file";
+  r.e.run.odometry = r.odometry == "gt" ? OdometryInput::kGroundTruth : OdometryInput::kFile;
   r.e.run.priors = r.priors;
   r.e.run.camera = "fr2";
   r.e.run.depth = false;
   r.e.run.gravity_given = true;
   r.e.run.gravity_up = Vec3(0, 0, 1);
   r.e.run.max_frames = opt_.real_max_frames;
-  r.e.name = "fr2_desk --odometry " + r.e.run.odometry + (r.odometry == "file-gt" ? " (ground truth)" : "") +
+  r.e.name = std::string("fr2_desk --odometry ") + odometry_input_name(r.e.run.odometry) + (r.odometry == "file-gt" ? " (ground truth)" : "") +
              (r.seed ? " (drift seed " + std::to_string(r.seed) + ")" : "") + " --priors " + prior_mode_name(r.priors);
 }
 

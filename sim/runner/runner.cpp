@@ -164,8 +164,8 @@ const PriorsTable* load_priors_table(const RunContext& ctx, std::string* source)
 /// A replay source is created in *replay, which must outlive the run.
 hal::OdometrySource* select_odometry(const RunContext& ctx, const Dataset& ds, hal::OdometrySource* external,
                                      std::unique_ptr<ReplayOdometry>* replay) {
-  const std::string& mode = ctx.opt.odometry;
-  if (mode == "gt") {
+  const OdometryInput mode = ctx.opt.odometry;
+  if (mode == OdometryInput::kGroundTruth) {
     if (ds.groundtruth.empty()) {
       ctx.diag.error(ctx.dataset_dir + "/groundtruth.txt", 0, "--odometry gt needs groundtruth.txt");
       ctx.res.error = "no ground truth for --odometry gt";
@@ -175,7 +175,7 @@ hal::OdometrySource* select_odometry(const RunContext& ctx, const Dataset& ds, h
     ctx.res.frame = "groundtruth";
     return replay->get();
   }
-  if (mode == "file") {
+  if (mode == OdometryInput::kFile) {
     if (ds.odometry.empty()) {
       ctx.diag.error(ctx.dataset_dir + "/odometry.txt", 0, "--odometry file needs odometry.txt");
       ctx.res.error = "no odometry.txt for --odometry file";
@@ -184,12 +184,8 @@ hal::OdometrySource* select_odometry(const RunContext& ctx, const Dataset& ds, h
     *replay = std::make_unique<ReplayOdometry>(ds, ReplayOdometry::Source::kOdometry);
     return replay->get();
   }
-  if (mode == "vo") {
-    if (!external) ctx.res.error = "--odometry vo is not available in this build";
-    return external;
-  }
-  ctx.res.error = "unknown --odometry " + mode;
-  return nullptr;
+  if (!external) ctx.res.error = "--odometry vo is not available in this build";
+  return external;
 }
 
 /// The System's configuration from the run options, --param values applied in
@@ -387,7 +383,7 @@ JsonObject run_summary(const RunContext& ctx, const Dataset& ds, const std::stri
       .add("frames", res.frames)
       .add("keyframes", static_cast<std::int64_t>(res.counters.keyframes))
       .add("landmarks", res.landmarks)
-      .add("odometry", opt.odometry)
+      .add("odometry", odometry_input_name(opt.odometry))
       .add("frame", res.frame)
       .add("association", opt.association == AssociationMode::kOracle ? "oracle" : "full")
       .add("priors", prior_mode_name(opt.priors))
@@ -442,7 +438,7 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
 
   ReplayOptions ro;
   ro.load_depth = opt.depth && !ds.monocular;
-  ro.load_colour = opt.odometry == "vo";  // only visual odometry needs colour
+  ro.load_colour = opt.odometry == OdometryInput::kVisual;  // only visual odometry needs colour
   PnmImageLoader pnm;
   ImageLoader* img = loader ? loader : &pnm;
   ReplayCamera camera(ds, ds.has_images ? img : nullptr, &diag, ro);
@@ -479,168 +475,13 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
   return res.ok;
 }
 
-namespace {
-
-/// The options of `objslam run` that take a value (all but --strict, --quiet and --param).
-bool takes_value(const std::string& a) {
-  static const char* const kNames[] = {"--odometry", "--association", "--priors", "--priors-table", "--solver",
-                                       "--depth",    "--every",       "--max-frames", "--camera", "--detections",
-                                       "--gravity",  "--odom-sigma",  "--seed"};
-  for (const char* n : kNames)
-    if (a == n) return true;
-  return false;
-}
-
-/// The options that choose a mode or name a file; false with err on a bad value.
-/// *ours = false when `a` is none of them.
-bool parse_mode_option(const std::string& a, const std::string& v, RunOptions& opt, std::string& err, bool* ours) {
-  *ours = true;
-  if (a == "--odometry") {
-    if (v != "gt" && v != "file" && v != "vo") return err = "--odometry must be gt|file|vo", false;
-    opt.odometry = v;
-  } else if (a == "--association") {
-    if (v == "full") opt.association = AssociationMode::kFull;
-    else if (v == "oracle") opt.association = AssociationMode::kOracle;
-    else return err = "--association must be full|oracle", false;
-  } else if (a == "--priors") {
-    if (v == "full") opt.priors = PriorMode::kFull;
-    else if (v == "none") opt.priors = PriorMode::kNone;
-    else if (v == "size") opt.priors = PriorMode::kSize;
-    else if (v == "orientation") opt.priors = PriorMode::kOrientation;
-    else return err = "--priors must be full|none|size|orientation", false;
-  } else if (a == "--priors-table") {
-    opt.priors_file = v;
-  } else if (a == "--solver") {
-    if (v == "online") opt.solve = SolveMode::kOnline;
-    else if (v == "batch") opt.solve = SolveMode::kBatch;
-    else return err = "--solver must be online|batch", false;
-  } else if (a == "--depth") {
-    if (v == "on") opt.depth = true;
-    else if (v == "off") opt.depth = false;
-    else return err = "--depth must be on|off", false;
-  } else if (a == "--camera") {
-    opt.camera = v;
-  } else if (a == "--detections") {
-    opt.detections = v;
-  } else {
-    *ours = false;
+const char* odometry_input_name(OdometryInput o) {
+  switch (o) {
+    case OdometryInput::kGroundTruth: return "gt";
+    case OdometryInput::kFile: return "file";
+    case OdometryInput::kVisual: return "vo";
   }
-  return true;
-}
-
-/// The options with numbers: --every, --max-frames, --gravity, --odom-sigma, --seed;
-/// false with err on a bad value.
-bool parse_number_option(const std::string& a, const std::string& v, RunOptions& opt, std::string& err) {
-  if (a == "--every") {
-    char* end = nullptr;
-    const long n = std::strtol(v.c_str(), &end, 10);
-    if (!end || *end || n < 1 || n > 100000) return err = "--every must be a positive integer", false;
-    opt.every = static_cast<int>(n);
-  } else if (a == "--max-frames") {
-    char* end = nullptr;
-    const long n = std::strtol(v.c_str(), &end, 10);
-    if (!end || *end || n < 0) return err = "--max-frames must be >= 0", false;
-    opt.max_frames = static_cast<int>(n);
-  } else if (a == "--gravity") {
-    double x, y, z;
-    char tail;
-    if (std::sscanf(v.c_str(), "%lf,%lf,%lf%c", &x, &y, &z, &tail) != 3 || !std::isfinite(x) || !std::isfinite(y) ||
-        !std::isfinite(z) || Vec3(x, y, z).norm() < 1e-9)
-      return err = "--gravity must be x,y,z (the world's up direction, finite, non-zero)", false;
-    opt.gravity_given = true;
-    opt.gravity_up = Vec3(x, y, z).normalized();
-  } else if (a == "--odom-sigma") {
-    double t, r;
-    char tail;
-    if (std::sscanf(v.c_str(), "%lf,%lf%c", &t, &r, &tail) != 2 || !(t > 0) || !(r > 0) || !std::isfinite(t) ||
-        !std::isfinite(r))
-      return err = "--odom-sigma must be TRANS_M,ROT_RAD (positive)", false;
-    opt.odom_sigma_trans = t;
-    opt.odom_sigma_rot = r;
-    opt.odom_sigma_given = true;
-  } else if (a == "--seed") {
-    char* end = nullptr;
-    const unsigned long long n = std::strtoull(v.c_str(), &end, 10);
-    if (!end || *end) return err = "--seed must be an unsigned integer", false;
-    opt.seed = n;
-  }
-  return true;
-}
-
-/// --param KEY=VALUE (repeatable, applied in order).
-bool parse_param_option(int argc, char** argv, int i, RunOptions& opt, int* consumed, std::string& err) {
-  if (i + 1 >= argc) return err = "--param needs KEY=VALUE", false;
-  const std::string kv = argv[i + 1];
-  const auto eq = kv.find('=');
-  char* end = nullptr;
-  const double x = eq == std::string::npos ? 0.0 : std::strtod(kv.c_str() + eq + 1, &end);
-  if (eq == std::string::npos || eq == 0 || end == kv.c_str() + eq + 1 || *end != '\0' || !std::isfinite(x))
-    return err = "--param must be KEY=VALUE with a number (e.g. factor.k_s=0.5)", false;
-  opt.params.emplace_back(kv.substr(0, eq), x);
-  *consumed = 2;
-  return true;
-}
-
-}  // namespace
-
-bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consumed, std::string& err) {
-  *consumed = 0;
-  const std::string a = argv[i];
-  if (a == "--strict") {
-    opt.strict = true;
-    *consumed = 1;
-    return true;
-  }
-  if (a == "--quiet") {
-    opt.quiet = true;
-    *consumed = 1;
-    return true;
-  }
-  if (a == "--param") return parse_param_option(argc, argv, i, opt, consumed, err);
-  if (!takes_value(a)) return true;  // not ours
-  if (i + 1 >= argc) {
-    err = a + " needs a value";
-    return false;
-  }
-  const std::string v = argv[i + 1];
-  *consumed = 2;
-  bool ours = false;
-  if (!parse_mode_option(a, v, opt, err, &ours)) return false;
-  return ours || parse_number_option(a, v, opt, err);
-}
-
-static std::string param_list_help() {
-  std::string h;
-  std::string line = "                              ";
-  for (std::size_t i = 0; i < param_count(); ++i) {
-    const std::string n = std::string(" ") + param_name(i);
-    if (line.size() + n.size() > 110) {
-      h += line + "\n";
-      line = "                              ";
-    }
-    line += n;
-  }
-  return h + line + "\n";
-}
-
-std::string run_options_help() {
-  return "  --odometry gt|file|vo        odometry source (default file: odometry.txt)\n"
-         "  --association full|oracle    tracker + LSAP (default) or the detections' instance column\n"
-         "  --priors full|none|size|orientation   prior factors used (default full)\n"
-         "  --priors-table coco80|indoor|FILE     priors table (default coco80, built in)\n"
-         "  --solver online|batch        sliding-window online solve (default) or one batch solve\n"
-         "  --depth on|off               use depth images when present (default on)\n"
-         "  --every N                    use every N-th frame (sparse regime)\n"
-         "  --camera fr1|fr2|fr3|FILE    intrinsics when the folder has no camera.csv\n"
-         "  --detections FILE            detections file (default DIR/detections.csv)\n"
-         "  --gravity x,y,z              world up direction when there is no accelerometer/floor\n"
-         "  --odom-sigma T,R             odometry noise per frame, metres and radians (default: 1 % of the\n"
-         "                               motion and 0.01 rad/m, see docs/PIPELINE.md)\n"
-         "  --seed N                     seed of the randomised parts (floor RANSAC)\n"
-         "  --max-frames N               stop after N frames\n"
-         "  --strict                     warnings (malformed lines, skipped frames) are fatal\n"
-         "  --param KEY=VALUE            set a core parameter (repeatable; docs/PIPELINE.md), one of:\n" +
-         param_list_help();
+  return "?";
 }
 
 }  // namespace objslam::sim

@@ -17,6 +17,7 @@
 
 #include <Eigen/Geometry>
 
+#include "objslam/apps/commands.hpp"
 #include "objslam/sim/runner.hpp"
 #include "test_support.hpp"
 
@@ -78,13 +79,11 @@ objslam::sim::RunOptions case_options(const std::string& dir) {
   while (ss >> tok) args.push_back(tok);
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
-  for (int i = 1; i < static_cast<int>(argv.size());) {
-    int used = 0;
-    std::string err;
-    REQUIRE(objslam::sim::parse_run_option(static_cast<int>(argv.size()), argv.data(), i, opt, &used, err));
-    REQUIRE(used > 0);
-    i += used;
-  }
+  objslam::cli::Parser p("objslam run");
+  objslam::apps::add_run_options(p, &opt);
+  const objslam::cli::Parser::Result parsed = p.parse(static_cast<int>(argv.size()), argv.data());
+  INFO(p.error());
+  REQUIRE(parsed == objslam::cli::Parser::Result::kOk);
   return opt;
 }
 

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "objslam/apps/commands.hpp"
 #include "objslam/core/params.hpp"
 #include "objslam/sim/runner.hpp"
 #include "test_support.hpp"
@@ -42,13 +43,16 @@ bool has_message(const objslam::sim::Diagnostics& d, const std::string& file_lin
   return false;
 }
 
-/// parse_run_option on one option: the number of arguments used, -1 on error.
+/// The options of `objslam run` (apps/commands) parsed into o: the number of
+/// arguments, -1 on an error (in err).
 int parse(std::vector<std::string> args, objslam::sim::RunOptions& o, std::string& err) {
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
-  int used = 0;
-  const bool ok = objslam::sim::parse_run_option(static_cast<int>(argv.size()), argv.data(), 0, o, &used, err);
-  return ok ? used : -1;
+  objslam::cli::Parser p("objslam run");
+  objslam::apps::add_run_options(p, &o);
+  const bool ok = p.parse(static_cast<int>(argv.size()), argv.data(), 0) == objslam::cli::Parser::Result::kOk;
+  err = p.error();
+  return ok ? static_cast<int>(args.size()) : -1;
 }
 
 }  // namespace
@@ -135,7 +139,7 @@ TEST_CASE("missing dataset and missing odometry are clear errors", "[runner][fau
   objslam::sim::Diagnostics d2;
   REQUIRE_FALSE(objslam::sim::run_dataset(ds, temp_dir() + "/o", opt, nullptr, nullptr, d2, &res));
   REQUIRE(has_message(d2, ds + "/odometry.txt", "--odometry file"));
-  opt.odometry = "vo";  // no visual odometry in an OpenCV-free runner
+  opt.odometry = objslam::sim::OdometryInput::kVisual;  // no visual odometry in an OpenCV-free runner
   REQUIRE_FALSE(objslam::sim::run_dataset(ds, temp_dir() + "/o", opt, nullptr, nullptr, d2, &res));
   REQUIRE(res.error.find("vo") != std::string::npos);
 }
@@ -171,7 +175,10 @@ TEST_CASE("run options are parsed and bad values rejected with a message", "[run
   REQUIRE(parse({"--odometry", "imu"}, o, err) == -1);
   REQUIRE(parse({"--priors"}, o, err) == -1);
   REQUIRE(err.find("needs a value") != std::string::npos);
-  REQUIRE(parse({"--not-an-option"}, o, err) == 0);
+  REQUIRE(parse({"--odometry", "vo"}, o, err) == 2);
+  REQUIRE(o.odometry == objslam::sim::OdometryInput::kVisual);
+  REQUIRE(parse({"--not-an-option"}, o, err) == -1);
+  REQUIRE(err.find("unknown option '--not-an-option'") != std::string::npos);
 }
 
 namespace {

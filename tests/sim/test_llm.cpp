@@ -19,6 +19,7 @@
 #include <thread>
 #include <vector>
 
+#include "objslam/apps/commands.hpp"
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/sim/llm.hpp"
 #include "test_support.hpp"
@@ -172,7 +173,7 @@ Run run_generate(const std::string& url, const std::string& vocab_file, const st
   std::FILE* o = std::tmpfile();
   std::FILE* e = std::tmpfile();
   Run r;
-  r.code = objslam::sim::priors_command(static_cast<int>(argv.size()), argv.data(), o, e);
+  r.code = objslam::apps::priors_command(static_cast<int>(argv.size()), argv.data(), o, e);
   r.out = read_all(o);
   r.err = read_all(e);
   std::fclose(o);
@@ -377,7 +378,7 @@ TEST_CASE("generate: missing API key variable and unreachable endpoint", "[llm]"
   for (auto& a : args) argv.push_back(&a[0]);
   std::FILE* o = std::tmpfile();
   std::FILE* e = std::tmpfile();
-  REQUIRE(objslam::sim::priors_command(static_cast<int>(argv.size()), argv.data(), o, e) == 1);
+  REQUIRE(objslam::apps::priors_command(static_cast<int>(argv.size()), argv.data(), o, e) == 1);
   REQUIRE(contains(read_all(e), "environment variable OBJSLAM_TEST_NO_SUCH_KEY is not set or empty"));
   std::fclose(o);
   std::fclose(e);

@@ -9,6 +9,7 @@
 #include <string>
 #include <vector>
 
+#include "objslam/apps/commands.hpp"
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/sim/llm.hpp"
 #include "objslam/sim/llm_eval.hpp"
@@ -33,7 +34,7 @@ Run run(std::vector<std::string> args) {
   std::FILE* o = std::tmpfile();
   std::FILE* e = std::tmpfile();
   Run r;
-  r.code = objslam::sim::priors_command(static_cast<int>(argv.size()), argv.data(), o, e);
+  r.code = objslam::apps::priors_command(static_cast<int>(argv.size()), argv.data(), o, e);
   r.out = read_all(o);
   r.err = read_all(e);
   std::fclose(o);

@@ -40,7 +40,7 @@ TEST_CASE("fr2_desk real detections: one landmark per object, no junk landmarks"
   REQUIRE(sim::write_detections_csv(ds + "/detections.csv", rows));
 
   sim::RunOptions opt;
-  opt.odometry = "gt";
+  opt.odometry = objslam::sim::OdometryInput::kGroundTruth;
   opt.camera = "fr2";
   opt.depth = false;
   opt.gravity_given = true;

@@ -2,6 +2,7 @@
 #include <catch2/catch.hpp>
 
 #include "io_test_util.hpp"
+#include "objslam/apps/commands.hpp"
 #include "objslam/io/detections.hpp"
 #include "objslam/sim/importers.hpp"
 #include "test_support.hpp"
@@ -14,7 +15,7 @@ int run(std::vector<std::string> args) {
   args.insert(args.begin(), "import");
   std::vector<char*> argv;
   for (auto& a : args) argv.push_back(a.data());
-  return run_import_command(static_cast<int>(argv.size()), argv.data());
+  return objslam::apps::run_import_command(static_cast<int>(argv.size()), argv.data());
 }
 }  // namespace
 

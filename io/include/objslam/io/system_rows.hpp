@@ -1,6 +1,6 @@
 #pragma once
 // The rows the run writers take (writers.hpp), from a running objslam::System:
-// `objslam run` (sim/runner) and `objslam-live` (platform/live) both build
+// `objslam run` (sim/runner) and `objslam-live` (apps/live) both build
 // their map.csv from these, so that both write the same file. Header-only:
 // io's own sources do not link the core pipeline (the fuzzers compile them
 // alone).

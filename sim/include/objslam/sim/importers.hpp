@@ -1,7 +1,7 @@
 #pragma once
 // Detection importers: other systems' detection files -> DetectionRow lists
 // (then detections.csv via write_detections_csv). `objslam import KIND ...`
-// (sim/app/cmd_import.cpp) is the command-line front end.
+// (apps/commands/import_command.cpp) is the command-line front end.
 //
 //   yolo       folder of ultralytics save_txt files <stem>.txt, one line per
 //              box "class cx cy w h [conf]" normalised to [0, 1] (class: id
@@ -88,11 +88,6 @@ bool parse_json(const std::string& text, JsonValue& out, std::string& err);
 
 namespace objslam::sim {
 
-/// `objslam import KIND INPUT [-o detections.csv] [--names FILE]
-///  [--image-size WxH] [--camera fr1|fr2|fr3|FILE] [--rgb-list rgb.txt]
-///  [--min-score S] [--strict]` (argv[0] == "import"). Diagnostics go to
-/// stderr, a one-line summary to stdout. Returns 0 on success, 1 on errors
-/// (or warnings with --strict; nothing is written then), 2 on usage errors.
-int run_import_command(int argc, char** argv);
+// The `objslam import` command is apps/commands (objslam/apps/commands.hpp).
 
 }  // namespace objslam::sim

@@ -72,9 +72,6 @@ struct GenerateResult {
 /// Runs the whole generation for a vocabulary text (one name per line).
 GenerateResult generate_priors(const std::string& vocab_text, const GenerateOptions& opt);
 
-/// `objslam priors <prompt|check|generate|eval> ...`; argv[0] == "priors".
-/// Writes results to out and problems to err; returns the exit code
-/// (0 ok, 1 failure / invalid table, 2 usage).
-int priors_command(int argc, char** argv, std::FILE* out, std::FILE* err);
+// The `objslam priors` command is apps/commands (objslam/apps/commands.hpp).
 
 }  // namespace objslam::sim

@@ -24,8 +24,17 @@
 
 namespace objslam::sim {
 
+/// Where a run takes its odometry from (--odometry gt|file|vo).
+enum class OdometryInput {
+  kGroundTruth,  ///< gt: the dataset's groundtruth.txt (outputs in its frame)
+  kFile,         ///< file: the dataset's odometry.txt
+  kVisual,       ///< vo: visual odometry (`external_odometry` must be given)
+};
+/// "gt", "file" or "vo": the --odometry value of a source (also in summary.json).
+const char* odometry_input_name(OdometryInput o);
+
 struct RunOptions {
-  std::string odometry = "file";   ///< gt | file | vo (vo: `external_odometry` must be given)
+  OdometryInput odometry = OdometryInput::kFile;
   AssociationMode association = AssociationMode::kFull;
   PriorMode priors = PriorMode::kFull;
   SolveMode solve = SolveMode::kOnline;
@@ -79,10 +88,7 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
 /// "none", "orientation", "size" or "full": the --priors value of a mode.
 const char* prior_mode_name(PriorMode m);
 
-/// Parses the shared option names of `objslam run` (and of the bench) into
-/// `opt`: returns false with `err` on a bad value. Unknown options are left
-/// for the caller (returns true, *consumed = 0).
-bool parse_run_option(int argc, char** argv, int i, RunOptions& opt, int* consumed, std::string& err);
-std::string run_options_help();
+// The command-line options of `objslam run` are apps/commands
+// (objslam/apps/commands.hpp: add_run_options).
 
 }  // namespace objslam::sim

@@ -17,6 +17,7 @@
 #include <sys/stat.h>
 
 #include <cerrno>
+#include <climits>
 #include <chrono>
 #include <csignal>
 #include <cstdio>
@@ -27,6 +28,7 @@
 #include <vector>
 
 #include "core_bridge.hpp"
+#include "objslam/apps/cli.hpp"
 #include "objslam/hal/stub.hpp"
 #include "objslam/io/atomic_file.hpp"
 #include "objslam/io/writers.hpp"
@@ -80,32 +82,27 @@ struct Options {
 
 /// -1 when the options are good, else the exit status.
 int parse_options(int argc, char** argv, Options& o) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has = i + 1 < argc;
-    if (a == "--camera" && has) o.camera_arg = argv[++i];
-    else if (a == "--model" && has) o.model = argv[++i];
-    else if (a == "--classes" && has) o.classes = argv[++i];
-    else if (a == "--out" && has) o.out_dir = argv[++i];
-    else if (a == "--frames" && has) o.max_frames = std::atol(argv[++i]);
-    else if (a == "--save-every" && has) o.save_every = std::atol(argv[++i]);
-    else if (a == "--max-trajectory" && has) o.max_traj = std::atol(argv[++i]);
-    else if (a == "--net-size" && has) {
-      if (std::sscanf(argv[++i], "%d,%d", &o.net_w, &o.net_h) != 2) return usage("bad --net-size");
-    } else if (a == "--intrinsics" && has) {
-      if (std::sscanf(argv[++i], "%lf,%lf,%lf,%lf", &o.K.fx, &o.K.fy, &o.K.cx, &o.K.cy) != 4)
-        return usage("bad --intrinsics");
-      o.have_K = true;
-    } else if (a == "--help" || a == "-h") {
-      return usage(nullptr), 0;
-    } else {
-      return usage(("unknown or incomplete option " + a).c_str());
-    }
-  }
+  cli::Parser p("objslam-live");
+  p.text("--camera", &o.camera_arg)
+      .text("--model", &o.model)
+      .text("--classes", &o.classes)
+      .text("--out", &o.out_dir)
+      .value("--frames", cli::integer(&o.max_frames, 0, LONG_MAX, "must be >= 0"))
+      .value("--save-every", cli::integer(&o.save_every, 1, LONG_MAX, "must be >= 1"))
+      .value("--max-trajectory", cli::integer(&o.max_traj, 2, LONG_MAX, "must be >= 2"))
+      .value("--net-size",
+             [&o](const std::string& v, std::string* why) {
+               return std::sscanf(v.c_str(), "%d,%d", &o.net_w, &o.net_h) == 2 || (*why = "must be W,H", false);
+             })
+      .value("--intrinsics", [&o](const std::string& v, std::string* why) {
+        o.have_K = std::sscanf(v.c_str(), "%lf,%lf,%lf,%lf", &o.K.fx, &o.K.fy, &o.K.cx, &o.K.cy) == 4;
+        return o.have_K || (*why = "must be fx,fy,cx,cy", false);
+      });
+  const cli::Parser::Result r = p.parse(argc, argv);
+  if (r == cli::Parser::Result::kHelp) return usage(nullptr), 0;
+  if (r == cli::Parser::Result::kError) return usage(p.error().c_str());
   if (o.camera_arg.empty()) return usage("--camera is required");
   if (o.model.empty() != o.classes.empty()) return usage("--model and --classes go together");
-  if (o.save_every <= 0 || o.max_traj < 2 || o.max_frames < 0)
-    return usage("bad --save-every/--max-trajectory/--frames");
   return -1;
 }
 

@@ -9,27 +9,33 @@
 #include <cstdio>
 #include <string>
 
-#include "objslam/sim/command.hpp"
+#include "command.hpp"
+#include "objslam/apps/cli.hpp"
 #include "objslam/sim/experiment.hpp"
 #include "objslam/sim/plot.hpp"
 
-namespace objslam::sim {
+namespace objslam::apps {
 namespace {
+
+using namespace objslam::sim;
 
 int cmd_demo(int argc, char** argv) {
   std::string out = "out/demo", scene = "office";
   std::uint64_t seed = 1;
   int frames = 0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--out" && i + 1 < argc) out = argv[++i];
-    else if (a == "--scene" && i + 1 < argc) scene = argv[++i];
-    else if (a == "--seed" && i + 1 < argc) seed = std::strtoull(argv[++i], nullptr, 10);
-    else if (a == "--frames" && i + 1 < argc) frames = std::atoi(argv[++i]);
-    else {
-      std::printf("usage: objslam demo [--out DIR] [--scene NAME] [--seed N] [--frames N]\n");
-      return a == "--help" || a == "-h" ? 0 : 2;
-    }
+  cli::Parser args("objslam demo");
+  args.text("--out", &out)
+      .text("--scene", &scene)
+      .value("--seed",
+             [&seed](const std::string& v, std::string* why) {
+               return cli::parse_u64(v, &seed) || (*why = "needs a non-negative integer", false);
+             })
+      .value("--frames", cli::integer(&frames, 0, 10000000, "needs a non-negative integer"));
+  const cli::Parser::Result parsed = args.parse(argc, argv);
+  if (parsed != cli::Parser::Result::kOk) {
+    if (parsed == cli::Parser::Result::kError) args.print_error(stderr);
+    std::printf("usage: objslam demo [--out DIR] [--scene NAME] [--seed N] [--frames N]\n");
+    return parsed == cli::Parser::Result::kHelp ? 0 : 2;
   }
   Diagnostics diag;
   const std::string ds = out + "/dataset";
@@ -42,7 +48,7 @@ int cmd_demo(int argc, char** argv) {
   }
   Experiment ours, none;
   ours.name = "ours (full priors)";
-  ours.run.odometry = "file";
+  ours.run.odometry = OdometryInput::kFile;
   ours.run.progress = false;
   none.name = "without priors";
   none.run = ours.run;
@@ -103,4 +109,4 @@ CommandRegistrar reg("demo", "the main job: synthetic office scene -> pipeline -
                      &cmd_demo);
 
 }  // namespace
-}  // namespace objslam::sim
+}  // namespace objslam::apps

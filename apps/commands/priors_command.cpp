@@ -1,4 +1,4 @@
-// `objslam priors <prompt|check|generate|eval>` (see llm.hpp, docs/PRIORS.md).
+// `objslam priors <prompt|check|generate|eval>` (see objslam/apps/commands.hpp, docs/PRIORS.md).
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -6,6 +6,8 @@
 #include <string>
 #include <vector>
 
+#include "objslam/apps/cli.hpp"
+#include "objslam/apps/commands.hpp"
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/io/atomic_file.hpp"
 #include "objslam/io/csv.hpp"
@@ -15,8 +17,11 @@
 #include "objslam/sim/llm_eval.hpp"
 #include "objslam/sim/objects.hpp"
 
-namespace objslam::sim {
+namespace objslam::apps {
 namespace {
+
+using namespace objslam::sim;
+
 
 const char* kUsage =
     "usage: objslam priors prompt   --vocab FILE\n"
@@ -31,10 +36,12 @@ const char* kUsage =
     "            --retries 2 --timeout 120; the API key is read from the variable --api-key-env)\n"
     "  eval      paper SIV-C metrics of a priors table against labelled boxes\n";
 
+/// A sub-command's options (each --name VALUE) and its other arguments.
 struct Args {
   std::vector<std::string> positional;
   std::vector<std::pair<std::string, std::string>> opts;
-  std::string bad;
+  std::string bad;    ///< the parse error
+  bool help = false;  ///< -h / --help
   const std::string* get(const std::string& k) const {
     for (const auto& o : opts)
       if (o.first == k) return &o.second;
@@ -44,22 +51,16 @@ struct Args {
 
 Args parse_args(int argc, char** argv, int from, const std::vector<std::string>& known) {
   Args a;
-  for (int i = from; i < argc; ++i) {
-    const std::string s = argv[i];
-    if (s.rfind("--", 0) == 0) {
-      if (std::find(known.begin(), known.end(), s) == known.end()) {
-        a.bad = "unknown option " + s;
-        return a;
-      }
-      if (i + 1 >= argc) {
-        a.bad = "option " + s + " needs a value";
-        return a;
-      }
-      a.opts.push_back({s, argv[++i]});
-    } else {
-      a.positional.push_back(s);
-    }
-  }
+  cli::Parser p("objslam priors");
+  for (const std::string& k : known)
+    p.value(k, [&a, k](const std::string& v, std::string*) {
+      a.opts.push_back({k, v});
+      return true;
+    });
+  p.positionals(&a.positional);
+  const cli::Parser::Result r = p.parse(argc, argv, from);
+  a.help = r == cli::Parser::Result::kHelp;
+  if (r == cli::Parser::Result::kError) a.bad = p.error();
   return a;
 }
 
@@ -247,25 +248,26 @@ int priors_command(int argc, char** argv, std::FILE* out, std::FILE* err) {
     return argc < 2 ? 2 : 0;
   }
   const std::string sub = argv[1];
-  if (sub == "prompt") {
-    const Args a = parse_args(argc, argv, 2, {"--vocab"});
-    return a.bad.empty() ? cmd_prompt(a, out, err) : usage(err, a.bad);
-  }
-  if (sub == "check") {
-    const Args a = parse_args(argc, argv, 2, {"--vocab"});
-    return a.bad.empty() ? cmd_check(a, out, err) : usage(err, a.bad);
-  }
-  if (sub == "generate") {
-    const Args a = parse_args(argc, argv, 2,
-                              {"--vocab", "--endpoint", "--model", "--api-key-env", "--batch", "--retries", "--timeout",
-                               "--out"});
-    return a.bad.empty() ? cmd_generate(a, out, err) : usage(err, a.bad);
-  }
-  if (sub == "eval") {
-    const Args a = parse_args(argc, argv, 2, {"--priors", "--gt", "--json"});
-    return a.bad.empty() ? cmd_eval(a, out, err) : usage(err, a.bad);
+  using Cmd = int (*)(const Args&, std::FILE*, std::FILE*);
+  struct Sub {
+    const char* name;
+    Cmd fn;
+    std::vector<std::string> options;
+  };
+  static const Sub kSubs[] = {
+      {"prompt", &cmd_prompt, {"--vocab"}},
+      {"check", &cmd_check, {"--vocab"}},
+      {"generate", &cmd_generate,
+       {"--vocab", "--endpoint", "--model", "--api-key-env", "--batch", "--retries", "--timeout", "--out"}},
+      {"eval", &cmd_eval, {"--priors", "--gt", "--json"}},
+  };
+  for (const Sub& s : kSubs) {
+    if (sub != s.name) continue;
+    const Args a = parse_args(argc, argv, 2, s.options);
+    if (a.help) return std::fputs(kUsage, out), 0;
+    return a.bad.empty() ? s.fn(a, out, err) : usage(err, a.bad);
   }
   return usage(err, "unknown sub-command '" + sub + "'");
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::apps

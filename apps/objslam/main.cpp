@@ -1,13 +1,13 @@
 // objslam: the desktop program. Sub-commands register themselves (see
-// objslam/sim/command.hpp); this file only dispatches.
+// command.hpp); this file only dispatches.
 #include <cstdio>
 #include <cstring>
 #include <map>
 #include <string>
 
-#include "objslam/sim/command.hpp"
+#include "command.hpp"
 
-namespace objslam::sim {
+namespace objslam::apps {
 namespace {
 struct Entry {
   const char* help;
@@ -22,11 +22,11 @@ std::map<std::string, Entry>& registry() {
 CommandRegistrar::CommandRegistrar(const char* name, const char* help, CommandFn fn) {
   registry()[name] = Entry{help, fn};
 }
-}  // namespace objslam::sim
+}  // namespace objslam::apps
 
 static void usage() {
   std::printf("usage: objslam <command> [options]   (objslam <command> --help for its options)\n\ncommands:\n");
-  for (const auto& [name, e] : objslam::sim::registry()) std::printf("  %-10s %s\n", name.c_str(), e.help);
+  for (const auto& [name, e] : objslam::apps::registry()) std::printf("  %-10s %s\n", name.c_str(), e.help);
 }
 
 int main(int argc, char** argv) {
@@ -34,8 +34,8 @@ int main(int argc, char** argv) {
     usage();
     return argc < 2 ? 2 : 0;
   }
-  auto it = objslam::sim::registry().find(argv[1]);
-  if (it == objslam::sim::registry().end()) {
+  auto it = objslam::apps::registry().find(argv[1]);
+  if (it == objslam::apps::registry().end()) {
     std::fprintf(stderr, "objslam: unknown command '%s'\n", argv[1]);
     usage();
     return 2;

@@ -1,9 +1,9 @@
 #pragma once
 // Sub-commands of the `objslam` program register themselves: each lives in
-// its own sim/app/cmd_<name>.cpp with
-//     static objslam::sim::CommandRegistrar reg("name", "one-line help", &fn);
+// its own apps/objslam/cmd_<name>.cpp with
+//     static objslam::apps::CommandRegistrar reg("name", "one-line help", &fn);
 // where fn is int(int argc, char** argv) with argv[0] == "name".
-namespace objslam::sim {
+namespace objslam::apps {
 
 using CommandFn = int (*)(int argc, char** argv);
 
@@ -11,4 +11,4 @@ struct CommandRegistrar {
   CommandRegistrar(const char* name, const char* help, CommandFn fn);
 };
 
-}  // namespace objslam::sim
+}  // namespace objslam::apps

@@ -7,18 +7,22 @@
 #include <string>
 
 #include "objslam/platform/rgbd_odometry.hpp"
-#include "objslam/sim/command.hpp"
+#include "command.hpp"
+#include "objslam/apps/cli.hpp"
+#include "objslam/apps/commands.hpp"
 #include "objslam/sim/experiment.hpp"
 #include "objslam/sim/runner.hpp"
 
-namespace objslam::sim {
+namespace objslam::apps {
 namespace {
+
+using namespace objslam::sim;
 
 /// <source>/../shared: the source root from this file's path (CMake compiles
 /// it by absolute path), else ../shared relative to the working directory.
 std::string default_shared_dir() {
   std::string f = __FILE__;
-  const std::string tail = "/sim/app/cmd_bench.cpp";
+  const std::string tail = "/apps/objslam/cmd_bench.cpp";
   if (f.size() > tail.size() && f.compare(f.size() - tail.size(), tail.size(), tail) == 0 && f[0] == '/')
     return f.substr(0, f.size() - tail.size()) + "/../shared";
   return "../shared";
@@ -50,65 +54,22 @@ int cmd_bench(int argc, char** argv) {
   PaperBenchOptions opt;
   opt.shared_dir = default_shared_dir();
   opt.log = stderr;
-  for (int i = 2; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](const char* name) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "objslam bench: %s needs a value\n", name);
-        return nullptr;
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      usage();
-      return 0;
-    } else if (a == "--quick") {
-      opt.quick = true;
-    } else if (a == "--no-real") {
-      opt.shared_dir.clear();
-    } else if (a == "--only-real") {
-      opt.only_real = true;
-    } else if (a == "--quiet") {
-      opt.log = nullptr;
-    } else if (a == "--param") {
-      RunOptions ro;
-      int consumed = 0;
-      std::string err;
-      if (!parse_run_option(argc, argv, i, ro, &consumed, err) || consumed < 2) {
-        std::fprintf(stderr, "objslam bench: %s\n", err.empty() ? "--param needs KEY=VALUE" : err.c_str());
-        return 2;
-      }
-      opt.params.insert(opt.params.end(), ro.params.begin(), ro.params.end());
-      i += consumed - 1;
-    } else if (a == "--out" || a == "--shared" || a == "--seeds" || a == "--frames-scale" || a == "--long-frames" ||
-               a == "--real-seeds") {
-      const char* v = value(a.c_str());
-      if (!v) return 2;
-      char* end = nullptr;
-      if (a == "--out") {
-        opt.out = v;
-      } else if (a == "--shared") {
-        opt.shared_dir = v;
-      } else if (a == "--frames-scale") {
-        opt.frames_scale = std::strtod(v, &end);
-        if (*end || !(opt.frames_scale > 0) || opt.frames_scale > 100) {
-          std::fprintf(stderr, "objslam bench: --frames-scale must be a number in (0, 100]\n");
-          return 2;
-        }
-      } else {
-        const long n = std::strtol(v, &end, 10);
-        if (*end || n < 1 || n > 100000) {
-          std::fprintf(stderr, "objslam bench: %s must be an integer in [1, 100000]\n", a.c_str());
-          return 2;
-        }
-        (a == "--seeds" ? opt.seeds : a == "--real-seeds" ? opt.real_seeds : opt.long_frames) = static_cast<int>(n);
-      }
-    } else {
-      std::fprintf(stderr, "objslam bench: unknown option '%s'\n", a.c_str());
-      usage();
-      return 2;
-    }
-  }
+  const auto count = [](int* dst) { return cli::integer(dst, 1, 100000, "must be an integer in [1, 100000]"); };
+  cli::Parser p("objslam bench");
+  p.flag("--quick", &opt.quick)
+      .flag("--no-real", [&opt] { opt.shared_dir.clear(); })
+      .flag("--only-real", &opt.only_real)
+      .flag("--quiet", [&opt] { opt.log = nullptr; })
+      .text("--out", &opt.out)
+      .text("--shared", &opt.shared_dir)
+      .value("--frames-scale",
+             cli::real(&opt.frames_scale, [](double x) { return x > 0 && x <= 100; }, "must be a number in (0, 100]"))
+      .value("--seeds", count(&opt.seeds))
+      .value("--real-seeds", count(&opt.real_seeds))
+      .value("--long-frames", count(&opt.long_frames));
+  add_param_option(p, &opt.params);
+  const int parsed = p.parse_command(argc, argv, usage, 2);
+  if (parsed >= 0) return parsed;
   platform::RgbdOdometry vo;
   opt.vo = &vo;
   Diagnostics diag;
@@ -125,4 +86,4 @@ CommandRegistrar reg("bench", "`bench paper`: the paper's experiments (Tables I-
                      &cmd_bench);
 
 }  // namespace
-}  // namespace objslam::sim
+}  // namespace objslam::apps

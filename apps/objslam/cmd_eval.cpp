@@ -5,13 +5,15 @@
 #include <cstdlib>
 #include <string>
 
-#include "objslam/sim/command.hpp"
+#include "command.hpp"
+#include "objslam/apps/cli.hpp"
 #include "objslam/sim/eval.hpp"
 #include "objslam/sim/plot.hpp"
 
 namespace {
 
 using namespace objslam::sim;
+namespace cli = objslam::cli;
 
 void usage() {
   std::printf(
@@ -34,12 +36,6 @@ void usage() {
       "  --quiet                no summary on standard output\n");
 }
 
-bool parse_num(const char* s, double* v) {
-  char* end = nullptr;
-  *v = std::strtod(s, &end);
-  return *s && !*end && std::isfinite(*v);
-}
-
 /// What the command line asks of `objslam eval`.
 struct EvalCommand {
   std::string run_dir, dataset_dir, json_path, curves_path, plot_map, plot_iou;
@@ -47,99 +43,34 @@ struct EvalCommand {
   bool strict = false, quiet = false;
 };
 
-enum class Parsed { kTaken, kUnknown, kBad };
-
-/// The options of the matching and alignment (numbers and modes); kBad after
-/// printing what is wrong with the value.
-template <class Next>
-Parsed parse_metric_option(const std::string& a, Next next, EvalOptions& opt) {
-  double v = 0;
-  if (a == "--gate") {
-    if (!parse_num(next("--gate"), &v) || v <= 0) {
-      std::fprintf(stderr, "eval: --gate needs a positive number of metres\n");
-      return Parsed::kBad;
-    }
-    opt.gate_m = v;
-  } else if (a == "--label-compat") {
-    const std::string m = next("--label-compat");
-    if (m == "exact") {
-      opt.label_compat = LabelCompat::kExact;
-    } else if (m == "similar") {
-      opt.label_compat = LabelCompat::kSimilar;
-    } else {
-      std::fprintf(stderr, "eval: --label-compat exact | similar\n");
-      return Parsed::kBad;
-    }
-  } else if (a == "--align-map") {
-    opt.align_map = AlignMap::kYes;
-  } else if (a == "--no-align-map") {
-    opt.align_map = AlignMap::kNo;
-  } else if (a == "--align-threshold") {
-    if (!parse_num(next("--align-threshold"), &v) || v < 0) {
-      std::fprintf(stderr, "eval: --align-threshold needs a non-negative number of metres\n");
-      return Parsed::kBad;
-    }
-    opt.align_threshold_m = v;
-  } else if (a == "--max-dt") {
-    if (!parse_num(next("--max-dt"), &v) || v <= 0) {
-      std::fprintf(stderr, "eval: --max-dt needs a positive number of seconds\n");
-      return Parsed::kBad;
-    }
-    opt.max_dt = v;
-  } else if (a == "--curve-objects") {
-    if (!parse_num(next("--curve-objects"), &v) || v < 0 || v != std::floor(v) || v > 1e6) {
-      std::fprintf(stderr, "eval: --curve-objects needs a non-negative integer\n");
-      return Parsed::kBad;
-    }
-    opt.curve_objects = static_cast<int>(v);
-  } else {
-    return Parsed::kUnknown;
-  }
-  return Parsed::kTaken;
+/// The options of the matching and alignment (numbers and modes).
+void add_metric_options(cli::Parser& p, EvalOptions* opt) {
+  p.value("--gate", cli::real(&opt->gate_m, [](double v) { return v > 0; }, "needs a positive number of metres"))
+      .choice("--label-compat", &opt->label_compat, {{"exact", LabelCompat::kExact}, {"similar", LabelCompat::kSimilar}})
+      .flag("--align-map", [opt] { opt->align_map = AlignMap::kYes; })
+      .flag("--no-align-map", [opt] { opt->align_map = AlignMap::kNo; })
+      .value("--align-threshold",
+             cli::real(&opt->align_threshold_m, [](double v) { return v >= 0; }, "needs a non-negative number of metres"))
+      .value("--max-dt", cli::real(&opt->max_dt, [](double v) { return v > 0; }, "needs a positive number of seconds"))
+      .value("--curve-objects", cli::integer(&opt->curve_objects, 0, 1000000, "needs a non-negative integer"));
 }
 
 /// Parses the command line into *cmd; -1 to go on, else the exit code (--help: 0, bad usage: 2).
 int parse_eval_command(int argc, char** argv, EvalCommand* cmd) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "eval: %s needs a value\n", what);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    if (a == "--help" || a == "-h") {
-      usage();
-      return 0;
-    } else if (a == "--run") {
-      cmd->run_dir = next("--run");
-    } else if (a == "--dataset") {
-      cmd->dataset_dir = next("--dataset");
-    } else if (a == "--json") {
-      cmd->json_path = next("--json");
-    } else if (a == "--curves-csv") {
-      cmd->curves_path = next("--curves-csv");
-    } else if (a == "--plot-map") {
-      cmd->plot_map = next("--plot-map");
-    } else if (a == "--plot-iou") {
-      cmd->plot_iou = next("--plot-iou");
-    } else if (a == "--strict") {
-      cmd->strict = true;
-    } else if (a == "--quiet") {
-      cmd->quiet = true;
-    } else {
-      const Parsed p = parse_metric_option(a, next, cmd->opt);
-      if (p == Parsed::kBad) return 2;
-      if (p == Parsed::kUnknown) {
-        std::fprintf(stderr, "eval: unknown option '%s'\n", a.c_str());
-        usage();
-        return 2;
-      }
-    }
-  }
+  cli::Parser p("objslam eval");
+  p.text("--run", &cmd->run_dir)
+      .text("--dataset", &cmd->dataset_dir)
+      .text("--json", &cmd->json_path)
+      .text("--curves-csv", &cmd->curves_path)
+      .text("--plot-map", &cmd->plot_map)
+      .text("--plot-iou", &cmd->plot_iou)
+      .flag("--strict", &cmd->strict)
+      .flag("--quiet", &cmd->quiet);
+  add_metric_options(p, &cmd->opt);
+  const int parsed = p.parse_command(argc, argv, usage);
+  if (parsed >= 0) return parsed;
   if (cmd->run_dir.empty() || cmd->dataset_dir.empty()) {
-    std::fprintf(stderr, "eval: --run and --dataset are required\n");
+    std::fprintf(stderr, "objslam eval: --run and --dataset are required\n");
     usage();
     return 2;
   }
@@ -231,6 +162,6 @@ int run(int argc, char** argv) {
   return diag.ok(cmd.strict) ? 0 : 1;
 }
 
-objslam::sim::CommandRegistrar reg("eval", "metrics of a run vs ground truth (objects, ATE, IoU over time)", &run);
+objslam::apps::CommandRegistrar reg("eval", "metrics of a run vs ground truth (objects, ATE, IoU over time)", &run);
 
 }  // namespace

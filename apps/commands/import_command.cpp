@@ -1,15 +1,19 @@
-// `objslam import ...` (see importers.hpp, run_import_command).
+// `objslam import ...` (see objslam/apps/commands.hpp, run_import_command).
 #include <cstdio>
 #include <cstring>
 #include <set>
 
+#include "objslam/apps/cli.hpp"
+#include "objslam/apps/commands.hpp"
 #include "objslam/io/csv.hpp"
 #include "objslam/sim/camera.hpp"
 #include "objslam/sim/importers.hpp"
 #include "objslam/sim/io_names.hpp"
 
-namespace objslam::sim {
+namespace objslam::apps {
 namespace {
+
+using namespace objslam::sim;
 void import_usage(std::FILE* f) {
   std::fprintf(f,
                "usage: objslam import yolo|oaslam|eao|ellipsoid INPUT [options]\n"
@@ -36,53 +40,39 @@ struct ImportCommand {
 
 /// Parses the command line into *cmd; -1 to go on, else the exit code (--help: 0, bad usage: 2).
 int parse_import_command(int argc, char** argv, ImportCommand* cmd) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto value = [&](std::string& dst) {
-      if (i + 1 >= argc) return false;
-      dst = argv[++i];
-      return true;
-    };
-    std::string tmp;
-    if (a == "-h" || a == "--help") {
-      import_usage(stdout);
-      return 0;
-    } else if (a == "-o" || a == "--output") {
-      if (!value(cmd->output)) return import_usage(stderr), 2;
-    } else if (a == "--names") {
-      if (!value(cmd->names)) return import_usage(stderr), 2;
-    } else if (a == "--image-size") {
-      if (!value(cmd->size)) return import_usage(stderr), 2;
-    } else if (a == "--camera") {
-      if (!value(cmd->camera)) return import_usage(stderr), 2;
-    } else if (a == "--rgb-list") {
-      if (!value(cmd->rgb_list)) return import_usage(stderr), 2;
-    } else if (a == "--min-score") {
-      if (!value(tmp) || !parse_double(tmp, cmd->min_score)) {
-        std::fprintf(stderr, "import: --min-score needs a number\n");
-        return 2;
-      }
-    } else if (a == "--strict") {
-      cmd->strict = true;
-    } else if (!a.empty() && a[0] == '-') {
-      std::fprintf(stderr, "import: unknown option %s\n", a.c_str());
-      import_usage(stderr);
-      return 2;
-    } else if (cmd->kind.empty()) {
-      cmd->kind = a;
-    } else if (cmd->input.empty()) {
-      cmd->input = a;
-    } else {
-      std::fprintf(stderr, "import: unexpected argument %s\n", a.c_str());
-      return 2;
-    }
-  }
-  if (cmd->kind.empty() || cmd->input.empty()) {
+  std::vector<std::string> words;  // KIND INPUT
+  cli::Parser p("objslam import");
+  p.text("-o", &cmd->output)
+      .text("--output", &cmd->output)
+      .text("--names", &cmd->names)
+      .text("--image-size", &cmd->size)
+      .text("--camera", &cmd->camera)
+      .text("--rgb-list", &cmd->rgb_list)
+      .value("--min-score",
+             [cmd](const std::string& v, std::string* why) {
+               *why = "needs a number";
+               return parse_double(v, cmd->min_score);
+             })
+      .flag("--strict", &cmd->strict)
+      .positionals(&words);
+  const cli::Parser::Result r = p.parse(argc, argv);
+  if (r == cli::Parser::Result::kHelp) return import_usage(stdout), 0;
+  if (r == cli::Parser::Result::kError || words.size() > 2) {
+    if (r == cli::Parser::Result::kError)
+      p.print_error(stderr);
+    else
+      std::fprintf(stderr, "objslam import: unexpected argument '%s'\n", words[2].c_str());
     import_usage(stderr);
     return 2;
   }
+  if (words.size() < 2) {
+    import_usage(stderr);
+    return 2;
+  }
+  cmd->kind = words[0];
+  cmd->input = words[1];
   if (cmd->kind != "yolo" && cmd->kind != "oaslam" && cmd->kind != "eao" && cmd->kind != "ellipsoid") {
-    std::fprintf(stderr, "import: unknown kind '%s' (yolo|oaslam|eao|ellipsoid)\n", cmd->kind.c_str());
+    std::fprintf(stderr, "objslam import: unknown kind '%s' (yolo|oaslam|eao|ellipsoid)\n", cmd->kind.c_str());
     return 2;
   }
   return -1;
@@ -100,7 +90,7 @@ int import_options(const ImportCommand& cmd, ImportOptions* opt, Diagnostics& di
     const std::size_t x = cmd.size.find('x');
     if (x == std::string::npos || !parse_int(cmd.size.substr(0, x), opt->image_width) ||
         !parse_int(cmd.size.substr(x + 1), opt->image_height) || opt->image_width <= 0 || opt->image_height <= 0) {
-      std::fprintf(stderr, "import: --image-size needs WxH, e.g. 640x480\n");
+      std::fprintf(stderr, "objslam import: --image-size needs WxH, e.g. 640x480\n");
       return 2;
     }
   } else if (!cmd.camera.empty()) {
@@ -137,13 +127,13 @@ int run_import_command(int argc, char** argv) {
   if (cmd.kind == "ellipsoid") ok = import_ellipsoid(cmd.input, opt, rows, diag);
   diag.print();
   if (!ok || !diag.ok(cmd.strict)) {
-    std::fprintf(stderr, "import: %zu error(s), %zu warning(s)%s; %s not written\n", diag.errors(), diag.warnings(),
+    std::fprintf(stderr, "objslam import: %zu error(s), %zu warning(s)%s; %s not written\n", diag.errors(), diag.warnings(),
                  cmd.strict ? " (--strict)" : "", cmd.output.c_str());
     return 1;
   }
   std::string err;
   if (!write_detections_csv(cmd.output, rows, &err)) {
-    std::fprintf(stderr, "import: %s\n", err.c_str());
+    std::fprintf(stderr, "objslam import: %s\n", err.c_str());
     return 1;
   }
   std::set<std::int64_t> frames;
@@ -153,4 +143,4 @@ int run_import_command(int argc, char** argv) {
   return 0;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::apps

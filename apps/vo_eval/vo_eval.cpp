@@ -13,6 +13,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "objslam/apps/cli.hpp"
 #include "objslam/io/ate.hpp"
 #include "objslam/io/tum.hpp"
 #include "objslam/io/writers.hpp"
@@ -37,22 +38,21 @@ int main(int argc, char** argv) {
   double kf_t = -1, kf_r = -1, ddiff = -1;
   int levels = -1, iters = -1;
   double fx = 535.4, fy = 539.2, cx = 320.1, cy = 247.6, depth_scale = 5000.0;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    const bool has = i + 1 < argc;
-    if (a == "--data" && has) data = argv[++i];
-    else if (a == "--out" && has) out_path = argv[++i];
-    else if (a == "--mode" && has) mode = argv[++i];
-    else if (a == "--kf" && has) {
-      if (std::sscanf(argv[++i], "%lf,%lf", &kf_t, &kf_r) != 2) return usage();
-    } else if (a == "--icp" && has) {
-      if (std::sscanf(argv[++i], "%d,%d,%lf", &levels, &iters, &ddiff) != 3) return usage();
-    } else if (a == "--depth-scale" && has) depth_scale = std::atof(argv[++i]);
-    else if (a == "--intrinsics" && has) {
-      if (std::sscanf(argv[++i], "%lf,%lf,%lf,%lf", &fx, &fy, &cx, &cy) != 4) return usage();
-    } else return usage();
-  }
-  if (data.empty() || depth_scale <= 0) return usage();
+  // A value read with sscanf(format) into its n targets.
+  const auto scan = [](const char* format, int n, auto... dst) {
+    return [=](const std::string& v, std::string*) { return std::sscanf(v.c_str(), format, dst...) == n; };
+  };
+  cli::Parser p("objslam-vo-eval");
+  p.text("--data", &data)
+      .text("--out", &out_path)
+      .text("--mode", &mode)
+      .value("--kf", scan("%lf,%lf", 2, &kf_t, &kf_r))
+      .value("--icp", scan("%d,%d,%lf", 3, &levels, &iters, &ddiff))
+      .value("--depth-scale", cli::real(&depth_scale, [](double x) { return x > 0; }, "must be a positive number"))
+      .value("--intrinsics", scan("%lf,%lf,%lf,%lf", 4, &fx, &fy, &cx, &cy));
+  const cli::Parser::Result parsed = p.parse(argc, argv);
+  if (parsed == cli::Parser::Result::kError) p.print_error(stderr);
+  if (parsed != cli::Parser::Result::kOk || data.empty()) return usage();
   RgbdOdometryOptions opt;
   if (mode == "pnp") opt.mode = RgbdOdometryOptions::Mode::kPnpOnly;
   else if (mode == "icp") opt.mode = RgbdOdometryOptions::Mode::kIcpOnly;

@@ -6,57 +6,43 @@
 #include <memory>
 #include <string>
 
+#include "command.hpp"
+#include "objslam/apps/cli.hpp"
+#include "objslam/apps/commands.hpp"
 #include "objslam/platform/rgbd_odometry.hpp"
-#include "objslam/sim/command.hpp"
 #include "objslam/sim/experiment.hpp"
 #include "objslam/sim/image_io.hpp"
 #include "objslam/sim/runner.hpp"
 
-namespace objslam::sim {
+namespace objslam::apps {
 namespace {
+
+using namespace objslam::sim;
 
 void usage() {
   std::printf(
       "usage: objslam run --dataset DIR --out OUT [options]\n"
       "Replays a dataset folder (docs/FORMATS.md) through the pipeline and writes\n"
       "OUT/{map.csv,trajectory.txt,timing.csv,map.ply,summary.json,map_history.csv}.\n\noptions:\n%s",
-      run_options_help().c_str());
+      apps::run_options_help().c_str());
 }
 
 int cmd_run(int argc, char** argv) {
   RunOptions opt;
   opt.progress = ::isatty(1) != 0;
   std::string dataset, out;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    if (a == "--help" || a == "-h") {
-      usage();
-      return 0;
-    }
-    if ((a == "--dataset" || a == "--out") && i + 1 < argc) {
-      (a == "--dataset" ? dataset : out) = argv[++i];
-      continue;
-    }
-    int used = 0;
-    std::string err;
-    if (!parse_run_option(argc, argv, i, opt, &used, err)) {
-      std::fprintf(stderr, "objslam run: %s\n", err.c_str());
-      return 2;
-    }
-    if (used == 0) {
-      std::fprintf(stderr, "objslam run: unknown option '%s'\n", argv[i]);
-      usage();
-      return 2;
-    }
-    i += used - 1;
-  }
+  cli::Parser p("objslam run");
+  p.text("--dataset", &dataset).text("--out", &out);
+  apps::add_run_options(p, &opt);
+  const int parsed = p.parse_command(argc, argv, usage);
+  if (parsed >= 0) return parsed;
   if (dataset.empty() || out.empty()) {
     usage();
     return 2;
   }
   OpenCvImageLoader loader;
   std::unique_ptr<platform::RgbdOdometry> vo;
-  if (opt.odometry == "vo") vo = std::make_unique<platform::RgbdOdometry>();
+  if (opt.odometry == OdometryInput::kVisual) vo = std::make_unique<platform::RgbdOdometry>();
   Diagnostics diag;
   RunResult res;
   const bool ok = run_dataset(dataset, out, opt, &loader, vo.get(), diag, &res);
@@ -80,4 +66,4 @@ int cmd_run(int argc, char** argv) {
 CommandRegistrar reg("run", "replay a dataset folder through the pipeline", &cmd_run);
 
 }  // namespace
-}  // namespace objslam::sim
+}  // namespace objslam::apps

@@ -7,12 +7,14 @@
 #include <cstring>
 #include <string>
 
-#include "objslam/sim/command.hpp"
+#include "command.hpp"
+#include "objslam/apps/cli.hpp"
 #include "objslam/sim/synth.hpp"
 
 namespace {
 
 namespace sy = objslam::sim::synth;
+namespace cli = objslam::cli;
 
 void drift_usage() {
   std::printf(
@@ -32,74 +34,48 @@ void drift_usage() {
       "  --quiet             no summary line\n");
 }
 
-bool parse_real(const char* v, double* out) {
-  char* end = nullptr;
-  const double x = std::strtod(v, &end);
-  if (!*v || *end || !std::isfinite(x)) return false;
-  *out = x;
-  return true;
+/// A number into *dst (>= 0 when non_negative); else why.
+cli::ValueFn real(double* dst, bool non_negative) {
+  return [=](const std::string& v, std::string* why) {
+    double x = 0;
+    if (!cli::parse_real(v, &x) || (non_negative && x < 0))
+      return *why = std::string("needs a ") + (non_negative ? "non-negative " : "") + "number, got '" + v + "'", false;
+    *dst = x;
+    return true;
+  };
+}
+
+/// --seed N into *dst.
+cli::ValueFn seed(std::uint64_t* dst) {
+  return [=](const std::string& v, std::string* why) {
+    return cli::parse_u64(v, dst) || (*why = "needs a non-negative integer, got '" + v + "'", false);
+  };
 }
 
 int run_drift(int argc, char** argv) {
   std::string in, out;
   sy::DriftOptions opt;
   bool quiet = false;
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "synth drift: %s needs a value\n", what);
-        std::exit(2);
-      }
-      return argv[++i];
-    };
-    auto real = [&](const char* what, double* dst, bool non_negative) {
-      const char* v = next(what);
-      if (!parse_real(v, dst) || (non_negative && *dst < 0)) {
-        std::fprintf(stderr, "synth drift: %s needs a %snumber, got '%s'\n", what, non_negative ? "non-negative " : "",
-                     v);
-        std::exit(2);
-      }
-    };
-    if (a == "--help" || a == "-h") {
-      drift_usage();
-      return 0;
-    } else if (a == "--trajectory") {
-      in = next("--trajectory");
-    } else if (a == "--out") {
-      out = next("--out");
-    } else if (a == "--scale") {
-      real("--scale", &opt.scale, false);
-      if (!(opt.scale > -1.0)) {
-        std::fprintf(stderr, "synth drift: --scale must be > -1\n");
-        return 2;
-      }
-    } else if (a == "--yaw-per-m") {
-      real("--yaw-per-m", &opt.yaw_per_m, false);
-    } else if (a == "--noise-trans") {
-      real("--noise-trans", &opt.noise_trans, true);
-    } else if (a == "--noise-rot") {
-      real("--noise-rot", &opt.noise_rot, true);
-    } else if (a == "--seed") {
-      const char* v = next("--seed");
-      char* end = nullptr;
-      opt.seed = std::strtoull(v, &end, 10);
-      if (!*v || *end || *v == '-') {
-        std::fprintf(stderr, "synth drift: --seed needs a non-negative integer, got '%s'\n", v);
-        return 2;
-      }
-    } else if (a == "--skip-bad-lines") {
-      opt.skip_bad_lines = true;
-    } else if (a == "--quiet") {
-      quiet = true;
-    } else {
-      std::fprintf(stderr, "synth drift: unknown option '%s'\n", a.c_str());
-      drift_usage();
-      return 2;
-    }
-  }
+  cli::Parser p("objslam synth drift");
+  p.text("--trajectory", &in)
+      .text("--out", &out)
+      .value("--scale",
+             [&opt](const std::string& v, std::string* why) {
+               double x = 0;
+               if (!cli::parse_real(v, &x) || !(x > -1.0)) return *why = "must be a number > -1", false;
+               opt.scale = x;
+               return true;
+             })
+      .value("--yaw-per-m", real(&opt.yaw_per_m, false))
+      .value("--noise-trans", real(&opt.noise_trans, true))
+      .value("--noise-rot", real(&opt.noise_rot, true))
+      .value("--seed", seed(&opt.seed))
+      .flag("--skip-bad-lines", &opt.skip_bad_lines)
+      .flag("--quiet", &quiet);
+  const int parsed = p.parse_command(argc, argv, drift_usage);
+  if (parsed >= 0) return parsed;
   if (in.empty() || out.empty()) {
-    std::fprintf(stderr, "synth drift: --trajectory F and --out F are required\n");
+    std::fprintf(stderr, "objslam synth drift: --trajectory F and --out F are required\n");
     drift_usage();
     return 2;
   }
@@ -146,70 +122,36 @@ struct SynthCommand {
 
 /// Parses the command line into *cmd; -1 to go on, else the exit code (--help: 0, bad usage: 2).
 int parse_synth_command(int argc, char** argv, SynthCommand* cmd) {
-  for (int i = 1; i < argc; ++i) {
-    const std::string a = argv[i];
-    auto next = [&](const char* what) -> const char* {
-      if (i + 1 >= argc) {
-        std::fprintf(stderr, "synth: %s needs a value\n", what);
-        std::exit(2);
-      }
-      return argv[++i];
+  // --frames, --width, --height, --trajectory: scene settings, in order with --set.
+  const auto setting = [cmd](const char* key) {
+    return [cmd, key](const std::string& v, std::string*) {
+      cmd->sets.push_back({key, v});
+      return true;
     };
-    if (a == "--help" || a == "-h") {
-      usage();
-      return 0;
-    } else if (a == "--scene") {
-      cmd->scene = next("--scene");
-    } else if (a == "--seed") {
-      const char* v = next("--seed");
-      char* end = nullptr;
-      cmd->seed = std::strtoull(v, &end, 10);
-      if (!*v || *end) {
-        std::fprintf(stderr, "synth: --seed needs a non-negative integer, got '%s'\n", v);
-        return 2;
-      }
-    } else if (a == "--out") {
-      cmd->out = next("--out");
-    } else if (a == "--frames") {
-      cmd->sets.push_back({"frames", next("--frames")});
-    } else if (a == "--width") {
-      cmd->sets.push_back({"width", next("--width")});
-    } else if (a == "--height") {
-      cmd->sets.push_back({"height", next("--height")});
-    } else if (a == "--trajectory") {
-      cmd->sets.push_back({"trajectory", next("--trajectory")});
-    } else if (a == "--shape") {
-      cmd->shape = next("--shape");
-      if (cmd->shape != "ellipsoid" && cmd->shape != "box" && cmd->shape != "mixed") {
-        std::fprintf(stderr, "synth: --shape ellipsoid | box | mixed\n");
-        return 2;
-      }
-    } else if (a == "--depth-format") {
-      cmd->depth_format = next("--depth-format");
-      if (cmd->depth_format != "png" && cmd->depth_format != "pgm") {
-        std::fprintf(stderr, "synth: --depth-format png | pgm\n");
-        return 2;
-      }
-    } else if (a == "--set") {
-      const std::string kv = next("--set");
-      const std::size_t eq = kv.find('=');
-      if (eq == std::string::npos) {
-        std::fprintf(stderr, "synth: --set KEY=VALUE, got '%s'\n", kv.c_str());
-        return 2;
-      }
-      cmd->sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
-    } else if (a == "--no-images") {
-      cmd->images = false;
-    } else if (a == "--quiet") {
-      cmd->quiet = true;
-    } else {
-      std::fprintf(stderr, "synth: unknown option '%s'\n", a.c_str());
-      usage();
-      return 2;
-    }
-  }
+  };
+  cli::Parser p("objslam synth");
+  p.text("--scene", &cmd->scene)
+      .value("--seed", seed(&cmd->seed))
+      .text("--out", &cmd->out)
+      .value("--frames", setting("frames"))
+      .value("--width", setting("width"))
+      .value("--height", setting("height"))
+      .value("--trajectory", setting("trajectory"))
+      .choice("--shape", &cmd->shape, {{"ellipsoid", "ellipsoid"}, {"box", "box"}, {"mixed", "mixed"}})
+      .choice("--depth-format", &cmd->depth_format, {{"png", "png"}, {"pgm", "pgm"}})
+      .value("--set",
+             [cmd](const std::string& kv, std::string* why) {
+               const std::size_t eq = kv.find('=');
+               if (eq == std::string::npos) return *why = "must be KEY=VALUE, got '" + kv + "'", false;
+               cmd->sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
+               return true;
+             })
+      .flag("--no-images", &cmd->images, false)
+      .flag("--quiet", &cmd->quiet);
+  const int parsed = p.parse_command(argc, argv, usage);
+  if (parsed >= 0) return parsed;
   if (cmd->out.empty()) {
-    std::fprintf(stderr, "synth: --out DIR is required\n");
+    std::fprintf(stderr, "objslam synth: --out DIR is required\n");
     usage();
     return 2;
   }
@@ -222,7 +164,7 @@ int scene_spec(const SynthCommand& cmd, sy::SceneSpec* spec, objslam::sim::Diagn
   if (!sy::named_scene(cmd.scene, spec)) {
     if (!sy::parse_scene_file(cmd.scene, spec, &diag)) {
       diag.print();
-      if (diag.items().empty()) std::fprintf(stderr, "synth: unknown scene '%s'\n", cmd.scene.c_str());
+      if (diag.items().empty()) std::fprintf(stderr, "objslam synth: unknown scene '%s'\n", cmd.scene.c_str());
       return 1;
     }
   }
@@ -230,7 +172,7 @@ int scene_spec(const SynthCommand& cmd, sy::SceneSpec* spec, objslam::sim::Diagn
   for (const auto& [k, v] : cmd.sets) {
     std::string err;
     if (!sy::apply_setting(spec, k, v, &err)) {
-      std::fprintf(stderr, "synth: %s\n", err.c_str());
+      std::fprintf(stderr, "objslam synth: %s\n", err.c_str());
       return 2;
     }
   }
@@ -277,4 +219,4 @@ int run(int argc, char** argv) {
 
 }  // namespace
 
-static objslam::sim::CommandRegistrar reg("synth", "write a synthetic RGB-D dataset with ground truth", &run);
+static objslam::apps::CommandRegistrar reg("synth", "write a synthetic RGB-D dataset with ground truth", &run);
