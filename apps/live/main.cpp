@@ -161,8 +161,9 @@ std::unique_ptr<hal::Detector> open_detector(const Options& opt, OnnxDetector*& 
   o.net_width = opt.net_w;
   o.net_height = opt.net_h;
   auto d = std::make_unique<OnnxDetector>(o);
-  if (d->load() != 0) {
-    std::fprintf(stderr, "objslam-live: %s\n", d->error().c_str());
+  io::Diagnostics diag;
+  if (d->load(diag) != 0) {
+    diag.print(stderr);
     return nullptr;
   }
   onnx = d.get();

@@ -89,12 +89,12 @@ OnnxDetector::OnnxDetector(OnnxDetectorOptions options) : opt_(std::move(options
 OnnxDetector::~OnnxDetector() = default;
 bool OnnxDetector::loaded() const { return impl_ != nullptr; }
 
-int OnnxDetector::load() {
+int OnnxDetector::load(io::Diagnostics& diag) {
   impl_.reset();
   names_.clear();
   std::ifstream in(opt_.classes_path);
   if (!in) {
-    error_ = opt_.classes_path + ": cannot open class names file";
+    diag.error(opt_.classes_path, 0, "cannot open class names file");
     return -ENOENT;
   }
   std::string line;
@@ -103,28 +103,28 @@ int OnnxDetector::load() {
     ++n;
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
     if (line.empty()) {
-      error_ = opt_.classes_path + ":" + std::to_string(n) + ": empty class name";
+      diag.error(opt_.classes_path, n, "empty class name");
       return -EINVAL;
     }
     names_.push_back(line);
   }
   if (names_.empty()) {
-    error_ = opt_.classes_path + ": no class names";
+    diag.error(opt_.classes_path, 0, "no class names");
     return -EINVAL;
   }
   if (opt_.net_width <= 0 || opt_.net_height <= 0) {
-    error_ = "network input size must be positive";
+    diag.error(opt_.model_path, 0, "network input size must be positive");
     return -EINVAL;
   }
   auto impl = std::make_unique<Impl>();
   try {
     impl->net = cv::dnn::readNetFromONNX(opt_.model_path);
   } catch (const cv::Exception& e) {
-    error_ = opt_.model_path + ": cannot load ONNX model: " + e.what();
+    diag.error(opt_.model_path, 0, std::string("cannot load ONNX model: ") + e.what());
     return std::ifstream(opt_.model_path) ? -EINVAL : -ENOENT;
   }
   if (impl->net.empty()) {
-    error_ = opt_.model_path + ": empty network";
+    diag.error(opt_.model_path, 0, "empty network");
     return -EINVAL;
   }
   impl->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);

@@ -92,12 +92,16 @@ TEST_CASE("onnx detector: load errors name the file") {
   o.model_path = "fixtures/models/does_not_exist.onnx";
   o.classes_path = "fixtures/models/tiny_yolov8.names";
   OnnxDetector d(o);
-  REQUIRE(d.load() == -ENOENT);
-  REQUIRE(d.error().find("does_not_exist.onnx") != std::string::npos);
+  objslam::io::Diagnostics diag;
+  REQUIRE(d.load(diag) == -ENOENT);
+  REQUIRE(diag.items().size() == 1);
+  REQUIRE(diag.items()[0].str().rfind("fixtures/models/does_not_exist.onnx: error: cannot load ONNX model", 0) == 0);
   o.classes_path = "fixtures/models/nope.names";
   OnnxDetector d2(o);
-  REQUIRE(d2.load() == -ENOENT);
-  REQUIRE(d2.error().find("nope.names") != std::string::npos);
+  objslam::io::Diagnostics diag2;
+  REQUIRE(d2.load(diag2) == -ENOENT);
+  REQUIRE(diag2.items().size() == 1);
+  REQUIRE(diag2.items()[0].str() == "fixtures/models/nope.names: error: cannot open class names file");
 }
 
 TEST_CASE("onnx detector: cv::dnn loads the tiny model and runs end to end") {
@@ -107,7 +111,8 @@ TEST_CASE("onnx detector: cv::dnn loads the tiny model and runs end to end") {
   o.net_width = 64;
   o.net_height = 64;
   OnnxDetector det(o);
-  REQUIRE(det.load() == 0);
+  objslam::io::Diagnostics load_diag;
+  REQUIRE(det.load(load_diag) == 0);
   REQUIRE(det.class_names().size() == 2);
   // A 128x96 BGR image with a padded stride: scale 0.5, pad_y 8.
   const int w = 128, h = 96;
@@ -146,7 +151,8 @@ TEST_CASE("onnx detector: class count must match the model output") {
   o.net_width = 64;
   o.net_height = 64;
   OnnxDetector det(o);
-  REQUIRE(det.load() == 0);
+  objslam::io::Diagnostics load_diag;
+  REQUIRE(det.load(load_diag) == 0);
   std::vector<std::uint8_t> img(32 * 32 * 3, 0);
   hal::RgbdFrame f;
   f.colour = {hal::ColourView::Format::kRGB8, img.data(), 32, 32, 96};

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "objslam/hal/hal.hpp"
+#include "objslam/io/diag.hpp"
 
 namespace objslam::platform {
 
@@ -67,10 +68,12 @@ class OnnxDetector final : public hal::Detector {
   OnnxDetector(const OnnxDetector&) = delete;
   OnnxDetector& operator=(const OnnxDetector&) = delete;
 
-  /// Loads the class names and the network; 0, or -ENOENT / -EINVAL with
-  /// error() = "path[:line]: message".
-  int load();
+  /// Loads the class names and the network; 0, or -ENOENT / -EINVAL with the
+  /// problem in diag ("path[:line]: error: message": the class names file,
+  /// the model).
+  int load(io::Diagnostics& diag);
   bool loaded() const;
+  /// Why the last detect() failed (a forward pass, not an input file).
   const std::string& error() const { return error_; }
   const std::vector<std::string>& class_names() const { return names_; }
 
