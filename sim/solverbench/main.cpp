@@ -337,6 +337,7 @@ struct BenchTotals {
   long news = 0, mallocs = 0, total_det = 0, iters = 0, rejected = 0;
   double err_sum_last = 0;
   int err_n = 0;
+  bench::Fingerprint fingerprint;  ///< every frame's final cost and newest pose
 };
 
 /// The solver and scene of the run, and the buffers its frames reuse.
@@ -424,6 +425,10 @@ void bench_frame(int f, BenchRun& run, BenchTotals& tot) {
   tot.total_det += n;
   tot.iters += rep.iterations;
   tot.rejected += rep.rejected_steps;
+  const Pose T = solver->latest_pose();
+  tot.fingerprint.add(&rep.final_cost, 1);
+  tot.fingerprint.add(T.R.data(), 9);
+  tot.fingerprint.add(T.t.data(), 3);
 #ifdef OBJSLAM_HAVE_CERES
   if (compare) {
     tot.ceres_rel.push_back((c_ceres - rep.final_cost) / std::max(1e-300, rep.final_cost));
@@ -473,6 +478,8 @@ void print_results(const BenchRun& run, const BenchTotals& tot) {
   std::printf("memory: sizeof(Solver) %zu B + init-allocated %zu B = %.2f MB\n", sizeof(Solver),
               solver->allocated_bytes(), static_cast<double>(sizeof(Solver) + solver->allocated_bytes()) / 1048576.0);
   std::printf("mean position error, last 10%% of frames: %.3f m\n", tot.err_n ? tot.err_sum_last / tot.err_n : 0.0);
+  std::printf("result fingerprint (final costs, newest poses; bit-identical runs agree): %016llx\n",
+              static_cast<unsigned long long>(tot.fingerprint.h));
   const SolverCounters& c = solver->counters();
   std::printf("counters: marginalized %llu, obs refused %llu, landmarks pruned %llu, failed factorizations %llu\n",
               static_cast<unsigned long long>(c.keyframes_marginalized),

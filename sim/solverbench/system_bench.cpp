@@ -83,6 +83,7 @@ int main(int argc, char** argv) {
   }
   if (trace) std::fprintf(trace, "frame,ms,keyframe,poses,landmarks,observations,iterations,immature\n");
   double dets_total = 0;
+  bench::Fingerprint fingerprint;  // every frame's final cost and pose
   for (int f = 0; f < frames; ++f) {
     if (f > 0) odom = odom * scene.odometry(f);
     const int n = scene.observe(f, &obs);
@@ -110,6 +111,10 @@ int main(int argc, char** argv) {
     allocs += g_news + g_mallocs;
     ms.push_back(t1 - t0);
     const bool keyframe = sys->last_was_keyframe();
+    const Pose T = sys->current_pose();
+    fingerprint.add(&rep.final_cost, 1);
+    fingerprint.add(T.R.data(), 9);
+    fingerprint.add(T.t.data(), 3);
     (keyframe ? ms_kf : ms_other).push_back(t1 - t0);
     if (trace)
       std::fprintf(trace, "%d,%.4f,%d,%d,%d,%d,%d,%d\n", f, t1 - t0, keyframe ? 1 : 0, rep.poses,
@@ -130,6 +135,8 @@ int main(int argc, char** argv) {
   std::printf("first 10%%: p50 %.3f p99 %.3f   last 10%%: p50 %.3f p99 %.3f   ratio p99 last/first %.2f\n",
               pct(first, 50), pct(first, 99), pct(last, 50), pct(last, 99), pct(last, 99) / pct(first, 99));
   std::printf("heap allocations after init: %ld\n", allocs);
+  std::printf("result fingerprint (final costs, poses; bit-identical runs agree): %016llx\n",
+              static_cast<unsigned long long>(fingerprint.h));
   std::printf("memory: %zu B allocated once at init (front end + solver state %zu B, solver buffers %zu B)\n",
               sys->footprint_bytes(), sys->footprint_bytes() - sys->solver().allocated_bytes(),
               sys->solver().allocated_bytes());
