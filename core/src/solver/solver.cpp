@@ -46,23 +46,56 @@ struct ObsLin {
   bool valid = false;
 };
 
-/// The last eval_box of one observation in one linearisation buffer, with
+/// One evaluated box term in the form the normal equations take it: cost,
+/// chi^2 and the products of its Jacobians (J_x w.r.t. the pose, J_q w.r.t.
+/// the quadric) with each other and with the residual r. Formed once per
+/// evaluation and then only added: a product stored and added later has the
+/// bits of the same product added in place (Eigen evaluates these small
+/// fixed-size products coefficient by coefficient either way).
+struct BoxLin {
+  double cost = 0;
+  double chi2 = 0;
+  Mat6 JxtJx = Mat6::Zero();   ///< J_x^T J_x
+  Vec6 Jxtr = Vec6::Zero();    ///< J_x^T r
+  Mat69 JxtJq = Mat69::Zero(); ///< J_x^T J_q (= H_pl)
+  Mat9 JqtJq = Mat9::Zero();   ///< J_q^T J_q
+  Vec9 Jqtr = Vec9::Zero();    ///< J_q^T r
+};
+
+/// eval_box at (T, q) as a BoxLin; false (and *out untouched) where eval_box fails.
+inline bool box_lin(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o, const FactorParams& fp,
+                    BoxLin* out) {
+  BoxEval e;
+  if (eval_box(T, q, K, o.z, o.mask, fp, &e, o.w) != Status::kOk) return false;
+  out->cost = e.cost;
+  out->chi2 = e.chi2;
+  out->JxtJx.noalias() = e.J_x.transpose() * e.J_x;
+  out->Jxtr.noalias() = e.J_x.transpose() * e.r;
+  out->JxtJq.noalias() = e.J_x.transpose() * e.J_q;
+  out->JqtJq.noalias() = e.J_q.transpose().lazyProduct(e.J_q);
+  out->Jqtr.noalias() = e.J_q.transpose() * e.r;
+  return true;
+}
+
+/// The last evaluation of one observation in one linearisation buffer, with
 /// every input it depends on besides K and FactorParams (fixed by init()).
 /// eval_box is a pure function, so an input that is bit-identical gives the
 /// stored result exactly. It pays at the start of optimize(): the buffer
 /// then holds the last accepted linearisation, and every observation whose
 /// pose and landmark have not moved since (all but the new keyframe's and
-/// the settled ones) is not re-projected (callgrind: the first linearisation
-/// was about a quarter of the box evaluations of a frame).
+/// the settled ones) is neither re-projected (callgrind: the first
+/// linearisation was about a quarter of the box evaluations of a frame) nor
+/// its Jacobian products formed again; the marginalisation of the oldest
+/// keyframe finds its boxes here too.
 struct ObsMemo {
   bool set = false;
-  Status status = Status::kOk;
+  bool ok = false;
   Pose T;
   Quadric q;
   Box z = Box::Zero();
   BoxMask mask;
-  double w = 1;
-  BoxEval e;
+  double w = 1;  ///< the observation's correlation weight
+  BoxLin lin;
 };
 
 inline bool same_bits(const Pose& a, const Pose& b) {
@@ -75,14 +108,14 @@ inline bool same_bits(const Quadric& a, const Quadric& b) {
          std::memcmp(a.s.data(), b.s.data(), sizeof(double) * 3) == 0;
 }
 
-/// eval_box through the memo m (see ObsMemo).
-inline const BoxEval* eval_box_memo(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o,
-                                    const FactorParams& fp, ObsMemo* m) {
+/// box_lin through the memo m (see ObsMemo); nullptr where eval_box fails.
+inline const BoxLin* box_lin_memo(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o,
+                                  const FactorParams& fp, ObsMemo* m) {
   const bool hit = m->set && same_bits(m->T, T) && same_bits(m->q, q) &&
                    std::memcmp(m->z.data(), o.z.data(), sizeof(double) * 4) == 0 && m->mask.use == o.mask.use &&
                    std::memcmp(&m->w, &o.w, sizeof(double)) == 0;
   if (!hit) {
-    m->status = eval_box(T, q, K, o.z, o.mask, fp, &m->e, o.w);
+    m->ok = box_lin(T, q, K, o, fp, &m->lin);
     m->w = o.w;
     m->T = T;
     m->q = q;
@@ -90,7 +123,7 @@ inline const BoxEval* eval_box_memo(const Pose& T, const Quadric& q, const Intri
     m->mask = o.mask;
     m->set = true;
   }
-  return m->status == Status::kOk ? &m->e : nullptr;
+  return m->ok ? &m->lin : nullptr;
 }
 
 struct PoseLin {
@@ -154,8 +187,8 @@ struct LmSlot {
 inline bool acts_on_poses(const LmSlot& l, const SolverParams& sp) { return sp.objects_act_on_poses && l.mature; }
 /// Whether one evaluated box term enters the pose blocks: its landmark acts
 /// on poses and the box is inside the chi^2 gate (FactorParams).
-inline bool couples_pose(const LmSlot& l, const BoxEval& e, const SolverParams& sp, const FactorParams& fp) {
-  return acts_on_poses(l, sp) && e.chi2 <= fp.box_pose_gate_chi2;
+inline bool couples_pose(const LmSlot& l, double chi2, const SolverParams& sp, const FactorParams& fp) {
+  return acts_on_poses(l, sp) && chi2 <= fp.box_pose_gate_chi2;
 }
 /// Sum of the valid terms of a landmark's linearisation.
 inline double valid_cost(const LmLin& L) {
@@ -314,6 +347,7 @@ struct Solver::Impl {
   std::array<Eigen::LLT<Mat9>, kLm> lm_llt;
   std::array<int, kLm> lm_obs_n{};
   std::array<MargScratch, kObsPerKf> marg;
+  BoxLin box_scratch;  ///< one box evaluation where there is no memo (batch mode)
   StaticVector<int, kLm> active;
   int lin_cur = 0;
   int gated = 0;  ///< box terms kept off the poses by the chi^2 gate in the last linearize()
@@ -687,19 +721,26 @@ void Solver::marginal_box_terms(int s0, Mat6* H00, Vec6* g0, std::array<bool, kO
   for (int j = 0; j < k0.n_obs; ++j) {
     if (keep_fixed(im.lm[o[j].lm], k0.T, o[j], sp_, K_, fp_)) continue;
     const LmSlot& l = im.lm[o[j].lm];
-    BoxEval e;
-    (*ok)[j] = eval_box(k0.T, l.q, K_, o[j].z, o[j].mask, fp_, &e, o[j].w) == Status::kOk;
-    if (!(*ok)[j]) continue;
+    // The last accepted linearisation (buffer lin_cur) evaluated this box at
+    // this very state: its memo entry hits.
+    const BoxLin* e = nullptr;
+    if (im.obs_memo[im.lin_cur]) {
+      e = box_lin_memo(k0.T, l.q, K_, o[j], fp_, im.obs_memo[im.lin_cur] + static_cast<std::size_t>(s0) * kObsPerKf + j);
+    } else if (box_lin(k0.T, l.q, K_, o[j], fp_, &im.box_scratch)) {
+      e = &im.box_scratch;
+    }
+    (*ok)[j] = e != nullptr;
+    if (!e) continue;
     MargScratch& m = im.marg[j];
-    if (couples_pose(l, e, sp_, fp_)) {
-      H00->noalias() += e.J_x.transpose() * e.J_x;
-      g0->noalias() += e.J_x.transpose() * e.r;
-      m.Hxl.noalias() = e.J_x.transpose() * e.J_q;
+    if (couples_pose(l, e->chi2, sp_, fp_)) {
+      *H00 += e->JxtJx;
+      *g0 += e->Jxtr;
+      m.Hxl = e->JxtJq;
     } else {
       m.Hxl.setZero();  // the landmark is conditioned on the held pose
     }
-    m.Hll.noalias() = e.J_q.transpose().lazyProduct(e.J_q);
-    m.gl.noalias() = e.J_q.transpose() * e.r;
+    m.Hll = e->JqtJq;
+    m.gl = e->Jqtr;
   }
 }
 
@@ -1028,32 +1069,31 @@ double Solver::linearize(int b, bool trial) {
       const Quadric& q = trial ? l.q_trial : l.q;
       ol[j].valid = false;
       ol[j].cost = 0;
-      BoxEval fresh;
-      const BoxEval* ep = nullptr;
+      const BoxLin* ep = nullptr;
       if (im.obs_memo[b]) {
-        ep = eval_box_memo(T, q, K_, o[j], fp_, im.obs_memo[b] + static_cast<std::size_t>(slot) * kObsPerKf + j);
-      } else if (eval_box(T, q, K_, o[j].z, o[j].mask, fp_, &fresh, o[j].w) == Status::kOk) {
-        ep = &fresh;
+        ep = box_lin_memo(T, q, K_, o[j], fp_, im.obs_memo[b] + static_cast<std::size_t>(slot) * kObsPerKf + j);
+      } else if (box_lin(T, q, K_, o[j], fp_, &im.box_scratch)) {
+        ep = &im.box_scratch;
       }
       if (!ep) {
         ol[j].H_pl.setZero();
         continue;
       }
-      const BoxEval& e = *ep;
+      const BoxLin& e = *ep;
       LmLin& L = im.lm_lin[b][o[j].lm];
       // Immature landmarks and chi^2-gated boxes refine the landmark only:
       // their pose Jacobian is left out of the normal equations, so they
       // cannot move the camera (SolverParams maturity, FactorParams gate).
-      if (couples_pose(l, e, sp_, fp_)) {
-        P.H.noalias() += e.J_x.transpose() * e.J_x;
-        P.g.noalias() += e.J_x.transpose() * e.r;
-        ol[j].H_pl.noalias() = e.J_x.transpose() * e.J_q;
+      if (couples_pose(l, e.chi2, sp_, fp_)) {
+        P.H += e.JxtJx;
+        P.g += e.Jxtr;
+        ol[j].H_pl = e.JxtJq;
       } else {
         ol[j].H_pl.setZero();
         if (acts_on_poses(l, sp_)) ++im.gated;
       }
-      L.H.noalias() += e.J_q.transpose().lazyProduct(e.J_q);
-      L.g.noalias() += e.J_q.transpose() * e.r;
+      L.H += e.JqtJq;
+      L.g += e.Jqtr;
       ol[j].cost = e.cost;
       ol[j].valid = true;
       cost += e.cost;
