@@ -39,9 +39,11 @@ Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const 
     sw *= std::sqrt(weight);
     o.cost *= weight;
   }
-  o.r *= sw;
-  o.J_x *= sw;
-  o.J_q *= sw;
+  if (sw != 1.0) {  // inside the kernel's quadratic zone at weight 1, sw = 1 (x * 1.0 is x: skipped)
+    o.r *= sw;
+    o.J_x *= sw;
+    o.J_q *= sw;
+  }
   if (!o.r.allFinite() || !o.J_x.allFinite() || !o.J_q.allFinite() || !std::isfinite(o.cost)) {
     return Status::kNotEllipse;
   }

@@ -27,6 +27,13 @@ namespace objslam::dense {
 /// receives the panel's four rank-1 updates in one pass. Every entry sees the
 /// same operations in the same order as the unblocked algorithm, so the
 /// factor is bit-identical to it.
+///
+/// The panel's rows of a column depend only on that column and on the
+/// panel's pivot columns, so each column is finished in turn: its four panel
+/// rows (a 4x4 triangular solve, unrolled), then its trailing rows by the
+/// rank-4 kernel. Done pivot by pivot over all columns instead, the panel rows
+/// were loops of 0-3 iterations (callgrind: as many instructions as the
+/// trailing update itself).
 inline bool cholesky_upper(double* A, int n, int ld, double* work, double rel_pivot_tol = 1e-13) {
   constexpr int kPanel = 4;
   // The panel's trailing update reads and writes each entry once per four
@@ -35,43 +42,53 @@ inline bool cholesky_upper(double* A, int n, int ld, double* work, double rel_pi
   const auto update4 = kernels().update4;
   const auto col = [A, ld](int j) { return A + static_cast<std::ptrdiff_t>(j) * ld; };
   for (int i = 0; i < n; ++i) work[i] = col(i)[i];
+  double inv[kPanel];
   for (int k0 = 0; k0 < n; k0 += kPanel) {
     const int k1 = k0 + kPanel < n ? k0 + kPanel : n;  // panel rows [k0, k1)
-    for (int k = k0; k < k1; ++k) {
-      double* ck = col(k);
-      const double s = ck[k];
-      if (!(s > 0.0) || !std::isfinite(s) || !(s > rel_pivot_tol * work[k])) return false;
-      const double d = std::sqrt(s);
-      const double inv = 1.0 / d;
-      ck[k] = d;
-      for (int j = k + 1; j < n; ++j) {
-        double& ukj = col(j)[k];
-        ukj *= inv;
+    // The panel's own columns, each with the pivots before it, then its pivot.
+    for (int j = k0; j < k1; ++j) {
+      double* cj = col(j);
+      for (int k = k0; k < j; ++k) {
+        double* ck = col(k);
+        const double ukj = cj[k] * inv[k - k0];
+        cj[k] = ukj;
         ck[j] = ukj;  // row k of U, contiguous in column k's lower part
+        for (int i = k + 1; i <= j; ++i) cj[i] -= ck[i] * ukj;
       }
-      // The rest of the panel's rows (k < i < k1, i <= j).
-      for (int j = k + 1; j < n; ++j) {
-        double* cj = col(j);
-        const double ukj = ck[j];
-        const int iend = j < k1 - 1 ? j : k1 - 1;
-        for (int i = k + 1; i <= iend; ++i) cj[i] -= ck[i] * ukj;
-      }
+      const double s = cj[j];
+      if (!(s > 0.0) || !std::isfinite(s) || !(s > rel_pivot_tol * work[j])) return false;
+      const double d = std::sqrt(s);
+      inv[j - k0] = 1.0 / d;
+      cj[j] = d;
     }
-    // Trailing rows and columns (>= k1) by the whole panel.
+    // A panel of fewer than four pivots is the last one (k1 == n): no trailing columns.
     if (k1 - k0 == kPanel) {
-      const double* p0 = col(k0);
-      const double* p1 = col(k0 + 1);
-      const double* p2 = col(k0 + 2);
-      const double* p3 = col(k0 + 3);
-      for (int j = k1; j < n; ++j) update4(col(j), p0, p1, p2, p3, p0[j], p1[j], p2[j], p3[j], k1, j);
-    } else {
+      double* p0 = col(k0);
+      double* p1 = col(k0 + 1);
+      double* p2 = col(k0 + 2);
+      double* p3 = col(k0 + 3);
       for (int j = k1; j < n; ++j) {
-        double* cj = col(j);
-        for (int k = k0; k < k1; ++k) {
-          const double* ck = col(k);
-          const double ukj = ck[j];
-          for (int i = k1; i <= j; ++i) cj[i] -= ck[i] * ukj;
-        }
+        double* c = col(j) + k0;
+        const double u0 = c[0] * inv[0];
+        double a1 = c[1] - p0[k0 + 1] * u0;
+        double a2 = c[2] - p0[k0 + 2] * u0;
+        double a3 = c[3] - p0[k0 + 3] * u0;
+        const double u1 = a1 * inv[1];
+        a2 = a2 - p1[k0 + 2] * u1;
+        a3 = a3 - p1[k0 + 3] * u1;
+        const double u2 = a2 * inv[2];
+        a3 = a3 - p2[k0 + 3] * u2;
+        const double u3 = a3 * inv[3];
+        c[0] = u0;
+        c[1] = u1;
+        c[2] = u2;
+        c[3] = u3;
+        p0[j] = u0;
+        p1[j] = u1;
+        p2[j] = u2;
+        p3[j] = u3;
+        // Trailing rows k1..j: every p_m[i] (i <= j) is final by now.
+        update4(col(j), p0, p1, p2, p3, u0, u1, u2, u3, k1, j);
       }
     }
   }
