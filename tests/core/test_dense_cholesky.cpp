@@ -132,3 +132,46 @@ TEST_CASE("AVX2 and portable solver kernels give bit-identical results", "[solve
       }
   }
 }
+
+TEST_CASE("box_products kernels have the bits of Eigen's Jacobian products", "[solver]") {
+  // The solver's box terms once formed these five products with Eigen; the
+  // kernels must reproduce them to the bit (results unchanged), on either table.
+  using J46 = Eigen::Matrix<double, 4, 6>;
+  using J49 = Eigen::Matrix<double, 4, 9>;
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const objslam::dense::Kernels* tables[2] = {&objslam::dense::portable_kernels(), objslam::dense::avx2_kernels()};
+  for (int t = 0; t < 2000; ++t) {
+    J46 Jx;
+    J49 Jq;
+    Eigen::Vector4d r;
+    for (int i = 0; i < 24; ++i) Jx.data()[i] = N(rng) * std::exp(3.0 * N(rng));
+    for (int i = 0; i < 36; ++i) Jq.data()[i] = N(rng) * std::exp(3.0 * N(rng));
+    for (int i = 0; i < 4; ++i) r(i) = N(rng);
+    if (t % 4 == 0) {  // a masked box side: a zero row
+      Jx.row(t % 3).setZero();
+      Jq.row(t % 3).setZero();
+      r(t % 3) = 0.0;
+    }
+    const Eigen::Matrix<double, 6, 6> xx = Jx.transpose() * Jx;
+    const Eigen::Matrix<double, 6, 1> xr = Jx.transpose() * r;
+    const Eigen::Matrix<double, 6, 9> xq = Jx.transpose() * Jq;
+    const Eigen::Matrix<double, 9, 9> qq = Jq.transpose().lazyProduct(Jq);
+    const Eigen::Matrix<double, 9, 1> qr = Jq.transpose() * r;
+    for (const objslam::dense::Kernels* k : tables) {
+      if (!k) continue;
+      Eigen::Matrix<double, 6, 6> a;
+      Eigen::Matrix<double, 6, 1> b;
+      Eigen::Matrix<double, 6, 9> c;
+      Eigen::Matrix<double, 9, 9> d;
+      Eigen::Matrix<double, 9, 1> e;
+      k->box_products(Jx.data(), Jq.data(), r.data(), a.data(), b.data(), c.data(), d.data(), e.data());
+      INFO("table " << k->name << ", case " << t);
+      REQUIRE(std::memcmp(a.data(), xx.data(), sizeof(double) * 36) == 0);
+      REQUIRE(std::memcmp(b.data(), xr.data(), sizeof(double) * 6) == 0);
+      REQUIRE(std::memcmp(c.data(), xq.data(), sizeof(double) * 54) == 0);
+      REQUIRE(std::memcmp(d.data(), qq.data(), sizeof(double) * 81) == 0);
+      REQUIRE(std::memcmp(e.data(), qr.data(), sizeof(double) * 9) == 0);
+    }
+  }
+}

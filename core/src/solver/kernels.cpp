@@ -25,7 +25,74 @@ void schur_pair_portable(const double* __restrict zb, const double* __restrict z
   }
 }
 
+// Column j of [Jx | Jq] (j < 15) or r (j = 15), entry k.
+inline double box_col(const double* Jx, const double* Jq, const double* r, int j, int k) {
+  return j < 6 ? Jx[4 * j + k] : j < 15 ? Jq[4 * (j - 6) + k] : r[k];
+}
+
+// Entry (i, j) of [Jx | Jq]^T [Jx | Jq | r] into the five outputs.
+inline void box_put(int i, int j, double v, double* xx, double* xr, double* xq, double* qq, double* qr) {
+  if (j < 6) {
+    if (i < 6) xx[6 * j + i] = v;
+  } else if (j < 15) {
+    if (i < 6) xq[6 * (j - 6) + i] = v;
+    else qq[9 * (j - 6) + (i - 6)] = v;
+  } else {
+    if (i < 6) xr[i] = v;
+    else qr[i - 6] = v;
+  }
+}
+
+void box_products_portable(const double* Jx, const double* Jq, const double* r, double* xx, double* xr, double* xq,
+                           double* qq, double* qr) {
+  for (int j = 0; j < 16; ++j) {
+    const int rows = j < 6 ? 6 : 15;
+    for (int i = 0; i < rows; ++i) {
+      const double v = (box_col(Jx, Jq, r, i, 0) * box_col(Jx, Jq, r, j, 0) +
+                        box_col(Jx, Jq, r, i, 2) * box_col(Jx, Jq, r, j, 2)) +
+                       (box_col(Jx, Jq, r, i, 1) * box_col(Jx, Jq, r, j, 1) +
+                        box_col(Jx, Jq, r, i, 3) * box_col(Jx, Jq, r, j, 3));
+      box_put(i, j, v, xx, xr, xq, qq, qr);
+    }
+  }
+}
+
 #ifdef OBJSLAM_KERNELS_AVX2
+// Rows of J = [Jx | Jq] (15 columns, padded to 16) as four contiguous
+// vectors; each output column is then four products and three additions per
+// four rows, in the order of the portable variant.
+__attribute__((target("avx2"))) void box_products_avx2(const double* Jx, const double* Jq, const double* r,
+                                                       double* xx, double* xr, double* xq, double* qq, double* qr) {
+  alignas(32) double R[4][16];
+  for (int k = 0; k < 4; ++k) {
+    for (int i = 0; i < 6; ++i) R[k][i] = Jx[4 * i + k];
+    for (int i = 0; i < 9; ++i) R[k][6 + i] = Jq[4 * i + k];
+    R[k][15] = 0.0;
+  }
+  alignas(32) double T[16 * 16];
+  for (int j = 0; j < 16; ++j) {
+    const double* b = j < 6 ? Jx + 4 * j : j < 15 ? Jq + 4 * (j - 6) : r;
+    const __m256d b0 = _mm256_broadcast_sd(b), b1 = _mm256_broadcast_sd(b + 1), b2 = _mm256_broadcast_sd(b + 2),
+                  b3 = _mm256_broadcast_sd(b + 3);
+    const int chunks = j < 6 ? 2 : 4;
+    for (int c = 0; c < chunks; ++c) {
+      const __m256d e = _mm256_add_pd(_mm256_mul_pd(_mm256_load_pd(R[0] + 4 * c), b0),
+                                      _mm256_mul_pd(_mm256_load_pd(R[2] + 4 * c), b2));
+      const __m256d o = _mm256_add_pd(_mm256_mul_pd(_mm256_load_pd(R[1] + 4 * c), b1),
+                                      _mm256_mul_pd(_mm256_load_pd(R[3] + 4 * c), b3));
+      _mm256_store_pd(T + 16 * j + 4 * c, _mm256_add_pd(e, o));
+    }
+  }
+  for (int j = 0; j < 6; ++j)
+    for (int i = 0; i < 6; ++i) xx[6 * j + i] = T[16 * j + i];
+  for (int j = 6; j < 15; ++j) {
+    for (int i = 0; i < 6; ++i) xq[6 * (j - 6) + i] = T[16 * j + i];
+    for (int i = 6; i < 15; ++i) qq[9 * (j - 6) + (i - 6)] = T[16 * j + i];
+  }
+  for (int i = 0; i < 6; ++i) xr[i] = T[16 * 15 + i];
+  for (int i = 6; i < 15; ++i) qr[i - 6] = T[16 * 15 + i];
+}
+
 __attribute__((target("avx2"))) void update4_avx2(double* c, const double* p0, const double* p1, const double* p2,
                                                   const double* p3, double u0, double u1, double u2, double u3,
                                                   int i0, int i1) {
@@ -75,9 +142,9 @@ __attribute__((target("avx2"))) void schur_pair_avx2(const double* zb, const dou
 }
 #endif
 
-const Kernels kPortable{&update4_portable, &schur_pair_portable, "portable"};
+const Kernels kPortable{&update4_portable, &schur_pair_portable, &box_products_portable, "portable"};
 #ifdef OBJSLAM_KERNELS_AVX2
-const Kernels kAvx2{&update4_avx2, &schur_pair_avx2, "avx2"};
+const Kernels kAvx2{&update4_avx2, &schur_pair_avx2, &box_products_avx2, "avx2"};
 #endif
 
 }  // namespace

@@ -50,8 +50,7 @@ struct ObsLin {
 /// chi^2 and the products of its Jacobians (J_x w.r.t. the pose, J_q w.r.t.
 /// the quadric) with each other and with the residual r. Formed once per
 /// evaluation and then only added: a product stored and added later has the
-/// bits of the same product added in place (Eigen evaluates these small
-/// fixed-size products coefficient by coefficient either way).
+/// bits of the same product added in place.
 struct BoxLin {
   double cost = 0;
   double chi2 = 0;
@@ -69,11 +68,9 @@ inline bool box_lin(const Pose& T, const Quadric& q, const Intrinsics& K, const 
   if (eval_box(T, q, K, o.z, o.mask, fp, &e, o.w) != Status::kOk) return false;
   out->cost = e.cost;
   out->chi2 = e.chi2;
-  out->JxtJx.noalias() = e.J_x.transpose() * e.J_x;
-  out->Jxtr.noalias() = e.J_x.transpose() * e.r;
-  out->JxtJq.noalias() = e.J_x.transpose() * e.J_q;
-  out->JqtJq.noalias() = e.J_q.transpose().lazyProduct(e.J_q);
-  out->Jqtr.noalias() = e.J_q.transpose() * e.r;
+  // J_x^T J_x, J_x^T r, J_x^T J_q, J_q^T J_q, J_q^T r with the bits of Eigen's products (kernels.hpp).
+  dense::kernels().box_products(e.J_x.data(), e.J_q.data(), e.r.data(), out->JxtJx.data(), out->Jxtr.data(),
+                                out->JxtJq.data(), out->JqtJq.data(), out->Jqtr.data());
   return true;
 }
 

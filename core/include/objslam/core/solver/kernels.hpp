@@ -1,7 +1,7 @@
 #pragma once
-// The solver's two innermost loops, behind a table chosen once per process:
-// the dense Cholesky's rank-4 trailing update and the Schur complement's 6x6
-// pair product. On x86-64 CPUs with AVX2 they run as 4-wide AVX2 code, else
+// The solver's innermost loops, behind a table chosen once per process:
+// the dense Cholesky's rank-4 trailing update, the Schur complement's 6x6
+// pair product and the Jacobian products of a box term. On x86-64 CPUs with AVX2 they run as 4-wide AVX2 code, else
 // as portable C++ (also the aarch64/armhf build). Both variants perform the
 // same IEEE operations in the same order on every element (multiplies and
 // subtractions or additions, no fused multiply-add: -ffp-contract=off and
@@ -9,7 +9,9 @@
 // every machine; core_test_dense_cholesky checks this where AVX2 exists.
 // Why: callgrind on objslam-bench-solver put these two loops at 2.6 and
 // 2.3 instructions per multiply-add in SSE2 code (the x86-64 baseline),
-// together 40 % of optimize().
+// together 40 % of optimize(). The third entry, the Jacobian products of a
+// box term (744 multiply-adds), ran at 2.5 instructions per multiply-add in
+// Eigen's SSE2 code, 9 % of objslam-bench-solver.
 
 namespace objslam::dense {
 
@@ -22,6 +24,15 @@ struct Kernels {
   /// Zb, Za: 6x9 column-major. Per entry: acc = Zb(i,0) Za(j,0), then acc += Zb(i,r) Za(j,r) for
   /// r = 1..8, then out -= acc.
   void (*schur_pair)(const double* Zb, const double* Za, double* out, int ld);
+  /// The normal-equation products of one box term: Jx (4x6), Jq (4x9) and r
+  /// (4), all column-major; out: xx = Jx^T Jx (6x6), xr = Jx^T r (6),
+  /// xq = Jx^T Jq (6x9), qq = Jq^T Jq (9x9), qr = Jq^T r (9), column-major.
+  /// Per entry, with u, v the two columns: (u0 v0 + u2 v2) + (u1 v1 + u3 v3),
+  /// the order in which Eigen's coefficient-based products of depth 4 sum
+  /// (SSE2 and NEON alike: a two-lane packet reduction), so these are the bits
+  /// the solver had from Eigen.
+  void (*box_products)(const double* Jx, const double* Jq, const double* r, double* xx, double* xr, double* xq,
+                       double* qq, double* qr);
   const char* name;
 };
 
