@@ -894,47 +894,62 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, c
     L->cost[t] = 0;
     L->valid[t] = false;
   }
-  const auto add3 = [&](int t, Status st, const Prior3Eval& e) {
+  // The prior Jacobians are zero outside one 3x3 block (columns c0..c0+2:
+  // rotation 0, centroid 3, size 6), so only that block of J^T J and J^T r
+  // is formed. Each of its entries is the same three-term sum Eigen's
+  // 9x9 product formed, (u0 v0 + u1 v1) + u2 v2 (checked bit for bit on
+  // x86-64 and aarch64); the entries outside the block were sums of zeros.
+  const auto add3 = [&](int t, Status st, const Prior3Eval& e, int c0) {
     if (st != Status::kOk || !e.r.allFinite() || !e.J_q.allFinite()) return;
     L->valid[t] = true;
     L->cost[t] = e.cost;
     if (accumulate) {
-      L->H.noalias() += e.J_q.transpose().lazyProduct(e.J_q);
-      L->g.noalias() += e.J_q.transpose() * e.r;
+      const auto B = e.J_q.middleCols<3>(c0);
+      for (int j = 0; j < 3; ++j)
+        for (int i = 0; i < 3; ++i) L->H(c0 + i, c0 + j) += (B(0, i) * B(0, j) + B(1, i) * B(1, j)) + B(2, i) * B(2, j);
+      for (int i = 0; i < 3; ++i) L->g(c0 + i) += (B(0, i) * e.r(0) + B(1, i) * e.r(1)) + B(2, i) * e.r(2);
     }
   };
-  const auto add9 = [&](int t, const Vec9& r, const Mat9& J) {
+  const auto add9 = [&](int t, const Vec9& r, const Mat9& J, bool diagonal) {
     if (!r.allFinite() || !J.allFinite()) return;
     L->valid[t] = true;
     L->cost[t] = 0.5 * r.squaredNorm();
-    if (accumulate) {
-      L->H.noalias() += J.transpose().lazyProduct(J);
-      L->g.noalias() += J.transpose() * r;
+    if (!accumulate) return;
+    if (diagonal) {  // J diagonal: one non-zero term per entry of J^T J and J^T r
+      for (int i = 0; i < 9; ++i) {
+        if (J(i, i) == 0.0) continue;
+        L->H(i, i) += J(i, i) * J(i, i);
+        L->g(i) += J(i, i) * r(i);
+      }
+      return;
     }
+    L->H.noalias() += J.transpose().lazyProduct(J);
+    L->g.noalias() += J.transpose() * r;
   };
   if (l.pr.use_size) {
     Prior3Eval e;
-    add3(kTermSize, eval_size_prior(q, l.pr.s_hat_sorted, l.pr.size_sigma, &e, l.pr.size_up_axis), e);
+    add3(kTermSize, eval_size_prior(q, l.pr.s_hat_sorted, l.pr.size_sigma, &e, l.pr.size_up_axis), e, 6);
   }
   if (l.pr.use_orientation) {
     Prior3Eval e;
-    add3(kTermOrient, eval_orientation_prior(q, l.pr.R_alpha, l.pr.rot_sigma, &e), e);
+    add3(kTermOrient, eval_orientation_prior(q, l.pr.R_alpha, l.pr.rot_sigma, &e), e, 0);
   }
   if (l.pr.use_centroid) {
     Prior3Eval e;
-    add3(kTermCentroid, eval_centroid_prior(q, l.pr.t_alpha, l.pr.centroid_sigma, &e), e);
+    add3(kTermCentroid, eval_centroid_prior(q, l.pr.t_alpha, l.pr.centroid_sigma, &e), e, 3);
   }
   if (!(l.pr.use_size && l.pr.use_orientation && l.pr.use_centroid)) {
     Vec9 r;
     Mat9 J;
     eval_weak_prior(q, l.initial, l.pr, sp, &r, &J);
-    add9(kTermWeak, r, J);
+    // Without the rotation block (JrInv / sigma) the weak prior's J is diagonal.
+    add9(kTermWeak, r, J, l.pr.use_orientation);
   }
   if (l.has_marg) {
     Vec9 r;
     Mat9 J;
     eval_quadric_linear_prior(q, l.marg_ref, l.marg_A, l.marg_b, &r, &J);
-    add9(kTermMarg, r, J);
+    add9(kTermMarg, r, J, false);
   }
   if (l.n_fixed > 0) {
     // Fixed-pose box factors: one term, valid only when every one of them
