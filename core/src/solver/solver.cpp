@@ -170,9 +170,9 @@ struct LmSlot {
   bool has_first_cam = false;
   Vec3 first_cam = Vec3::Zero();
   double parallax_rad = 0;
-  // The camera centre of the latest observation (correlation weight), and
-  // the keyframe of the one before it (correlation estimate).
-  bool has_last_cam = false;
+  // The camera centre and keyframe of the latest observation (correlation
+  // weight; last_kf -1: none yet), and the keyframe of the one before it
+  // (correlation estimate).
   Vec3 last_cam = Vec3::Zero();
   std::int64_t last_kf = -1, prev_kf = -1;
   // Ring of fixed-pose observations (oldest at fixed_head).
@@ -591,18 +591,26 @@ namespace {
 /// The information weight of a new box of landmark l seen from camera centre
 /// cam (SolverParams::box_corr_angle_deg), and cam becomes the landmark's
 /// latest camera.
+/// The angle (rad) at point p between the directions to camera centres a and
+/// b; false when either lies on p.
+bool view_angle(const Vec3& p, const Vec3& a_cam, const Vec3& b_cam, double* rad) {
+  const Vec3 a = a_cam - p, b = b_cam - p;
+  const double na = a.norm(), nb = b.norm();
+  if (!(na > 1e-9) || !(nb > 1e-9)) return false;
+  *rad = std::acos(std::fmax(-1.0, std::fmin(1.0, a.dot(b) / (na * nb))));
+  return true;
+}
+/// exp(-dtheta / box_corr_angle_deg): the decay of the box-error correlation
+/// with the change of view (SolverParams::box_corr_angle_deg > 0).
+double correlation_decay(double rad, const SolverParams& sp) {
+  return std::exp(-rad * (180.0 / M_PI) / sp.box_corr_angle_deg);
+}
 double correlation_weight(LmSlot& l, const Vec3& cam, double rho0, const SolverParams& sp) {
-  double w = 1.0;
-  if (sp.box_corr_angle_deg > 0 && l.has_last_cam) {
-    const Vec3 a = l.last_cam - l.q.t, b = cam - l.q.t;
-    const double na = a.norm(), nb = b.norm();
-    if (na > 1e-9 && nb > 1e-9) {
-      const double c = std::fmax(-1.0, std::fmin(1.0, a.dot(b) / (na * nb)));
-      const double rho = rho0 * std::exp(-std::acos(c) * (180.0 / M_PI) / sp.box_corr_angle_deg);
-      w = (1.0 - rho) / (1.0 + rho);
-    }
+  double w = 1.0, rad = 0;
+  if (sp.box_corr_angle_deg > 0 && l.last_kf >= 0 && view_angle(l.q.t, l.last_cam, cam, &rad)) {
+    const double rho = rho0 * correlation_decay(rad, sp);
+    w = (1.0 - rho) / (1.0 + rho);
   }
-  l.has_last_cam = true;
   l.last_cam = cam;
   return w;
 }
@@ -612,12 +620,8 @@ void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
     l.has_first_cam = true;
     l.first_cam = cam;
   } else {
-    const Vec3 a = l.first_cam - l.q.t, b = cam - l.q.t;
-    const double na = a.norm(), nb = b.norm();
-    if (na > 1e-9 && nb > 1e-9) {
-      const double c = std::fmax(-1.0, std::fmin(1.0, a.dot(b) / (na * nb)));
-      l.parallax_rad = std::fmax(l.parallax_rad, std::acos(c));
-    }
+    double rad = 0;
+    if (view_angle(l.q.t, l.first_cam, cam, &rad)) l.parallax_rad = std::fmax(l.parallax_rad, rad);
   }
   if (!l.mature && static_cast<int>(l.n_obs_total) >= sp.mature_min_observations &&
       (l.pr.use_centroid || l.parallax_rad * 180.0 / M_PI >= sp.mature_min_parallax_deg))
@@ -1628,11 +1632,9 @@ void Solver::update_correlation() {
     if (ja < 0 || !raw_residual(ka.T, l.q, K_, oa[ja], fp_, &ra) || !raw_residual(kn.T, l.q, K_, on[j], fp_, &rb))
       continue;
     if (ra.squaredNorm() > fp_.box_pose_gate_chi2 || rb.squaredNorm() > fp_.box_pose_gate_chi2) continue;
-    const Vec3 a = ka.T.t - l.q.t, b = kn.T.t - l.q.t;
-    const double na = a.norm(), nb = b.norm();
-    if (!(na > 1e-9) || !(nb > 1e-9)) continue;
-    const double c = std::fmax(-1.0, std::fmin(1.0, a.dot(b) / (na * nb)));
-    const double e = std::exp(-std::acos(c) * (180.0 / M_PI) / sp_.box_corr_angle_deg);
+    double rad = 0;
+    if (!view_angle(l.q.t, ka.T.t, kn.T.t, &rad)) continue;
+    const double e = correlation_decay(rad, sp_);
     for (int k = 0; k < 4; ++k) {
       const std::size_t u = static_cast<std::size_t>(k);
       if (!oa[ja].mask.use[u] || !on[j].mask.use[u]) continue;
