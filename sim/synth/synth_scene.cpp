@@ -437,6 +437,9 @@ bool parse_object(const std::string& rest, Object* o, std::string* err) {
     } else if (k == "colour" || k == "color") {
       if (!parse_vec(v, 3, a)) { *err = "colour = r,g,b in [0,1]"; return false; }
       o->colour = Vec3(a[0], a[1], a[2]).cwiseMax(0.0).cwiseMin(1.0);
+    } else if (k == "dropped") {
+      if (v != "0" && v != "1") { *err = "dropped = 0 | 1"; return false; }
+      o->dropped = v == "1";
     } else if (k == "tex") {
       if (!parse_vec(v, 2, a) || !(a[0] > 0) || a[1] < 0 || a[1] > 4294967295.0) { *err = "tex = cell_size,seed"; return false; }
       o->tex_scale = a[0];
@@ -960,7 +963,8 @@ bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnost
   {
     std::vector<Object> kept;
     for (std::size_t k = 0; k < sc.objects.size(); ++k) {
-      const Object& o = sc.objects[k];
+      Object& o = sc.objects[k];
+      if (o.dropped) continue;  // a scene.txt's record of a dropped object
       bool hit = false;
       for (const auto& T : sc.gt)
         if (dm::norm(Vec3(T.t - o.c)) < bounding_radius(o) + 0.25) {
@@ -970,7 +974,9 @@ bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnost
       if (hit && k < spec.fixed_objects.size())
         diag->warning("scene", 0, "the camera passes within 0.25 m of fixed object " + std::to_string(k + 1) + " (" + o.label + ")");
       if (!hit || k < spec.fixed_objects.size()) kept.push_back(o);
+      else o.dropped = true;
     }
+    sc.planned = sc.objects;
     sc.objects = kept;
   }
   for (std::size_t k = 0; k < sc.objects.size(); ++k) sc.objects[k].instance = static_cast<int>(k) + 1;

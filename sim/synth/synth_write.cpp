@@ -116,15 +116,17 @@ std::string scene_text(const Scene& sc) {
   kv("det_min_pixels", g17(s.det_min_pixels));
   kv("det_confusion", g17(s.det_confusion));
   kv("det_false_positive", g17(s.det_false_positive));
-  t += "# objects (instance order): d = full extents, R = world<-object (row-major, exact)\n";
-  for (const auto& o : sc.objects) {
+  t += "# objects (instance order): d = full extents, R = world<-object (row-major, exact); dropped=1: planned\n"
+       "# around, not placed (the camera passes through it)\n";
+  int instance = 0;
+  for (const auto& o : sc.planned.empty() ? sc.objects : sc.planned) {
     const Vec3 d = 2.0 * o.half;
     double r9[9];
     for (int i = 0; i < 9; ++i) r9[i] = o.R(i / 3, i % 3) + 0.0;
     t += "object label=\"" + o.label + "\" shape=" + (o.shape == Shape::kBox ? "box" : "ellipsoid") +
          " c=" + vec_str(o.c.data(), 3) + " d=" + vec_str(d.data(), 3) + " R=" + vec_str(r9, 9) +
          " colour=" + vec_str(o.colour.data(), 3) + " tex=" + g17(o.tex_scale) + "," + std::to_string(o.tex_seed) +
-         "   # instance " + std::to_string(o.instance) + "\n";
+         (o.dropped ? " dropped=1   # dropped\n" : "   # instance " + std::to_string(++instance) + "\n");
   }
   return t;
 }

@@ -503,6 +503,49 @@ TEST_CASE("scene.txt reproduces the scene; .scene files report file:line", "[syn
   std::filesystem::remove_all(dir);
 }
 
+// A named scene drops the random objects its camera would pass through, after
+// the trajectory was planned around all of them (their centre, look-at
+// targets); scene.txt must keep them (dropped=1) to give the same trajectory.
+// fr2-like seed 1 drops two: without them its trajectory came out up to 8.6 cm
+// away.
+TEST_CASE("scene.txt reproduces a scene that dropped objects", "[synth]") {
+  sy::SceneSpec spec;
+  REQUIRE(sy::named_scene("fr2-like", &spec));
+  objslam::sim::Diagnostics diag;
+  sy::Scene sc;
+  REQUIRE(sy::build_scene(spec, 1, &sc, &diag));
+  std::size_t dropped = 0;
+  for (const auto& o : sc.planned) dropped += o.dropped ? 1 : 0;
+  REQUIRE(dropped > 0);
+  REQUIRE(sc.planned.size() == sc.objects.size() + dropped);
+  const std::string text = sy::scene_text(sc);
+  REQUIRE(text.find("dropped=1") != std::string::npos);
+  const std::string dir = tmp_dir("scene-dropped");
+  std::filesystem::create_directories(dir);
+  {
+    std::ofstream f(dir + "/scene.txt");
+    f << text;
+  }
+  sy::SceneSpec back;
+  REQUIRE(sy::parse_scene_file(dir + "/scene.txt", &back, &diag));
+  REQUIRE(diag.errors() == 0);
+  sy::Scene sc2;
+  REQUIRE(sy::build_scene(back, 1, &sc2, &diag));
+  REQUIRE(sc2.objects.size() == sc.objects.size());
+  for (std::size_t k = 0; k < sc.objects.size(); ++k) {
+    REQUIRE(sc2.objects[k].label == sc.objects[k].label);
+    REQUIRE(sc2.objects[k].instance == sc.objects[k].instance);
+    REQUIRE((sc2.objects[k].c - sc.objects[k].c).norm() == 0.0);
+  }
+  REQUIRE(sc2.gt.size() == sc.gt.size());
+  double worst = 0;
+  for (std::size_t i = 0; i < sc.gt.size(); ++i) worst = std::max(worst, (sc2.gt[i].t - sc.gt[i].t).norm());
+  REQUIRE(worst == 0.0);
+  for (std::size_t i = 0; i < sc.odometry.size(); ++i) REQUIRE((sc2.odometry[i].t - sc.odometry[i].t).norm() == 0.0);
+  REQUIRE(sy::scene_text(sc2) == text);
+  std::filesystem::remove_all(dir);
+}
+
 TEST_CASE("fixture scene files parse and build", "[synth]") {
   const std::string dir = objslam::test::source_dir() + "/fixtures/scenes";
   REQUIRE(std::filesystem::exists(dir));

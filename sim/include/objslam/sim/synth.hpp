@@ -100,6 +100,11 @@ struct Object {
   Vec3 colour = Vec3(0.5, 0.5, 0.5);  ///< base albedo RGB in [0,1]
   double tex_scale = 0.03;    ///< texture cell size (metres)
   std::uint32_t tex_seed = 1;
+  /// Planned around but not placed: a random object the camera would pass
+  /// through. scene.txt keeps it (`dropped=1`) because the trajectory was
+  /// planned with it (its look-at targets and centre), so that the file
+  /// regenerates the same trajectory.
+  bool dropped = false;
 };
 
 enum class TrajectoryKind : std::uint8_t { kWalk, kOrbit, kTum };
@@ -167,6 +172,9 @@ struct Scene {
   std::uint64_t seed = 0;
   Intrinsics K;
   std::vector<Object> objects;
+  /// The objects the trajectory was planned around, in that order: `objects`
+  /// plus the dropped ones (Object::dropped); what scene.txt lists.
+  std::vector<Object> planned;
   std::vector<double> stamps;  ///< seconds, strictly increasing
   std::vector<Pose> gt;        ///< T_w_c per frame
   std::vector<Pose> odometry;  ///< drifting T_w_c per frame
