@@ -508,12 +508,20 @@ TEST_CASE("scene.txt reproduces the scene; .scene files report file:line", "[syn
 // targets); scene.txt must keep them (dropped=1) to give the same trajectory.
 // fr2-like seed 1 drops two: without them its trajectory came out up to 8.6 cm
 // away.
-TEST_CASE("scene.txt reproduces a scene that dropped objects", "[synth]") {
+namespace {
+/// The named scene `name` built with `seed` (REQUIREs that both succeed).
+sy::Scene built_named(const char* name, std::uint64_t seed, objslam::sim::Diagnostics& diag) {
   sy::SceneSpec spec;
-  REQUIRE(sy::named_scene("fr2-like", &spec));
-  objslam::sim::Diagnostics diag;
+  REQUIRE(sy::named_scene(name, &spec));
   sy::Scene sc;
-  REQUIRE(sy::build_scene(spec, 1, &sc, &diag));
+  REQUIRE(sy::build_scene(spec, seed, &sc, &diag));
+  return sc;
+}
+}  // namespace
+
+TEST_CASE("scene.txt reproduces a scene that dropped objects", "[synth]") {
+  objslam::sim::Diagnostics diag;
+  const sy::Scene sc = built_named("fr2-like", 1, diag);
   std::size_t dropped = 0;
   for (const auto& o : sc.planned) dropped += o.dropped ? 1 : 0;
   REQUIRE(dropped > 0);
@@ -665,11 +673,8 @@ TEST_CASE("TUM trajectory replay keeps the relative motion", "[synth]") {
 }
 
 TEST_CASE("the dataset loader reads a synthetic dataset without any warning", "[synth]") {
-  sy::SceneSpec spec;
-  REQUIRE(sy::named_scene("tiny", &spec));
   objslam::sim::Diagnostics diag;
-  sy::Scene sc;
-  REQUIRE(sy::build_scene(spec, 21, &sc, &diag));
+  const sy::Scene sc = built_named("tiny", 21, diag);
   const std::string dir = tmp_dir("load");
   sy::WriteOptions opt;
   REQUIRE(sy::write_dataset(sc, dir, opt, &diag));
