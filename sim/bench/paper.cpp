@@ -228,6 +228,17 @@ struct SceneRuns {
   bool in_table1 = false, in_ablation = false;
 };
 
+/// One run of the synthetic drift study (drift.csv): a Table I scene with the
+/// fr2_desk drift model as its odometry.txt.
+struct DriftRun {
+  std::string scene, dataset;
+  std::uint64_t seed = 0;
+  PriorMode priors = PriorMode::kFull;
+  Experiment e;
+  bool ok = false;
+  double odom_ate = kNaN;
+};
+
 struct SparseRun {
   std::uint64_t seed = 0;
   std::string dataset;
@@ -432,6 +443,7 @@ class Bench {
   std::string rel(const Experiment& e) const { return rel(e.run_dir); }
 
   void tum_tables();
+  void synthetic_drift();
   void sparse_table();
   void short_arcs();
   void long_run();
@@ -445,6 +457,7 @@ class Bench {
   std::string report() const;
   std::string report_intro() const;
   std::string table1_report() const;
+  std::string drift_report() const;
   std::string table2_report() const;
   std::string table3_report() const;
   std::string table4_report() const;
@@ -465,6 +478,7 @@ class Bench {
   std::vector<std::string> failures_;
   std::vector<SceneRuns> scenes_;
   std::vector<SparseRun> sparse_;
+  std::vector<DriftRun> drift_;
   std::vector<ShortArcRun> short_;
   std::vector<std::string> sparse_datasets_;
   Experiment long_;
@@ -1074,6 +1088,122 @@ void Bench::fr2_measure(Fr2Run& r, const std::vector<TimedPose>& gt) {
   if (!res.map.empty()) r.within_4m = static_cast<double>(near) / static_cast<double>(res.map.size());
 }
 
+// --- Synthetic scenes with the fr2_desk drift model ----------------------------
+// The scenes' own odometry.txt drifts by 5-16 mm (Table I), which is below what
+// the objects can resolve: with --odometry gt the same scenes come out at
+// 1-6 mm, and a looser odometry noise model moves the poses further from the
+// truth, not closer (docs/RESULTS.md, "sixth session"). The drift model of the
+// fr2_desk study (2 % scale error, 0.02 rad/m of yaw) is what a wheel or visual
+// odometry does over metres; each Table I scene gets it for the same seeds, as
+// data/<scene>-s1-f<frames>-drift-s<k> (links to the scene plus its odometry.txt).
+void Bench::synthetic_drift() {
+  const auto t = Clock::now();
+  const int nseeds = opt_.real_seeds > 0 ? opt_.real_seeds : (opt_.quick ? 1 : 5);
+  for (const auto& sr : scenes_) {
+    if (!sr.in_table1 || sr.dataset.empty()) continue;
+    std::vector<TimedPose> gt;
+    Diagnostics quiet;
+    if (!read_tum_trajectory(sr.dataset + "/groundtruth.txt", gt, quiet)) {
+      fail("read " + rel(sr.dataset) + "/groundtruth.txt");
+      continue;
+    }
+    for (int k = 1; k <= nseeds; ++k) {
+      const std::uint64_t seed = static_cast<std::uint64_t>(k);
+      const std::string d = sr.dataset + "-drift-s" + std::to_string(seed);
+      std::error_code ec;
+      fs::create_directories(d, ec);
+      for (const auto& entry : fs::directory_iterator(sr.dataset, ec)) {
+        const std::string name = entry.path().filename().string();
+        if (name != "odometry.txt") link_path(entry.path().string(), d + "/" + name, true, diag_);
+      }
+      synth::DriftOptions dopt;
+      dopt.scale = 0.02;
+      dopt.yaw_per_m = 0.02;
+      dopt.seed = seed;
+      Diagnostics dd;
+      if (!synth::drift_file(sr.dataset + "/groundtruth.txt", d + "/odometry.txt", dopt, &dd)) {
+        for (const auto& x : dd.items()) diag_.error(x.file, x.line, x.message);
+        fail("synth drift seed " + std::to_string(seed) + " for " + sr.scene);
+        continue;
+      }
+      std::vector<TimedPose> odo;
+      const bool have_odo = read_tum_trajectory(d + "/odometry.txt", odo, quiet);
+      const AteStats ao = have_odo ? ate(odo, gt) : AteStats{};
+      for (PriorMode m : {PriorMode::kFull, PriorMode::kNone}) {
+        DriftRun r;
+        r.scene = sr.scene;
+        r.dataset = d;
+        r.seed = seed;
+        r.priors = m;
+        r.odom_ate = ao.valid ? ao.rmse : kNaN;
+        r.e.run.odometry = OdometryInput::kFile;  // as Table I
+        r.e.run.association = AssociationMode::kFull;
+        r.e.run.solve = SolveMode::kOnline;
+        r.e.run.priors = m;
+        r.ok = run_one(d, "runs/drift/" + sr.scene + "-s" + std::to_string(seed) + "/" + prior_mode_name(m), &r.e,
+                       nullptr, true);
+        drift_.push_back(std::move(r));
+      }
+    }
+  }
+  CsvTable c{{"scene", "seed", "priors", "odometry_ate_rmse_m", "ate_rmse_m", "ratio", "iou3d", "centroid_err_m",
+              "size_err_m", "tp", "fp", "fn", "run_dir", "dataset"},
+             {}};
+  for (const auto& r : drift_) {
+    if (!r.ok) continue;
+    const EvalResult& v = r.e.eval;
+    const double ratio = v.ate.valid && r.odom_ate > kExactOdometryAte ? v.ate.rmse / r.odom_ate : kNaN;
+    c.rows.push_back({r.scene, std::to_string(r.seed), prior_mode_name(r.priors), num(r.odom_ate),
+                      v.ate.valid ? num(v.ate.rmse) : "", num(ratio), v.tp ? num(v.iou3d_mean) : "",
+                      v.tp ? num(v.centroid_err_mean_m) : "", v.tp ? num(v.size_err_mean_m) : "", num(v.tp),
+                      num(v.fp), num(v.fn), rel(r.e), rel(r.dataset)});
+  }
+  write("drift.csv", c.text());
+  section_s_["drift"] = seconds_since(t);
+}
+
+std::string Bench::drift_report() const {
+  if (drift_.empty()) return "";
+  std::string md = "## Synthetic scenes with the fr2_desk drift model\n\n";
+  md += "The Table I scenes (same datasets and settings: depth on, full association, online), with `odometry.txt` "
+        "replaced by `objslam synth drift --trajectory groundtruth.txt --scale 0.02 --yaw-per-m 0.02 --seed N` "
+        "(the model of the fr2_desk study below), seeds 1..N. The scenes' own odometry drifts by only 5-16 mm "
+        "(Table I), at the floor of what the objects resolve. *ratio* = ATE / odometry ATE (target <= 0.7). Mean "
+        "+- sample std over the seeds; CSV: `drift.csv`.\n\n";
+  md += "| scene | priors | seeds | odometry ATE (m) | ATE (m) | ratio | 3D IoU | centroid err (m) | size err (m) |\n"
+        "|---|---|---|---|---|---|---|---|---|\n";
+  std::vector<std::string> scenes;
+  for (const auto& r : drift_)
+    if (std::find(scenes.begin(), scenes.end(), r.scene) == scenes.end()) scenes.push_back(r.scene);
+  auto mean_std = [](const std::vector<double>& v, int digits) {
+    if (v.empty()) return std::string("n/a");
+    double m = 0, q = 0;
+    for (double x : v) m += x;
+    m /= static_cast<double>(v.size());
+    for (double x : v) q += (x - m) * (x - m);
+    const double sd = v.size() > 1 ? std::sqrt(q / static_cast<double>(v.size() - 1)) : 0.0;
+    return fmt(m, digits) + " +- " + fmt(sd, digits);
+  };
+  for (const auto& sc : scenes) {
+    for (PriorMode m : {PriorMode::kFull, PriorMode::kNone}) {
+      std::vector<double> odo, a, ratio, iou, cen, size;
+      for (const auto& r : drift_) {
+        if (r.scene != sc || r.priors != m || !r.ok || !r.e.eval.ate.valid) continue;
+        const EvalResult& v = r.e.eval;
+        odo.push_back(r.odom_ate);
+        a.push_back(v.ate.rmse);
+        if (r.odom_ate > kExactOdometryAte) ratio.push_back(v.ate.rmse / r.odom_ate);
+        if (v.tp) iou.push_back(v.iou3d_mean), cen.push_back(v.centroid_err_mean_m), size.push_back(v.size_err_mean_m);
+      }
+      md += "| " + sc + " | " + prior_mode_name(m) + " | " + std::to_string(a.size()) + " | " + mean_std(odo, 4) +
+            " | " + mean_std(a, 4) + " | " + mean_std(ratio, 2) + " | " + mean_std(iou, 3) + " | " +
+            mean_std(cen, 3) + " | " + mean_std(size, 3) + " |\n";
+    }
+  }
+  md += "\n";
+  return md;
+}
+
 /// The overview table (real.csv) keeps one fr2_desk row: ground truth, priors full.
 void Bench::fr2_overview_row() {
   for (const auto& r : fr2_) {
@@ -1201,6 +1331,7 @@ std::string paper_rscan(std::size_t k) {
 std::string Bench::report() const {
   std::string md = report_intro();
   md += table1_report();
+  md += drift_report();
   md += table2_report();
   md += table3_report();
   md += short_arc_report();
@@ -1612,6 +1743,8 @@ bool Bench::run() {
   if (!opt_.only_real) {
     log("Tables I, II, IV (scale %.3g)", scale_);
     tum_tables();
+    log("synthetic scenes with the fr2_desk drift model");
+    synthetic_drift();
     log("Table III (%d seeds, %d frames)", seeds_, sparse_frames_);
     sparse_table();
     log("short-arc sparse scenes (%d seeds, 12 frames)", seeds_);
