@@ -102,6 +102,7 @@ TEST_CASE("bench paper: minimal configuration writes a report whose numbers come
   opt.frames_scale = 1;
   opt.long_frames = 60;
   opt.shared_dir = "";  // real data skipped
+  opt.real_seeds = 1;   // one drift seed for the synthetic drift study (and fr2_desk, skipped here)
   Diagnostics diag;
   PaperBenchResult res;
   const bool ok = run_paper_bench(opt, diag, &res);
@@ -113,10 +114,10 @@ TEST_CASE("bench paper: minimal configuration writes a report whose numbers come
   REQUIRE(ok);
   REQUIRE(res.failed == 0);
   // 4 prior modes + 2 seeds x (online, batch) x (none, full) + 2 short-arc
-  // seeds x (none, full) + the long run.
-  REQUIRE(res.runs == 4 + 8 + 4 + 1);
+  // seeds x (none, full) + the long run + 1 drift seed x (full, none).
+  REQUIRE(res.runs == 4 + 8 + 4 + 1 + 2);
 
-  for (const char* f : {"report.md", "table1.csv", "table2.csv", "table3.csv", "table3_runs.csv", "table3_short.csv", "table4.csv",
+  for (const char* f : {"report.md", "table1.csv", "drift.csv", "table2.csv", "table3.csv", "table3_runs.csv", "table3_short.csv", "table4.csv",
                         "runtime.csv", "latency.csv", "latency_long.csv", "latency_deciles.csv", "priors_eval.csv",
                         "priors_eval_categories.csv", "real.csv", "topdown_tiny_full.png", "topdown_tiny_none.png",
                         "iou_error_tiny.png", "latency_long.png", "latency_tum.png"}) {
@@ -129,6 +130,15 @@ TEST_CASE("bench paper: minimal configuration writes a report whose numbers come
   REQUIRE(report.find("Table I analogue") != std::string::npos);
   REQUIRE(report.find("Table III analogue") != std::string::npos);
   REQUIRE(report.find("Skipped: no shared data folder given") != std::string::npos);
+  // The synthetic drift study: its own odometry.txt, drifting (ratio defined).
+  REQUIRE(report.find("Synthetic scenes with the fr2_desk drift model") != std::string::npos);
+  const auto dr = read_csv(out + "/drift.csv");
+  REQUIRE(dr.size() == 2);
+  for (const auto& row : dr) {
+    REQUIRE(row.at("scene") == "tiny");
+    REQUIRE(std::stod(row.at("odometry_ate_rmse_m")) > 1e-4);
+    REQUIRE(std::isfinite(std::stod(row.at("ratio"))));
+  }
 
   // Table I: one row per prior mode (none, full), consistent with each run's
   // eval.json and with an independent evaluation of the run folder.
