@@ -281,6 +281,57 @@ TEST_CASE("centroid prior: residual and Jacobian", "[factors][centroid][jacobian
           Status::kInvalidInput);
 }
 
+TEST_CASE("depth centroid observation: residual, Jacobians, kernel and weight", "[factors][centroid][jacobian]") {
+  Rng rng(36);
+  FactorParams fp;
+  fp.box_kernel = RobustKernel::kNone;
+  for (int i = 0; i < 50; ++i) {
+    const Pose T = random_pose(rng);
+    const Quadric q = random_quadric(rng);
+    const Vec3 m = T.inverse() * q.t + rng.vec(-0.3, 0.3);
+    const double sigma = rng.uni(0.02, 0.3);
+    CentroidObsEval e;
+    REQUIRE(eval_centroid_obs(T, q, m, sigma, fp, &e) == Status::kOk);
+    REQUIRE((e.r - (T.R.transpose() * (q.t - T.t) - m) / sigma).cwiseAbs().maxCoeff() < 1e-12);
+    REQUIRE(e.cost == Approx(0.5 * e.r.squaredNorm()));
+    const auto Nx = numeric_jacobian<3, 6>(T, [&](const Pose& Tp) {
+      CentroidObsEval o;
+      REQUIRE(eval_centroid_obs(Tp, q, m, sigma, fp, &o) == Status::kOk);
+      return Vec3(o.r);
+    }, retract_pose);
+    const auto Nq = numeric_jacobian<3, 9>(q, [&](const Quadric& qp) {
+      CentroidObsEval o;
+      REQUIRE(eval_centroid_obs(T, qp, m, sigma, fp, &o) == Status::kOk);
+      return Vec3(o.r);
+    }, retract_quadric);
+    REQUIRE(rel_err(e.J_x, Nx) < kTol);
+    REQUIRE(rel_err(e.J_q, Nq) < kTol);
+    // A weight w scales the information (r, J by sqrt(w)) and the cost, not chi^2.
+    CentroidObsEval w;
+    REQUIRE(eval_centroid_obs(T, q, m, sigma, fp, &w, 0.25) == Status::kOk);
+    REQUIRE(w.chi2 == Approx(e.chi2));
+    REQUIRE((w.r - 0.5 * e.r).norm() < 1e-12);
+    REQUIRE(w.cost == Approx(0.25 * e.cost));
+  }
+  // Huber: beyond the width the cost grows linearly in |r|.
+  FactorParams hub;
+  const Pose T;
+  Quadric q;
+  q.t = Vec3(0, 0, 5);
+  CentroidObsEval h;
+  REQUIRE(eval_centroid_obs(T, q, Vec3(1.0, 0, 5), 0.1, hub, &h) == Status::kOk);  // |r| = 10
+  const double k = hub.box_kernel_width;
+  REQUIRE(h.chi2 == Approx(100.0));
+  REQUIRE(h.cost == Approx(0.5 * (2 * k * 10.0 - k * k)));
+  // sigma from the box: k_c times the half diagonal at depth z.
+  Intrinsics K;
+  K.fx = 500, K.fy = 500, K.cx = 320, K.cy = 240, K.width = 640, K.height = 480;
+  REQUIRE(centroid_obs_sigma(Box(100, 100, 400, 500), 2.0, K, 0.5) == Approx(0.5 * 0.5 * 2.0 * std::hypot(0.6, 0.8)));
+  CentroidObsEval bad;
+  REQUIRE(eval_centroid_obs(T, q, Vec3(NAN, 0, 0), 0.1, hub, &bad) == Status::kInvalidInput);
+  REQUIRE(eval_centroid_obs(T, q, Vec3::Zero(), 0.0, hub, &bad) == Status::kInvalidInput);
+}
+
 TEST_CASE("orientation prior: residual, symmetry and Jacobian", "[factors][orientation][jacobian]") {
   Rng rng(35);
   for (int i = 0; i < 200; ++i) {

@@ -84,6 +84,14 @@ struct DenseProblem {
         Jf.block(0, 6 * k, 4, 6) = e.J_x;
         Jf.block(0, 6 * np + 9 * a, 4, 9) = e.J_q;
         add(e.r, Jf, e.cost);
+        CentroidObsEval ce;
+        if (ov.has_centroid && eval_centroid_obs(P[k], Q[a], ov.centroid_c, ov.centroid_sigma, s->factor_params(), &ce,
+                                                 ov.weight) == Status::kOk) {
+          Eigen::MatrixXd Jc = Eigen::MatrixXd::Zero(3, n);
+          Jc.block(0, 6 * k, 3, 6) = ce.J_x;
+          Jc.block(0, 6 * np + 9 * a, 3, 9) = ce.J_q;
+          add(ce.r, Jc, ce.cost);
+        }
       }
     }
     for (std::size_t a = 0; a < lm_slots.size(); ++a) {
@@ -187,8 +195,10 @@ struct SmallProblem {
   std::vector<Quadric> true_quads;
 };
 
+/// centroid_sigma > 0: every box comes with a depth centroid observation,
+/// the true camera-frame centre plus N(0, centroid_sigma^2) per axis.
 void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mode mode, const FactorParams& fp,
-                 SmallProblem* truth, bool priors_on = true) {
+                 SmallProblem* truth, bool priors_on = true, double centroid_sigma = 0.0, double odom_scale = 1.0) {
   Rng rng(seed);
   const Intrinsics K = solverbench::scene_intrinsics();
   SolverParams sp;
@@ -224,6 +234,7 @@ void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mod
     Vec6 n;
     for (int i = 0; i < 6; ++i) n(i) = 0.01 * rng.normal();
     u = se3::retract(u, n);
+    u.t *= odom_scale;
     Pose init = k == 0 ? truth->true_poses[0] : s->latest_pose() * u;
     REQUIRE(s->add_keyframe(1000 * k, init, u, W) == k);
   }
@@ -250,6 +261,11 @@ void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mod
       for (int c = 0; c < 4; ++c) b(c) += 1.5 * rng.normal();
       BoxMask m = border_mask(b, K, fp.border_margin_px);
       if (m.count() == 0) continue;
+      if (centroid_sigma > 0) {
+        const Vec3 c = truth->true_poses[k].inverse() * truth->true_quads[i].t + rng.normal3(centroid_sigma);
+        REQUIRE(s->add_observation(k, 100 + i, b, m, &c, centroid_sigma) == Status::kOk);
+        continue;
+      }
       REQUIRE(s->add_observation(k, 100 + i, b, m) == Status::kOk);
     }
   }
@@ -343,6 +359,82 @@ TEST_CASE("batch Schur/LM reaches the brute-force dense GN minimum, cost monoton
     for (std::size_t i = 1; i < rep.cost_history.size(); ++i) REQUIRE(rep.cost_history[i] <= rep.cost_history[i - 1]);
     // The reported cost is the objective of window_cost at the final state.
     REQUIRE(std::fabs(s->window_cost(nullptr, nullptr) - rep.final_cost) <= 1e-9 * rep.final_cost);
+  }
+}
+
+TEST_CASE("depth centroid observations: Schur/LM agrees with the dense reference", "[solver][centroid]") {
+  FactorParams fp;  // no kernel: the dense reference's plain LM can stop on a Huber kink
+  fp.box_kernel = RobustKernel::kNone;
+  fp.box_pose_gate_chi2 = 1e300;
+  for (std::uint64_t seed = 5; seed <= 7; ++seed) {
+    for (Solver::Mode mode : {Solver::Mode::kBatch, Solver::Mode::kOnline}) {
+      auto s = std::make_unique<Solver>();
+      SmallProblem t;
+      build_small(s.get(), seed, 5, 3, mode, fp, &t, true, 0.05);
+      ObservationView ov;
+      REQUIRE(s->window_observation(0, 0, &ov));
+      REQUIRE(ov.has_centroid);
+      REQUIRE(ov.centroid_sigma == 0.05);
+      DenseProblem dp;
+      dp.build(*s);
+      std::vector<Pose> P;
+      std::vector<Quadric> Q;
+      for (int k = 0; k < dp.np; ++k) {
+        KeyframeView kv;
+        REQUIRE(s->window_keyframe(k, &kv));
+        P.push_back(kv.T);
+      }
+      for (int sl : dp.lm_slots) {
+        LandmarkView v;
+        REQUIRE(s->landmark_view(sl, &v));
+        Q.push_back(v.q);
+      }
+      Eigen::VectorXd r;
+      Eigen::MatrixXd J;
+      const double c0 = dp.eval(P, Q, &r, &J);
+      // The solver's objective at the start holds the same centroid terms.
+      REQUIRE(std::fabs(s->window_cost(nullptr, nullptr) - c0) <= 1e-9 * c0);
+      const double c_dense = dp.solve(&P, &Q);
+      const SolveReport rep = s->optimize();
+      INFO("seed " << seed << " final " << rep.final_cost << " dense " << c_dense);
+      REQUIRE(rep.status == Status::kOk);
+      REQUIRE(std::fabs(rep.final_cost - c_dense) <= 1e-6 * c_dense);
+      for (int k = 0; k < dp.np; ++k) {
+        Pose p;
+        REQUIRE(s->pose(k, &p));
+        REQUIRE((p.t - P[k].t).norm() < 1e-5);
+      }
+    }
+  }
+}
+
+// Boxes are bearings: scaling the whole scene about any point keeps every
+// box, so without size priors an odometry that is 15 % long keeps its scale.
+// The depth centroids give every keyframe metric range; at 5 mm they outweigh
+// build_small's 2 cm odometry steps (at 3 cm the two are about even and the
+// optimum lies between: 0.28 -> 0.21 m on seed 11, as it should).
+TEST_CASE("depth centroid observations correct an odometry's scale error", "[solver][centroid]") {
+  FactorParams fp;
+  // The landmarks start near the truth, the poses at the long odometry: the
+  // boxes' pose gate would keep every object off the poses (its own test),
+  // and far from the minimum the Huber kernel gives their residuals little
+  // weight: this checks the information, not the kernel.
+  fp.box_pose_gate_chi2 = 1e300;
+  fp.box_kernel = RobustKernel::kNone;
+  for (std::uint64_t seed = 11; seed <= 13; ++seed) {
+    auto a = std::make_unique<Solver>(), b = std::make_unique<Solver>();
+    SmallProblem ta, tb;
+    build_small(a.get(), seed, 6, 4, Solver::Mode::kBatch, fp, &ta, false, 0.0, 1.15);
+    build_small(b.get(), seed, 6, 4, Solver::Mode::kBatch, fp, &tb, false, 0.005, 1.15);
+    const SolveReport ra = a->optimize(), rb = b->optimize();
+    REQUIRE(ra.status == Status::kOk);
+    REQUIRE(rb.status == Status::kOk);
+    const double ea = pose_error(*a, ta), eb = pose_error(*b, tb);
+    INFO("seed " << seed << ": boxes only " << ea << " m, with centroids " << eb << " m; steps " << ra.accepted_steps
+                 << " / " << rb.accepted_steps << ", cost " << ra.initial_cost << " -> " << ra.final_cost << " / "
+                 << rb.initial_cost << " -> " << rb.final_cost << " iterations " << rb.iterations);
+    REQUIRE(ea > 0.05);
+    REQUIRE(eb < 0.3 * ea);
   }
 }
 

@@ -32,13 +32,9 @@ Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const 
     o.J_q.row(k) = -inv_sigma * Bq.row(k);
   }
   o.chi2 = o.r.squaredNorm();
-  const RobustValue rv = robust_value(p.box_kernel, p.box_kernel_width, o.chi2);
+  const RobustValue rv = weighted_robust_value(p.box_kernel, p.box_kernel_width, o.chi2, weight);
   o.cost = rv.cost;
-  double sw = rv.sqrt_w;
-  if (weight != 1.0) {
-    sw *= std::sqrt(weight);
-    o.cost *= weight;
-  }
+  const double sw = rv.sqrt_w;
   if (sw != 1.0) {  // inside the kernel's quadratic zone at weight 1, sw = 1 (x * 1.0 is x: skipped)
     o.r *= sw;
     o.J_x *= sw;

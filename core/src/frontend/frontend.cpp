@@ -252,7 +252,8 @@ void Frontend::track_and_measure(const FrameInput& in, FrontendOutput* out) {
     DepthStats st;
     if (in.depth.valid() && box_depth_stats(b, in.depth, p_, &scratch_, &st) == Status::kOk) {
       o.centroid_source = CentroidSource::kDepth;
-      o.centroid_w = in.T_w_c * backproject(K_, uc, vc, depth_centroid_distance(st, b, K_, o.prior, p_));
+      o.centroid_c = backproject(K_, uc, vc, depth_centroid_distance(st, b, K_, o.prior, p_));
+      o.centroid_w = in.T_w_c * o.centroid_c;
     }
     const Vec3 ray_o = in.T_w_c.t, ray_d = in.T_w_c.R * backproject(K_, uc, vc, 1.0);
     ray_o_[i] = ray_o;

@@ -30,6 +30,7 @@ const Entry kEntries[] = {
     OBJSLAM_P(factor, k_s, Kind::kDouble),
     OBJSLAM_P(factor, size_prior_up_axis, Kind::kBool),
     OBJSLAM_P(factor, k_t, Kind::kDouble),
+    OBJSLAM_P(factor, k_c, Kind::kDouble),
     OBJSLAM_P(factor, k_x, Kind::kDouble),
     OBJSLAM_P(factor, k_y, Kind::kDouble),
     OBJSLAM_P(factor, k_z, Kind::kDouble),

@@ -393,8 +393,17 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
       counters_.sides_occluded +=
           static_cast<std::uint64_t>(occluded_sides(d.box, m.fin.detections[j].box, pp.occlusion_margin_px, &mask));
     }
-    if (m.solver.add_observation(m.kf_id, static_cast<std::uint32_t>(o.landmark_id), d.box, mask) == Status::kOk)
+    // The depth centroid as an observation (factors/centroid_obs.hpp): only
+    // from a box with all four sides its object's outline (not cut by the
+    // border, not occluded), whose depth then sees the object itself.
+    const bool centroid = fa.k_c > 0.0 && o.centroid_source == CentroidSource::kDepth && mask.count() == 4;
+    const double c_sigma = centroid ? centroid_obs_sigma(d.box, o.centroid_c.z(), K_, fa.k_c) : 0.0;
+    const bool use_c = centroid && c_sigma > 0.0 && std::isfinite(c_sigma);
+    if (m.solver.add_observation(m.kf_id, static_cast<std::uint32_t>(o.landmark_id), d.box, mask,
+                                 use_c ? &o.centroid_c : nullptr, c_sigma) == Status::kOk) {
       ++counters_.observations;
+      if (use_c) ++counters_.centroid_observations;
+    }
   }
 }
 

@@ -26,11 +26,19 @@ constexpr int kFixed = static_cast<int>(cap::kFixedObsPerLandmark);
 
 /// A box observation whose keyframe left the window, kept as a landmark-only
 /// factor at that keyframe's final pose (SolverParams::fixed_observations).
+/// The depth centroid observation that may come with a box (centroid_obs.hpp).
+struct CentroidMeas {
+  bool has = false;
+  Vec3 c = Vec3::Zero();  ///< landmark centre in the camera frame (m)
+  double sigma = 0;       ///< m
+};
+
 struct FixedObs {
   Pose T;
   Box z = Box::Zero();
   BoxMask mask;
   double w = 1;  ///< correlation weight (SolverParams::box_corr_angle_deg)
+  CentroidMeas cm;
 };
 
 struct ObsData {
@@ -38,6 +46,7 @@ struct ObsData {
   Box z = Box::Zero();
   BoxMask mask;
   double w = 1;  ///< correlation weight (SolverParams::box_corr_angle_deg)
+  CentroidMeas cm;
 };
 
 struct ObsLin {
@@ -61,7 +70,37 @@ struct BoxLin {
   Vec9 Jqtr = Vec9::Zero();    ///< J_q^T r
 };
 
-/// eval_box at (T, q) as a BoxLin; false (and *out untouched) where eval_box fails.
+/// The centroid term of an observation at (T, q); false when it has none or it does not evaluate.
+inline bool centroid_term(const Pose& T, const Quadric& q, const CentroidMeas& cm, double w, const FactorParams& fp,
+                          CentroidObsEval* e) {
+  return cm.has && eval_centroid_obs(T, q, cm.c, cm.sigma, fp, e, w) == Status::kOk;
+}
+
+/// out += A^T B for 3-row A (3 x M) and B (3 x N): plain loops in a fixed
+/// order, so that every target forms the same bits (-ffp-contract=off).
+template <int M, int N, typename Out>
+inline void add_AtB3(const Eigen::Matrix<double, 3, M>& A, const Eigen::Matrix<double, 3, N>& B, Out* out) {
+  for (int i = 0; i < M; ++i)
+    for (int j = 0; j < N; ++j) {
+      double a = 0;
+      for (int k = 0; k < 3; ++k) a += A(k, i) * B(k, j);
+      (*out)(i, j) += a;
+    }
+}
+
+/// Adds a centroid term's Jacobian products to a box's.
+inline void add_centroid_products(const CentroidObsEval& e, BoxLin* L) {
+  const Eigen::Matrix<double, 3, 1> r = e.r;
+  add_AtB3<6, 6>(e.J_x, e.J_x, &L->JxtJx);
+  add_AtB3<6, 9>(e.J_x, e.J_q, &L->JxtJq);
+  add_AtB3<6, 1>(e.J_x, r, &L->Jxtr);
+  add_AtB3<9, 9>(e.J_q, e.J_q, &L->JqtJq);
+  add_AtB3<9, 1>(e.J_q, r, &L->Jqtr);
+  L->cost += e.cost;  // chi2 stays the box's own (the pose gate's 4-dof test)
+}
+
+/// eval_box at (T, q) as a BoxLin, plus its centroid term when it has one;
+/// false (and *out untouched) where eval_box fails.
 inline bool box_lin(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o, const FactorParams& fp,
                     BoxLin* out) {
   BoxEval e;
@@ -71,6 +110,19 @@ inline bool box_lin(const Pose& T, const Quadric& q, const Intrinsics& K, const 
   // J_x^T J_x, J_x^T r, J_x^T J_q, J_q^T J_q, J_q^T r with the bits of Eigen's products (kernels.hpp).
   dense::kernels().box_products(e.J_x.data(), e.J_q.data(), e.r.data(), out->JxtJx.data(), out->Jxtr.data(),
                                 out->JxtJq.data(), out->JqtJq.data(), out->Jqtr.data());
+  CentroidObsEval ce;
+  if (centroid_term(T, q, o.cm, o.w, fp, &ce)) add_centroid_products(ce, out);
+  return true;
+}
+
+/// Cost of one observation (box and centroid term) at (T, q); false where the box does not evaluate.
+inline bool obs_cost(const Pose& T, const Quadric& q, const Intrinsics& K, const Box& z, const BoxMask& mask, double w,
+                     const CentroidMeas& cm, const FactorParams& fp, double* cost) {
+  BoxEval e;
+  if (eval_box(T, q, K, z, mask, fp, &e, w) != Status::kOk) return false;
+  *cost = e.cost;
+  CentroidObsEval ce;
+  if (centroid_term(T, q, cm, w, fp, &ce)) *cost += ce.cost;
   return true;
 }
 
@@ -92,6 +144,7 @@ struct ObsMemo {
   Box z = Box::Zero();
   BoxMask mask;
   double w = 1;  ///< the observation's correlation weight
+  CentroidMeas cm;
   BoxLin lin;
 };
 
@@ -110,10 +163,13 @@ inline const BoxLin* box_lin_memo(const Pose& T, const Quadric& q, const Intrins
                                   const FactorParams& fp, ObsMemo* m) {
   const bool hit = m->set && same_bits(m->T, T) && same_bits(m->q, q) &&
                    std::memcmp(m->z.data(), o.z.data(), sizeof(double) * 4) == 0 && m->mask.use == o.mask.use &&
-                   std::memcmp(&m->w, &o.w, sizeof(double)) == 0;
+                   std::memcmp(&m->w, &o.w, sizeof(double)) == 0 && m->cm.has == o.cm.has &&
+                   (!o.cm.has || (std::memcmp(m->cm.c.data(), o.cm.c.data(), sizeof(double) * 3) == 0 &&
+                                  std::memcmp(&m->cm.sigma, &o.cm.sigma, sizeof(double)) == 0));
   if (!hit) {
     m->ok = box_lin(T, q, K, o, fp, &m->lin);
     m->w = o.w;
+    m->cm = o.cm;
     m->T = T;
     m->q = q;
     m->z = o.z;
@@ -656,7 +712,7 @@ bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams&
 }  // namespace
 
 Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, const Box& measured,
-                               const BoxMask& mask) {
+                               const BoxMask& mask, const Vec3* centroid_c, double centroid_sigma) {
   if (!initialized_ || n_kf_ == 0) {
     ++counters_.observations_refused;
     return Status::kNotFound;
@@ -671,7 +727,8 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
     ++counters_.observations_refused;
     return Status::kNotFound;
   }
-  if (!box_valid(measured) || mask.count() == 0) {
+  if (!box_valid(measured) || mask.count() == 0 ||
+      (centroid_c && (!centroid_c->allFinite() || !(centroid_sigma > 0.0) || !std::isfinite(centroid_sigma)))) {
     ++counters_.observations_refused;
     return Status::kInvalidInput;
   }
@@ -691,6 +748,8 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
   o[s.n_obs].lm = li;
   o[s.n_obs].z = measured;
   o[s.n_obs].mask = mask;
+  o[s.n_obs].cm = CentroidMeas{};
+  if (centroid_c) o[s.n_obs].cm = CentroidMeas{true, *centroid_c, centroid_sigma};
   LmSlot& l = impl_->lm[li];
   o[s.n_obs].w = correlation_weight(l, s.T.t, box_correlation(), sp_);
   l.prev_kf = l.last_kf;
@@ -848,8 +907,13 @@ bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams&
     FixedObs& old = l.fixed[static_cast<std::size_t>(l.fixed_head)];
     BoxEval e;
     if (eval_box(old.T, l.q, K, old.z, old.mask, fp, &e, old.w) == Status::kOk) {
-      const Mat9 Ha = e.J_q.transpose().lazyProduct(e.J_q);
-      const Vec9 ga = e.J_q.transpose() * e.r;
+      Mat9 Ha = e.J_q.transpose().lazyProduct(e.J_q);
+      Vec9 ga = e.J_q.transpose() * e.r;
+      CentroidObsEval ce;
+      if (centroid_term(old.T, l.q, old.cm, old.w, fp, &ce)) {
+        Ha.noalias() += ce.J_q.transpose().lazyProduct(ce.J_q);
+        ga.noalias() += ce.J_q.transpose() * ce.r;
+      }
       if (Ha.allFinite() && ga.allFinite()) add_marginal(l, Ha, ga, sp);
     }
     l.fixed_head = (l.fixed_head + 1) % kFixed;
@@ -860,6 +924,7 @@ bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams&
   f.z = od.z;
   f.mask = od.mask;
   f.w = od.w;
+  f.cm = od.cm;
   ++l.n_fixed;
   return true;
 }
@@ -971,6 +1036,14 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, c
       if (accumulate) {
         H.noalias() += e.J_q.transpose().lazyProduct(e.J_q);
         g.noalias() += e.J_q.transpose() * e.r;
+      }
+      CentroidObsEval ce;
+      if (centroid_term(f.T, q, f.cm, f.w, fp, &ce)) {
+        c += ce.cost;
+        if (accumulate) {
+          H.noalias() += ce.J_q.transpose().lazyProduct(ce.J_q);
+          g.noalias() += ce.J_q.transpose() * ce.r;
+        }
       }
     }
     if (all && std::isfinite(c) && H.allFinite() && g.allFinite()) {
@@ -1511,8 +1584,8 @@ double Solver::window_cost(const Pose* poses, const Quadric* quadrics) const {
     }
     const ObsData* o = im.obs + static_cast<std::size_t>(slot) * kObsPerKf;
     for (int j = 0; j < s.n_obs; ++j) {
-      BoxEval e;
-      if (eval_box(P(k), Q(o[j].lm), K_, o[j].z, o[j].mask, fp_, &e, o[j].w) == Status::kOk) cost += e.cost;
+      double c = 0;
+      if (obs_cost(P(k), Q(o[j].lm), K_, o[j].z, o[j].mask, o[j].w, o[j].cm, fp_, &c)) cost += c;
     }
   }
   for (int a = 0; a < kLm; ++a) {
@@ -1555,6 +1628,9 @@ bool Solver::window_observation(int k, int j, ObservationView* out) const {
   out->box = o.z;
   out->mask = o.mask;
   out->weight = o.w;
+  out->has_centroid = o.cm.has;
+  out->centroid_c = o.cm.c;
+  out->centroid_sigma = o.cm.sigma;
   return true;
 }
 

@@ -39,6 +39,12 @@ struct FactorParams {
   bool size_prior_up_axis = true;
   // --- centroid prior: Σ_t = k_t^2 diag(s_α)^2, k_t in (0.5, 2) -------------
   double k_t = 1.0;
+  // --- depth centroid observation (centroid_obs.hpp): σ = k_c ρ_box --------
+  /// 0 (the default) turns the factor off: depth then only gives the centroid
+  /// prior. On the synthetic bench it trades map accuracy for drift
+  /// correction (docs/SOLVER.md, "Depth centroid observations"): the
+  /// visible-surface centroid is biased on large objects.
+  double k_c = 0.0;
   // --- orientation prior: Σ_θ = diag(k_x^2, k_y^2, k_z^2) -------------------
   /// Tilt sigmas (rad), in (0, π/16): tilt is held.
   double k_x = 3.14159265358979323846 / 32.0;

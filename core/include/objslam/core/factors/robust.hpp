@@ -44,4 +44,16 @@ inline RobustValue robust_value(RobustKernel kernel, double width, double e2) {
   return v;
 }
 
+/// The kernel at chi^2 e2 and an information weight w (the AR(1) weight of
+/// correlated views): cost = w 0.5 ρ(e2), sqrt_w = sqrt(ρ'(e2) w), formed in
+/// that order (eval_box's bits).
+inline RobustValue weighted_robust_value(RobustKernel kernel, double width, double e2, double weight) {
+  RobustValue v = robust_value(kernel, width, e2);
+  if (weight != 1.0) {
+    v.sqrt_w *= std::sqrt(weight);
+    v.cost *= weight;
+  }
+  return v;
+}
+
 }  // namespace objslam

@@ -89,6 +89,9 @@ struct DetectionOutcome {
   // Centroid measurement t_alpha (world) of this detection, when available.
   CentroidSource centroid_source = CentroidSource::kNone;
   Vec3 centroid_w = Vec3::Zero();
+  /// With kDepth: the same point in the camera frame (the depth centroid
+  /// observation, factors/centroid_obs.hpp).
+  Vec3 centroid_c = Vec3::Zero();
 };
 
 struct FrontendCounters {

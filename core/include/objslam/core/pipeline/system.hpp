@@ -95,6 +95,7 @@ struct SystemCounters {
   std::uint64_t detections_refused = 0;   ///< beyond cap::kMaxDetections or invalid
   std::uint64_t observations = 0;         ///< box factors added
   std::uint64_t sides_occluded = 0;       ///< box sides masked as hidden by a nearer landmark
+  std::uint64_t centroid_observations = 0;  ///< boxes that came with a depth centroid observation
   std::uint64_t landmarks_created = 0;
   std::uint64_t landmarks_confirmed = 0;
   std::uint64_t landmarks_merged = 0;

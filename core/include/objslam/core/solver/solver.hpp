@@ -117,6 +117,9 @@ struct ObservationView {
   Box box = Box::Zero();
   BoxMask mask;
   double weight = 1.0;  ///< correlation weight (SolverParams::box_corr_angle_deg)
+  bool has_centroid = false;      ///< with a depth centroid observation (add_observation)
+  Vec3 centroid_c = Vec3::Zero();
+  double centroid_sigma = 0.0;
 };
 struct LandmarkView {
   std::uint32_t id = 0;
@@ -171,7 +174,11 @@ class Solver {
   /// kNotFound (keyframe not in the window / unknown landmark), kInvalidInput
   /// (non-finite or empty box, duplicate landmark in the keyframe),
   /// kCapacityExceeded (kMaxObsPerKeyframe). Refusals are counted.
-  Status add_observation(std::int64_t keyframe, std::uint32_t landmark, const Box& measured, const BoxMask& mask);
+  /// centroid_c: the box's depth centroid in the camera frame (m) with its
+  /// sigma (m), a centroid observation factor with the box
+  /// (factors/centroid_obs.hpp); nullptr: the box alone.
+  Status add_observation(std::int64_t keyframe, std::uint32_t landmark, const Box& measured, const BoxMask& mask,
+                         const Vec3* centroid_c = nullptr, double centroid_sigma = 0.0);
   /// Removes the landmark and its observations. kNotFound if unknown.
   Status remove_landmark(std::uint32_t id);
 
