@@ -17,6 +17,7 @@ struct VideoCamera::Impl {
   cv::Mat frame;
   hal::DropDetector drops;
   std::uint64_t next_seq = 0;
+  bool ended = false;
 };
 
 VideoCamera::VideoCamera(VideoCameraOptions options) : impl_(std::make_unique<Impl>()) {
@@ -46,16 +47,21 @@ int VideoCamera::start() {
   const double fps = m.cap.get(cv::CAP_PROP_FPS);
   m.drops.configure(fps > 0 && std::isfinite(fps) ? static_cast<std::int64_t>(1e9 / fps) : 0);
   m.next_seq = 0;
+  m.ended = false;
   error_.clear();
   return 0;
 }
 
 void VideoCamera::stop() { impl_->cap.release(); }
+bool VideoCamera::at_end() const { return impl_->ended; }
 
 bool VideoCamera::read(hal::RgbdFrame& f) {
   auto& m = *impl_;
   if (!m.cap.isOpened()) return false;
-  if (!m.cap.read(m.frame) || m.frame.empty()) return false;
+  if (!m.cap.read(m.frame) || m.frame.empty()) {
+    m.ended = !m.opt.path.empty();  // a file has ended; a device may only stall
+    return false;
+  }
   if (m.frame.type() != CV_8UC3) return false;
   std::int64_t t_ns;
   if (m.opt.path.empty()) {

@@ -40,6 +40,7 @@ TEST_CASE("video camera: reads every frame of a file with file timestamps") {
   hal::RgbdFrame f;
   int n = 0;
   std::int64_t last_t = -1;
+  REQUIRE_FALSE(cam.at_end());
   while (cam.read(f)) {
     REQUIRE(f.colour.valid());
     REQUIRE(f.colour.width == 64);
@@ -51,6 +52,7 @@ TEST_CASE("video camera: reads every frame of a file with file timestamps") {
     ++n;
   }
   REQUIRE(n == 12);
+  REQUIRE(cam.at_end());  // the end of the file, not a stall
   const auto s = cam.stats();
   REQUIRE(s.delivered == 12);
   REQUIRE(s.dropped_sequence == 0);

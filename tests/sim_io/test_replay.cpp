@@ -56,6 +56,7 @@ TEST_CASE("replay: lockstep frames, skipped bad images, dataset clock") {
   REQUIRE(cam.start() == 0);
   std::vector<std::int64_t> times;
   std::vector<std::uint64_t> seq;
+  REQUIRE_FALSE(cam.at_end());
   while (cam.read(f)) {
     times.push_back(f.t_ns);
     seq.push_back(f.sequence);
@@ -69,6 +70,7 @@ TEST_CASE("replay: lockstep frames, skipped bad images, dataset clock") {
   }
   REQUIRE(times == std::vector<std::int64_t>{0, 100000000, 400000000});
   REQUIRE(seq == std::vector<std::uint64_t>{0, 1, 4});
+  REQUIRE(cam.at_end());  // frame 5 was the last, skipped: the end all the same
   REQUIRE(cam.stats().delivered == 3);
   REQUIRE(cam.stats().dropped_sequence == 3);
   REQUIRE(cam.stats().dropped_timestamp == 1);  // 0.1 -> 0.4 s with a 0.1 s period

@@ -51,6 +51,10 @@ class Camera {
   /// Fills `frame`; false when no frame is available (end of stream, stall
   /// or no device). Never blocks longer than the backend's documented bound.
   virtual bool read(RgbdFrame& frame) = 0;
+  /// True once a finite source (a file, a recorded sequence) has delivered
+  /// its last frame, so that a caller can tell the end of the stream from a
+  /// stall (read() false, more to come). Devices never end.
+  virtual bool at_end() const { return false; }
   virtual CameraStats stats() const = 0;
   virtual const char* name() const = 0;
 };

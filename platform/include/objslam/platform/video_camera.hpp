@@ -26,6 +26,8 @@ class VideoCamera final : public hal::Camera {
   int start() override;
   void stop() override;
   bool read(hal::RgbdFrame& frame) override;
+  /// A file after its last frame (a device never ends).
+  bool at_end() const override;
   hal::CameraStats stats() const override;
   const char* name() const override { return label_.c_str(); }
   const std::string& last_error() const { return error_; }

@@ -67,6 +67,7 @@ class ReplayCamera : public hal::Camera {
   void stop() override;
   bool read(hal::RgbdFrame& frame) override;
   hal::CameraStats stats() const override { return stats_; }
+  bool at_end() const override { return next_ >= ds_.frames.size(); }
   const char* name() const override { return "replay"; }
   /// Dataset frame delivered by the last successful read(), or nullptr.
   const FrameRecord* current() const { return current_; }
