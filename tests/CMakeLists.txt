@@ -17,7 +17,7 @@ endif()
 
 # Label "core"/"hal"/"io"/"sim_io"/"golden" suites also run cross-built under qemu.
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/core core LIBS objslam_core objslam_solverbench_support)
-objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/hal hal LIBS objslam_hal objslam_core)
+objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/hal hal LIBS objslam_hal_faults objslam_hal objslam_core)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/io io LIBS objslam_io)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim_io sim_io LIBS objslam_commands objslam_sim_io)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/golden golden LIBS objslam_commands objslam_sim_runner objslam_sim_io)
