@@ -38,7 +38,9 @@ objslam_project_flags(objslam)
 
 file(GLOB _live_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/live/*.cpp)
 add_executable(objslam-live ${_live_srcs})
-target_link_libraries(objslam-live PRIVATE objslam_cli objslam_platform_opencv objslam_io objslam_core objslam_hal)
+# objslam_sim_imageio/_io: --camera dataset:DIR (a recorded sequence with depth as the camera).
+target_link_libraries(objslam-live PRIVATE objslam_cli objslam_hal_faults objslam_platform_opencv objslam_sim_imageio objslam_sim_io
+  objslam_io objslam_core objslam_hal)
 if(TARGET objslam_platform_libcamera)
   target_link_libraries(objslam-live PRIVATE objslam_platform_libcamera)
   target_compile_definitions(objslam-live PRIVATE OBJSLAM_HAVE_LIBCAMERA=1)

@@ -28,9 +28,11 @@ if(NOT OBJSLAM_CORE_ONLY)
   # sanitizer build, which builds only the suites and what they link.
   if(NOT OBJSLAM_SANITIZE AND TARGET objslam AND TARGET objslam-live)
     objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/apps apps LIBS objslam_io opencv_core opencv_videoio)
-    target_compile_definitions(apps_test_live_eval PRIVATE OBJSLAM_EXE="$<TARGET_FILE:objslam>"
-      OBJSLAM_LIVE_EXE="$<TARGET_FILE:objslam-live>")
-    add_dependencies(apps_test_live_eval objslam objslam-live)
+    foreach(_t apps_test_live_eval apps_test_live_faults)
+      target_compile_definitions(${_t} PRIVATE OBJSLAM_EXE="$<TARGET_FILE:objslam>"
+        OBJSLAM_LIVE_EXE="$<TARGET_FILE:objslam-live>")
+      add_dependencies(${_t} objslam objslam-live)
+    endforeach()
   endif()
   if(TARGET objslam_platform_libcamera)
     objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/libcamera libcamera LIBS objslam_platform_libcamera objslam_hal objslam_core)
@@ -39,8 +41,9 @@ endif()
 
 # ctest -j starts the costliest suites first: a new build folder has no timing
 # history (Testing/Temporary/CTestCostData.txt), and the longest suite, started
-# last in name order, would run alone at the end. Seconds under ASan+UBSan.
-foreach(_cost IN ITEMS sim_test_bench_paper:130 core_test_system:39 platform_test_vo_tum:23 sim_test_real_fr2_frontend:22
+# last in name order, would run alone at the end. Seconds under ASan+UBSan
+# (apps_test_live_faults, native only: ~10 s, most of it starting programs).
+foreach(_cost IN ITEMS sim_test_bench_paper:130 apps_test_live_faults:10 core_test_system:39 platform_test_vo_tum:23 sim_test_real_fr2_frontend:22
                        core_test_solver:16 sim_io_test_importers:10 sim_io_test_import_cli:8 golden_test_golden:3)
   string(REPLACE ":" ";" _cost ${_cost})
   list(GET _cost 0 _name)
