@@ -103,18 +103,30 @@ const Bench& bench() {
 
 }  // namespace
 
-TEST_CASE("objslam-live: no depth, no odometry: said once, counted per frame") {
+/// An n-frame MJPG/AVI video at 10 fps in a fresh folder (as
+/// test_video_camera writes it); ok false when this OpenCV build cannot
+/// write one.
+struct Video {
   TempDir dir;
-  const std::string video = dir.file("v.avi");
-  const int n = 12;
-  {
-    cv::VideoWriter w(video, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0, cv::Size(64, 48));
-    if (!w.isOpened()) {
-      WARN("skipped: this OpenCV build cannot write MJPG/AVI");
-      return;
-    }
-    for (int i = 0; i < n; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(10 * i, 100, 200 - 5 * i)));
+  std::string path = dir.file("v.avi");
+  int n;
+  bool ok = false;
+  explicit Video(int frames) : n(frames) {
+    cv::VideoWriter w(path, cv::VideoWriter::fourcc('M', 'J', 'P', 'G'), 10.0, cv::Size(64, 48));
+    ok = w.isOpened();
+    for (int i = 0; ok && i < n; ++i) w.write(cv::Mat(48, 64, CV_8UC3, cv::Scalar(10 * i, 100, 200 - 5 * i)));
   }
+};
+
+TEST_CASE("objslam-live: no depth, no odometry: said once, counted per frame") {
+  const Video v(12);
+  if (!v.ok) {
+    WARN("skipped: this OpenCV build cannot write MJPG/AVI");
+    return;
+  }
+  const TempDir& dir = v.dir;
+  const int n = v.n;
+  const std::string& video = v.path;
   const int status =
       run(q(OBJSLAM_LIVE_EXE) + " --camera " + q("video:" + video) + " --out " + q(dir.file("o")), dir.file("o.log"));
   const std::string log = dir.read("o.log");
@@ -127,6 +139,36 @@ TEST_CASE("objslam-live: no depth, no odometry: said once, counted per frame") {
   REQUIRE(stat(stats, "frames_without_odometry") == n);
   // No "odometry mean 0.00 ms" line for a stage that never ran.
   REQUIRE(log.find("  odometry  mean") == std::string::npos);
+}
+
+TEST_CASE("objslam-live on a video: stall, duplicate and swap counted; a camera gone for good ends the run") {
+  const Video v(12);
+  if (!v.ok) {
+    WARN("skipped: this OpenCV build cannot write MJPG/AVI");
+    return;
+  }
+  const TempDir& dir = v.dir;
+  const int n = v.n;
+  const std::string& video = v.path;
+  const std::string base = q(OBJSLAM_LIVE_EXE) + " --camera " + q("video:" + video) + " --out ";
+  REQUIRE(run(base + q(dir.file("f")) + " --fault stall:3:2,dup:5,swap:8", dir.file("f.log")) == 0);
+  INFO(dir.read("f.log"));
+  const std::string s = dir.read("f/stats.txt");
+  REQUIRE(stat(s, "camera_stalls") == 1);
+  REQUIRE(stat(s, "camera_empty_reads") == 2);
+  REQUIRE(stat(s, "frames_duplicate") == 1);
+  REQUIRE(stat(s, "frames_out_of_order") == 1);
+  REQUIRE(stat(s, "frames") == n - 1);
+  // The camera stops after 4 frames and never comes back: after --stall-limit
+  // empty reads the run stops (exit 2) with its outputs written.
+  REQUIRE(run(base + q(dir.file("g")) + " --stall-limit 10 --fault stall:4:100", dir.file("g.log")) == 2);
+  INFO(dir.read("g.log"));
+  REQUIRE(dir.read("g.log").find("camera delivers no frames; stopping") != std::string::npos);
+  const std::string g = dir.read("g/stats.txt");
+  REQUIRE(stat(g, "frames") == 4);
+  REQUIRE(stat(g, "camera_empty_reads") == 11);
+  REQUIRE(stat(g, "camera_stalls") == 0);
+  REQUIRE(dir.read("g/map.csv").compare(0, 3, "id,") == 0);
 }
 
 TEST_CASE("objslam-live: a stalled camera, a duplicated and a swapped frame are counted and the run goes on") {
