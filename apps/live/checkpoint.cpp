@@ -134,11 +134,12 @@ bool parse_journal(const std::string& text, const std::string& path, std::vector
       const auto f = fields(line, 7);
       Detection d;
       std::int64_t inst = 0;
-      bool ok = f.size() == 8 && to_i64(f[6], &inst);
+      // An empty label leaves no eighth field.
+      bool ok = (f.size() == 7 || f.size() == 8) && to_i64(f[6], &inst);
       for (int k = 0; ok && k < 4; ++k) ok = to_double(f[1 + static_cast<std::size_t>(k)], &d.box(k));
       if (!ok || !to_double(f[5], &d.score)) return bad("detection line wants: d x0 y0 x1 y1 score instance label");
       d.instance = static_cast<std::int32_t>(inst);
-      d.label.set(f[7].c_str());
+      d.label.set(f.size() == 8 ? f[7].c_str() : "");
       frames->back().detections.push_back(d);
       --dets_left;
     } else {
