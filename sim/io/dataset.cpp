@@ -26,22 +26,6 @@ void attach_trajectory(Dataset& ds, const std::vector<TimedPose>& traj, const Lo
   for (const auto& m : associate(frame_times(ds), tt, opt.max_diff_ns)) set(ds.frames[m.first], traj[m.second].pose);
 }
 
-void attach_detections(Dataset& ds, const std::string& file, const std::vector<DetectionRow>& dets,
-                       const LoadOptions& opt, Diagnostics& diag) {
-  const auto times = frame_times(ds);
-  for (const auto& d : dets) {
-    const long k = nearest_index(times, d.t_ns, opt.max_diff_ns);
-    if (k < 0) {
-      ++ds.detections_unmatched;
-      diag.warning(file, d.line,
-                   "no frame within " + format_timestamp(opt.max_diff_ns) + " s of timestamp " +
-                       format_timestamp(d.t_ns) + "; detection dropped");
-      continue;
-    }
-    ds.frames[static_cast<std::size_t>(k)].detections.push_back(d);
-  }
-}
-
 void read_common(Dataset& ds, const std::string& dir, const LoadOptions& opt, Diagnostics& diag,
                  std::vector<DetectionRow>& dets, std::string& det_file) {
   det_file = join_path(dir, opt.detections);
@@ -71,55 +55,15 @@ void load_tum(Dataset& ds, const std::string& dir, const LoadOptions& opt, Diagn
   const bool have_rgb = path_exists(rgb_txt) && read_tum_list(rgb_txt, rgb, diag);
   const bool have_depth = path_exists(depth_txt) && read_tum_list(depth_txt, depth, diag);
   if (have_rgb) {
-    ds.has_images = true;
-    for (const auto& r : rgb) {
-      FrameRecord f;
-      f.t_ns = r.t_ns;
-      f.rgb = join_path(dir, r.path);
-      f.rgb_line = r.line;
-      ds.frames.push_back(std::move(f));
-    }
+    add_rgb_frames(ds, dir, rgb);
   } else {
-    std::vector<std::int64_t> t;
-    for (const auto& d : dets) t.push_back(d.t_ns);
-    std::sort(t.begin(), t.end());
-    t.erase(std::unique(t.begin(), t.end()), t.end());
-    for (auto x : t) {
-      FrameRecord f;
-      f.t_ns = x;
-      ds.frames.push_back(std::move(f));
-    }
+    add_detection_frames(ds, dets);
   }
-  if (have_depth) {
-    std::vector<std::int64_t> td(depth.size());
-    for (std::size_t j = 0; j < depth.size(); ++j) td[j] = depth[j].t_ns;
-    const auto m = associate(frame_times(ds), td, opt.max_diff_ns);
-    std::vector<char> has(ds.frames.size(), 0);
-    for (const auto& p : m) {
-      ds.frames[p.first].depth = join_path(dir, depth[p.second].path);
-      has[p.first] = 1;
-    }
-    ds.monocular = m.empty();
-    for (std::size_t i = 0; i < ds.frames.size(); ++i) {
-      if (has[i]) continue;
-      const auto& f = ds.frames[i];
-      diag.warning(have_rgb ? rgb_txt : depth_txt, f.rgb_line,
-                   "frame " + format_timestamp(f.t_ns) + " has no depth image within " +
-                       format_timestamp(opt.max_diff_ns) + " s; it runs without depth");
-    }
-  }
+  if (have_depth) attach_depth(ds, dir, depth, have_rgb ? rgb_txt : depth_txt, opt, diag);
   const std::string gt_txt = join_path(dir, "groundtruth.txt");
-  if (path_exists(gt_txt) && read_tum_trajectory(gt_txt, ds.groundtruth, diag))
-    attach_trajectory(ds, ds.groundtruth, opt, [](FrameRecord& f, const Pose& p) {
-      f.has_groundtruth = true;
-      f.groundtruth = p;
-    });
+  if (path_exists(gt_txt) && read_tum_trajectory(gt_txt, ds.groundtruth, diag)) attach_groundtruth(ds, opt);
   const std::string odo_txt = join_path(dir, "odometry.txt");
-  if (path_exists(odo_txt) && read_tum_trajectory(odo_txt, ds.odometry, diag))
-    attach_trajectory(ds, ds.odometry, opt, [](FrameRecord& f, const Pose& p) {
-      f.has_odometry = true;
-      f.odometry = p;
-    });
+  if (path_exists(odo_txt) && read_tum_trajectory(odo_txt, ds.odometry, diag)) attach_odometry(ds, opt);
   attach_detections(ds, det_file, dets, opt, diag);
   if (ds.frames.empty()) diag.error(dir, 0, "no frames: neither rgb.txt nor detections with timestamps");
 }
@@ -180,6 +124,79 @@ void load_rscan(Dataset& ds, const std::string& dir, const LoadOptions& opt, Dia
 }
 
 }  // namespace
+
+void add_rgb_frames(Dataset& ds, const std::string& dir, const std::vector<TimedPath>& rgb) {
+  ds.has_images = true;
+  for (const auto& r : rgb) {
+    FrameRecord f;
+    f.t_ns = r.t_ns;
+    f.rgb = join_path(dir, r.path);
+    f.rgb_line = r.line;
+    ds.frames.push_back(std::move(f));
+  }
+}
+
+void add_detection_frames(Dataset& ds, const std::vector<DetectionRow>& dets) {
+  std::vector<std::int64_t> t;
+  for (const auto& d : dets) t.push_back(d.t_ns);
+  std::sort(t.begin(), t.end());
+  t.erase(std::unique(t.begin(), t.end()), t.end());
+  for (auto x : t) {
+    FrameRecord f;
+    f.t_ns = x;
+    ds.frames.push_back(std::move(f));
+  }
+}
+
+void attach_depth(Dataset& ds, const std::string& dir, const std::vector<TimedPath>& depth,
+                  const std::string& frames_file, const LoadOptions& opt, Diagnostics& diag) {
+  std::vector<std::int64_t> td(depth.size());
+  for (std::size_t j = 0; j < depth.size(); ++j) td[j] = depth[j].t_ns;
+  const auto m = associate(frame_times(ds), td, opt.max_diff_ns);
+  std::vector<char> has(ds.frames.size(), 0);
+  for (const auto& p : m) {
+    ds.frames[p.first].depth = join_path(dir, depth[p.second].path);
+    has[p.first] = 1;
+  }
+  ds.monocular = m.empty();
+  for (std::size_t i = 0; i < ds.frames.size(); ++i) {
+    if (has[i]) continue;
+    const auto& f = ds.frames[i];
+    diag.warning(frames_file, f.rgb_line,
+                 "frame " + format_timestamp(f.t_ns) + " has no depth image within " +
+                     format_timestamp(opt.max_diff_ns) + " s; it runs without depth");
+  }
+}
+
+void attach_groundtruth(Dataset& ds, const LoadOptions& opt) {
+  attach_trajectory(ds, ds.groundtruth, opt, [](FrameRecord& f, const Pose& p) {
+    f.has_groundtruth = true;
+    f.groundtruth = p;
+  });
+}
+
+void attach_odometry(Dataset& ds, const LoadOptions& opt) {
+  attach_trajectory(ds, ds.odometry, opt, [](FrameRecord& f, const Pose& p) {
+    f.has_odometry = true;
+    f.odometry = p;
+  });
+}
+
+void attach_detections(Dataset& ds, const std::string& file, const std::vector<DetectionRow>& dets,
+                       const LoadOptions& opt, Diagnostics& diag) {
+  const auto times = frame_times(ds);
+  for (const auto& d : dets) {
+    const long k = nearest_index(times, d.t_ns, opt.max_diff_ns);
+    if (k < 0) {
+      ++ds.detections_unmatched;
+      diag.warning(file, d.line,
+                   "no frame within " + format_timestamp(opt.max_diff_ns) + " s of timestamp " +
+                       format_timestamp(d.t_ns) + "; detection dropped");
+      continue;
+    }
+    ds.frames[static_cast<std::size_t>(k)].detections.push_back(d);
+  }
+}
 
 bool parse_rscan_info(const std::string& text, const std::string& file, CameraModel& out, Diagnostics& diag) {
   std::map<std::string, std::pair<std::string, long>> kv;

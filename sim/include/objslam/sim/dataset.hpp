@@ -83,6 +83,27 @@ bool parse_rscan_info(const std::string& text, const std::string& file, CameraMo
 /// Parses a 3RScan frame-N.pose.txt (4 rows of 4 numbers, camera-to-world).
 bool parse_rscan_pose(const std::string& text, const std::string& file, Pose& out, Diagnostics& diag);
 
+// The steps of load_dataset's TUM reader, also used by the bag reader
+// (sim/rosbag.hpp) so that a bag and the same sequence as a folder become the
+// same frames: the same association of depth, ground truth and detections.
+// Paths are joined to `dir` (a bag passes "" and its own image keys).
+
+/// One frame per rgb entry, in the list's order (sets has_images).
+void add_rgb_frames(Dataset& ds, const std::string& dir, const std::vector<TimedPath>& rgb);
+/// One frame per distinct detection timestamp (a sequence without images).
+void add_detection_frames(Dataset& ds, const std::vector<DetectionRow>& dets);
+/// Depth images to frames (associate.py semantics); a frame left without one
+/// is a warning naming `frames_file` and the frame's rgb_line. Sets monocular.
+void attach_depth(Dataset& ds, const std::string& dir, const std::vector<TimedPath>& depth,
+                  const std::string& frames_file, const LoadOptions& options, Diagnostics& diag);
+/// ds.groundtruth (resp. ds.odometry) to frames (associate.py semantics).
+void attach_groundtruth(Dataset& ds, const LoadOptions& options);
+void attach_odometry(Dataset& ds, const LoadOptions& options);
+/// Each detection to the nearest frame within max_diff_ns; the others are
+/// warnings naming `file` and the detection's line, and counted.
+void attach_detections(Dataset& ds, const std::string& file, const std::vector<DetectionRow>& dets,
+                       const LoadOptions& options, Diagnostics& diag);
+
 /// Frame with exactly this timestamp (binary search), or nullptr.
 const FrameRecord* find_frame(const Dataset& ds, std::int64_t t_ns);
 
