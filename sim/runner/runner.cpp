@@ -110,7 +110,8 @@ struct RunContext {
 struct Backends {
   hal::OdometrySource& odom;
   ReplayCamera& camera;
-  ReplayDetector& detector;
+  hal::Detector& detector;  ///< the dataset's detections, or the program's detector
+  const ReplayDetector* replay_detector;  ///< null when the program gave a detector
   ReplayImu& imu;
 };
 
@@ -370,7 +371,8 @@ JsonObject counters_json(const SystemCounters& c, const Backends& be) {
       .add("gravity_from_user", static_cast<std::int64_t>(c.gravity_from_user))
       .add("ill_conditioned", static_cast<std::int64_t>(c.ill_conditioned))
       .add("frames_skipped", be.camera.skipped())
-      .add("detections_over_capacity", static_cast<std::int64_t>(be.detector.refused()));
+      .add("detections_over_capacity",
+           static_cast<std::int64_t>(be.replay_detector ? be.replay_detector->refused() : 0));
   return counters;
 }
 
@@ -400,17 +402,8 @@ JsonObject run_summary(const RunContext& ctx, const Dataset& ds, const std::stri
   return summary;
 }
 
-/// Loads the dataset and creates the output folder; false with res.error.
-bool open_dataset(const RunContext& ctx, Dataset* ds) {
-  LoadOptions lo;
-  lo.camera = ctx.opt.camera;
-  lo.strict = ctx.opt.strict;
-  if (!ctx.opt.detections.empty()) lo.detections = ctx.opt.detections;
-  *ds = load_dataset(ctx.dataset_dir, lo, ctx.diag);
-  if (!ds->ok) {
-    ctx.res.error = "cannot use dataset " + ctx.dataset_dir + " (see the errors above)";
-    return false;
-  }
+/// Creates the output folder; false with res.error.
+bool open_output(const RunContext& ctx) {
   if (!make_dir(ctx.out_dir)) {
     ctx.res.error = "cannot create output folder " + ctx.out_dir;
     return false;
@@ -423,29 +416,49 @@ bool open_dataset(const RunContext& ctx, Dataset* ds) {
 bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, const RunOptions& opt,
                  ImageLoader* loader, hal::OdometrySource* external_odometry, Diagnostics& diag,
                  RunResult* result) {
+  LoadOptions lo;
+  lo.camera = opt.camera;
+  lo.strict = opt.strict;
+  if (!opt.detections.empty()) lo.detections = opt.detections;
+  const Dataset ds = load_dataset(dataset_dir, lo, diag);
+  if (!ds.ok) {
+    *result = RunResult{};
+    result->stages = {"odometry", "detection", "association", "optimisation"};
+    result->error = "cannot use dataset " + dataset_dir + " (see the errors above)";
+    return false;
+  }
+  RunBackends backends;
+  backends.images = loader;
+  backends.odometry = external_odometry;
+  return run_loaded(ds, dataset_dir, out_dir, opt, backends, diag, result);
+}
+
+bool run_loaded(const Dataset& ds, const std::string& source, const std::string& out_dir, const RunOptions& opt,
+                const RunBackends& backends, Diagnostics& diag, RunResult* result) {
   RunResult& res = *result;
   res = RunResult{};
   res.stages = {"odometry", "detection", "association", "optimisation"};
-  const RunContext ctx{dataset_dir, out_dir, opt, diag, res};
+  const RunContext ctx{source, out_dir, opt, diag, res};
 
-  Dataset ds;
-  if (!open_dataset(ctx, &ds)) return false;
+  if (!open_output(ctx)) return false;
   std::string priors_source;
   const PriorsTable* priors = load_priors_table(ctx, &priors_source);
   if (!priors) return false;
   std::unique_ptr<ReplayOdometry> replay_odom;
-  hal::OdometrySource* odom = select_odometry(ctx, ds, external_odometry, &replay_odom);
+  hal::OdometrySource* odom = select_odometry(ctx, ds, backends.odometry, &replay_odom);
   if (!odom) return false;
 
   ReplayOptions ro;
   ro.load_depth = opt.depth && !ds.monocular;
-  ro.load_colour = opt.odometry == OdometryInput::kVisual;  // only visual odometry needs colour
+  // Only visual odometry and a program's detector read colour.
+  ro.load_colour = opt.odometry == OdometryInput::kVisual || backends.detector != nullptr;
   PnmImageLoader pnm;
-  ImageLoader* img = loader ? loader : &pnm;
+  ImageLoader* img = backends.images ? backends.images : &pnm;
   ReplayCamera camera(ds, ds.has_images ? img : nullptr, &diag, ro);
-  ReplayDetector detector(ds);
+  ReplayDetector replay_detector(ds);
   ReplayImu imu(ds);
-  Backends be{*odom, camera, detector, imu};
+  Backends be{*odom, camera, backends.detector ? *backends.detector : replay_detector,
+              backends.detector ? nullptr : &replay_detector, imu};
 
   SystemConfig cfg;
   if (!make_system_config(opt, ro.load_depth, &cfg, &res.error)) return false;

@@ -85,6 +85,22 @@ bool run_dataset(const std::string& dataset_dir, const std::string& out_dir, con
                  ImageLoader* loader, hal::OdometrySource* external_odometry, Diagnostics& diag,
                  RunResult* result);
 
+/// What a program passes to a run besides the dataset: the decoders and
+/// backends that sim/ does not build itself (they need OpenCV or platform/).
+struct RunBackends {
+  ImageLoader* images = nullptr;            ///< null: binary PGM/PPM only
+  hal::OdometrySource* odometry = nullptr;  ///< --odometry vo
+  /// Non-null: the frames' detections come from it (colour images are then
+  /// loaded), not from the dataset's detections.
+  hal::Detector* detector = nullptr;
+};
+
+/// run_dataset on a dataset already in memory: a folder (load_dataset) or a
+/// bag (sim/rosbag.hpp), through the same frame loop. `source` names the
+/// dataset in diagnostics and summary.json.
+bool run_loaded(const Dataset& ds, const std::string& source, const std::string& out_dir, const RunOptions& opt,
+                const RunBackends& backends, Diagnostics& diag, RunResult* result);
+
 /// "none", "orientation", "size" or "full": the --priors value of a mode.
 const char* prior_mode_name(PriorMode m);
 
