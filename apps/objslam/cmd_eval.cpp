@@ -134,8 +134,11 @@ void write_eval_files(const EvalCommand& cmd, const EvalResult& r, Diagnostics& 
 /// The metrics in three lines (to standard error when the JSON goes to standard output).
 void print_eval_summary(const EvalCommand& cmd, const EvalResult& r) {
   std::FILE* o = cmd.json_path == "-" ? stderr : stdout;
-  std::fprintf(o, "objects: TP %zu  FP %zu  FN %zu  precision %.3f  recall %.3f\n", r.tp, r.fp, r.fn, r.precision,
-               r.recall);
+  if (r.objects_evaluated)
+    std::fprintf(o, "objects: TP %zu  FP %zu  FN %zu  precision %.3f  recall %.3f\n", r.tp, r.fp, r.fn, r.precision,
+                 r.recall);
+  else
+    std::fprintf(o, "objects: not evaluated (no objects.csv)\n");
   if (r.tp > 0)
     std::fprintf(o, "over TPs: 3D IoU %.3f  centroid error %.3f m  size error %.3f m\n", r.iou3d_mean,
                  r.centroid_err_mean_m, r.size_err_mean_m);

@@ -147,7 +147,16 @@ EvalResult evaluate(const std::string& run_dir, const std::string& dataset_dir, 
   std::vector<EstObject> est;
   std::vector<GtObject> gt;
   read_map_csv(join(run_dir, "map.csv"), est, diag);
-  read_gt_objects(join(dataset_dir, "objects.csv"), gt, diag);
+  // Ground-truth objects are optional like the trajectory: a real sequence
+  // (a TUM bag's run writes only groundtruth.txt) is evaluated on its ATE.
+  const std::string objects_path = join(dataset_dir, "objects.csv");
+  r.objects_evaluated = file_exists(objects_path);
+  if (!r.objects_evaluated) {
+    diag.warning(objects_path, 0, "absent: no object metrics");
+    r.ok = diag.errors() == errors_before;
+    return r;
+  }
+  read_gt_objects(objects_path, gt, diag);
   if (align)
     for (auto& e : est) e = transformed(e, r.ate.alignment);
   evaluate_objects(est, gt, opt, &r);

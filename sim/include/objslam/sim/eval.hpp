@@ -138,6 +138,9 @@ struct EvalResult {
   double iou3d_mean = 0, centroid_err_mean_m = 0, size_err_mean_m = 0;
   AteStats ate;                      ///< ate.valid false: JSON null
   bool map_aligned = false;          ///< the map was moved by ate.alignment
+  /// False when the dataset has no objects.csv (a real sequence, a bag's
+  /// run folder): only the trajectory is evaluated, TP/FP/FN stay 0.
+  bool objects_evaluated = false;
   std::vector<ObjectMatch> matches;  ///< TPs, by est id
   std::vector<long> fp_ids;          ///< unmatched estimated ids
   std::vector<long> fn_instances;    ///< unmatched ground-truth instances
