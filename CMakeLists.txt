@@ -49,6 +49,7 @@ if(NOT OBJSLAM_CORE_ONLY)
   find_package(nlohmann_json 3 QUIET)
   find_package(Ceres 2.1 QUIET)
 endif()
+include(cmake/ObjslamRos.cmake)
 
 add_subdirectory(core)
 add_subdirectory(hal)

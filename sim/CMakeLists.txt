@@ -23,6 +23,13 @@ if(NOT OBJSLAM_CORE_ONLY)
     target_link_libraries(objslam_sim_llm PUBLIC nlohmann_json::nlohmann_json)
   endif()
 endif()
+# sim/rosbag: TUM RGB-D bags read into a Dataset and written from a folder
+# (objslam/sim/rosbag.hpp), with Debian's ROS 1 packages (cmake/ObjslamRos.cmake):
+# only in the native build, and only when they are installed.
+if(OBJSLAM_HAVE_ROSBAG)
+  objslam_glob_library(objslam_sim_rosbag ${CMAKE_CURRENT_SOURCE_DIR}/rosbag
+    DEPS objslam_sim_runner objslam_sim_io objslam_ros1_bag)
+endif()
 # The solver benchmarks' synthetic scene and counting allocation hook
 # (header-only, Eigen + core): shared by the benchmark programs and the core
 # suites (tests/core), and cross-built with them.

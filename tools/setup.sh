@@ -13,6 +13,11 @@ PKGS=(
   crossbuild-essential-arm64 qemu-user
   clang-14 libfuzzer-14-dev
   valgrind python3
+  # ROS 1 bags (sim/rosbag: objslam run --bag, objslam synth --bag): rosbag's
+  # storage library and the image/camera_info/imu/tf message headers. Not
+  # librosbag-dev: it adds roscpp, topic_tools and ~70 more packages that
+  # reading and writing a bag do not use.
+  librosbag-storage-dev libsensor-msgs-dev libtf2-msgs-dev
 )
 
 missing=()
