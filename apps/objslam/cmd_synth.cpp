@@ -9,7 +9,11 @@
 
 #include "command.hpp"
 #include "objslam/apps/cli.hpp"
+#include "objslam/sim/image_io.hpp"
 #include "objslam/sim/synth.hpp"
+#if defined(OBJSLAM_HAVE_ROSBAG)
+#include "objslam/sim/rosbag.hpp"
+#endif
 
 namespace {
 
@@ -109,12 +113,14 @@ void usage() {
       "  --depth-format F    png (default) | pgm (16-bit big-endian)\n"
       "  --set KEY=VALUE     any scene setting (see docs/SYNTH.md), repeatable\n"
       "  --no-images         text files only (no rgb/, depth/, rgb.txt, depth.txt)\n"
+      "  --bag FILE.bag      also the same sequence as a TUM-like ROS 1 bag (images, camera_info,\n"
+      "                      /tf ground truth, /imu; detections stay in DIR/detections.csv; docs/ROS.md)\n"
       "  --quiet             no summary line\n");
 }
 
 /// What the command line asks of `objslam synth` (scenes, not drift).
 struct SynthCommand {
-  std::string scene = "office", out, depth_format = "png", shape;
+  std::string scene = "office", out, depth_format = "png", shape, bag;
   std::uint64_t seed = 1;
   std::vector<std::pair<std::string, std::string>> sets;  ///< scene settings, in order
   bool images = true, quiet = false;
@@ -146,6 +152,7 @@ int parse_synth_command(int argc, char** argv, SynthCommand* cmd) {
                cmd->sets.push_back({kv.substr(0, eq), kv.substr(eq + 1)});
                return true;
              })
+      .text("--bag", &cmd->bag)
       .flag("--no-images", &cmd->images, false)
       .flag("--quiet", &cmd->quiet);
   const int parsed = p.parse_command(argc, argv, usage);
@@ -155,6 +162,16 @@ int parse_synth_command(int argc, char** argv, SynthCommand* cmd) {
     usage();
     return 2;
   }
+  if (!cmd->bag.empty() && !cmd->images) {
+    std::fprintf(stderr, "objslam synth: --bag needs the images (not --no-images)\n");
+    return 2;
+  }
+#if !defined(OBJSLAM_HAVE_ROSBAG)
+  if (!cmd->bag.empty()) {
+    std::fprintf(stderr, "objslam synth: --bag: this build has no ROS bag support (tools/setup.sh, then reconfigure)\n");
+    return 1;
+  }
+#endif
   return -1;
 }
 
@@ -208,12 +225,21 @@ int run(int argc, char** argv) {
     diag.print();
     return 1;
   }
+#if defined(OBJSLAM_HAVE_ROSBAG)
+  // The bag from the folder just written, so both hold the same numbers.
+  objslam::sim::OpenCvImageLoader loader;
+  if (!cmd.bag.empty() && !objslam::sim::write_tum_bag(cmd.out, cmd.bag, loader, diag)) {
+    diag.print();
+    return 1;
+  }
+#endif
   diag.print();  // warnings
   const double secs = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_start).count();
   if (!cmd.quiet)
     std::printf("synth: scene '%s' seed %llu: %zu objects, %zu frames %dx%d -> %s (%.1f s)\n", sc.spec.name.c_str(),
                 static_cast<unsigned long long>(cmd.seed), sc.objects.size(), sc.gt.size(), sc.K.width, sc.K.height,
                 cmd.out.c_str(), secs);
+  if (!cmd.quiet && !cmd.bag.empty()) std::printf("synth: the same sequence as a bag -> %s\n", cmd.bag.c_str());
   return 0;
 }
 
