@@ -1,0 +1,410 @@
+// TUM RGB-D bags (sim/rosbag.hpp): a bag written from a synthetic folder
+// replays to the folder's map bit for bit; the /tf chain composes; bad bags
+// (truncated, corrupted, missing topics, wrong types, stamps out of order)
+// are errors naming the bag and the message, never a crash.
+#include <rosbag/bag.h>
+#include <sensor_msgs/CameraInfo.h>
+#include <sensor_msgs/Image.h>
+#include <tf2_msgs/TFMessage.h>
+
+#include <catch2/catch.hpp>
+#include <cmath>
+#include <cstdint>
+#include <cstring>
+#include <fstream>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "io_test_util.hpp"
+#include "objslam/sim/image_io.hpp"
+#include "objslam/sim/rosbag.hpp"
+#include "objslam/sim/runner.hpp"
+#include "objslam/sim/synth.hpp"
+
+namespace {
+
+namespace sim = objslam::sim;
+namespace sy = objslam::sim::synth;
+using objslam::Pose;
+using objslam::Vec3;
+using objslam::io::Diagnostics;
+using objslam::test_io::all_diags;
+using objslam::test_io::has_diag;
+using objslam::test_io::TempDir;
+
+/// Same bits (so -0.0 != 0.0 and a NaN equals itself): "bit-identical".
+bool same_bits(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }
+bool same_bits(const Pose& a, const Pose& b) {
+  for (int i = 0; i < 9; ++i)
+    if (!same_bits(a.R.data()[i], b.R.data()[i])) return false;
+  for (int i = 0; i < 3; ++i)
+    if (!same_bits(a.t[i], b.t[i])) return false;
+  return true;
+}
+
+/// The synthetic `tiny` scene as a folder under dir/ds and as dir/ds.bag.
+void synth_folder_and_bag(const TempDir& dir, std::uint64_t seed, int frames) {
+  sy::SceneSpec spec;
+  REQUIRE(sy::named_scene("tiny", &spec));
+  std::string err;
+  REQUIRE(sy::apply_setting(&spec, "frames", std::to_string(frames), &err));
+  sy::Scene sc;
+  Diagnostics diag;
+  REQUIRE(sy::build_scene(spec, seed, &sc, &diag));
+  REQUIRE(sy::write_dataset(sc, dir.file("ds"), sy::WriteOptions{}, &diag));
+  sim::OpenCvImageLoader loader;
+  INFO(all_diags(diag));
+  REQUIRE(sim::write_tum_bag(dir.file("ds"), dir.file("ds.bag"), loader, diag));
+}
+
+ros::Time at(double s) { return ros::Time(s); }
+
+sensor_msgs::Image rgb_image(double t, int w = 4, int h = 3) {
+  sensor_msgs::Image im;
+  im.header.stamp = at(t);
+  im.header.frame_id = "/cam";
+  im.width = static_cast<std::uint32_t>(w);
+  im.height = static_cast<std::uint32_t>(h);
+  im.encoding = "rgb8";
+  im.step = im.width * 3;
+  im.data.assign(im.step * im.height, 7);
+  return im;
+}
+
+sensor_msgs::CameraInfo info(double t, int w = 4, int h = 3) {
+  sensor_msgs::CameraInfo ci;
+  ci.header.stamp = at(t);
+  ci.width = static_cast<std::uint32_t>(w);
+  ci.height = static_cast<std::uint32_t>(h);
+  ci.K = {2, 0, 1.5, 0, 2, 1, 0, 0, 1};
+  return ci;
+}
+
+tf2_msgs::TFMessage tf_world_cam(double t, double x) {
+  geometry_msgs::TransformStamped tr;
+  tr.header.stamp = at(t);
+  tr.header.frame_id = "/world";
+  tr.child_frame_id = "/cam";
+  tr.transform.translation.x = x;
+  tr.transform.rotation.w = 1;
+  tf2_msgs::TFMessage m;
+  m.transforms.push_back(tr);
+  return m;
+}
+
+/// A small valid bag: 3 rgb frames with camera_info and /tf; `defect`
+/// changes one thing about it.
+enum class Defect { kNone, kNoRgb, kNoCameraInfo, kRgbOutOfOrder, kImuWrongType, kNoTf, kDuplicateStamp };
+void write_small_bag(const std::string& path, Defect defect) {
+  rosbag::Bag bag;
+  bag.open(path, rosbag::bagmode::Write);
+  const double t[3] = {10.0, 10.1, defect == Defect::kRgbOutOfOrder ? 10.05 : 10.2};
+  for (int i = 0; i < 3; ++i) {
+    const double ti = defect == Defect::kDuplicateStamp && i == 2 ? t[1] : t[i];
+    if (defect != Defect::kNoRgb) bag.write("/camera/rgb/image_color", at(10.0 + 0.1 * i), rgb_image(ti));
+    if (defect != Defect::kNoCameraInfo) bag.write("/camera/rgb/camera_info", at(10.0 + 0.1 * i), info(ti));
+    if (defect != Defect::kNoTf) bag.write("/tf", at(10.0 + 0.1 * i), tf_world_cam(10.0 + 0.1 * i, i));
+  }
+  if (defect == Defect::kImuWrongType) bag.write("/imu", at(10.0), rgb_image(10.0));
+  bag.close();
+}
+
+std::vector<char> read_bytes(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  return std::vector<char>((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+}
+void write_bytes(const std::string& path, const std::vector<char>& b, std::size_t n) {
+  std::ofstream f(path, std::ios::binary | std::ios::trunc);
+  f.write(b.data(), static_cast<std::streamsize>(n));
+}
+
+/// Opens the bag and decodes every frame's images, as a run would.
+bool open_and_decode(const std::string& path, const sim::BagReadOptions& o, Diagnostics& diag) {
+  sim::BagDataset bag;
+  if (!bag.open(path, o, diag)) return false;
+  sim::ColourImage c;
+  sim::DepthImage d;
+  std::string err;
+  for (const auto& f : bag.dataset().frames) {
+    bag.images().load_colour(f.rgb, c, err);
+    if (!f.depth.empty()) bag.images().load_depth(f.depth, d, err);
+  }
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("a TUM-like bag and the same sequence as a folder give bit-identical runs") {
+  TempDir dir;
+  synth_folder_and_bag(dir, 7, 30);
+
+  sim::RunOptions opt;
+  opt.odometry = sim::OdometryInput::kGroundTruth;
+  opt.quiet = true;
+  opt.checkpoint_frames = 0;
+  Diagnostics fdiag, bdiag;
+  sim::RunResult folder, bagged;
+  sim::OpenCvImageLoader loader;
+  REQUIRE(sim::run_dataset(dir.file("ds"), dir.file("out_folder"), opt, &loader, nullptr, fdiag, &folder));
+
+  sim::BagReadOptions bo;
+  bo.detections = dir.file("ds/detections.csv");
+  bo.require_groundtruth = true;
+  sim::BagDataset bag;
+  INFO(all_diags(bdiag));
+  REQUIRE(bag.open(dir.file("ds.bag"), bo, bdiag));
+  CHECK(bdiag.items().empty());
+
+  // The same frames: stamps, depth association, ground truth (bits), detections.
+  sim::LoadOptions lo;
+  Diagnostics ldiag;
+  const sim::Dataset ds = sim::load_dataset(dir.file("ds"), lo, ldiag);
+  const sim::Dataset& bs = bag.dataset();
+  REQUIRE(ds.frames.size() == 30);
+  REQUIRE(bs.frames.size() == ds.frames.size());
+  CHECK(bs.monocular == ds.monocular);
+  CHECK(bs.camera.K.fx == ds.camera.K.fx);
+  CHECK(bs.camera.K.cy == ds.camera.K.cy);
+  CHECK(bs.camera.depth_scale == ds.camera.depth_scale);
+  REQUIRE(bs.groundtruth.size() == ds.groundtruth.size());
+  for (std::size_t i = 0; i < ds.groundtruth.size(); ++i) {
+    CHECK(bs.groundtruth[i].t_ns == ds.groundtruth[i].t_ns);
+    CHECK(same_bits(bs.groundtruth[i].pose, ds.groundtruth[i].pose));
+  }
+  REQUIRE(bs.accelerometer.size() == ds.accelerometer.size());
+  for (std::size_t i = 0; i < ds.accelerometer.size(); ++i) CHECK(bs.accelerometer[i].v == ds.accelerometer[i].v);
+  std::size_t depth_frames = 0;
+  for (std::size_t i = 0; i < ds.frames.size(); ++i) {
+    const auto &a = ds.frames[i], &b = bs.frames[i];
+    CHECK(a.t_ns == b.t_ns);
+    CHECK(a.depth.empty() == b.depth.empty());
+    CHECK(a.has_groundtruth == b.has_groundtruth);
+    CHECK(same_bits(a.groundtruth, b.groundtruth));
+    CHECK(a.detections.size() == b.detections.size());
+    if (a.depth.empty()) continue;
+    // Depth through 32FC1 metres back to the folder's 16-bit units exactly.
+    sim::DepthImage da, db;
+    std::string err;
+    REQUIRE(loader.load_depth(a.depth, da, err));
+    REQUIRE(bag.images().load_depth(b.depth, db, err));
+    CHECK(da.data == db.data);
+    ++depth_frames;
+  }
+  CHECK(depth_frames == ds.frames.size());
+
+  sim::RunBackends backends;
+  backends.images = &bag.images();
+  REQUIRE(sim::run_loaded(bs, dir.file("ds.bag"), dir.file("out_bag"), opt, backends, bdiag, &bagged));
+  REQUIRE(folder.map.size() >= 2);  // a map worth comparing
+  REQUIRE(bagged.map.size() == folder.map.size());
+  for (std::size_t i = 0; i < folder.map.size(); ++i) {
+    const auto &a = folder.map[i], &b = bagged.map[i];
+    CHECK(a.id == b.id);
+    CHECK(a.label == b.label);
+    CHECK(a.observations == b.observations);
+    for (int k = 0; k < 3; ++k) {
+      CHECK(same_bits(a.c[k], b.c[k]));
+      CHECK(same_bits(a.a[k], b.a[k]));
+    }
+    CHECK(same_bits(a.q.w(), b.q.w()));
+    CHECK(same_bits(a.q.x(), b.q.x()));
+    CHECK(same_bits(a.q.y(), b.q.y()));
+    CHECK(same_bits(a.q.z(), b.q.z()));
+  }
+  REQUIRE(bagged.trajectory.size() == folder.trajectory.size());
+  for (std::size_t i = 0; i < folder.trajectory.size(); ++i) {
+    CHECK(bagged.trajectory[i].t_ns == folder.trajectory[i].t_ns);
+    CHECK(same_bits(bagged.trajectory[i].T_w_c, folder.trajectory[i].T_w_c));
+  }
+  // And so the written files too.
+  CHECK(dir.read("out_bag/map.csv") == dir.read("out_folder/map.csv"));
+  CHECK(dir.read("out_bag/trajectory.txt") == dir.read("out_folder/trajectory.txt"));
+}
+
+TEST_CASE("32FC1 depth in metres reads back as every 16-bit depth value it was written from") {
+  // A folder with one 256x256 frame holding each raw value 0..65535 once.
+  TempDir dir;
+  dir.mkdir("f/rgb");
+  dir.mkdir("f/depth");
+  dir.write("f/camera.csv", "fx,fy,cx,cy,width,height,depth_scale\n200,200,127.5,127.5,256,256,5000\n");
+  dir.write("f/rgb.txt", "1.000000 rgb/0.ppm\n");
+  dir.write("f/depth.txt", "1.000000 depth/0.pgm\n");
+  {
+    std::string ppm = "P6\n256 256\n255\n" + std::string(256 * 256 * 3, '\x40');
+    dir.write("f/rgb/0.ppm", ppm);
+    std::string pgm = "P5\n256 256\n65535\n";
+    for (int v = 0; v < 65536; ++v) {
+      pgm += static_cast<char>(v >> 8);  // 16-bit PGM is big-endian
+      pgm += static_cast<char>(v & 0xff);
+    }
+    dir.write("f/depth/0.pgm", pgm);
+  }
+  sim::PnmImageLoader pnm;
+  Diagnostics diag;
+  INFO(all_diags(diag));
+  REQUIRE(sim::write_tum_bag(dir.file("f"), dir.file("f.bag"), pnm, diag));
+  sim::BagDataset bag;
+  REQUIRE(bag.open(dir.file("f.bag"), sim::BagReadOptions{}, diag));
+  REQUIRE(bag.dataset().frames.size() == 1);
+  sim::DepthImage d;
+  std::string err;
+  REQUIRE(bag.images().load_depth(bag.dataset().frames[0].depth, d, err));
+  REQUIRE(d.data.size() == 65536);
+  std::size_t wrong = 0;
+  for (std::size_t v = 0; v < d.data.size(); ++v) wrong += d.data[v] != v;
+  CHECK(wrong == 0);
+  // No /tf in this folder: no ground truth, said as a warning.
+  CHECK(bag.dataset().groundtruth.empty());
+  CHECK(has_diag(diag, dir.file("f.bag") + ": warning: no /tf transform to frame 'openni_rgb_optical_frame'"));
+}
+
+TEST_CASE("the /tf chain from the world composes every link, statics at their latest stamp") {
+  // world -(motion capture)-> base -(static, published late)-> mount -(static)-> camera.
+  // base: at t=1 s x=1, rotated 90 deg about z; at t=2 s x=5. mount: 1 up
+  // the base's y; camera: 2 along the mount's z, rotated 90 deg about x.
+  const double s = std::sqrt(0.5);
+  std::vector<sim::TfSample> tf;
+  tf.push_back({1'000'000'000, "world", "base", {1, 0, 0, 0, 0, s, s}, 1});
+  tf.push_back({1'500'000'000, "base", "mount", {0, 1, 0, 0, 0, 0, 1}, 2});
+  tf.push_back({1'500'000'000, "mount", "camera", {0, 0, 2, s, 0, 0, s}, 2});
+  tf.push_back({2'000'000'000, "world", "base", {5, 0, 0, 0, 0, s, s}, 3});
+  tf.push_back({2'500'000'000, "mount", "camera", {0, 0, 3, s, 0, 0, s}, 4});  // after t=2 s: not used
+  Diagnostics diag;
+  std::vector<objslam::io::TimedPose> out;
+  REQUIRE(sim::compose_tf_chain(tf, "world", "camera", "x.bag", out, diag));
+  REQUIRE(out.size() == 2);  // one per motion-capture sample
+  CHECK(out[0].t_ns == 1'000'000'000);
+  // Camera origin = t_base + Rz90 (t_mount + t_camera) = (1,0,0) + Rz90 (0,1,2) = (0,0,2);
+  // its z axis = Rz90 Rx90 e_z = Rz90 (0,-1,0) = (1,0,0).
+  CHECK((out[0].pose.t - Vec3(0, 0, 2)).norm() < 1e-12);
+  CHECK((out[0].pose.R * Vec3::UnitZ() - Vec3(1, 0, 0)).norm() < 1e-12);
+  CHECK((out[1].pose.t - Vec3(4, 0, 2)).norm() < 1e-12);
+
+  // A frame with no transform to it, a cycle, and a stamp going back are errors.
+  Diagnostics d2;
+  CHECK_FALSE(sim::compose_tf_chain(tf, "world", "lens", "x.bag", out, d2));
+  CHECK(has_diag(d2, "x.bag: error: no /tf transform to frame 'lens'"));
+  std::vector<sim::TfSample> cyc{{1, "a", "b", {0, 0, 0, 0, 0, 0, 1}, 1}, {1, "b", "a", {0, 0, 0, 0, 0, 0, 1}, 1}};
+  Diagnostics d3;
+  CHECK_FALSE(sim::compose_tf_chain(cyc, "world", "b", "x.bag", out, d3));
+  CHECK(has_diag(d3, "x.bag: error: /tf has a cycle"));
+  std::vector<sim::TfSample> back = tf;
+  back.push_back({1'200'000'000, "world", "base", {1, 0, 0, 0, 0, 0, 1}, 5});
+  Diagnostics d4;
+  CHECK_FALSE(sim::compose_tf_chain(back, "world", "camera", "x.bag", out, d4));
+  CHECK(has_diag(d4, "x.bag: error: /tf message 5 (t=1.200000)", "earlier than the previous one"));
+}
+
+TEST_CASE("a bag without the needed topics, with wrong types or stamps out of order is an error naming it") {
+  TempDir dir;
+  struct Case {
+    Defect defect;
+    bool require_gt;
+    const char* diag;  // expected text after "BAG: error: "
+  };
+  const Case cases[] = {
+      {Defect::kNoRgb, false, "no messages on /camera/rgb/image_color (topics in the bag: /camera/rgb/camera_info"},
+      {Defect::kNoCameraInfo, false, "no usable /camera/rgb/camera_info message"},
+      {Defect::kRgbOutOfOrder, false, "/camera/rgb/image_color message 3 (t=10.050000): stamp earlier than"},
+      {Defect::kDuplicateStamp, false, "/camera/rgb/image_color message 3 (t=10.100000): stamp equal to"},
+      {Defect::kImuWrongType, false, "topic /imu has type sensor_msgs/Image"},
+      {Defect::kNoTf, true, "no /tf transform to frame 'cam'"},
+  };
+  int k = 0;
+  for (const auto& c : cases) {
+    const std::string path = dir.file("bad" + std::to_string(k++) + ".bag");
+    write_small_bag(path, c.defect);
+    sim::BagReadOptions o;
+    o.require_groundtruth = c.require_gt;
+    Diagnostics diag;
+    sim::BagDataset bag;
+    INFO(c.diag << "\n" << all_diags(diag));
+    CHECK_FALSE(bag.open(path, o, diag));
+    CHECK(has_diag(diag, path + ": error: " + c.diag));
+  }
+  // The valid one opens, with the /tf ground truth at each frame; without a
+  // /tf and not required, only a warning.
+  {
+    const std::string path = dir.file("good.bag");
+    write_small_bag(path, Defect::kNone);
+    sim::BagReadOptions o;
+    o.require_groundtruth = true;
+    Diagnostics diag;
+    sim::BagDataset bag;
+    INFO(all_diags(diag));
+    REQUIRE(bag.open(path, o, diag));
+    REQUIRE(bag.dataset().frames.size() == 3);
+    CHECK(bag.dataset().frames[2].has_groundtruth);
+    CHECK(bag.dataset().frames[2].groundtruth.t.x() == 2.0);
+    CHECK(bag.dataset().monocular);
+    CHECK(has_diag(diag, path + ": warning: no messages on /camera/depth/image"));
+    sim::ColourImage im;
+    std::string err;
+    REQUIRE(bag.images().load_colour(bag.dataset().frames[0].rgb, im, err));
+    CHECK(im.width == 4);
+    CHECK(im.data == std::vector<std::uint8_t>(4 * 3 * 3, 7));
+  }
+  {
+    const std::string path = dir.file("notf.bag");
+    write_small_bag(path, Defect::kNoTf);
+    Diagnostics diag;
+    sim::BagDataset bag;
+    CHECK(bag.open(path, sim::BagReadOptions{}, diag));
+    CHECK(has_diag(diag, path + ": warning: no /tf transform to frame 'cam'", "no ground truth"));
+  }
+}
+
+TEST_CASE("a truncated, corrupted or non-bag file is an error, never a crash") {
+  TempDir dir;
+  synth_folder_and_bag(dir, 3, 6);
+  const std::vector<char> bytes = read_bytes(dir.file("ds.bag"));
+  REQUIRE(bytes.size() > 10000);
+  const std::string cut = dir.file("cut.bag");
+
+  // Empty, text, and the bag cut at 12 places (the index is at the end, so
+  // every cut loses it): each an error naming the file.
+  std::vector<std::size_t> lengths{0, 13, 4096};
+  for (int i = 1; i <= 8; ++i) lengths.push_back(bytes.size() * static_cast<std::size_t>(i) / 9);
+  lengths.push_back(bytes.size() - 1);
+  for (std::size_t n : lengths) {
+    write_bytes(cut, bytes, n);
+    Diagnostics diag;
+    sim::BagDataset bag;
+    INFO("cut at " << n << " of " << bytes.size() << "\n" << all_diags(diag));
+    CHECK_FALSE(bag.open(cut, sim::BagReadOptions{}, diag));
+    CHECK(has_diag(diag, cut + ": error: "));
+  }
+  dir.write("text.bag", "this is not a bag\n");
+  {
+    Diagnostics diag;
+    sim::BagDataset bag;
+    CHECK_FALSE(bag.open(dir.file("text.bag"), sim::BagReadOptions{}, diag));
+    CHECK(has_diag(diag, dir.file("text.bag") + ": error: cannot read as a ROS 1 bag"));
+  }
+  {
+    Diagnostics diag;
+    sim::BagDataset bag;
+    CHECK_FALSE(bag.open(dir.file("missing.bag"), sim::BagReadOptions{}, diag));
+    CHECK(has_diag(diag, dir.file("missing.bag") + ": error: "));
+  }
+
+  // Bytes flipped at seeded random places: open and decode everything; what
+  // is damaged must come back as diagnostics (reaching the end is the check).
+  std::mt19937 rng(16);
+  std::size_t failed = 0;
+  const int copies = 40;
+  for (int c = 0; c < copies; ++c) {
+    std::vector<char> b = bytes;
+    for (int k = 0; k < 8; ++k) b[std::uniform_int_distribution<std::size_t>(0, b.size() - 1)(rng)] ^= 0x5a;
+    write_bytes(cut, b, b.size());
+    Diagnostics diag;
+    const bool ok = open_and_decode(cut, sim::BagReadOptions{}, diag);
+    if (!ok) {
+      CHECK(diag.errors() > 0);
+      ++failed;
+    }
+  }
+  // Most flips land in pixels (harmless); some must hit the records.
+  CHECK(failed > 0);
+}
