@@ -17,7 +17,10 @@
 #include <vector>
 
 #include "io_test_util.hpp"
+#include "objslam/io/detections.hpp"
+#include "objslam/sim/camera.hpp"
 #include "objslam/sim/image_io.hpp"
+#include "objslam/sim/importers.hpp"
 #include "objslam/sim/rosbag.hpp"
 #include "objslam/sim/runner.hpp"
 #include "objslam/sim/synth.hpp"
@@ -133,6 +136,42 @@ bool open_and_decode(const std::string& path, const sim::BagReadOptions& o, Diag
   return true;
 }
 
+/// First `n` entries of a TUM list file (comments dropped).
+std::string first_entries(const std::string& path, int n) {
+  std::ifstream f(path);
+  std::string line, out;
+  while (n > 0 && std::getline(f, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    out += line + "\n";
+    --n;
+  }
+  return out;
+}
+
+/// Two runs' maps and trajectories equal bit for bit.
+void check_same_run(const sim::RunResult& a, const sim::RunResult& b) {
+  REQUIRE(b.map.size() == a.map.size());
+  for (std::size_t i = 0; i < a.map.size(); ++i) {
+    const auto &x = a.map[i], &y = b.map[i];
+    CHECK(x.id == y.id);
+    CHECK(x.label == y.label);
+    CHECK(x.observations == y.observations);
+    for (int k = 0; k < 3; ++k) {
+      CHECK(same_bits(x.c[k], y.c[k]));
+      CHECK(same_bits(x.a[k], y.a[k]));
+    }
+    CHECK(same_bits(x.q.w(), y.q.w()));
+    CHECK(same_bits(x.q.x(), y.q.x()));
+    CHECK(same_bits(x.q.y(), y.q.y()));
+    CHECK(same_bits(x.q.z(), y.q.z()));
+  }
+  REQUIRE(b.trajectory.size() == a.trajectory.size());
+  for (std::size_t i = 0; i < a.trajectory.size(); ++i) {
+    CHECK(b.trajectory[i].t_ns == a.trajectory[i].t_ns);
+    CHECK(same_bits(b.trajectory[i].T_w_c, a.trajectory[i].T_w_c));
+  }
+}
+
 }  // namespace
 
 TEST_CASE("a TUM-like bag and the same sequence as a folder give bit-identical runs") {
@@ -197,29 +236,58 @@ TEST_CASE("a TUM-like bag and the same sequence as a folder give bit-identical r
   backends.images = &bag.images();
   REQUIRE(sim::run_loaded(bs, dir.file("ds.bag"), dir.file("out_bag"), opt, backends, bdiag, &bagged));
   REQUIRE(folder.map.size() >= 2);  // a map worth comparing
-  REQUIRE(bagged.map.size() == folder.map.size());
-  for (std::size_t i = 0; i < folder.map.size(); ++i) {
-    const auto &a = folder.map[i], &b = bagged.map[i];
-    CHECK(a.id == b.id);
-    CHECK(a.label == b.label);
-    CHECK(a.observations == b.observations);
-    for (int k = 0; k < 3; ++k) {
-      CHECK(same_bits(a.c[k], b.c[k]));
-      CHECK(same_bits(a.a[k], b.a[k]));
-    }
-    CHECK(same_bits(a.q.w(), b.q.w()));
-    CHECK(same_bits(a.q.x(), b.q.x()));
-    CHECK(same_bits(a.q.y(), b.q.y()));
-    CHECK(same_bits(a.q.z(), b.q.z()));
-  }
-  REQUIRE(bagged.trajectory.size() == folder.trajectory.size());
-  for (std::size_t i = 0; i < folder.trajectory.size(); ++i) {
-    CHECK(bagged.trajectory[i].t_ns == folder.trajectory[i].t_ns);
-    CHECK(same_bits(bagged.trajectory[i].T_w_c, folder.trajectory[i].T_w_c));
-  }
+  check_same_run(folder, bagged);
   // And so the written files too.
   CHECK(dir.read("out_bag/map.csv") == dir.read("out_folder/map.csv"));
   CHECK(dir.read("out_bag/trajectory.txt") == dir.read("out_folder/trajectory.txt"));
+}
+
+TEST_CASE("shared data: the real fr3_cabinet frames as a bag replay to the folder's map bit for bit") {
+  OBJSLAM_REQUIRE_SHARED();
+  // Its first 20 frames (real JPEG colour, 16-bit PNG depth, the 100 Hz
+  // motion-capture ground truth at other stamps than the images) in a folder
+  // beside the data, with the fr3 camera and the sequence's boxes as detections.csv.
+  const std::string data = objslam::test::shared_dir() + "/data/tum_fr3_cabinet";
+  TempDir t;
+  t.mkdir("cab");
+  REQUIRE(::symlink((data + "/rgb").c_str(), t.file("cab/rgb").c_str()) == 0);
+  REQUIRE(::symlink((data + "/depth").c_str(), t.file("cab/depth").c_str()) == 0);
+  REQUIRE(::symlink((data + "/groundtruth.txt").c_str(), t.file("cab/groundtruth.txt").c_str()) == 0);
+  t.write("cab/rgb.txt", first_entries(data + "/rgb.txt", 20));
+  t.write("cab/depth.txt", first_entries(data + "/depth.txt", 20));
+  sim::CameraModel cam;
+  REQUIRE(sim::camera_preset("fr3", cam));
+  t.write("cab/camera.csv", sim::camera_csv_text(cam));
+  Diagnostics diag;
+  sim::ImportOptions io;
+  io.image_width = 640;
+  io.image_height = 480;
+  std::vector<objslam::io::DetectionRow> dets;
+  REQUIRE(sim::import_ellipsoid(data + "/bbox", io, dets, diag));
+  REQUIRE(objslam::io::write_detections_csv(t.file("cab/detections.csv"), dets));
+
+  sim::OpenCvImageLoader loader;
+  INFO(all_diags(diag));
+  REQUIRE(sim::write_tum_bag(t.file("cab"), t.file("cab.bag"), loader, diag));
+  sim::RunOptions opt;
+  opt.odometry = sim::OdometryInput::kGroundTruth;
+  opt.quiet = true;
+  opt.checkpoint_frames = 0;
+  sim::RunResult folder, bagged;
+  Diagnostics fdiag, bdiag;
+  REQUIRE(sim::run_dataset(t.file("cab"), t.file("out_folder"), opt, &loader, nullptr, fdiag, &folder));
+  sim::BagReadOptions bo;
+  bo.detections = t.file("cab/detections.csv");
+  bo.require_groundtruth = true;
+  sim::BagDataset bag;
+  REQUIRE(bag.open(t.file("cab.bag"), bo, bdiag));
+  REQUIRE(bag.dataset().frames.size() == 20);
+  sim::RunBackends backends;
+  backends.images = &bag.images();
+  REQUIRE(sim::run_loaded(bag.dataset(), t.file("cab.bag"), t.file("out_bag"), opt, backends, bdiag, &bagged));
+  CHECK(folder.trajectory.size() == 20);
+  CHECK(folder.map.size() >= 1);  // the cabinet
+  check_same_run(folder, bagged);
 }
 
 TEST_CASE("32FC1 depth in metres reads back as every 16-bit depth value it was written from") {
@@ -353,6 +421,62 @@ TEST_CASE("a bag without the needed topics, with wrong types or stamps out of or
     CHECK(bag.open(path, sim::BagReadOptions{}, diag));
     CHECK(has_diag(diag, path + ": warning: no /tf transform to frame 'cam'", "no ground truth"));
   }
+}
+
+TEST_CASE("bag images: mono8, bgr8, 16UC1 millimetres in either byte order; other encodings are refused") {
+  TempDir dir;
+  const std::string path = dir.file("enc.bag");
+  {
+    rosbag::Bag bag;
+    bag.open(path, rosbag::bagmode::Write);
+    const char* colour_enc[3] = {"mono8", "bgr8", "yuv422"};
+    const char* depth_enc[3] = {"16UC1", "16UC1", "8UC1"};
+    const std::uint16_t mm[4] = {0, 1000, 13107, 13108};  // 13107 mm is the last that fits 5000 units per metre
+    for (int i = 0; i < 3; ++i) {
+      const double t = 10.0 + 0.1 * i;
+      sensor_msgs::Image c = rgb_image(t, 4, 1);
+      c.encoding = colour_enc[i];
+      if (i == 0) c.step = 4, c.data.assign(4, 9);
+      bag.write("/camera/rgb/image_color", at(t), c);
+      bag.write("/camera/rgb/camera_info", at(t), info(t, 4, 1));
+      sensor_msgs::Image d = rgb_image(t, 4, 1);
+      d.encoding = depth_enc[i];
+      d.step = 8;
+      d.is_bigendian = i == 1;
+      d.data.resize(8);
+      for (int k = 0; k < 4; ++k) {
+        const std::uint8_t lo = static_cast<std::uint8_t>(mm[k] & 0xff), hi = static_cast<std::uint8_t>(mm[k] >> 8);
+        d.data[2 * k] = d.is_bigendian ? hi : lo;
+        d.data[2 * k + 1] = d.is_bigendian ? lo : hi;
+      }
+      bag.write("/camera/depth/image", at(t), d);
+    }
+    bag.close();
+  }
+  Diagnostics diag;
+  sim::BagDataset bag;
+  INFO(all_diags(diag));
+  REQUIRE(bag.open(path, sim::BagReadOptions{}, diag));
+  const auto& fr = bag.dataset().frames;
+  REQUIRE(fr.size() == 3);
+  sim::ColourImage c;
+  sim::DepthImage d;
+  std::string err;
+  const std::vector<std::uint16_t> units{0, 5000, 65535, 0};
+  REQUIRE(bag.images().load_colour(fr[0].rgb, c, err));
+  CHECK(c.format == objslam::hal::ColourView::Format::kGray8);
+  CHECK(c.data == std::vector<std::uint8_t>(4, 9));
+  REQUIRE(bag.images().load_depth(fr[0].depth, d, err));
+  CHECK(d.data == units);
+  REQUIRE(bag.images().load_colour(fr[1].rgb, c, err));
+  CHECK(c.format == objslam::hal::ColourView::Format::kBGR8);
+  REQUIRE(bag.images().load_depth(fr[1].depth, d, err));  // big-endian
+  CHECK(d.data == units);
+  CHECK_FALSE(bag.images().load_colour(fr[2].rgb, c, err));
+  CHECK(err == "colour encoding 'yuv422' not supported (rgb8, bgr8, mono8)");
+  CHECK_FALSE(bag.images().load_depth(fr[2].depth, d, err));
+  CHECK(err.find("depth encoding '8UC1' not supported") == 0);
+  CHECK_FALSE(bag.images().load_colour("enc.bag:/camera/rgb/image_color#4", c, err));
 }
 
 TEST_CASE("a truncated, corrupted or non-bag file is an error, never a crash") {
