@@ -37,7 +37,7 @@ bool CoreBridge::track(const CoreFrame& f) {
   in.odom_cov = f.odom.covariance;
   return impl_->sys.track_and_associate(in) == Status::kOk;
 }
-void CoreBridge::optimise() { (void)impl_->sys.optimise(); }
+void CoreBridge::optimize() { (void)impl_->sys.optimize(); }
 void CoreBridge::finish() { (void)impl_->sys.finish(); }
 Pose CoreBridge::pose() const { return impl_->sys.current_pose(); }
 bool CoreBridge::pose_valid() const { return impl_->sys.pose_valid(); }

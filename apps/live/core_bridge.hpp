@@ -27,7 +27,7 @@ class CoreBridge {
   /// Stage 1 (tracking, association, initialisation) and stage 2 (solve),
   /// separate so the caller can time them.
   bool track(const CoreFrame& f);
-  void optimise();
+  void optimize();
   void finish();
   Pose pose() const;
   /// False before the first odometry and inside an odometry gap: the frame

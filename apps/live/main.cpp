@@ -413,7 +413,7 @@ struct Live {
     core.track(cf);
     st[kTrack].add(ms_since(t0));
     t0 = Clock::now();
-    core.optimise();
+    core.optimize();
     st[kSolve].add(ms_since(t0));
     ++c.frames;
     if (core.last_was_keyframe()) ++c.keyframes;

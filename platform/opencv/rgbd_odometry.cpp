@@ -35,7 +35,7 @@ cv::Mat to_rt(const Pose& p) {
 }
 
 // Nearest rotation (via the normalised quaternion); false if R is far from SO(3).
-bool orthonormalise(Mat3& R) {
+bool orthonormalize(Mat3& R) {
   if (!R.allFinite()) return false;
   if ((R.transpose() * R - Mat3::Identity()).norm() > 1e-3 || R.determinant() < 0.5) return false;
   R = Eigen::Quaterniond(R).normalized().toRotationMatrix();
@@ -153,7 +153,7 @@ struct RgbdOdometry::Impl {
     cv::cv2eigen(tvec, te);
     T_cur_kf.R = Re;
     T_cur_kf.t = te;
-    return orthonormalise(T_cur_kf.R) && T_cur_kf.allFinite();
+    return orthonormalize(T_cur_kf.R) && T_cur_kf.allFinite();
   }
 
   /// The camera matrix of these intrinsics; the ORB detector and the ICP
@@ -182,7 +182,7 @@ struct RgbdOdometry::Impl {
     cv::Mat Rt;
     if (!icp->compute(kf_frame, cur, Rt, to_rt(init)) || Rt.empty()) return false;
     Pose T_icp = from_rt(Rt);
-    const bool rot_ok = orthonormalise(T_icp.R);
+    const bool rot_ok = orthonormalize(T_icp.R);
     const Pose step = init.inverse() * T_icp;
     if (!rot_ok || !T_icp.allFinite() || !(step.t.norm() <= opt.max_step_translation_m) ||
         !(rot_deg(step.R) <= opt.max_step_rotation_deg))
@@ -240,7 +240,7 @@ struct RgbdOdometry::Impl {
       ++stats.lost;
       ++lost_run;
     }
-    if (!orthonormalise(T_w_cur.R) || !T_w_cur.allFinite()) {  // never hand out NaN
+    if (!orthonormalize(T_w_cur.R) || !T_w_cur.allFinite()) {  // never hand out NaN
       T_w_cur = T_w_prev;
       out.valid = false;
     }

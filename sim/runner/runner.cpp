@@ -271,7 +271,7 @@ void track_frame(const RunContext& ctx, System& sys, Backends& be, const hal::Rg
   const Status fs = sys.track_and_associate(in);
   const double t_assoc = ms_since(t2);
   auto t3 = Clock::now();
-  if (fs == Status::kOk) sys.optimise();
+  if (fs == Status::kOk) sys.optimize();
   const double t_opt = ms_since(t3);
   if (fs != Status::kOk && fs != Status::kNotFound) {
     ctx.diag.warning(ctx.dataset_dir, 0, std::string("frame t=") + std::to_string(frame.t_ns) + " ns: " + to_string(fs));

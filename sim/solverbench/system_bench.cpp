@@ -105,7 +105,7 @@ int main(int argc, char** argv) {
     g_counting = true;
     const double t0 = thread_ms();
     sys->track_and_associate(in);
-    const SolveReport rep = sys->optimise();
+    const SolveReport rep = sys->optimize();
     const double t1 = thread_ms();
     g_counting = false;
     allocs += g_news + g_mallocs;

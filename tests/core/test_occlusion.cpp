@@ -126,7 +126,7 @@ Run run(bool mask) {
     in.odom_valid = true;
     in.odom_T_w_c = T;
     REQUIRE(sys->track_and_associate(in) == Status::kOk);
-    sys->optimise();
+    sys->optimize();
   }
   sys->finish();
   Run r;

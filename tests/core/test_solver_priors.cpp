@@ -441,16 +441,16 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
     }
     const Mat6 W = Mat6::Identity() * 50.0;
 
-    int marginalised = 0;
+    int marginalized = 0;
     for (int k = 0; k < frames; ++k) {
       Pose u = k > 0 ? truth[k - 1].inverse() * truth[k] : Pose{};
       Vec6 noise;
       noise << rng.vec(-0.02, 0.02), rng.vec(-0.01, 0.01);
       u = se3::retract(u, noise);
-      const bool marginalises = s->window_size() == sp.window_keyframes;
+      const bool marginalizes = s->window_size() == sp.window_keyframes;
       DenseMarginal dm;
       Fold fold;
-      if (marginalises) {
+      if (marginalizes) {
         KeyframeView x0;
         REQUIRE(s->window_keyframe(0, &x0));
         fold.on = fixed;
@@ -461,9 +461,9 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
       }
       const Pose init = k == 0 ? truth[0] : s->latest_pose() * u;
       REQUIRE(s->add_keyframe(1000 * k, init, u, W) == k);
-      if (marginalises) {
-        ++marginalised;
-        INFO("marginalisation " << marginalised << ", " << mode_name[mode]);
+      if (marginalizes) {
+        ++marginalized;
+        INFO("marginalisation " << marginalized << ", " << mode_name[mode]);
         KeyframeView x1;
         REQUIRE(s->window_keyframe(0, &x1));
         REQUIRE(x1.id == dm.x1_id);
@@ -480,7 +480,7 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
         // The comparison resolves the Schur correction (x0's information
         // passed on through the odometry) on the second marginalisation, where
         // x0's prior is no longer the stiff gauge.
-        if (marginalised >= 2) CHECK(info_err<6>(dm.H_x1_no_schur, dm.H_x1) > 1e2 * kInfoTol);
+        if (marginalized >= 2) CHECK(info_err<6>(dm.H_x1_no_schur, dm.H_x1) > 1e2 * kInfoTol);
         // The stored offset matters: g != 0 is observable (with the boxes held
         // off the poses, gauge and odometry are met exactly and g = 0).
         if (coupled) CHECK(grad_err<6>(Vec6::Zero(), dm.g_x1, dm.H_x1, dm.resid_scale) > 1e2 * kInfoTol);
@@ -530,6 +530,6 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
       }
       REQUIRE(s->optimize().status == Status::kOk);
     }
-    REQUIRE(marginalised == frames - sp.window_keyframes);
+    REQUIRE(marginalized == frames - sp.window_keyframes);
   }
 }

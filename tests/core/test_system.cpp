@@ -102,9 +102,9 @@ TEST_CASE("System: no heap allocation per frame after init", "[system][alloc]") 
     g_counting = true;
     Eigen::internal::set_is_malloc_allowed(false);
     sys->track_and_associate(in);
-    sys->optimise();
+    sys->optimize();
     sys_d->track_and_associate(in_d);
-    sys_d->optimise();
+    sys_d->optimize();
     Eigen::internal::set_is_malloc_allowed(true);
     g_counting = false;
     news += g_news;
@@ -130,7 +130,7 @@ TEST_CASE("System: landmarks converge near the true objects (monocular, true odo
   REQUIRE(sys->init(mono_config(), scene.K(), nullptr) == Status::kOk);
   for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
     REQUIRE(sys->track_and_associate(input_of(frames[f], f)) == Status::kOk);
-    sys->optimise();
+    sys->optimize();
   }
   sys->finish();
   // Every confirmed landmark lies near some true object; most objects are found.
@@ -169,7 +169,7 @@ TEST_CASE("System: same inputs give bit-identical maps", "[system][determinism]"
     REQUIRE(sys->init(mono_config(), solverbench::scene_intrinsics(), nullptr) == Status::kOk);
     for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
       sys->track_and_associate(input_of(frames[f], f));
-      sys->optimise();
+      sys->optimize();
     }
     sys->finish();
   }
@@ -204,7 +204,7 @@ TEST_CASE("System: NaN detections and lost odometry never reach the map", "[syst
     if (f % 13 == 5) in.odom_valid = false;                   // odometry lost
     if (f % 17 == 3) in.odom_T_w_c.t = Vec3(nan, 0, 0);        // corrupt odometry
     sys->track_and_associate(in);
-    sys->optimise();
+    sys->optimize();
     REQUIRE(map_finite(*sys));
   }
   sys->finish();

@@ -407,7 +407,7 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
   }
 }
 
-SolveReport System::optimise() {
+SolveReport System::optimize() {
   SolveReport rep;
   if (!impl_) return rep;
   Impl& m = *impl_;

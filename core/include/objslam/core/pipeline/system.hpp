@@ -5,7 +5,7 @@
 // solver (online window or batch) -> map.
 //
 // The core never reads a clock: callers that want a per-stage time breakdown
-// time the two stages themselves (track_and_associate(), then optimise()).
+// time the two stages themselves (track_and_associate(), then optimize()).
 // All memory is owned by the System object and sized at init(); after init()
 // the per-frame calls never allocate.
 #include <cstdint>
@@ -125,7 +125,7 @@ class System {
   /// non-keyframes); the current pose then follows the solved keyframe.
   /// Landmark life cycle (confirmation, merging, pruning) is the front end's,
   /// in track_and_associate().
-  SolveReport optimise();
+  SolveReport optimize();
   /// End of the sequence: batch mode runs its one solve over all keyframes;
   /// online mode runs a final window solve.
   SolveReport finish();
