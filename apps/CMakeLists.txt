@@ -7,8 +7,9 @@
 #  objslam/   the `objslam` program: main.cpp dispatches, one cmd_<name>.cpp a command
 #  live/      objslam-live, the on-robot program (platform's backends + core + io's writers)
 #  vo_eval/   objslam-vo-eval (platform's visual odometry, io's TUM readers and ATE)
-# The benchmark programs objslam-bench-solver and objslam-bench-system stay
-# with their code in sim/solverbench/ (the Ceres peer and the scene generator).
+#  bench/     objslam-bench-solver (the online solver, and Ceres on the same window
+#             problems when built with it) and objslam-bench-system (the whole
+#             per-frame core path), on sim/solverbench's synthetic scene
 add_library(objslam_cli STATIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/cli.cpp)
 target_include_directories(objslam_cli PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cli/include)
 objslam_project_flags(objslam_cli)
@@ -54,3 +55,14 @@ objslam_project_flags(objslam-live)
 add_executable(objslam-vo-eval ${CMAKE_CURRENT_SOURCE_DIR}/vo_eval/vo_eval.cpp)
 target_link_libraries(objslam-vo-eval PRIVATE objslam_cli objslam_platform_opencv objslam_io)
 objslam_project_flags(objslam-vo-eval)
+
+# Benchmark programs, not tests: they print numbers (docs/SOLVER.md).
+foreach(_b solver system)
+  add_executable(objslam-bench-${_b} ${CMAKE_CURRENT_SOURCE_DIR}/bench/${_b}_bench.cpp)
+  target_link_libraries(objslam-bench-${_b} PRIVATE objslam_cli objslam_solverbench_support objslam_core)
+  objslam_project_flags(objslam-bench-${_b})
+endforeach()
+if(Ceres_FOUND)
+  target_link_libraries(objslam-bench-solver PRIVATE Ceres::ceres)
+  target_compile_definitions(objslam-bench-solver PRIVATE OBJSLAM_HAVE_CERES=1)
+endif()

@@ -1,7 +1,8 @@
 # sim: dataset replay backend, readers/importers, synthetic generator,
-# evaluation, LLM priors tools, the paper bench and the solver benchmarks. The
-# file formats shared with platform/ (TUM, detections.csv, map.csv, atomic
-# writes, ATE) are in io/; the `objslam` program and its option parsing in apps/.
+# evaluation, LLM priors tools, the paper bench and the solver benchmarks'
+# scene. The file formats shared with platform/ (TUM, detections.csv, map.csv,
+# atomic writes, ATE) are in io/; the programs (objslam, the benchmark
+# programs) and their option parsing in apps/.
 #  sim/io      (no OpenCV: the dataset folder, replay backends, importers of
 #              other systems' detections, JSON, PGM, objects.csv, camera) - also cross-built
 #  sim/...     OpenCV-dependent parts only in the native build
@@ -31,26 +32,11 @@ if(OBJSLAM_HAVE_ROSBAG)
     DEPS objslam_sim_runner objslam_sim_io objslam_ros1_bag)
 endif()
 # The solver benchmarks' synthetic scene and counting allocation hook
-# (header-only, Eigen + core): shared by the benchmark programs and the core
-# suites (tests/core), and cross-built with them.
+# (header-only, Eigen + core): shared by the benchmark programs (apps/bench)
+# and the core suites (tests/core), and cross-built with them.
 add_library(objslam_solverbench_support INTERFACE)
 target_include_directories(objslam_solverbench_support INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/solverbench/include)
 target_link_libraries(objslam_solverbench_support INTERFACE objslam_core)
-
-# Solver benchmark (owned by the solver, not a test): objslam-bench-solver.
-if(NOT OBJSLAM_CORE_ONLY)
-  add_executable(objslam-bench-solver ${CMAKE_CURRENT_SOURCE_DIR}/solverbench/main.cpp)
-  target_link_libraries(objslam-bench-solver PRIVATE objslam_solverbench_support objslam_core)
-  objslam_project_flags(objslam-bench-solver)
-  # The whole per-frame core path (front end + online solve): objslam-bench-system.
-  add_executable(objslam-bench-system ${CMAKE_CURRENT_SOURCE_DIR}/solverbench/system_bench.cpp)
-  target_link_libraries(objslam-bench-system PRIVATE objslam_solverbench_support objslam_core)
-  objslam_project_flags(objslam-bench-system)
-  if(Ceres_FOUND)
-    target_link_libraries(objslam-bench-solver PRIVATE Ceres::ceres)
-    target_compile_definitions(objslam-bench-solver PRIVATE OBJSLAM_HAVE_CERES=1)
-  endif()
-endif()
 
 # libFuzzer targets for the text/JSON/PGM parsers (sim/fuzz/fuzz_*.cpp), with
 # clang: tools/fuzz.sh configures -DOBJSLAM_FUZZ=ON -DCMAKE_CXX_COMPILER=clang++-14.

@@ -12,14 +12,14 @@
 #include <time.h>
 
 #include <algorithm>
+#include <climits>
 #include <cstdio>
-#include <cstdlib>
-#include <cstring>
 #include <string>
 #include <memory>
 #include <vector>
 
 #include "bench_clock.hpp"
+#include "objslam/apps/cli.hpp"
 #include "objslam/core/params.hpp"
 #include "objslam/core/pipeline/system.hpp"
 #include "objslam/solverbench/alloc_hook.hpp"
@@ -35,26 +35,47 @@ double pct(std::vector<double> v, double p) {
   return v[static_cast<std::size_t>(p / 100.0 * static_cast<double>(v.size() - 1))];
 }
 const char* kLabels[] = {"chair", "potted plant", "suitcase", "tv", "couch", "bottle", "cup", "book"};
+
+void usage(std::FILE* f) {
+  std::fprintf(f, "usage: objslam-bench-system [--frames N] [--seed S] [--param KEY=VALUE ...] [--trace FILE]\n");
+}
+
+/// Reads the command line with the programs' one parser (apps/cli) into
+/// *frames, *seed, sc->params and *trace_path; -1 to go on, else the exit code.
+int parse_args(int argc, char** argv, int* frames, std::uint64_t* seed, SystemConfig* sc, std::string* trace_path) {
+  cli::Parser p("objslam-bench-system");
+  p.value("--frames", cli::integer(frames, 1, INT_MAX, "must be a positive integer"))
+      .value("--seed",
+             [seed](const std::string& v, std::string* why) {
+               return cli::parse_u64(v, seed) || (*why = "must be a non-negative integer", false);
+             })
+      .text("--trace", trace_path)
+      .value("--param", [sc](const std::string& kv, std::string* why) {  // KEY=VALUE, as objslam run --param
+        const auto eq = kv.find('=');
+        double x = 0;
+        if (eq == std::string::npos || !cli::parse_real(kv.substr(eq + 1), &x) ||
+            set_param(&sc->params, kv.substr(0, eq).c_str(), x) != Status::kOk)
+          return *why = "must be KEY=VALUE with a known KEY and a number (objslam run --help lists them)", false;
+        return true;
+      });
+  switch (p.parse(argc, argv)) {
+    case cli::Parser::Result::kOk: return -1;
+    case cli::Parser::Result::kHelp: usage(stdout); return 0;
+    case cli::Parser::Result::kError: break;
+  }
+  p.print_error(stderr);
+  usage(stderr);
+  return 2;
+}
 }  // namespace
 
 int main(int argc, char** argv) {
   int frames = 20000;
   std::uint64_t seed = 1;
   SystemConfig sc;
-  const char* trace_path = nullptr;
-  for (int i = 1; i + 1 < argc; i += 2) {
-    if (!std::strcmp(argv[i], "--frames")) frames = std::atoi(argv[i + 1]);
-    else if (!std::strcmp(argv[i], "--seed")) seed = std::strtoull(argv[i + 1], nullptr, 10);
-    else if (!std::strcmp(argv[i], "--trace")) trace_path = argv[i + 1];
-    else if (!std::strcmp(argv[i], "--param")) {  // KEY=VALUE, as objslam run --param
-      const char* eq = std::strchr(argv[i + 1], '=');
-      const std::string key = eq ? std::string(argv[i + 1], static_cast<std::size_t>(eq - argv[i + 1])) : std::string();
-      if (!eq || set_param(&sc.params, key.c_str(), std::atof(eq + 1)) != Status::kOk) {
-        std::fprintf(stderr, "objslam-bench-system: bad --param %s\n", argv[i + 1]);
-        return 2;
-      }
-    }
-  }
+  std::string trace_path;
+  const int parsed = parse_args(argc, argv, &frames, &seed, &sc, &trace_path);
+  if (parsed >= 0) return parsed;
   solverbench::SceneConfig cfg;
   cfg.num_objects = 30;
   cfg.max_detections = 10;
@@ -76,9 +97,9 @@ int main(int argc, char** argv) {
   ms_other.reserve(static_cast<std::size_t>(frames));
   Pose odom = scene.true_pose(0);
   long allocs = 0;
-  FILE* trace = trace_path ? std::fopen(trace_path, "w") : nullptr;
-  if (trace_path && !trace) {
-    std::fprintf(stderr, "objslam-bench-system: cannot write %s\n", trace_path);
+  FILE* trace = trace_path.empty() ? nullptr : std::fopen(trace_path.c_str(), "w");
+  if (!trace_path.empty() && !trace) {
+    std::fprintf(stderr, "objslam-bench-system: cannot write %s\n", trace_path.c_str());
     return 2;
   }
   if (trace) std::fprintf(trace, "frame,ms,keyframe,poses,landmarks,observations,iterations,immature\n");

@@ -6,8 +6,8 @@
 //                        [--ceres-every K] [--seed S]
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <ctime>
 #include <memory>
@@ -15,6 +15,7 @@
 #include <vector>
 
 #include "bench_clock.hpp"
+#include "objslam/apps/cli.hpp"
 #include "objslam/core/solver/solver.hpp"
 #include "objslam/solverbench/alloc_hook.hpp"
 #include "objslam/solverbench/solver_scene.hpp"
@@ -303,21 +304,27 @@ struct BenchArgs {
   solverbench::SceneConfig cfg;
 };
 
-/// Parses the command line; -1 to go on, else the exit code.
+void usage(std::FILE* f) {
+  std::fprintf(f, "usage: objslam-bench-solver [--frames N] [--objects N] [--detections N] [--ceres-every K] [--seed S]\n");
+}
+
+/// Parses the command line with the programs' one parser (apps/cli); -1 to
+/// go on, else the exit code.
 int parse_args(int argc, char** argv, BenchArgs* args) {
-  for (int i = 1; i < argc; ++i) {
-    const auto arg = [&](const char* name) { return std::strcmp(argv[i], name) == 0 && i + 1 < argc; };
-    if (arg("--frames")) args->frames = std::atoi(argv[++i]);
-    else if (arg("--objects")) args->cfg.num_objects = std::atoi(argv[++i]);
-    else if (arg("--detections")) args->cfg.max_detections = std::atoi(argv[++i]);
-    else if (arg("--ceres-every")) args->ceres_every = std::atoi(argv[++i]);
-    else if (arg("--seed")) args->cfg.seed = static_cast<std::uint64_t>(std::atoll(argv[++i]));
-    else {
-      std::fprintf(stderr, "usage: %s [--frames N] [--objects N] [--detections N] [--ceres-every K] [--seed S]\n", argv[0]);
-      return 2;
-    }
+  cli::Parser p("objslam-bench-solver");
+  p.value("--frames", cli::integer(&args->frames, 1, INT_MAX, "must be a positive integer"))
+      .value("--objects", cli::integer(&args->cfg.num_objects, 1, 100000, "must be an integer in [1, 100000]"))
+      .value("--detections", cli::integer(&args->cfg.max_detections, 0, INT_MAX, "must be >= 0"))
+      .value("--ceres-every", cli::integer(&args->ceres_every, 0, INT_MAX, "must be >= 0 (0: no Ceres runs)"))
+      .value("--seed", [args](const std::string& v, std::string* why) {
+        return cli::parse_u64(v, &args->cfg.seed) || (*why = "must be a non-negative integer", false);
+      });
+  switch (p.parse(argc, argv)) {
+    case cli::Parser::Result::kOk: break;
+    case cli::Parser::Result::kHelp: usage(stdout); return 0;
+    case cli::Parser::Result::kError: p.print_error(stderr); usage(stderr); return 2;
   }
-  if (args->frames < 10) args->frames = 10;
+  if (args->frames < 10) args->frames = 10;  // the first and last tenth must not be empty
   return -1;
 }
 
