@@ -726,7 +726,7 @@ bool open_detector(Live& live) {
   o.net_height = opt.net_h;
   auto d = std::make_unique<OnnxDetector>(o);
   io::Diagnostics diag;
-  if (d->load(diag) != 0) {
+  if (!d->load(diag)) {
     diag.print(stderr);
     return false;
   }

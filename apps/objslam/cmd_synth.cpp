@@ -85,7 +85,7 @@ int run_drift(int argc, char** argv) {
   }
   objslam::sim::Diagnostics diag;
   sy::DriftSummary sum;
-  const bool ok = sy::drift_file(in, out, opt, &diag, &sum);
+  const bool ok = sy::drift_file(in, out, opt, diag, &sum);
   diag.print();
   if (!ok) return 1;
   if (!quiet)
@@ -179,7 +179,7 @@ int parse_synth_command(int argc, char** argv, SynthCommand* cmd) {
 /// go on, else the exit code (after printing why).
 int scene_spec(const SynthCommand& cmd, sy::SceneSpec* spec, objslam::sim::Diagnostics& diag) {
   if (!sy::named_scene(cmd.scene, spec)) {
-    if (!sy::parse_scene_file(cmd.scene, spec, &diag)) {
+    if (!sy::parse_scene_file(cmd.scene, spec, diag)) {
       diag.print();
       if (diag.items().empty()) std::fprintf(stderr, "objslam synth: unknown scene '%s'\n", cmd.scene.c_str());
       return 1;
@@ -214,14 +214,14 @@ int run(int argc, char** argv) {
 
   const auto t_start = std::chrono::steady_clock::now();
   sy::Scene sc;
-  if (!sy::build_scene(spec, cmd.seed, &sc, &diag)) {
+  if (!sy::build_scene(spec, cmd.seed, &sc, diag)) {
     diag.print();
     return 1;
   }
   sy::WriteOptions opt;
   opt.images = cmd.images;
   opt.depth_pgm = cmd.depth_format == "pgm";
-  if (!sy::write_dataset(sc, cmd.out, opt, &diag)) {
+  if (!sy::write_dataset(sc, cmd.out, opt, diag)) {
     diag.print();
     return 1;
   }

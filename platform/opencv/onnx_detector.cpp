@@ -1,7 +1,6 @@
 #include "objslam/platform/onnx_detector.hpp"
 
 #include <algorithm>
-#include <cerrno>
 #include <cmath>
 #include <fstream>
 
@@ -89,13 +88,13 @@ OnnxDetector::OnnxDetector(OnnxDetectorOptions options) : opt_(std::move(options
 OnnxDetector::~OnnxDetector() = default;
 bool OnnxDetector::loaded() const { return impl_ != nullptr; }
 
-int OnnxDetector::load(io::Diagnostics& diag) {
+bool OnnxDetector::load(io::Diagnostics& diag) {
   impl_.reset();
   names_.clear();
   std::ifstream in(opt_.classes_path);
   if (!in) {
     diag.error(opt_.classes_path, 0, "cannot open class names file");
-    return -ENOENT;
+    return false;
   }
   std::string line;
   long n = 0;
@@ -104,34 +103,34 @@ int OnnxDetector::load(io::Diagnostics& diag) {
     while (!line.empty() && (line.back() == '\r' || line.back() == ' ')) line.pop_back();
     if (line.empty()) {
       diag.error(opt_.classes_path, n, "empty class name");
-      return -EINVAL;
+      return false;
     }
     names_.push_back(line);
   }
   if (names_.empty()) {
     diag.error(opt_.classes_path, 0, "no class names");
-    return -EINVAL;
+    return false;
   }
   if (opt_.net_width <= 0 || opt_.net_height <= 0) {
     diag.error(opt_.model_path, 0, "network input size must be positive");
-    return -EINVAL;
+    return false;
   }
   auto impl = std::make_unique<Impl>();
   try {
     impl->net = cv::dnn::readNetFromONNX(opt_.model_path);
   } catch (const cv::Exception& e) {
     diag.error(opt_.model_path, 0, std::string("cannot load ONNX model: ") + e.what());
-    return std::ifstream(opt_.model_path) ? -EINVAL : -ENOENT;
+    return false;
   }
   if (impl->net.empty()) {
     diag.error(opt_.model_path, 0, "empty network");
-    return -EINVAL;
+    return false;
   }
   impl->net.setPreferableBackend(cv::dnn::DNN_BACKEND_OPENCV);
   impl->net.setPreferableTarget(cv::dnn::DNN_TARGET_CPU);
   impl_ = std::move(impl);
   error_.clear();
-  return 0;
+  return true;
 }
 
 bool OnnxDetector::detect(const hal::RgbdFrame& frame, hal::DetectionList& out) {

@@ -26,7 +26,7 @@ std::string read_all(const std::string& p) {
 bool generate_scene(const std::string& scene, std::uint64_t seed, int frames, const std::string& dir, bool images,
                     Diagnostics& diag, const std::vector<std::pair<std::string, std::string>>& settings) {
   synth::SceneSpec spec;
-  if (!synth::named_scene(scene, &spec) && !synth::parse_scene_file(scene, &spec, &diag)) {
+  if (!synth::named_scene(scene, &spec) && !synth::parse_scene_file(scene, &spec, diag)) {
     diag.error(scene, 0, "unknown scene (named scenes: office, fr1-like, fr2-like, fr3-like, 3rscan-like, tiny)");
     return false;
   }
@@ -39,12 +39,12 @@ bool generate_scene(const std::string& scene, std::uint64_t seed, int frames, co
     }
   }
   synth::Scene sc;
-  if (!synth::build_scene(spec, seed, &sc, &diag)) return false;
+  if (!synth::build_scene(spec, seed, &sc, diag)) return false;
   const std::string text = synth::scene_text(sc);
   if (read_all(dir + "/scene.txt") == text && !read_all(dir + "/detections.csv").empty()) return true;  // cached
   synth::WriteOptions wo;
   wo.images = images;
-  return synth::write_dataset(sc, dir, wo, &diag);
+  return synth::write_dataset(sc, dir, wo, diag);
 }
 
 bool run_experiment(const std::string& dataset, const std::string& run_dir, Experiment* e, Diagnostics& diag) {

@@ -1024,7 +1024,7 @@ void Bench::fr2_odometry_datasets(const std::string& src, const std::string& ds,
     dopt.yaw_per_m = 0.02;
     dopt.seed = seed;
     Diagnostics dd;  // the reader's warnings (fr2_desk repeats a timestamp) are the loader's too: shown once
-    if (synth::drift_file(src + "/groundtruth.txt", d + "/odometry.txt", dopt, &dd)) {
+    if (synth::drift_file(src + "/groundtruth.txt", d + "/odometry.txt", dopt, dd)) {
       (*ds_drift)[seed] = d;
     } else {
       for (const auto& x : dd.items()) diag_.error(x.file, x.line, x.message);
@@ -1121,7 +1121,7 @@ void Bench::synthetic_drift() {
       dopt.yaw_per_m = 0.02;
       dopt.seed = seed;
       Diagnostics dd;
-      if (!synth::drift_file(sr.dataset + "/groundtruth.txt", d + "/odometry.txt", dopt, &dd)) {
+      if (!synth::drift_file(sr.dataset + "/groundtruth.txt", d + "/odometry.txt", dopt, dd)) {
         for (const auto& x : dd.items()) diag_.error(x.file, x.line, x.message);
         fail("synth drift seed " + std::to_string(seed) + " for " + sr.scene);
         continue;

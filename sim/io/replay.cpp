@@ -35,7 +35,7 @@ bool PnmImageLoader::load_depth(const std::string& path, DepthImage& out, std::s
   return true;
 }
 
-ReplayCamera::ReplayCamera(const Dataset& ds, ImageLoader* loader, Diagnostics* diag, ReplayOptions opt)
+ReplayCamera::ReplayCamera(const Dataset& ds, ImageLoader* loader, Diagnostics& diag, ReplayOptions opt)
     : ds_(ds), loader_(loader), diag_(diag), opt_(opt) {
   // Median frame period: a larger gap than 1.5 periods counts as dropped
   // frames of the recording (CameraStats::dropped_timestamp).
@@ -97,7 +97,7 @@ bool ReplayCamera::read(hal::RgbdFrame& frame) {
     if (!load(f, bad, err)) {
       ++skipped_;
       ++stats_.dropped_sequence;
-      if (diag_) diag_->warning(bad, 0, err + "; frame " + std::to_string(f.index) + " skipped");
+      diag_.warning(bad, 0, err + "; frame " + std::to_string(f.index) + " skipped");
       continue;
     }
     if (have_prev_ && median_period_ns_ > 0 && 2 * (f.t_ns - prev_t_ns_) > 3 * median_period_ns_)

@@ -454,7 +454,7 @@ bool run_loaded(const Dataset& ds, const std::string& source, const std::string&
   ro.load_colour = opt.odometry == OdometryInput::kVisual || backends.detector != nullptr;
   PnmImageLoader pnm;
   ImageLoader* img = backends.images ? backends.images : &pnm;
-  ReplayCamera camera(ds, ds.has_images ? img : nullptr, &diag, ro);
+  ReplayCamera camera(ds, ds.has_images ? img : nullptr, diag, ro);
   ReplayDetector replay_detector(ds);
   ReplayImu imu(ds);
   Backends be{*odom, camera, backends.detector ? *backends.detector : replay_detector,

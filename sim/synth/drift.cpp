@@ -46,7 +46,7 @@ std::vector<TrajectoryRow> drift_trajectory(const std::vector<TimedPose>& gt, co
   return out;
 }
 
-bool drift_file(const std::string& in, const std::string& out, const DriftOptions& opt, Diagnostics* diag,
+bool drift_file(const std::string& in, const std::string& out, const DriftOptions& opt, Diagnostics& diag,
                 DriftSummary* summary) {
   Diagnostics read_diag;
   std::vector<TimedPose> gt;
@@ -67,21 +67,21 @@ bool drift_file(const std::string& in, const std::string& out, const DriftOption
       const std::string skipped = "; line skipped";
       if (msg.size() > skipped.size() && msg.compare(msg.size() - skipped.size(), skipped.size(), skipped) == 0)
         msg.erase(msg.size() - skipped.size());
-      diag->error(d.file, d.line, msg + hint);
+      diag.error(d.file, d.line, msg + hint);
       bad = true;
     } else {
-      diag->warning(d.file, d.line, d.message);
+      diag.warning(d.file, d.line, d.message);
     }
   }
   if (bad) return false;
   if (gt.empty()) {
-    diag->error(in, 0, "no poses (expected lines 'timestamp tx ty tz qx qy qz qw')");
+    diag.error(in, 0, "no poses (expected lines 'timestamp tx ty tz qx qy qz qw')");
     return false;
   }
   const std::vector<TrajectoryRow> odo = drift_trajectory(gt, opt);
   std::string err;
   if (!write_trajectory(out, odo, &err)) {
-    diag->error(out, 0, err.empty() ? std::string("cannot write") : err);
+    diag.error(out, 0, err.empty() ? std::string("cannot write") : err);
     return false;
   }
   if (summary) {

@@ -458,16 +458,16 @@ bool parse_object(const std::string& rest, Object* o, std::string* err) {
 }
 }  // namespace
 
-bool parse_scene_file(const std::string& path, SceneSpec* out, Diagnostics* diag) {
+bool parse_scene_file(const std::string& path, SceneSpec* out, Diagnostics& diag) {
   std::ifstream f(path);
   if (!f) {
-    diag->error(path, 0, "cannot open scene file");
+    diag.error(path, 0, "cannot open scene file");
     return false;
   }
   SceneSpec s = *out;
   std::string line;
   long ln = 0;
-  const std::size_t errors_before = diag->errors();
+  const std::size_t errors_before = diag.errors();
   while (std::getline(f, line)) {
     ++ln;
     // '#' starts a comment unless inside "quotes".
@@ -485,10 +485,10 @@ bool parse_scene_file(const std::string& path, SceneSpec* out, Diagnostics* diag
     if (line.rfind("object ", 0) == 0 || line.rfind("object\t", 0) == 0) {
       Object o;
       if (!parse_object(line.substr(7), &o, &err)) {
-        diag->error(path, ln, err);
+        diag.error(path, ln, err);
         continue;
       }
-      if (!find_class(o.label)) diag->warning(path, ln, "class '" + o.label + "' is not in the generator's class table");
+      if (!find_class(o.label)) diag.warning(path, ln, "class '" + o.label + "' is not in the generator's class table");
       o.instance = static_cast<int>(s.fixed_objects.size()) + 1;
       if (o.tex_seed == 1) o.tex_seed = static_cast<std::uint32_t>(1000 + o.instance);
       s.fixed_objects.push_back(o);
@@ -496,7 +496,7 @@ bool parse_scene_file(const std::string& path, SceneSpec* out, Diagnostics* diag
     }
     const std::size_t eq = line.find('=');
     if (eq == std::string::npos) {
-      diag->error(path, ln, "expected 'key = value' or 'object ...'");
+      diag.error(path, ln, "expected 'key = value' or 'object ...'");
       continue;
     }
     const std::string key = trim(line.substr(0, eq));
@@ -505,16 +505,16 @@ bool parse_scene_file(const std::string& path, SceneSpec* out, Diagnostics* diag
     if (key == "scene") {  // start from a named scene
       SceneSpec base;
       if (!named_scene(value, &base)) {
-        diag->error(path, ln, "unknown scene '" + value + "'");
+        diag.error(path, ln, "unknown scene '" + value + "'");
         continue;
       }
       base.fixed_objects = s.fixed_objects;
       s = base;
       continue;
     }
-    if (!apply_setting(&s, key, value, &err)) diag->error(path, ln, err);
+    if (!apply_setting(&s, key, value, &err)) diag.error(path, ln, err);
   }
-  if (diag->errors() != errors_before) return false;
+  if (diag.errors() != errors_before) return false;
   *out = s;
   return true;
 }
@@ -833,13 +833,13 @@ struct TumPose {
 
 /// The trajectory through io's TUM reader (bad lines are warnings "file:line"
 /// and skipped), the quaternion as written, normalised (w x y z).
-bool read_tum(const std::string& path, std::vector<TumPose>* out, Diagnostics* diag) {
+bool read_tum(const std::string& path, std::vector<TumPose>* out, Diagnostics& diag) {
   std::vector<TumFields> rows;
-  if (!read_tum_fields(path, rows, *diag)) return false;
+  if (!read_tum_fields(path, rows, diag)) return false;
   for (const auto& r : rows)
     out->push_back({r.t_s, Vec3(r.v[0], r.v[1], r.v[2]), Vec4(r.v[6], r.v[3], r.v[4], r.v[5]).normalized()});
   if (out->size() < 2) {
-    diag->error(path, 0, "trajectory has fewer than 2 poses");
+    diag.error(path, 0, "trajectory has fewer than 2 poses");
     return false;
   }
   return true;
@@ -900,12 +900,12 @@ void make_odometry(const Scene& sc, Rng& rng, std::vector<Pose>* odo) {
 
 }  // namespace
 
-bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnostics* diag) {
+bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnostics& diag) {
   Scene sc;
   sc.spec = spec;
   sc.seed = seed;
   if (spec.frames < 1 || spec.width < 8 || spec.height < 8 || !(spec.fps > 0)) {
-    diag->error("scene", 0, "frames, width, height and fps must be positive");
+    diag.error("scene", 0, "frames, width, height and fps must be positive");
     return false;
   }
   Intrinsics& K = sc.K;
@@ -972,7 +972,7 @@ bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnost
           break;
         }
       if (hit && k < spec.fixed_objects.size())
-        diag->warning("scene", 0, "the camera passes within 0.25 m of fixed object " + std::to_string(k + 1) + " (" + o.label + ")");
+        diag.warning("scene", 0, "the camera passes within 0.25 m of fixed object " + std::to_string(k + 1) + " (" + o.label + ")");
       if (!hit || k < spec.fixed_objects.size()) kept.push_back(o);
       else o.dropped = true;
     }

@@ -131,7 +131,7 @@ std::string scene_text(const Scene& sc) {
   return t;
 }
 
-bool write_dataset(const Scene& sc, const std::string& dir, const WriteOptions& opt, Diagnostics* diag) {
+bool write_dataset(const Scene& sc, const std::string& dir, const WriteOptions& opt, Diagnostics& diag) {
   namespace fs = std::filesystem;
   std::error_code ec;
   fs::create_directories(dir, ec);
@@ -140,12 +140,12 @@ bool write_dataset(const Scene& sc, const std::string& dir, const WriteOptions& 
     fs::create_directories(dir + "/depth", ec);
   }
   if (ec) {
-    diag->error(dir, 0, "cannot create directory: " + ec.message());
+    diag.error(dir, 0, "cannot create directory: " + ec.message());
     return false;
   }
   auto open = [&](const std::string& name) {
     File f(std::fopen((dir + "/" + name).c_str(), "w"));
-    if (!f) diag->error(dir + "/" + name, 0, "cannot write");
+    if (!f) diag.error(dir + "/" + name, 0, "cannot write");
     return f;
   };
   const std::string tag = "# synthetic scene '" + sc.spec.name + "' seed " + std::to_string(sc.seed) + "\n";
@@ -199,7 +199,7 @@ bool write_dataset(const Scene& sc, const std::string& dir, const WriteOptions& 
         rgb.at<cv::Vec3b>(v, u) = cv::Vec3b(p[2], p[1], p[0]);  // OpenCV stores BGR
       }
     if (!cv::imwrite(dir + "/" + rgb_rel, rgb)) {
-      diag->error(dir + "/" + rgb_rel, 0, "cannot write image");
+      diag.error(dir + "/" + rgb_rel, 0, "cannot write image");
       return false;
     }
     std::vector<std::uint16_t> raw = depth_raw(sc, frame, i);
@@ -211,7 +211,7 @@ bool write_dataset(const Scene& sc, const std::string& dir, const WriteOptions& 
       ok = cv::imwrite(dir + "/" + dep_rel, d);
     }
     if (!ok) {
-      diag->error(dir + "/" + dep_rel, 0, "cannot write depth image");
+      diag.error(dir + "/" + dep_rel, 0, "cannot write depth image");
       return false;
     }
     std::fprintf(rgbl.get(), "%s %s\n", ts.c_str(), rgb_rel.c_str());

@@ -3,7 +3,6 @@
 // (made by tools/make_tiny_onnx.py; its constant anchors are listed there).
 #include <catch2/catch.hpp>
 
-#include <cerrno>
 #include <vector>
 
 #include "objslam/platform/onnx_detector.hpp"
@@ -93,13 +92,13 @@ TEST_CASE("onnx detector: load errors name the file") {
   o.classes_path = "fixtures/models/tiny_yolov8.names";
   OnnxDetector d(o);
   objslam::io::Diagnostics diag;
-  REQUIRE(d.load(diag) == -ENOENT);
+  REQUIRE_FALSE(d.load(diag));
   REQUIRE(diag.items().size() == 1);
   REQUIRE(diag.items()[0].str().rfind("fixtures/models/does_not_exist.onnx: error: cannot load ONNX model", 0) == 0);
   o.classes_path = "fixtures/models/nope.names";
   OnnxDetector d2(o);
   objslam::io::Diagnostics diag2;
-  REQUIRE(d2.load(diag2) == -ENOENT);
+  REQUIRE_FALSE(d2.load(diag2));
   REQUIRE(diag2.items().size() == 1);
   REQUIRE(diag2.items()[0].str() == "fixtures/models/nope.names: error: cannot open class names file");
 }
@@ -112,7 +111,7 @@ TEST_CASE("onnx detector: cv::dnn loads the tiny model and runs end to end") {
   o.net_height = 64;
   OnnxDetector det(o);
   objslam::io::Diagnostics load_diag;
-  REQUIRE(det.load(load_diag) == 0);
+  REQUIRE(det.load(load_diag));
   REQUIRE(det.class_names().size() == 2);
   // A 128x96 BGR image with a padded stride: scale 0.5, pad_y 8.
   const int w = 128, h = 96;
@@ -152,7 +151,7 @@ TEST_CASE("onnx detector: class count must match the model output") {
   o.net_height = 64;
   OnnxDetector det(o);
   objslam::io::Diagnostics load_diag;
-  REQUIRE(det.load(load_diag) == 0);
+  REQUIRE(det.load(load_diag));
   std::vector<std::uint8_t> img(32 * 32 * 3, 0);
   hal::RgbdFrame f;
   f.colour = {hal::ColourView::Format::kRGB8, img.data(), 32, 32, 96};

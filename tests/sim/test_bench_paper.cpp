@@ -437,7 +437,7 @@ TEST_CASE("bench paper: fr2_desk odometry study reports what its runs wrote", "[
     o.seed = static_cast<std::uint64_t>(seed);
     const std::string again = out + "/again.txt";
     Diagnostics d2;
-    REQUIRE(synth::drift_file(opt.shared_dir + "/data/tum_fr2_desk/groundtruth.txt", again, o, &d2));
+    REQUIRE(synth::drift_file(opt.shared_dir + "/data/tum_fr2_desk/groundtruth.txt", again, o, d2));
     REQUIRE(slurp(again) == slurp(out + "/real/fr2_desk-drift-s" + std::to_string(seed) + "/odometry.txt"));
   }
   REQUIRE(slurp(out + "/real/fr2_desk-odom-gt/odometry.txt") ==

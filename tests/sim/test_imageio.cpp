@@ -95,7 +95,7 @@ TEST_CASE("replay with OpenCV: wrong-size, corrupt and missing images are skippe
   Diagnostics pre;
   REQUIRE(check_dataset_images(ds, L, pre) == 3);
   REQUIRE(has(pre, dir + "/depth/1.png: warning: depth image is 64x40, camera expects 64x48; frame 1 will be skipped"));
-  ReplayCamera cam(ds, &L, &diag);
+  ReplayCamera cam(ds, &L, diag);
   REQUIRE(cam.start() == 0);
   hal::RgbdFrame f;
   std::vector<std::uint64_t> seq;
@@ -123,7 +123,7 @@ TEST_CASE("shared data: fr3_cabinet replays all 58 RGB-D frames with ground trut
   REQUIRE(ds.frames.size() == 58);
   REQUIRE_FALSE(ds.monocular);
   OpenCvImageLoader L;
-  ReplayCamera cam(ds, &L, &diag);
+  ReplayCamera cam(ds, &L, diag);
   ReplayOdometry gt(ds, ReplayOdometry::Source::kGroundtruth);
   REQUIRE(cam.start() == 0);
   hal::RgbdFrame f;

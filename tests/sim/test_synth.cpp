@@ -294,7 +294,7 @@ TEST_CASE("named scenes build with the documented sizes", "[synth]") {
     sy::SceneSpec spec;
     REQUIRE(sy::named_scene(w.name, &spec));
     sy::Scene sc;
-    REQUIRE(sy::build_scene(spec, 5, &sc, &diag));
+    REQUIRE(sy::build_scene(spec, 5, &sc, diag));
     REQUIRE(static_cast<int>(sc.objects.size()) >= w.lo);
     REQUIRE(static_cast<int>(sc.objects.size()) <= w.hi);
     REQUIRE(static_cast<int>(sc.gt.size()) == w.frames);
@@ -347,13 +347,13 @@ TEST_CASE("write_dataset: deterministic bytes, files consistent with the scene",
   spec.frames = 12;
   objslam::sim::Diagnostics diag;
   sy::Scene sc, sc2;
-  REQUIRE(sy::build_scene(spec, 9, &sc, &diag));
-  REQUIRE(sy::build_scene(spec, 9, &sc2, &diag));
+  REQUIRE(sy::build_scene(spec, 9, &sc, diag));
+  REQUIRE(sy::build_scene(spec, 9, &sc2, diag));
   const std::string d1 = tmp_dir("a"), d2 = tmp_dir("b");
   sy::WriteOptions opt;
   opt.depth_pgm = true;
-  REQUIRE(sy::write_dataset(sc, d1, opt, &diag));
-  REQUIRE(sy::write_dataset(sc2, d2, opt, &diag));
+  REQUIRE(sy::write_dataset(sc, d1, opt, diag));
+  REQUIRE(sy::write_dataset(sc2, d2, opt, diag));
   REQUIRE(diag.errors() == 0);
   std::vector<std::string> files;
   for (const auto& e : std::filesystem::recursive_directory_iterator(d1))
@@ -367,7 +367,7 @@ TEST_CASE("write_dataset: deterministic bytes, files consistent with the scene",
   }
   // a different seed gives a different scene
   sy::Scene sc3;
-  REQUIRE(sy::build_scene(spec, 10, &sc3, &diag));
+  REQUIRE(sy::build_scene(spec, 10, &sc3, diag));
   REQUIRE((sc3.gt[0].t - sc.gt[0].t).norm() > 1e-6);
 
   // timestamps increasing in every timestamped file; listed images exist
@@ -459,7 +459,7 @@ TEST_CASE("scene.txt reproduces the scene; .scene files report file:line", "[syn
   spec.frames = 20;
   objslam::sim::Diagnostics diag;
   sy::Scene sc;
-  REQUIRE(sy::build_scene(spec, 4, &sc, &diag));
+  REQUIRE(sy::build_scene(spec, 4, &sc, diag));
   const std::string dir = tmp_dir("scene");
   std::filesystem::create_directories(dir);
   {
@@ -467,13 +467,13 @@ TEST_CASE("scene.txt reproduces the scene; .scene files report file:line", "[syn
     f << sy::scene_text(sc);
   }
   sy::SceneSpec back;
-  const bool parsed = sy::parse_scene_file(dir + "/scene.txt", &back, &diag);
+  const bool parsed = sy::parse_scene_file(dir + "/scene.txt", &back, diag);
   for (const auto& d : diag.items()) INFO(d.str());
   if (!parsed) diag.print();
   REQUIRE(parsed);
   REQUIRE(diag.errors() == 0);
   sy::Scene sc2;
-  REQUIRE(sy::build_scene(back, 4, &sc2, &diag));
+  REQUIRE(sy::build_scene(back, 4, &sc2, diag));
   REQUIRE(sc2.objects.size() == sc.objects.size());
   for (std::size_t k = 0; k < sc.objects.size(); ++k) {
     REQUIRE(sc2.objects[k].label == sc.objects[k].label);
@@ -494,7 +494,7 @@ TEST_CASE("scene.txt reproduces the scene; .scene files report file:line", "[syn
   }
   objslam::sim::Diagnostics bad;
   sy::SceneSpec s2;
-  REQUIRE_FALSE(sy::parse_scene_file(dir + "/bad.scene", &s2, &bad));
+  REQUIRE_FALSE(sy::parse_scene_file(dir + "/bad.scene", &s2, bad));
   REQUIRE(bad.errors() == 3);
   REQUIRE(bad.items()[0].line == 3);
   REQUIRE(bad.items()[1].line == 4);
@@ -514,7 +514,7 @@ sy::Scene built_named(const char* name, std::uint64_t seed, objslam::sim::Diagno
   sy::SceneSpec spec;
   REQUIRE(sy::named_scene(name, &spec));
   sy::Scene sc;
-  REQUIRE(sy::build_scene(spec, seed, &sc, &diag));
+  REQUIRE(sy::build_scene(spec, seed, &sc, diag));
   return sc;
 }
 }  // namespace
@@ -535,10 +535,10 @@ TEST_CASE("scene.txt reproduces a scene that dropped objects", "[synth]") {
     f << text;
   }
   sy::SceneSpec back;
-  REQUIRE(sy::parse_scene_file(dir + "/scene.txt", &back, &diag));
+  REQUIRE(sy::parse_scene_file(dir + "/scene.txt", &back, diag));
   REQUIRE(diag.errors() == 0);
   sy::Scene sc2;
-  REQUIRE(sy::build_scene(back, 1, &sc2, &diag));
+  REQUIRE(sy::build_scene(back, 1, &sc2, diag));
   REQUIRE(sc2.objects.size() == sc.objects.size());
   for (std::size_t k = 0; k < sc.objects.size(); ++k) {
     REQUIRE(sc2.objects[k].label == sc.objects[k].label);
@@ -563,10 +563,10 @@ TEST_CASE("fixture scene files parse and build", "[synth]") {
     INFO(e.path().string());
     objslam::sim::Diagnostics diag;
     sy::SceneSpec spec;
-    REQUIRE(sy::parse_scene_file(e.path().string(), &spec, &diag));
+    REQUIRE(sy::parse_scene_file(e.path().string(), &spec, diag));
     spec.frames = std::min(spec.frames, 10);
     sy::Scene sc;
-    REQUIRE(sy::build_scene(spec, 1, &sc, &diag));
+    REQUIRE(sy::build_scene(spec, 1, &sc, diag));
     REQUIRE(!sc.objects.empty());
     ++n;
   }
@@ -579,10 +579,10 @@ TEST_CASE("odometry: exact without noise, drifting with it", "[synth]") {
   spec.frames = 120;
   objslam::sim::Diagnostics diag;
   sy::Scene noisy;
-  REQUIRE(sy::build_scene(spec, 2, &noisy, &diag));
+  REQUIRE(sy::build_scene(spec, 2, &noisy, diag));
   spec.odo_trans_noise = spec.odo_rot_noise = spec.odo_floor_trans = spec.odo_floor_rot = spec.odo_yaw_bias = 0;
   sy::Scene exact;
-  REQUIRE(sy::build_scene(spec, 2, &exact, &diag));
+  REQUIRE(sy::build_scene(spec, 2, &exact, diag));
   double worst = 0;
   for (std::size_t i = 0; i < exact.gt.size(); ++i)
     worst = std::max(worst, (exact.odometry[i].t - exact.gt[i].t).norm());
@@ -602,7 +602,7 @@ TEST_CASE("noisy detector: mostly true instances, some false positives, determin
   spec.det_false_positive = 0.5;
   objslam::sim::Diagnostics diag;
   sy::Scene sc;
-  REQUIRE(sy::build_scene(spec, 8, &sc, &diag));
+  REQUIRE(sy::build_scene(spec, 8, &sc, diag));
   sy::Rng r1(sy::stream_seed(8, 5)), r2(sy::stream_seed(8, 5));
   int total = 0, fp = 0, exact_count = 0, close = 0;
   sy::Frame f;
@@ -642,7 +642,7 @@ TEST_CASE("TUM trajectory replay keeps the relative motion", "[synth]") {
   spec.frames = 20;
   objslam::sim::Diagnostics diag;
   sy::Scene sc;
-  REQUIRE(sy::build_scene(spec, 1, &sc, &diag));
+  REQUIRE(sy::build_scene(spec, 1, &sc, diag));
   REQUIRE(sc.gt.size() >= 10);
   REQUIRE(!sc.objects.empty());
   // first TUM pose (read independently)
@@ -677,7 +677,7 @@ TEST_CASE("the dataset loader reads a synthetic dataset without any warning", "[
   const sy::Scene sc = built_named("tiny", 21, diag);
   const std::string dir = tmp_dir("load");
   sy::WriteOptions opt;
-  REQUIRE(sy::write_dataset(sc, dir, opt, &diag));
+  REQUIRE(sy::write_dataset(sc, dir, opt, diag));
   objslam::sim::LoadOptions lo;
   lo.strict = true;
   objslam::sim::Diagnostics ld;

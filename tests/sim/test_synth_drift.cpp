@@ -170,7 +170,7 @@ TEST_CASE("synth drift: same seed gives identical bytes, another seed different 
   auto run = [&](std::uint64_t seed, const std::string& name) {
     o.seed = seed;
     Diagnostics diag;
-    REQUIRE(sy::drift_file(in, dir + "/" + name, o, &diag));
+    REQUIRE(sy::drift_file(in, dir + "/" + name, o, diag));
     REQUIRE(diag.items().empty());
     return slurp(dir + "/" + name);
   };
@@ -231,7 +231,7 @@ TEST_CASE("synth drift: a malformed line is an error naming the file and the lin
        "1.03 0.03 0 zero 0 0 0 1\n"  // line 5: not a number
        "1.04 0.04 0 0 0 0 0 1\n");
   Diagnostics diag;
-  REQUIRE_FALSE(sy::drift_file(in, out, sy::DriftOptions{}, &diag));
+  REQUIRE_FALSE(sy::drift_file(in, out, sy::DriftOptions{}, diag));
   REQUIRE(diag.errors() == 2);
   REQUIRE(diag.items()[0].file == in);
   REQUIRE(diag.items()[0].line == 4);
@@ -244,7 +244,7 @@ TEST_CASE("synth drift: a malformed line is an error naming the file and the lin
   sy::DriftOptions skip;
   skip.skip_bad_lines = true;
   Diagnostics d2;
-  REQUIRE(sy::drift_file(in, out, skip, &d2));
+  REQUIRE(sy::drift_file(in, out, skip, d2));
   REQUIRE(d2.errors() == 0);
   REQUIRE(d2.warnings() == 2);
   std::vector<TimedPose> p;
@@ -259,7 +259,7 @@ TEST_CASE("synth drift: a malformed line is an error naming the file and the lin
        "1.01 0.02 0 0 0 0 0 1\n"
        "1.02 0.03 0 0 0 0 0 1\n");
   Diagnostics dd;
-  REQUIRE(sy::drift_file(in, out, no_drift(), &dd));
+  REQUIRE(sy::drift_file(in, out, no_drift(), dd));
   REQUIRE(dd.errors() == 0);
   REQUIRE(dd.warnings() == 1);
   REQUIRE(dd.items()[0].str().find(in + ":3: warning: duplicated timestamp") == 0);
@@ -270,12 +270,12 @@ TEST_CASE("synth drift: a malformed line is an error naming the file and the lin
 
   // A missing file and an empty one are errors naming the file.
   Diagnostics d3;
-  REQUIRE_FALSE(sy::drift_file(dir + "/absent.txt", out, sy::DriftOptions{}, &d3));
+  REQUIRE_FALSE(sy::drift_file(dir + "/absent.txt", out, sy::DriftOptions{}, d3));
   REQUIRE(d3.errors() >= 1);
   REQUIRE(d3.items()[0].file == dir + "/absent.txt");
   spit(dir + "/empty.txt", "# nothing\n");
   Diagnostics d4;
-  REQUIRE_FALSE(sy::drift_file(dir + "/empty.txt", out, sy::DriftOptions{}, &d4));
+  REQUIRE_FALSE(sy::drift_file(dir + "/empty.txt", out, sy::DriftOptions{}, d4));
   REQUIRE(d4.items().at(0).file == dir + "/empty.txt");
   std::filesystem::remove_all(dir);
 }

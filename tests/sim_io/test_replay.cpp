@@ -50,7 +50,7 @@ TEST_CASE("replay: lockstep frames, skipped bad images, dataset clock") {
   INFO(all_diags(d));
   REQUIRE(ds.frames.size() == 6);
   PnmImageLoader loader;
-  ReplayCamera cam(ds, &loader, &d);
+  ReplayCamera cam(ds, &loader, d);
   hal::RgbdFrame f;
   REQUIRE_FALSE(cam.read(f));  // not started
   REQUIRE(cam.start() == 0);
@@ -135,7 +135,7 @@ TEST_CASE("replay: detections-only dataset needs no loader") {
   LoadOptions o;
   o.camera = "fr3";
   Dataset ds = load_dataset(t.path, o, d);
-  ReplayCamera cam(ds, nullptr, &d);
+  ReplayCamera cam(ds, nullptr, d);
   REQUIRE(cam.start() == 0);
   hal::RgbdFrame f;
   int n = 0;

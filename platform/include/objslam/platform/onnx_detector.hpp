@@ -68,10 +68,9 @@ class OnnxDetector final : public hal::Detector {
   OnnxDetector(const OnnxDetector&) = delete;
   OnnxDetector& operator=(const OnnxDetector&) = delete;
 
-  /// Loads the class names and the network; 0, or -ENOENT / -EINVAL with the
-  /// problem in diag ("path[:line]: error: message": the class names file,
-  /// the model).
-  int load(io::Diagnostics& diag);
+  /// Loads the class names and the network; false with the problem in diag
+  /// ("path[:line]: error: message": the class names file, the model).
+  bool load(io::Diagnostics& diag);
   bool loaded() const;
   /// Why the last detect() failed (a forward pass, not an input file).
   const std::string& error() const { return error_; }

@@ -62,7 +62,7 @@ class ReplayCamera : public hal::Camera {
  public:
   /// `ds`, `loader` and `diag` must outlive the camera; loader may be null
   /// when the dataset has no images.
-  ReplayCamera(const Dataset& ds, ImageLoader* loader, Diagnostics* diag, ReplayOptions opt = {});
+  ReplayCamera(const Dataset& ds, ImageLoader* loader, Diagnostics& diag, ReplayOptions opt = {});
   int start() override;
   void stop() override;
   bool read(hal::RgbdFrame& frame) override;
@@ -77,7 +77,7 @@ class ReplayCamera : public hal::Camera {
   bool load(const FrameRecord& f, std::string& bad_path, std::string& err);
   const Dataset& ds_;
   ImageLoader* loader_;
-  Diagnostics* diag_;
+  Diagnostics& diag_;
   ReplayOptions opt_;
   std::size_t next_ = 0;
   bool started_ = false;

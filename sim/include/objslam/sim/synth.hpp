@@ -163,7 +163,7 @@ std::vector<std::string> scene_names();
 bool named_scene(const std::string& name, SceneSpec* out);
 /// Parse a .scene file (key = value lines, `object ...` lines; see docs/SYNTH.md).
 /// Problems are reported as "file:line: message"; returns false on errors.
-bool parse_scene_file(const std::string& path, SceneSpec* out, Diagnostics* diag);
+bool parse_scene_file(const std::string& path, SceneSpec* out, Diagnostics& diag);
 /// Apply one `key = value` setting (also used by the command line).
 bool apply_setting(SceneSpec* spec, const std::string& key, const std::string& value, std::string* err);
 
@@ -182,7 +182,7 @@ struct Scene {
 };
 
 /// Lay out objects, generate the trajectory and the odometry/IMU streams.
-bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnostics* diag);
+bool build_scene(const SceneSpec& spec, std::uint64_t seed, Scene* out, Diagnostics& diag);
 
 // ---------------------------------------------------------------------------
 // Rendering and detection
@@ -238,7 +238,7 @@ struct WriteOptions {
 };
 /// Write the dataset folder (created if needed). Returns false and reports
 /// via diag on I/O errors.
-bool write_dataset(const Scene& scene, const std::string& dir, const WriteOptions& opt, Diagnostics* diag);
+bool write_dataset(const Scene& scene, const std::string& dir, const WriteOptions& opt, Diagnostics& diag);
 
 /// "%.6f" timestamp used in file names and text files.
 std::string stamp_str(double t);
@@ -284,7 +284,7 @@ struct DriftSummary {
 /// skip_bad_lines, warnings and skipped); a duplicated or out-of-order
 /// timestamp is a warning (the row is skipped, as the TUM reader does for
 /// every consumer); an empty trajectory is an error.
-bool drift_file(const std::string& in, const std::string& out, const DriftOptions& opt, Diagnostics* diag,
+bool drift_file(const std::string& in, const std::string& out, const DriftOptions& opt, Diagnostics& diag,
                 DriftSummary* summary = nullptr);
 
 }  // namespace objslam::sim::synth
