@@ -55,7 +55,7 @@ std::unique_ptr<platform::OnnxDetector> load_detector(const RunCommand& cmd) {
   o.net_height = cmd.net_h;
   auto d = std::make_unique<platform::OnnxDetector>(o);
   Diagnostics diag;
-  if (d->load(diag) != 0) {
+  if (!d->load(diag)) {
     diag.print(stderr);
     std::fprintf(stderr, "objslam run: cannot load the detector %s\n", cmd.model.c_str());
     return nullptr;

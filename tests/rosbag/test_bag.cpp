@@ -54,8 +54,8 @@ void synth_folder_and_bag(const TempDir& dir, std::uint64_t seed, int frames) {
   REQUIRE(sy::apply_setting(&spec, "frames", std::to_string(frames), &err));
   sy::Scene sc;
   Diagnostics diag;
-  REQUIRE(sy::build_scene(spec, seed, &sc, &diag));
-  REQUIRE(sy::write_dataset(sc, dir.file("ds"), sy::WriteOptions{}, &diag));
+  REQUIRE(sy::build_scene(spec, seed, &sc, diag));
+  REQUIRE(sy::write_dataset(sc, dir.file("ds"), sy::WriteOptions{}, diag));
   sim::OpenCvImageLoader loader;
   INFO(all_diags(diag));
   REQUIRE(sim::write_tum_bag(dir.file("ds"), dir.file("ds.bag"), loader, diag));
