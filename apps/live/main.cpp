@@ -683,7 +683,7 @@ bool open_camera(Live& live, int& status) {
     }
     src->diag.clear();  // from here on: the replay's skipped frames, printed at the end
     live.inner_cam =
-        std::make_unique<sim::ReplayCamera>(src->ds, src->ds.has_images ? &src->loader : nullptr, &src->diag);
+        std::make_unique<sim::ReplayCamera>(src->ds, src->ds.has_images ? &src->loader : nullptr, src->diag);
     live.dataset = std::move(src);
     live.is_file = true;
     return live.inner_cam->start() == 0;
