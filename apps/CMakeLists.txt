@@ -33,7 +33,7 @@ endif()
 
 file(GLOB _objslam_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/objslam/*.cpp)
 add_executable(objslam ${_objslam_srcs})
-target_link_libraries(objslam PRIVATE objslam_commands objslam_sim_bench objslam_sim_eval objslam_sim_synth objslam_sim_llm
+target_link_libraries(objslam PRIVATE objslam_commands objslam_sim_bench objslam_eval objslam_sim_synth objslam_sim_llm
   objslam_sim_imageio objslam_sim_io objslam_platform_opencv)
 objslam_project_flags(objslam)
 if(TARGET objslam_sim_rosbag)

@@ -1,6 +1,6 @@
 # sim: dataset replay backend, readers/importers, synthetic generator,
-# evaluation, LLM priors tools, the paper bench and the solver benchmarks'
-# scene. The file formats shared with platform/ (TUM, detections.csv, map.csv,
+# LLM priors tools, the paper bench and the solver benchmarks' scene (the
+# metrics and plots are eval/). The file formats shared with platform/ (TUM, detections.csv, map.csv,
 # atomic writes, ATE) are in io/; the programs (objslam, the benchmark
 # programs) and their option parsing in apps/.
 #  sim/io      (no OpenCV: the dataset folder, replay backends, importers of
@@ -13,10 +13,12 @@ objslam_glob_library(objslam_sim_io ${CMAKE_CURRENT_SOURCE_DIR}/io
 objslam_glob_library(objslam_sim_runner ${CMAKE_CURRENT_SOURCE_DIR}/runner
   DEPS objslam_sim_io objslam_core)
 if(NOT OBJSLAM_CORE_ONLY)
-  foreach(part imageio synth eval llm bench)
+  foreach(part imageio synth llm bench)
     objslam_glob_library(objslam_sim_${part} ${CMAKE_CURRENT_SOURCE_DIR}/${part}
       DEPS objslam_sim_runner objslam_sim_io opencv_core opencv_imgproc opencv_imgcodecs)
   endforeach()
+  # The paper bench runs and evaluates: the one part of sim/ that uses eval/.
+  target_link_libraries(objslam_sim_bench PUBLIC objslam_eval)
   if(CURL_FOUND AND TARGET objslam_sim_llm)
     target_link_libraries(objslam_sim_llm PUBLIC CURL::libcurl)
   endif()

@@ -22,7 +22,8 @@ objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/io io LIBS objslam_io)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim_io sim_io LIBS objslam_commands objslam_sim_io)
 objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/golden golden LIBS objslam_commands objslam_sim_runner objslam_sim_io)
 if(NOT OBJSLAM_CORE_ONLY)
-  objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim sim LIBS objslam_commands objslam_sim_bench objslam_sim_eval objslam_sim_synth objslam_sim_llm objslam_sim_imageio objslam_sim_io objslam_platform_opencv)
+  objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/sim sim LIBS objslam_commands objslam_sim_bench objslam_eval objslam_sim_synth objslam_sim_llm objslam_sim_imageio objslam_sim_io objslam_platform_opencv)
+  objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/eval eval LIBS objslam_eval)
   objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/platform platform LIBS objslam_platform_opencv objslam_io objslam_hal objslam_core)
   # tests/apps run the built programs (paths compiled in). Not in the
   # sanitizer build, which builds only the suites and what they link.

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Lists the C++ functions longer than N lines (default 100), longest first:
 #
-#   tools/long_functions.sh [-n N] [DIR ...]        (DIRs default: core hal io platform sim apps)
+#   tools/long_functions.sh [-n N] [DIR ...]        (DIRs default: core hal io platform sim eval apps)
 #
 # One line a function: "LINES path:first-last name". A function's length counts
 # the lines from the first line of its signature to its closing brace, both
@@ -28,7 +28,7 @@ done
 case "$N" in ''|*[!0-9]*) echo "long_functions.sh: -n takes a whole number" >&2; exit 2 ;; esac
 ROOT=$(cd "$(dirname "$0")/.." && pwd)
 cd "$ROOT"
-if [ $# -eq 0 ]; then set -- core hal io platform sim apps; fi
+if [ $# -eq 0 ]; then set -- core hal io platform sim eval apps; fi
 
 SCAN=$(cat <<'PY'
 import re, signal, sys

@@ -12,12 +12,14 @@
 #include "command.hpp"
 #include "objslam/apps/cli.hpp"
 #include "objslam/sim/experiment.hpp"
-#include "objslam/sim/plot.hpp"
+#include "objslam/eval/plot.hpp"
+#include "objslam/io/atomic_file.hpp"
 
 namespace objslam::apps {
 namespace {
 
 using namespace objslam::sim;
+using namespace objslam::eval;
 
 int cmd_demo(int argc, char** argv) {
   std::string out = "out/demo", scene = "office";

@@ -7,12 +7,14 @@
 
 #include "command.hpp"
 #include "objslam/apps/cli.hpp"
-#include "objslam/sim/eval.hpp"
-#include "objslam/sim/plot.hpp"
+#include "objslam/eval/eval.hpp"
+#include "objslam/eval/plot.hpp"
+#include "objslam/io/atomic_file.hpp"
 
 namespace {
 
 using namespace objslam::sim;
+using namespace objslam::eval;
 namespace cli = objslam::cli;
 
 void usage() {

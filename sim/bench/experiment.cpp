@@ -8,10 +8,13 @@
 #include <sstream>
 
 #include "objslam/sim/image_io.hpp"
-#include "objslam/sim/plot.hpp"
+#include "objslam/eval/plot.hpp"
+#include "objslam/io/atomic_file.hpp"
 #include "objslam/sim/synth.hpp"
 
 namespace objslam::sim {
+
+using namespace objslam::eval;  // the metrics and plots (eval/)
 
 namespace {
 std::string read_all(const std::string& p) {

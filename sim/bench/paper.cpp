@@ -40,10 +40,13 @@
 #include "objslam/sim/io_names.hpp"
 #include "objslam/sim/llm_eval.hpp"
 #include "objslam/sim/objects.hpp"
-#include "objslam/sim/plot.hpp"
+#include "objslam/eval/plot.hpp"
+#include "objslam/io/atomic_file.hpp"
 #include "objslam/sim/synth.hpp"
 
 namespace objslam::sim {
+
+using namespace objslam::eval;  // the metrics and plots (eval/)
 namespace {
 
 namespace fs = std::filesystem;

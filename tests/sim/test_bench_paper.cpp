@@ -16,7 +16,7 @@
 #include "objslam/core/capacity.hpp"
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/io/tum.hpp"
-#include "objslam/sim/eval.hpp"
+#include "objslam/eval/eval.hpp"
 #include "objslam/sim/experiment.hpp"
 #include "objslam/sim/importers.hpp"
 #include "objslam/sim/llm_eval.hpp"
@@ -27,6 +27,7 @@
 namespace fs = std::filesystem;
 using namespace objslam;
 using namespace objslam::sim;
+using namespace objslam::eval;
 
 using objslam::test::slurp;
 

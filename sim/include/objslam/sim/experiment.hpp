@@ -4,7 +4,7 @@
 #include <string>
 #include <vector>
 
-#include "objslam/sim/eval.hpp"
+#include "objslam/eval/eval.hpp"
 #include "objslam/sim/runner.hpp"
 
 namespace objslam::sim {
@@ -20,7 +20,7 @@ struct Experiment {
   std::string name;       ///< e.g. "ours", "no priors"
   RunOptions run;
   RunResult result;
-  EvalResult eval;
+  eval::EvalResult eval;
   bool ok = false;
   std::string run_dir;
 };

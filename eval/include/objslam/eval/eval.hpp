@@ -18,10 +18,15 @@
 #include "objslam/io/diag.hpp"
 #include "objslam/io/map_csv.hpp"
 #include "objslam/io/tum.hpp"  // TimedPose, read_tum_trajectory, associate
-#include "objslam/sim/io_names.hpp"
 #include "objslam/sim/objects.hpp"
 
-namespace objslam::sim {
+namespace objslam::eval {
+
+// eval/ is written against io/ (Diagnostics, EstObject, AteStats, ...) as sim/
+// is (objslam/sim/io_names.hpp), and reads the dataset's ground truth with
+// sim/io's objects.csv reader.
+using namespace objslam::io;
+using sim::ObjectRow;
 
 // ---------------------------------------------------------------------------
 // Data read from the files
@@ -164,4 +169,4 @@ std::string curves_csv(const EvalResult& r);
 /// Writes text to a file atomically; false (and an error in diag) on failure.
 bool write_text_file(const std::string& path, const std::string& text, Diagnostics& diag);
 
-}  // namespace objslam::sim
+}  // namespace objslam::eval

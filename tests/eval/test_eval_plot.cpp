@@ -8,11 +8,12 @@
 #include <vector>
 
 #include "objslam/core/geometry/so3.hpp"
-#include "objslam/sim/plot.hpp"
+#include "objslam/eval/plot.hpp"
 #include "test_support.hpp"
 
 using namespace objslam;
 using namespace objslam::sim;
+using namespace objslam::eval;
 
 namespace {
 

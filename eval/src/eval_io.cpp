@@ -1,10 +1,9 @@
 // Ground-truth object conversion and text output of the evaluation (the
 // run's map.csv and map_history.csv readers are in io/map_csv.hpp).
 #include "objslam/io/atomic_file.hpp"
-#include "objslam/sim/eval.hpp"
-#include "objslam/sim/io_names.hpp"
+#include "objslam/eval/eval.hpp"
 
-namespace objslam::sim {
+namespace objslam::eval {
 
 GtObject to_gt_object(const ObjectRow& row) {
   GtObject g;
@@ -18,7 +17,7 @@ GtObject to_gt_object(const ObjectRow& row) {
 
 bool read_gt_objects(const std::string& path, std::vector<GtObject>& out, Diagnostics& diag) {
   std::vector<ObjectRow> rows;
-  if (!read_objects_csv(path, rows, diag)) return false;
+  if (!sim::read_objects_csv(path, rows, diag)) return false;
   for (const auto& r : rows) out.push_back(to_gt_object(r));
   return true;
 }
@@ -30,4 +29,4 @@ bool write_text_file(const std::string& path, const std::string& text, Diagnosti
   return false;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::eval

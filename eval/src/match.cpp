@@ -6,9 +6,9 @@
 #include <limits>
 
 #include "objslam/core/geometry/iou3d.hpp"
-#include "objslam/sim/eval.hpp"
+#include "objslam/eval/eval.hpp"
 
-namespace objslam::sim {
+namespace objslam::eval {
 namespace {
 
 // Synonym groups for --label-compat similar (normalised spellings). A label
@@ -221,4 +221,4 @@ void evaluate_objects(const std::vector<EstObject>& est, const std::vector<GtObj
   r->size_err_mean_m = r->tp ? size_sum / k : 0.0;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::eval

@@ -8,9 +8,9 @@
 #include <vector>
 
 #include "objslam/core/geometry/se3.hpp"
-#include "objslam/sim/eval.hpp"
+#include "objslam/eval/eval.hpp"
 
-namespace objslam::sim {
+namespace objslam::eval {
 
 struct Rgb {
   std::uint8_t r = 0, g = 0, b = 0;
@@ -92,4 +92,4 @@ LinePlot iou_error_plot(const EvalResult& r, double step = 0.5);
 /// "Nice" axis ticks (1, 2, 5 x 10^k) covering [lo, hi], about n of them.
 std::vector<double> nice_ticks(double lo, double hi, int n);
 
-}  // namespace objslam::sim
+}  // namespace objslam::eval

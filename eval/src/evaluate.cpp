@@ -10,9 +10,9 @@
 #include <sstream>
 #include <sys/stat.h>
 
-#include "objslam/sim/eval.hpp"
+#include "objslam/eval/eval.hpp"
 
-namespace objslam::sim {
+namespace objslam::eval {
 namespace {
 
 bool file_exists(const std::string& p) {
@@ -239,4 +239,4 @@ std::string curves_csv(const EvalResult& r) {
   return s;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::eval

@@ -16,11 +16,12 @@
 #include <vector>
 
 #include "objslam/core/geometry/so3.hpp"
-#include "objslam/sim/eval.hpp"
+#include "objslam/eval/eval.hpp"
 #include "test_support.hpp"
 
 using namespace objslam;
 using namespace objslam::sim;
+using namespace objslam::eval;
 
 using objslam::test::make_temp_dir;
 using objslam::test::write_file;

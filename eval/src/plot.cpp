@@ -1,5 +1,5 @@
 // OpenCV drawing of the report figures (see plot.hpp).
-#include "objslam/sim/plot.hpp"
+#include "objslam/eval/plot.hpp"
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
@@ -9,7 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
-namespace objslam::sim {
+namespace objslam::eval {
 namespace {
 
 constexpr int kFont = cv::FONT_HERSHEY_SIMPLEX;
@@ -585,4 +585,4 @@ LinePlot iou_error_plot(const EvalResult& r, double step) {
   return p;
 }
 
-}  // namespace objslam::sim
+}  // namespace objslam::eval
