@@ -16,6 +16,7 @@
 #include "objslam/sim/llm.hpp"
 #include "objslam/sim/llm_eval.hpp"
 #include "objslam/sim/objects.hpp"
+#include "objslam/sim/priors_check.hpp"
 
 namespace objslam::apps {
 namespace {
@@ -79,15 +80,6 @@ bool read_or_report(const std::string& path, std::string& text, std::FILE* err) 
   return true;
 }
 
-struct DiagCtx {
-  Diagnostics* d;
-  std::string file;
-};
-void to_diag(void* ctx, long line, const char* msg) {
-  auto* c = static_cast<DiagCtx*>(ctx);
-  c->d->error(c->file, line, msg);
-}
-
 bool parse_number_arg(const std::string& s, double& v) {
   char* end = nullptr;
   v = std::strtod(s.c_str(), &end);
@@ -100,9 +92,9 @@ int cmd_prompt(const Args& a, std::FILE* out, std::FILE* err) {
   std::string v;
   if (!read_or_report(*vf, v, err)) return 1;
   Diagnostics d;
-  DiagCtx ctx{&d, *vf};
+  FileReport ctx{&d, *vf};
   static Vocabulary voc;
-  voc.parse(v.data(), v.size(), &to_diag, &ctx);
+  voc.parse(v.data(), v.size(), &report_error, &ctx);
   if (!d.ok() || voc.size() == 0) {
     if (voc.size() == 0) d.error(*vf, 0, "empty vocabulary");
     d.print(err);
@@ -121,8 +113,8 @@ int cmd_check(const Args& a, std::FILE* out, std::FILE* err) {
   std::string v, t;
   if (!read_or_report(*vf, v, err) || !read_or_report(af, t, err)) return 1;
   Diagnostics d;
-  DiagCtx ctx{&d, af};
-  const Status st = PriorsTable::check_against_vocab(t.data(), t.size(), v.data(), v.size(), &to_diag, &ctx);
+  FileReport ctx{&d, af};
+  const Status st = check_against_vocab(t.data(), t.size(), v.data(), v.size(), &report_error, &ctx);
   if (st != Status::kOk || !d.ok()) {
     d.print(err);
     std::fprintf(err, "%s: %zu problem(s)\n", af.c_str(), d.errors());
@@ -183,8 +175,8 @@ int cmd_generate(const Args& a, std::FILE* out, std::FILE* err) {
   content += r.table_csv;
   // Final guard: what is written validates against the whole vocabulary.
   Diagnostics d;
-  DiagCtx ctx{&d, *of};
-  if (PriorsTable::check_against_vocab(content.data(), content.size(), vocab.data(), vocab.size(), &to_diag, &ctx) !=
+  FileReport ctx{&d, *of};
+  if (check_against_vocab(content.data(), content.size(), vocab.data(), vocab.size(), &report_error, &ctx) !=
       Status::kOk) {
     d.print(err);
     std::fprintf(err, "objslam priors: internal error: the joined table does not validate; %s left untouched\n",
@@ -209,9 +201,9 @@ int cmd_eval(const Args& a, std::FILE* out, std::FILE* err) {
   std::string t;
   if (!read_or_report(*pf, t, err)) return 1;
   Diagnostics d;
-  DiagCtx ctx{&d, *pf};
+  FileReport ctx{&d, *pf};
   static PriorsTable table;
-  if (table.parse_csv(t.data(), t.size(), &to_diag, &ctx) != Status::kOk) {
+  if (table.parse_csv(t.data(), t.size(), &report_error, &ctx) != Status::kOk) {
     d.print(err);
     return 1;
   }

@@ -15,6 +15,7 @@
 #include "objslam/io/csv.hpp"
 #include "objslam/sim/io_names.hpp"
 #include "objslam/sim/llm.hpp"
+#include "objslam/sim/priors_check.hpp"
 
 namespace objslam::sim {
 namespace {
@@ -288,7 +289,7 @@ bool generate_batch(const GenerateOptions& opt, const std::string& host, const V
     if (csv.empty()) {
       pl.items.push_back({0, "no CSV table found in the answer"});
     } else {
-      PriorsTable::check_against_vocab(csv.data(), csv.size(), bvocab.data(), bvocab.size(), &collect, &pl);
+      check_against_vocab(csv.data(), csv.size(), bvocab.data(), bvocab.size(), &collect, &pl);
     }
     if (pl.items.empty()) {
       if (!batch_rows(csv, voc, i0, i1, tag, rows, why)) return false;

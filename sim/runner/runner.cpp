@@ -41,15 +41,6 @@ bool make_dir(const std::string& d) {
   return ::stat(d.c_str(), &st) == 0 && S_ISDIR(st.st_mode);
 }
 
-struct ReportCtx {
-  Diagnostics* diag;
-  std::string file;
-};
-void report_prior(void* ctx, long line, const char* msg) {
-  auto* c = static_cast<ReportCtx*>(ctx);
-  c->diag->error(c->file, line, msg);
-}
-
 std::string history_header() { return "t,id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations\n"; }
 
 void append_history(std::string& h, std::int64_t t_ns, const std::vector<MapRow>& rows) {
@@ -152,8 +143,8 @@ const PriorsTable* load_priors_table(const RunContext& ctx, std::string* source)
   std::stringstream ss;
   ss << f.rdbuf();
   const std::string text = ss.str();
-  ReportCtx report{&ctx.diag, opt.priors_file};
-  if (file_table.parse_csv(text.data(), text.size(), &report_prior, &report) != Status::kOk) {
+  FileReport report{&ctx.diag, opt.priors_file};
+  if (file_table.parse_csv(text.data(), text.size(), &report_error, &report) != Status::kOk) {
     ctx.res.error = "invalid priors table " + opt.priors_file + " (see the errors above)";
     return nullptr;
   }

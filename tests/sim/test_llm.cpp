@@ -21,6 +21,7 @@
 
 #include "objslam/apps/commands.hpp"
 #include "objslam/core/frontend/priors.hpp"
+#include "objslam/sim/priors_check.hpp"
 #include "objslam/sim/llm.hpp"
 #include "test_support.hpp"
 
@@ -223,10 +224,10 @@ TEST_CASE("generate: correct answer; table written with provenance; key sent but
   REQUIRE(contains(table, "# date: "));
   // The prompt hash is that of what `priors prompt` prints for this vocabulary.
   char pbuf[2048];
-  const std::size_t pn = objslam::build_prompt(kVocab.data(), kVocab.size(), pbuf, sizeof pbuf);
+  const std::size_t pn = objslam::sim::build_prompt(kVocab.data(), kVocab.size(), pbuf, sizeof pbuf);
   REQUIRE(pn > 0);
   REQUIRE(contains(table, "# prompt sha256: " + objslam::sim::sha256_hex(std::string(pbuf, pn)) + "\n"));
-  REQUIRE(objslam::PriorsTable::check_against_vocab(table.data(), table.size(), kVocab.data(), kVocab.size(), nullptr,
+  REQUIRE(objslam::sim::check_against_vocab(table.data(), table.size(), kVocab.data(), kVocab.size(), nullptr,
                                                      nullptr) == objslam::Status::kOk);
   REQUIRE(contains(table, "\ndining table,1.6,0.9,0.75,1\n"));
   const auto reqs = srv.requests();
@@ -311,8 +312,8 @@ TEST_CASE("generate: batches keep names exact and the vocabulary order", "[llm]"
   REQUIRE(reqs.size() == 2);
   const std::string p1 = body_of(reqs[0])["messages"][0]["content"].get<std::string>();
   const std::string p2 = body_of(reqs[1])["messages"][0]["content"].get<std::string>();
-  REQUIRE(p1 == std::string(objslam::kPriorsPrompt) + "\n\nchair\ndining table\n");
-  REQUIRE(p2 == std::string(objslam::kPriorsPrompt) + "\n\ncup\n");
+  REQUIRE(p1 == std::string(objslam::sim::kPriorsPrompt) + "\n\nchair\ndining table\n");
+  REQUIRE(p2 == std::string(objslam::sim::kPriorsPrompt) + "\n\ncup\n");
   const std::string t = slurp(of);
   REQUIRE(contains(t, "object,length,width,height,orientation\nchair,0.5,0.5,0.9,0\ndining table,1.6,0.9,0.75,1\ncup,"));
   std::remove(vf.c_str());

@@ -11,6 +11,7 @@
 
 #include "objslam/apps/commands.hpp"
 #include "objslam/core/frontend/priors.hpp"
+#include "objslam/sim/priors_check.hpp"
 #include "objslam/sim/llm.hpp"
 #include "objslam/sim/llm_eval.hpp"
 #include "test_support.hpp"
@@ -63,7 +64,7 @@ TEST_CASE("priors prompt prints the paper's prompt and the names", "[priors_cli]
   write_file(vf, "# classes of my detector\nchair\ndining table\n");
   const Run r = run({"prompt", "--vocab", vf});
   REQUIRE(r.code == 0);
-  REQUIRE(r.out == std::string(objslam::kPriorsPrompt) + "\n\nchair\ndining table\n");
+  REQUIRE(r.out == std::string(objslam::sim::kPriorsPrompt) + "\n\nchair\ndining table\n");
   write_file(vf, "chair\nchair\n");
   const Run bad = run({"prompt", "--vocab", vf});
   REQUIRE(bad.code == 1);

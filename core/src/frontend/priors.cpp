@@ -233,7 +233,8 @@ struct ParseOut {
   std::array<long, cap::kMaxPriorClasses>* lines;
   std::size_t* size;
   NamedRows* names;  // may be nullptr
-  long data_rows = 0;
+  PriorsRowFn row_fn = nullptr;
+  void* row_ctx = nullptr;
   bool capacity_only = true;
   bool capacity_reported = false;
 };
@@ -263,7 +264,6 @@ bool check_dims(long line, const Fields& f, Reporter& rep, double dims[3]) {
 }
 
 void check_row(long line, const Fields& f, Reporter& rep, ParseOut& out) {
-  ++out.data_rows;
   if (f.unterminated_quote) rep(line, Msg().add("unterminated double quote"));
   if (f.count != kColumns) {
     rep(line, Msg()
@@ -327,6 +327,7 @@ void check_row(long line, const Fields& f, Reporter& rep, ParseOut& out) {
       // Capacity is reported below for the table; the name list has the same one.
     }
   }
+  if (out.row_fn) out.row_fn(out.row_ctx, line, have_name ? name.c_str() : nullptr, dup);
   if (!ok) {
     out.capacity_only = false;
     return;
@@ -385,15 +386,6 @@ Status parse_impl(const char* text, std::size_t len, Reporter& rep, ParseOut& ou
 
 char lower(char c) { return (c >= 'A' && c <= 'Z') ? static_cast<char>(c - 'A' + 'a') : c; }
 
-/// Forwards vocabulary problems as line-0 problems "vocabulary line N: ...".
-struct VocabForward {
-  Reporter* rep;
-};
-void vocab_forward(void* ctx, long line, const char* message) {
-  auto* vf = static_cast<VocabForward*>(ctx);
-  (*vf->rep)(0, Msg().add("vocabulary line ").num(line).add(": ").add(message));
-}
-
 }  // namespace
 
 Vec3 ClassPrior::semi_axes_sorted() const {
@@ -420,130 +412,23 @@ Label normalize_label(const char* s) {
   return Label(buf);
 }
 
-// ----------------------------------------------------------------- Vocabulary
-
-Status Vocabulary::parse(const char* text, std::size_t len, PriorReportFn report, void* ctx) {
-  Reporter rep{report, ctx, 0};
-  size_ = 0;
-  bool capacity_only = true;
-  bool capacity_reported = false;
-  for_each_line(text, len, [&](long line, Span l) {
-    if (is_comment_or_blank(l)) return;
-    const Span t = trim(l);
-    Label name;
-    if (!to_label(t, false, name)) {
-      rep(line, Msg().add("name ").quote(t).add(" is longer than ").num(static_cast<long>(cap::kLabelBytes - 1)).add(" bytes"));
-      capacity_only = false;
-      return;
-    }
-    const Label n = normalize_label(name.c_str());
-    for (std::size_t i = 0; i < size_; ++i) {
-      if (normalize_label(names_[i].c_str()) == n) {
-        rep(line, Msg().add("duplicate name ").quote(name.c_str()).add(" (first on line ").num(lines_[i]).add(")"));
-        capacity_only = false;
-        return;
-      }
-    }
-    if (size_ >= cap::kMaxPriorClasses) {
-      if (!capacity_reported)
-        rep(line, Msg()
-                      .add("more than ")
-                      .num(static_cast<long>(cap::kMaxPriorClasses))
-                      .add(" names (cap::kMaxPriorClasses); this and all following names dropped"));
-      capacity_reported = true;
-      return;
-    }
-    names_[size_] = name;
-    lines_[size_] = line;
-    ++size_;
-  });
-  if (rep.count == 0) return Status::kOk;
-  return capacity_only ? Status::kCapacityExceeded : Status::kParseError;
-}
-
-std::size_t Vocabulary::index_of(const char* name) const {
-  for (std::size_t i = 0; i < size_; ++i)
-    if (std::strcmp(names_[i].c_str(), name) == 0) return i;
-  return size_;
-}
-
 // ---------------------------------------------------------------- PriorsTable
 
 Status PriorsTable::parse_csv(const char* text, std::size_t len, PriorReportFn report, void* ctx) {
+  return parse_csv(text, len, report, ctx, nullptr, nullptr);
+}
+
+Status PriorsTable::parse_csv(const char* text, std::size_t len, PriorReportFn report, void* ctx, PriorsRowFn row,
+                              void* row_ctx) {
   Reporter rep{report, ctx, 0};
   static_assert(cap::kMaxPriorClasses > 0, "priors capacity");
   // Duplicate detection needs the names of all rows; keep them in a local
   // fixed list (stack, sized by the capacity).
   NamedRows names;
   ParseOut out{&rows_, &lines_, &size_, &names};
+  out.row_fn = row;
+  out.row_ctx = row_ctx;
   return parse_impl(text, len, rep, out);
-}
-
-Status PriorsTable::check_against_vocab(const char* answer, std::size_t len, const char* vocab, std::size_t vlen,
-                                        PriorReportFn report, void* ctx) {
-  Reporter rep{report, ctx, 0};
-  // Tables are large (capacity-sized); static storage keeps them off small
-  // firmware stacks. Not reentrant (documented for the CLI: single thread).
-  static PriorsTable table;
-  static Vocabulary voc;
-  static NamedRows names;
-  names.clear();
-  ParseOut out{&table.rows_, &table.lines_, &table.size_, &names};
-  parse_impl(answer, len, rep, out);
-
-  VocabForward vf{&rep};
-  voc.parse(vocab, vlen, &vocab_forward, &vf);
-
-  // Match rows to vocabulary names exactly.
-  static std::array<long, cap::kMaxPriorClasses> matched_line;  // 0 = missing
-  static std::array<std::uint8_t, cap::kMaxPriorClasses> unknown;  // per NamedRow
-  matched_line.fill(0);
-  unknown.fill(0);
-  for (std::size_t r = 0; r < names.size(); ++r) {
-    if (names[r].duplicate) continue;
-    const std::size_t v = voc.index_of(names[r].name.c_str());
-    if (v < voc.size() && matched_line[v] == 0) {
-      matched_line[v] = names[r].line;
-    } else if (v >= voc.size()) {
-      unknown[r] = 1;
-    }
-  }
-  // Pair unknown rows with missing names: same normalised form, then same position.
-  for (int pass = 0; pass < 2; ++pass) {
-    for (std::size_t r = 0; r < names.size(); ++r) {
-      if (!unknown[r]) continue;
-      const Label n = normalize_label(names[r].name.c_str());
-      for (std::size_t v = 0; v < voc.size(); ++v) {
-        if (matched_line[v] != 0) continue;
-        const bool pair = pass == 0 ? normalize_label(voc[v].c_str()) == n : v == r;
-        if (!pair) continue;
-        rep(names[r].line, Msg()
-                               .add("object ")
-                               .quote(names[r].name.c_str())
-                               .add(" is not in the vocabulary; did you mean ")
-                               .quote(voc[v].c_str())
-                               .add(" (vocabulary line ")
-                               .num(voc.line_of(v))
-                               .add(")? names must be copied exactly"));
-        matched_line[v] = names[r].line;
-        unknown[r] = 0;
-        break;
-      }
-    }
-  }
-  for (std::size_t r = 0; r < names.size(); ++r)
-    if (unknown[r])
-      rep(names[r].line, Msg().add("unexpected object ").quote(names[r].name.c_str()).add(" (not in the vocabulary)"));
-  for (std::size_t v = 0; v < voc.size(); ++v)
-    if (matched_line[v] == 0)
-      rep(0, Msg().add("missing object ").quote(voc[v].c_str()).add(" (vocabulary line ").num(voc.line_of(v)).add(")"));
-  if (out.data_rows != static_cast<long>(voc.size()))
-    rep(0, Msg()
-               .add("answer has ")
-               .num(out.data_rows)
-               .add(" objects, the vocabulary has ")
-               .num(static_cast<long>(voc.size())));
-  return rep.count == 0 ? Status::kOk : Status::kParseError;
 }
 
 const ClassPrior* PriorsTable::find(const char* label) const {
@@ -598,31 +483,6 @@ PriorsData builtin_vocab_text(const char* which) {
   if (which && std::strcmp(which, "coco80") == 0) return {detail::kVocab_coco80, detail::kVocab_coco80_len};
   if (which && std::strcmp(which, "indoor") == 0) return {detail::kVocab_indoor, detail::kVocab_indoor_len};
   return {"", 0};
-}
-
-// ------------------------------------------------------------------- prompt
-
-std::size_t build_prompt(const char* vocab_text, std::size_t len, char* out, std::size_t out_cap) {
-  static Vocabulary voc;  // capacity-sized: static storage, not the stack
-  if (!out || out_cap == 0) return 0;
-  out[0] = 0;
-  if (voc.parse(vocab_text, len, nullptr, nullptr) != Status::kOk || voc.size() == 0) return 0;
-  std::size_t k = 0;
-  auto put = [&](const char* s) {
-    const std::size_t n = std::strlen(s);
-    if (k + n + 1 > out_cap) return false;
-    std::memcpy(out + k, s, n);
-    k += n;
-    return true;
-  };
-  bool ok = put(kPriorsPrompt) && put("\n\n");
-  for (std::size_t i = 0; ok && i < voc.size(); ++i) ok = put(voc[i].c_str()) && put("\n");
-  if (!ok) {
-    out[0] = 0;
-    return 0;
-  }
-  out[k] = 0;
-  return k;
 }
 
 }  // namespace objslam

@@ -48,4 +48,17 @@ class Diagnostics {
   std::vector<Diagnostic> items_;
 };
 
+/// The file a core parser reads, for its reports: core's parsers take a
+/// report function and a context (PriorReportFn, core/frontend/priors.hpp)
+/// instead of Diagnostics; report_error with a FileReport as the context
+/// turns each report into an error of that file at its line.
+struct FileReport {
+  Diagnostics* diag;
+  std::string file;
+};
+inline void report_error(void* ctx, long line, const char* message) {
+  auto* r = static_cast<FileReport*>(ctx);
+  r->diag->error(r->file, line, message);
+}
+
 }  // namespace objslam::io

@@ -2,12 +2,12 @@
 // LLM priors generation (paper §III-D) against an OpenAI-compatible
 // chat-completions endpoint, and the `objslam priors` command.
 //
-//  - The prompt is objslam::build_prompt() (the paper's text verbatim, a blank
+//  - The prompt is objslam::sim::build_prompt() (the paper's text verbatim, a blank
 //    line, one name per line). Large vocabularies are sent in batches of
 //    --batch names (each batch its own conversation) so the model keeps the
 //    names exact; the tables are joined in vocabulary order.
 //  - Each answer: the CSV is extracted (code fences and prose tolerated) and
-//    validated by objslam::PriorsTable::check_against_vocab(). On problems the
+//    validated by objslam::sim::check_against_vocab() (priors_check.hpp). On problems the
 //    model's answer and a user message listing every problem are appended to
 //    the conversation and it is asked again, at most --retries times.
 //  - Transport failures (timeout, connection refused, HTTP >= 400, malformed

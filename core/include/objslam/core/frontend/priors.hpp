@@ -1,6 +1,10 @@
 #pragma once
-// LLM-enhanced object priors (paper §III-D): the prompt, the priors table
-// (object, length, width, height, orientation) and its validator.
+// LLM-enhanced object priors (paper §III-D): the priors table (object,
+// length, width, height, orientation), its parser and validator. The offline
+// tools - the paper's prompt, the vocabulary parser and the check of an LLM's
+// answer against its vocabulary - are sim/llm's (objslam/sim/priors_check.hpp):
+// the robot only reads tables (the shipped vocabularies stay compiled in as
+// data, builtin_vocab_text(), for those tools and the suites).
 //
 // The core never touches the file system: the shipped tables
 // (core/data/priors_coco80.csv, core/data/priors_indoor.csv) are compiled into
@@ -29,13 +33,6 @@
 
 namespace objslam {
 
-/// The paper's prompt, verbatim. build_prompt() appends the object list.
-inline constexpr const char kPriorsPrompt[] =
-    "Provide commonsense knowledge about the physical dimensions and orientation of the following objects. "
-    "Generate a CSV with columns (object, length, width, height, orientation) where dimensions are in meters, "
-    "orientation is coded as 0=vertical, 1=horizontal, 2=uncertain. Preserve the exact object names from the "
-    "input list and maintain the same number of objects.";
-
 /// The header line every priors table starts with.
 inline constexpr const char kPriorsHeader[] = "object,length,width,height,orientation";
 
@@ -61,24 +58,12 @@ using PriorReportFn = void (*)(void* ctx, long line, const char* message);
 /// blanks removed ("Dining_Table " -> "dining table").
 Label normalize_label(const char* s);
 
-/// A list of names, one per line ('#' comments and blank lines ignored, names
-/// trimmed): the vocabulary files core/data/vocab_*.txt and a detector's
-/// class list.
-class Vocabulary {
- public:
-  /// Reports duplicates (after normalisation), over-long names and capacity.
-  Status parse(const char* text, std::size_t len, PriorReportFn report, void* ctx);
-  std::size_t size() const { return size_; }
-  const Label& operator[](std::size_t i) const { return names_[i]; }
-  long line_of(std::size_t i) const { return lines_[i]; }
-  /// Index of the exact name, or size() when absent.
-  std::size_t index_of(const char* name) const;
-
- private:
-  std::array<Label, cap::kMaxPriorClasses> names_{};
-  std::array<long, cap::kMaxPriorClasses> lines_{};
-  std::size_t size_ = 0;
-};
+/// Receives every data row of a table as the parser sees it, also a row
+/// rejected for its values: its 1-based line, its name (nullptr when the row
+/// has none or it is over-long) and whether the name repeats an earlier row's
+/// (after normalisation). What a check against a vocabulary needs
+/// (sim/llm's check_against_vocab); the name is valid only during the call.
+using PriorsRowFn = void (*)(void* ctx, long line, const char* name, bool duplicate);
 
 class PriorsTable {
  public:
@@ -88,18 +73,9 @@ class PriorsTable {
   /// kept either way (a caller may decide to use a partly broken table; the
   /// CLI does not). report may be nullptr.
   Status parse_csv(const char* text, std::size_t len, PriorReportFn report, void* ctx);
-
-  /// Validates an answer (a priors CSV) against a vocabulary (one name per
-  /// line): every table problem of parse_csv(), plus the same count and the
-  /// exact names: missing (line 0, message names the vocabulary line), extra,
-  /// renamed (an unknown row that normalises to a missing name, or sits at the
-  /// position of a missing name: "did you mean"), duplicated. The ORDER of
-  /// rows may differ from the vocabulary's (rows are matched by name).
-  /// Vocabulary problems are reported at line 0 prefixed "vocabulary line N:".
-  /// Uses static scratch storage (capacity-sized, kept off small stacks):
-  /// not reentrant, call from one thread at a time (like build_prompt()).
-  static Status check_against_vocab(const char* answer, std::size_t len, const char* vocab, std::size_t vlen,
-                                    PriorReportFn report, void* ctx);
+  /// The same, and every data row to row (may be nullptr).
+  Status parse_csv(const char* text, std::size_t len, PriorReportFn report, void* ctx, PriorsRowFn row,
+                   void* row_ctx);
 
   std::size_t size() const { return size_; }
   const ClassPrior& operator[](std::size_t i) const { return rows_[i]; }
@@ -125,13 +101,6 @@ class PriorsTable {
   std::array<long, cap::kMaxPriorClasses> lines_{};
   std::size_t size_ = 0;
 };
-
-/// The prompt for a vocabulary: kPriorsPrompt, then "\n\n", then each name
-/// of vocab_text (parsed as a Vocabulary: trimmed, comments and blank lines
-/// dropped) followed by "\n". Writes a zero-terminated string to out and
-/// returns its length (without the zero); 0 if it does not fit in out_cap
-/// (or the vocabulary is empty or broken).
-std::size_t build_prompt(const char* vocab_text, std::size_t len, char* out, std::size_t out_cap);
 
 /// The compiled-in texts (same bytes as the files in core/data/).
 struct PriorsData {
