@@ -131,9 +131,9 @@ int run_import_command(int argc, char** argv) {
                  cmd.strict ? " (--strict)" : "", cmd.output.c_str());
     return 1;
   }
-  std::string err;
-  if (!write_detections_csv(cmd.output, rows, &err)) {
-    std::fprintf(stderr, "objslam import: %s\n", err.c_str());
+  Diagnostics wd;
+  if (!write_detections_csv(cmd.output, rows, wd)) {
+    std::fprintf(stderr, "objslam import: %s\n", wd.items().back().str().c_str());
     return 1;
   }
   std::set<std::int64_t> frames;

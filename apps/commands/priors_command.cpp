@@ -183,9 +183,9 @@ int cmd_generate(const Args& a, std::FILE* out, std::FILE* err) {
                  of->c_str());
     return 1;
   }
-  std::string werr;
-  if (!write_file_atomic(*of, content, &werr)) {
-    std::fprintf(err, "objslam priors: %s\n", werr.c_str());
+  Diagnostics wd;
+  if (!write_file_atomic(*of, content, wd)) {
+    std::fprintf(err, "objslam priors: %s\n", wd.items().back().str().c_str());
     return 1;
   }
   std::fprintf(out, "%s: %zu objects written (model %s, %d request(s))\n", of->c_str(),
@@ -223,9 +223,9 @@ int cmd_eval(const Args& a, std::FILE* out, std::FILE* err) {
   std::fprintf(out, "orientation weighted   %.4f\n", e.orientation_weighted);
   for (const auto& [label, c] : e.per_category) std::fprintf(out, "  %-24s n=%-4zu MRE %.4f\n", label.c_str(), c.n, c.mre);
   if (const auto* jf = a.get("--json")) {
-    std::string werr;
-    if (!write_file_atomic(*jf, priors_eval_json(e), &werr)) {
-      std::fprintf(err, "objslam priors: %s\n", werr.c_str());
+    Diagnostics wd;
+    if (!write_file_atomic(*jf, priors_eval_json(e), wd)) {
+      std::fprintf(err, "objslam priors: %s\n", wd.items().back().str().c_str());
       return 1;
     }
   }

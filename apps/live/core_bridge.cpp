@@ -14,15 +14,10 @@ struct CoreBridge::Impl {
 };
 CoreBridge::CoreBridge() : impl_(std::make_unique<Impl>()) {}
 CoreBridge::~CoreBridge() = default;
-bool CoreBridge::init(const Intrinsics& K, bool odometry_expected, std::string* error) {
+Status CoreBridge::init(const Intrinsics& K, bool odometry_expected) {
   SystemConfig cfg;
   cfg.odometry_expected = odometry_expected;
-  const Status s = impl_->sys.init(cfg, K, nullptr);
-  if (s != Status::kOk) {
-    if (error) *error = std::string("core init failed: ") + to_string(s);
-    return false;
-  }
-  return true;
+  return impl_->sys.init(cfg, K, nullptr);
 }
 bool CoreBridge::track(const CoreFrame& f) {
   SystemInput in;
@@ -42,8 +37,8 @@ void CoreBridge::finish() { (void)impl_->sys.finish(); }
 Pose CoreBridge::pose() const { return impl_->sys.current_pose(); }
 bool CoreBridge::pose_valid() const { return impl_->sys.pose_valid(); }
 std::size_t CoreBridge::landmarks() const { return impl_->sys.num_landmarks(); }
-bool CoreBridge::write_map(const std::string& path, std::string* error) const {
-  return io::write_map_csv(path, io::map_rows(impl_->sys), error);
+bool CoreBridge::write_map(const std::string& path, io::Diagnostics& diag) const {
+  return io::write_map_csv(path, io::map_rows(impl_->sys), diag);
 }
 const char* CoreBridge::description() const { return "objslam::System"; }
 bool CoreBridge::last_was_keyframe() const { return impl_->sys.last_was_keyframe(); }

@@ -5,7 +5,9 @@
 #include <memory>
 #include <string>
 
+#include "objslam/core/status.hpp"
 #include "objslam/hal/hal.hpp"
+#include "objslam/io/diag.hpp"
 
 namespace objslam::live {
 
@@ -20,10 +22,11 @@ class CoreBridge {
  public:
   CoreBridge();
   ~CoreBridge();
-  /// Allocates the core once. False with a message on failure.
+  /// Allocates the core once: the core's Status (System::init), which the
+  /// program prints ("core init failed: ..."): no file is involved.
   /// odometry_expected: there is an odometry source (SystemConfig); false
   /// for a monocular camera alone (the map is built with the camera held).
-  bool init(const Intrinsics& K, bool odometry_expected, std::string* error);
+  Status init(const Intrinsics& K, bool odometry_expected);
   /// Stage 1 (tracking, association, initialisation) and stage 2 (solve),
   /// separate so the caller can time them.
   bool track(const CoreFrame& f);
@@ -48,7 +51,8 @@ class CoreBridge {
   std::string counters_text() const;
   /// Writes map.csv (confirmed landmarks, the format of `objslam run`,
   /// io/writers.hpp) atomically with fsync.
-  bool write_map(const std::string& path, std::string* error) const;
+  /// False (and an error naming path in diag) on failure.
+  bool write_map(const std::string& path, io::Diagnostics& diag) const;
   const char* description() const;
 
  private:

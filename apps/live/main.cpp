@@ -260,12 +260,17 @@ struct Live {
     return s;
   }
 
+  /// "objslam-live: path: error: reason" for each file that could not be written.
+  static void print_write_errors(const io::Diagnostics& wd) {
+    for (const auto& d : wd.items()) std::fprintf(stderr, "objslam-live: %s\n", d.str().c_str());
+  }
+
   bool save() {
-    std::string err;
+    io::Diagnostics wd;
     const std::string& d = opt.out_dir;
-    const bool ok = io::write_trajectory(d + "/trajectory.txt", traj, &err) &&
-                    core.write_map(d + "/map.csv", &err) && io::write_file_atomic(d + "/stats.txt", stats_text(), &err);
-    if (!ok) std::fprintf(stderr, "objslam-live: %s\n", err.c_str());
+    const bool ok = io::write_trajectory(d + "/trajectory.txt", traj, wd) && core.write_map(d + "/map.csv", wd) &&
+                    io::write_file_atomic(d + "/stats.txt", stats_text(), wd);
+    if (!ok) print_write_errors(wd);
     return ok;
   }
 
@@ -273,14 +278,14 @@ struct Live {
   /// (the commit point). False when a file cannot be written.
   bool checkpoint() {
     if (!core_ready) return true;
-    std::string err;
+    io::Diagnostics wd;
     if (::mkdir(ckpt_dir().c_str(), 0755) != 0 && errno != EEXIST) {
       std::fprintf(stderr, "objslam-live: %s: cannot create: %s\n", ckpt_dir().c_str(), std::strerror(errno));
       return false;
     }
     if (pending_frames > 0) {
-      if (!io::write_file_atomic(ckpt_dir() + "/" + live::segment_name(segments + 1), pending, &err)) {
-        std::fprintf(stderr, "objslam-live: %s\n", err.c_str());
+      if (!io::write_file_atomic(ckpt_dir() + "/" + live::segment_name(segments + 1), pending, wd)) {
+        print_write_errors(wd);
         return false;
       }
       ++segments;
@@ -299,8 +304,8 @@ struct Live {
     m.fingerprint = core.fingerprint();
     m.K = opt.K;
     m.counters = c;
-    if (!io::write_file_atomic(ckpt_dir() + "/checkpoint.txt", live::manifest_text(m), &err)) {
-      std::fprintf(stderr, "objslam-live: %s\n", err.c_str());
+    if (!io::write_file_atomic(ckpt_dir() + "/checkpoint.txt", live::manifest_text(m), wd)) {
+      print_write_errors(wd);
       return false;
     }
     return true;
@@ -341,9 +346,8 @@ struct Live {
     if (!choose_odometry(depth)) return false;
     if (!odom)
       std::fprintf(stderr, "objslam-live: warning: no odometry: the map is built with the camera held fixed\n");
-    std::string err;
-    if (!core.init(opt.K, odom != nullptr, &err)) {
-      std::fprintf(stderr, "objslam-live: %s\n", err.c_str());
+    if (const Status s = core.init(opt.K, odom != nullptr); s != Status::kOk) {
+      std::fprintf(stderr, "objslam-live: core init failed: %s\n", to_string(s));
       return false;
     }
     core_ready = true;

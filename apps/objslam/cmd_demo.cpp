@@ -68,8 +68,7 @@ int cmd_demo(int argc, char** argv) {
   {
     LinePlot p = iou_error_plot(ours.eval);
     p.title = "3D IoU error over time (ours)";
-    std::string err;
-    write_line_plot_png(out + "/iou_error.png", p, &err);
+    write_line_plot_png(out + "/iou_error.png", p, diag);
   }
 
   std::string md = "# objslam demo report\n\n";
@@ -99,7 +98,7 @@ int cmd_demo(int argc, char** argv) {
         " frames/s for all stages (wall-clock on this machine; see timing.csv).\n\n";
   md += "Files: `run/map.csv`, `run/trajectory.txt`, `run/map.ply`, `run/eval.json`, `run/timing.csv`; plots "
         "`topdown.png`, `topdown-nopriors.png`, `iou_error.png`, `latency.png`.\n";
-  write_text_file(out + "/report.md", md, diag);
+  write_file_atomic(out + "/report.md", md, diag);
   diag.print(stderr);
   std::printf("%s", md.c_str());
   std::printf("\nobjslam demo: outputs in %s/ (report.md, run/map.csv, run/trajectory.txt, run/map.ply, *.png)\n",

@@ -108,8 +108,7 @@ void plot_map_figure(const EvalCommand& cmd, const EvalResult& r, Diagnostics& d
   for (const auto& p : traj) e.xyz.push_back(p.pose.t);
   if (!g.xyz.empty()) m.trajectories.push_back(g);
   if (!e.xyz.empty()) m.trajectories.push_back(e);
-  std::string err;
-  if (!write_top_down_png(cmd.plot_map, m, &err)) diag.error(cmd.plot_map, 0, err);
+  write_top_down_png(cmd.plot_map, m, diag);
 }
 
 /// The files asked for: --json, --curves-csv, --plot-map, --plot-iou.
@@ -119,17 +118,16 @@ void write_eval_files(const EvalCommand& cmd, const EvalResult& r, Diagnostics& 
     if (cmd.json_path == "-")
       std::fputs(j.c_str(), stdout);
     else
-      write_text_file(cmd.json_path, j, diag);
+      write_file_atomic(cmd.json_path, j, diag);
   }
   if (!cmd.curves_path.empty()) {
     if (r.curves.empty()) diag.warning(cmd.run_dir + "/map_history.csv", 0, "absent or no matched object in it: no curves");
-    write_text_file(cmd.curves_path, curves_csv(r), diag);
+    write_file_atomic(cmd.curves_path, curves_csv(r), diag);
   }
   if (!cmd.plot_map.empty()) plot_map_figure(cmd, r, diag);
   if (!cmd.plot_iou.empty()) {
-    std::string err;
     if (r.curves.empty()) diag.warning(cmd.plot_iou, 0, "no IoU curves (map_history.csv absent?): empty figure");
-    if (!write_line_plot_png(cmd.plot_iou, iou_error_plot(r), &err)) diag.error(cmd.plot_iou, 0, err);
+    write_line_plot_png(cmd.plot_iou, iou_error_plot(r), diag);
   }
 }
 

@@ -94,9 +94,9 @@ int run_bag(const RunCommand& cmd, const RunOptions& opt, const RunBackends& giv
   if (!bag.dataset().groundtruth.empty()) {
     std::vector<TrajectoryRow> gt;
     for (const auto& p : bag.dataset().groundtruth) gt.push_back(TrajectoryRow{p.t_ns, p.pose});
-    std::string err;
-    if (!write_trajectory(cmd.out + "/groundtruth.txt", gt, &err)) {
-      std::fprintf(stderr, "objslam run: %s\n", err.c_str());
+    Diagnostics wd;
+    if (!write_trajectory(cmd.out + "/groundtruth.txt", gt, wd)) {
+      std::fprintf(stderr, "objslam run: %s\n", wd.items().back().str().c_str());
       return 1;
     }
   }

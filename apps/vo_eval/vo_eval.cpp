@@ -108,9 +108,9 @@ int main(int argc, char** argv) {
     if (m.valid) ++valid;
     est.push_back({f.t_rgb_ns, m.pose});  // lost frames keep their predicted pose (TUM: every frame counts)
   }
-  std::string err;
-  if (!out_path.empty() && !io::write_trajectory(out_path, est, &err)) {
-    std::fprintf(stderr, "%s\n", err.c_str());
+  io::Diagnostics wd;
+  if (!out_path.empty() && !io::write_trajectory(out_path, est, wd)) {
+    wd.print(stderr);
     return 1;
   }
   std::vector<io::TimedPose> est_poses;

@@ -1,6 +1,5 @@
 // Ground-truth object conversion and text output of the evaluation (the
 // run's map.csv and map_history.csv readers are in io/map_csv.hpp).
-#include "objslam/io/atomic_file.hpp"
 #include "objslam/eval/eval.hpp"
 
 namespace objslam::eval {
@@ -20,13 +19,6 @@ bool read_gt_objects(const std::string& path, std::vector<GtObject>& out, Diagno
   if (!sim::read_objects_csv(path, rows, diag)) return false;
   for (const auto& r : rows) out.push_back(to_gt_object(r));
   return true;
-}
-
-bool write_text_file(const std::string& path, const std::string& text, Diagnostics& diag) {
-  std::string err;
-  if (write_file_atomic(path, text, &err)) return true;
-  diag.error(path, 0, err.empty() ? "cannot write file" : err);
-  return false;
 }
 
 }  // namespace objslam::eval

@@ -36,21 +36,21 @@ cv::Size text_size(const std::string& s, double scale, int thick = 1) {
   return cv::getTextSize(s, kFont, scale, thick, &base);
 }
 
-bool check_size(int w, int h, std::string* err) {
+bool check_size(const std::string& path, int w, int h, Diagnostics& diag) {
   if (w >= 200 && h >= 150 && w <= 10000 && h <= 10000) return true;
-  if (err) *err = "image size must be within 200x150 .. 10000x10000";
+  diag.error(path, 0, "image size must be within 200x150 .. 10000x10000");
   return false;
 }
 
-bool save(const std::string& path, const cv::Mat& img, std::string* err) {
+bool save(const std::string& path, const cv::Mat& img, Diagnostics& diag) {
   bool ok = false;
   try {
     ok = cv::imwrite(path, img);
   } catch (const cv::Exception& e) {
-    if (err) *err = path + ": " + e.what();
+    diag.error(path, 0, e.what());
     return false;
   }
-  if (!ok && err) *err = path + ": cannot write PNG";
+  if (!ok) diag.error(path, 0, "cannot write PNG");
   return ok;
 }
 
@@ -357,10 +357,10 @@ void draw_top_down_legend(cv::Mat& img, const TopDownLayout& L, const TopDownMap
 
 }  // namespace
 
-bool write_top_down_png(const std::string& path, const TopDownMap& map_in, std::string* err, std::size_t* left_out) {
-  if (!check_size(map_in.width, map_in.height, err)) return false;
+bool write_top_down_png(const std::string& path, const TopDownMap& map_in, Diagnostics& diag, std::size_t* left_out) {
+  if (!check_size(path, map_in.width, map_in.height, diag)) return false;
   if (map_in.fixed_view && !(map_in.view_x1 > map_in.view_x0 && map_in.view_y1 > map_in.view_y0)) {
-    if (err) *err = "empty fixed view";
+    diag.error(path, 0, "empty fixed view");
     return false;
   }
   cv::Mat img(map_in.height, map_in.width, CV_8UC3, kWhite);
@@ -380,7 +380,7 @@ bool write_top_down_png(const std::string& path, const TopDownMap& map_in, std::
   cv::rectangle(img, L.area, kGrey, 1);
 
   draw_top_down_legend(img, L, map);
-  return save(path, img, err);
+  return save(path, img, diag);
 }
 
 namespace {
@@ -521,15 +521,15 @@ void draw_line_plot_legend(cv::Mat& img, const LinePlotFrame& f, const LinePlot&
 
 }  // namespace
 
-bool write_line_plot_png(const std::string& path, const LinePlot& plot, std::string* err) {
-  if (!check_size(plot.width, plot.height, err)) return false;
+bool write_line_plot_png(const std::string& path, const LinePlot& plot, Diagnostics& diag) {
+  if (!check_size(path, plot.width, plot.height, diag)) return false;
   cv::Mat img(plot.height, plot.width, CV_8UC3, kWhite);
   const LinePlotFrame f = fit_line_plot(plot);
   draw_line_plot_axes(img, f, plot);
   draw_series(img, f, plot);
   cv::rectangle(img, cv::Rect(f.left, f.top, f.pw, f.ph), kBlack, 1);
   draw_line_plot_legend(img, f, plot);
-  return save(path, img, err);
+  return save(path, img, diag);
 }
 
 Series mean_std_series(const std::vector<IouCurve>& curves, double step) {

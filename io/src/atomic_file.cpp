@@ -11,28 +11,28 @@ namespace objslam::io {
 namespace {
 AtomicWriteFault g_fault = AtomicWriteFault::kNone;
 
-bool fail(std::string* err, const std::string& path, const std::string& what, int e) {
-  if (err) *err = path + ": " + what + (e ? std::string(": ") + std::strerror(e) : std::string());
+bool fail(Diagnostics& diag, const std::string& path, const std::string& what, int e) {
+  diag.error(path, 0, what + (e ? std::string(": ") + std::strerror(e) : std::string()));
   return false;
 }
 }  // namespace
 
 void set_atomic_write_fault_for_testing(AtomicWriteFault f) { g_fault = f; }
 
-bool write_file_atomic(const std::string& path, const std::string& content, std::string* err) {
+bool write_file_atomic(const std::string& path, const std::string& content, Diagnostics& diag) {
   const AtomicWriteFault fault = g_fault;
   g_fault = AtomicWriteFault::kNone;
   const std::size_t slash = path.rfind('/');
   const std::string dir = slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
   const std::string name = slash == std::string::npos ? path : path.substr(slash + 1);
-  if (name.empty()) return fail(err, path, "no file name", 0);
+  if (name.empty()) return fail(diag, path, "no file name", 0);
   const std::string tmp = (dir == "/" ? "" : dir) + "/." + name + ".tmp." + std::to_string(::getpid());
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) return fail(err, path, "cannot create temporary file " + tmp, errno);
+  if (fd < 0) return fail(diag, path, "cannot create temporary file " + tmp, errno);
   auto abandon = [&](const std::string& what, int e) {
     ::close(fd);
     ::unlink(tmp.c_str());
-    return fail(err, path, what, e);
+    return fail(diag, path, what, e);
   };
   std::size_t limit = content.size();
   if (fault == AtomicWriteFault::kPartialWrite) limit /= 2;
@@ -49,16 +49,16 @@ bool write_file_atomic(const std::string& path, const std::string& content, std:
   if (::fsync(fd) != 0) return abandon("fsync failed", errno);
   if (::close(fd) != 0) {
     ::unlink(tmp.c_str());
-    return fail(err, path, "close failed", errno);
+    return fail(diag, path, "close failed", errno);
   }
   if (fault == AtomicWriteFault::kBeforeRename) {
     ::unlink(tmp.c_str());
-    return fail(err, path, "rename failed (injected fault)", EIO);
+    return fail(diag, path, "rename failed (injected fault)", EIO);
   }
   if (::rename(tmp.c_str(), path.c_str()) != 0) {
     const int e = errno;
     ::unlink(tmp.c_str());
-    return fail(err, path, "rename failed", e);
+    return fail(diag, path, "rename failed", e);
   }
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
   if (dfd >= 0) {

@@ -109,8 +109,8 @@ std::string detections_csv_text(const std::vector<DetectionRow>& rows) {
   return s;
 }
 
-bool write_detections_csv(const std::string& path, const std::vector<DetectionRow>& rows, std::string* err) {
-  return write_file_atomic(path, detections_csv_text(rows), err);
+bool write_detections_csv(const std::string& path, const std::vector<DetectionRow>& rows, Diagnostics& diag) {
+  return write_file_atomic(path, detections_csv_text(rows), diag);
 }
 
 Detection to_core(const DetectionRow& r) {

@@ -146,18 +146,18 @@ std::string map_ply_text(const std::vector<MapRow>& rows, int rings, int segment
   return s;
 }
 
-bool write_map_csv(const std::string& path, const std::vector<MapRow>& rows, std::string* err) {
-  return write_file_atomic(path, map_csv_text(rows), err);
+bool write_map_csv(const std::string& path, const std::vector<MapRow>& rows, Diagnostics& diag) {
+  return write_file_atomic(path, map_csv_text(rows), diag);
 }
-bool write_trajectory(const std::string& path, const std::vector<TrajectoryRow>& rows, std::string* err) {
-  return write_file_atomic(path, trajectory_text(rows), err);
+bool write_trajectory(const std::string& path, const std::vector<TrajectoryRow>& rows, Diagnostics& diag) {
+  return write_file_atomic(path, trajectory_text(rows), diag);
 }
 bool write_timing_csv(const std::string& path, const std::vector<std::string>& stages,
-                      const std::vector<TimingRow>& rows, std::string* err) {
-  return write_file_atomic(path, timing_csv_text(stages, rows), err);
+                      const std::vector<TimingRow>& rows, Diagnostics& diag) {
+  return write_file_atomic(path, timing_csv_text(stages, rows), diag);
 }
-bool write_map_ply(const std::string& path, const std::vector<MapRow>& rows, std::string* err) {
-  return write_file_atomic(path, map_ply_text(rows), err);
+bool write_map_ply(const std::string& path, const std::vector<MapRow>& rows, Diagnostics& diag) {
+  return write_file_atomic(path, map_ply_text(rows), diag);
 }
 
 std::string json_escape(const std::string& s) {
@@ -246,8 +246,8 @@ std::string JsonObject::str(int indent) const {
   return s;
 }
 
-bool write_summary_json(const std::string& path, const JsonObject& summary, std::string* err) {
-  return write_file_atomic(path, summary.str(), err);
+bool write_summary_json(const std::string& path, const JsonObject& summary, Diagnostics& diag) {
+  return write_file_atomic(path, summary.str(), diag);
 }
 
 }  // namespace objslam::io

@@ -58,8 +58,8 @@ bool run_experiment(const std::string& dataset, const std::string& run_dir, Expe
   if (!e->ok) return false;
   EvalOptions eo;
   e->eval = evaluate(run_dir, dataset, eo, diag);
-  write_text_file(run_dir + "/eval.json", eval_json(e->eval), diag);
-  write_text_file(run_dir + "/iou_curves.csv", curves_csv(e->eval), diag);
+  write_file_atomic(run_dir + "/eval.json", eval_json(e->eval), diag);
+  write_file_atomic(run_dir + "/iou_curves.csv", curves_csv(e->eval), diag);
   return e->eval.ok;
 }
 
@@ -151,12 +151,7 @@ bool plot_run_top_down(const std::string& png, const std::string& title, const s
       m.title += " (" + std::to_string(outside) + " centred > " + fmt(style.view_around_trajectory_m, 1) +
                  " m outside the camera path's extent not drawn)";
   }
-  std::string err;
-  if (!write_top_down_png(png, m, &err)) {
-    diag.error(png, 0, err);
-    return false;
-  }
-  return true;
+  return write_top_down_png(png, m, diag);
 }
 
 bool plot_top_down(const std::string& png, const std::string& dataset, const Experiment& e, Diagnostics& diag) {
@@ -189,12 +184,7 @@ bool plot_latency(const std::string& png, const std::vector<const Experiment*>& 
     }
     p.series.push_back(s);
   }
-  std::string err;
-  if (!write_line_plot_png(png, p, &err)) {
-    diag.error(png, 0, err);
-    return false;
-  }
-  return true;
+  return write_line_plot_png(png, p, diag);
 }
 
 std::string fmt(double v, int decimals) {

@@ -376,7 +376,7 @@ class Bench {
     va_end(ap);
   }
   bool write(const std::string& rel, const std::string& text) {
-    const bool ok = write_text_file(out_ + "/" + rel, text, diag_);
+    const bool ok = write_file_atomic(out_ + "/" + rel, text, diag_);
     if (ok) res_->files.push_back(rel);
     return ok;
   }
@@ -384,6 +384,8 @@ class Bench {
     failures_.push_back(what);
     log("FAILED: %s", what.c_str());
   }
+  /// The last problem reported ("file:line: error: ..."), to name why a step failed.
+  std::string last_problem() const { return diag_.items().empty() ? std::string() : diag_.items().back().str(); }
   int scaled(int frames, int minimum) const {
     return std::max(minimum, static_cast<int>(std::lround(static_cast<double>(frames) * scale_)));
   }
@@ -427,8 +429,8 @@ class Bench {
       EvalOptions eo;
       eo.curve_objects = 0;  // every TP: the IoU-error plots average over all of them
       e->eval = evaluate(e->run_dir, ds, eo, diag_);
-      write_text_file(e->run_dir + "/eval.json", eval_json(e->eval), diag_);
-      write_text_file(e->run_dir + "/iou_curves.csv", curves_csv(e->eval), diag_);
+      write_file_atomic(e->run_dir + "/eval.json", eval_json(e->eval), diag_);
+      write_file_atomic(e->run_dir + "/iou_curves.csv", curves_csv(e->eval), diag_);
       if (!e->eval.ok) {
         fail("evaluate " + rel_run);
         e->ok = false;
@@ -868,14 +870,13 @@ void Bench::fr3_cabinet(const std::string& cab_src) {
   fs::create_directories(ds, ec);
   ImportOptions io = tum_import_options();
   std::vector<DetectionRow> rows;
-  std::string err;
   const bool imported = stem_times_from_rgb_list(cab_src + "/rgb.txt", io.stem_times, diag_) &&
                         import_ellipsoid(cab_src + "/bbox", io, rows, diag_) &&
-                        write_detections_csv(ds + "/detections.csv", rows, &err);
+                        write_detections_csv(ds + "/detections.csv", rows, diag_);
   for (const char* f : {"rgb.txt", "depth.txt", "groundtruth.txt", "rgb", "depth"})
     link_path(cab_src + "/" + f, ds + "/" + f, true, diag_);
   if (!imported) {
-    fail("import fr3_cabinet " + err);
+    fail("import fr3_cabinet: " + last_problem());
     return;
   }
   for (const bool vo : {false, true}) {
@@ -985,12 +986,11 @@ bool Bench::fr2_import(const std::string& src, const std::string& ds) {
   fs::create_directories(ds, ec);
   ImportOptions io = tum_import_options();
   std::vector<DetectionRow> rows;
-  std::string err;
   const bool imported = import_oaslam(src + "/detections_yolov5_oaslam.json", io, rows, diag_) &&
-                        write_detections_csv(ds + "/detections.csv", rows, &err);
+                        write_detections_csv(ds + "/detections.csv", rows, diag_);
   link_path(src + "/groundtruth.txt", ds + "/groundtruth.txt", false, diag_);
   if (imported) return true;
-  fail("import fr2_desk " + err);
+  fail("import fr2_desk: " + last_problem());
   RealRun rr;
   rr.sequence = "fr2_desk";
   rr.odometry = "gt";
@@ -1273,11 +1273,8 @@ void Bench::plots() {
       Series b = mean_std_series(sr.runs[kf].eval.curves, 0.5);
       b.name = "ours (priors full)";
       p.series = {a, b};
-      std::string err;
       const std::string f = "iou_error_" + sr.scene + ".png";
-      const bool ok = write_line_plot_png(out_ + "/" + f, p, &err);
-      if (!ok) diag_.error(out_ + "/" + f, 0, err);
-      png(f, ok);
+      png(f, write_line_plot_png(out_ + "/" + f, p, diag_));
     }
   }
   if (!lat_runs.empty()) png("latency_tum.png", plot_latency(out_ + "/latency_tum.png", lat_runs, diag_));

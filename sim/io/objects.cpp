@@ -78,8 +78,8 @@ std::string objects_csv_text(const std::vector<ObjectRow>& rows) {
   return s;
 }
 
-bool write_objects_csv(const std::string& path, const std::vector<ObjectRow>& rows, std::string* err) {
-  return write_file_atomic(path, objects_csv_text(rows), err);
+bool write_objects_csv(const std::string& path, const std::vector<ObjectRow>& rows, Diagnostics& diag) {
+  return write_file_atomic(path, objects_csv_text(rows), diag);
 }
 
 }  // namespace objslam::sim

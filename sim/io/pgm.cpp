@@ -120,13 +120,13 @@ std::string encode_pnm8(int width, int height, int channels, const std::uint8_t*
   return o;
 }
 
-bool write_pgm16(const std::string& path, int width, int height, const std::uint16_t* samples, std::string* err) {
-  return write_file_atomic(path, encode_pgm16(width, height, samples), err);
+bool write_pgm16(const std::string& path, int width, int height, const std::uint16_t* samples, Diagnostics& diag) {
+  return write_file_atomic(path, encode_pgm16(width, height, samples), diag);
 }
 
 bool write_pnm8(const std::string& path, int width, int height, int channels, const std::uint8_t* samples,
-                std::string* err) {
-  return write_file_atomic(path, encode_pnm8(width, height, channels, samples), err);
+                Diagnostics& diag) {
+  return write_file_atomic(path, encode_pnm8(width, height, channels, samples), diag);
 }
 
 }  // namespace objslam::sim

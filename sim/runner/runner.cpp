@@ -75,14 +75,15 @@ const char* prior_mode_name(PriorMode m) {
   return "?";
 }
 
+/// False at the first file that cannot be written (its error in diag).
 static bool write_outputs(const std::string& out, const RunOptions& opt, const RunResult& res,
-                          const std::string& history, const JsonObject* summary, std::string& err) {
-  bool ok = write_map_csv(out + "/map.csv", res.map, &err) &&
-            write_trajectory(out + "/trajectory.txt", res.trajectory, &err) &&
-            write_timing_csv(out + "/timing.csv", res.stages, res.timing, &err) &&
-            write_map_ply(out + "/map.ply", res.map, &err);
-  if (ok && opt.write_history) ok = write_file_atomic(out + "/map_history.csv", history, &err);
-  if (ok && summary) ok = write_summary_json(out + "/summary.json", *summary, &err);
+                          const std::string& history, const JsonObject* summary, Diagnostics& diag) {
+  bool ok = write_map_csv(out + "/map.csv", res.map, diag) &&
+            write_trajectory(out + "/trajectory.txt", res.trajectory, diag) &&
+            write_timing_csv(out + "/timing.csv", res.stages, res.timing, diag) &&
+            write_map_ply(out + "/map.ply", res.map, diag);
+  if (ok && opt.write_history) ok = write_file_atomic(out + "/map_history.csv", history, diag);
+  if (ok && summary) ok = write_summary_json(out + "/summary.json", *summary, diag);
   return ok;
 }
 
@@ -290,8 +291,7 @@ void record_frame(const RunContext& ctx, const System& sys, const hal::RgbdFrame
   }
   if (opt.checkpoint_frames > 0 && ctx.res.frames % static_cast<std::size_t>(opt.checkpoint_frames) == 0) {
     ctx.res.map = map_rows(sys);
-    std::string err;
-    if (!write_outputs(ctx.out_dir, opt, ctx.res, st.history, nullptr, err)) ctx.diag.error(ctx.out_dir, 0, err);
+    write_outputs(ctx.out_dir, opt, ctx.res, st.history, nullptr, ctx.diag);
   }
   if (opt.progress) {
     progress_bar(st.seen, n_total);
@@ -469,10 +469,8 @@ bool run_loaded(const Dataset& ds, const std::string& source, const std::string&
   finish_run(ctx, *sys, loop);
   const JsonObject summary = run_summary(ctx, ds, priors_source, ro.load_depth, be);
 
-  std::string err;
-  if (!write_outputs(out_dir, opt, res, loop.history, &summary, err)) {
-    diag.error(out_dir, 0, err);
-    res.error = "cannot write outputs: " + err;
+  if (!write_outputs(out_dir, opt, res, loop.history, &summary, diag)) {
+    res.error = "cannot write outputs: " + diag.items().back().str();
     return false;
   }
   res.ok = diag.ok(opt.strict);

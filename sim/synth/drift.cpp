@@ -79,11 +79,7 @@ bool drift_file(const std::string& in, const std::string& out, const DriftOption
     return false;
   }
   const std::vector<TrajectoryRow> odo = drift_trajectory(gt, opt);
-  std::string err;
-  if (!write_trajectory(out, odo, &err)) {
-    diag.error(out, 0, err.empty() ? std::string("cannot write") : err);
-    return false;
-  }
+  if (!write_trajectory(out, odo, diag)) return false;
   if (summary) {
     summary->poses = odo.size();
     summary->path_m = 0;

@@ -70,8 +70,8 @@ TEST_CASE("top-down map PNG: size, trajectory, boxes and ellipses drawn", "[eval
   }
   m.trajectories.push_back(traj);
   const std::string path = dir + "/map.png";
-  std::string err;
-  REQUIRE(write_top_down_png(path, m, &err));
+  Diagnostics wd;
+  REQUIRE(write_top_down_png(path, m, wd));
   const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
   REQUIRE(!img.empty());
   REQUIRE(img.cols == 640);
@@ -82,15 +82,16 @@ TEST_CASE("top-down map PNG: size, trajectory, boxes and ellipses drawn", "[eval
 
   // Without the trajectory: no magenta left, the rest still drawn.
   m.trajectories.clear();
-  REQUIRE(write_top_down_png(path, m, &err));
+  REQUIRE(write_top_down_png(path, m, wd));
   const cv::Mat img2 = cv::imread(path, cv::IMREAD_COLOR);
   REQUIRE(count_colour(img2, traj.color) == 0);
   REQUIRE(count_non_white(img2) > 1000);
 
   TopDownMap bad;
   bad.width = 10;
-  REQUIRE(!write_top_down_png(dir + "/bad.png", bad, &err));
-  REQUIRE(!err.empty());
+  REQUIRE(!write_top_down_png(dir + "/bad.png", bad, wd));
+  REQUIRE(wd.errors() == 1);
+  REQUIRE(wd.items()[0].str().rfind(dir + "/bad.png: error: ", 0) == 0);
 }
 
 TEST_CASE("line plot PNG: size, series and band drawn", "[eval][plot]") {
@@ -119,8 +120,8 @@ TEST_CASE("line plot PNG: size, series and band drawn", "[eval][plot]") {
   a.y[50] = std::nan("");  // skipped, not drawn as garbage
   p.series = {a, b};
   const std::string path = dir + "/plot.png";
-  std::string err;
-  REQUIRE(write_line_plot_png(path, p, &err));
+  Diagnostics wd;
+  REQUIRE(write_line_plot_png(path, p, wd));
   const cv::Mat img = cv::imread(path, cv::IMREAD_COLOR);
   REQUIRE(!img.empty());
   REQUIRE(img.cols == 800);
@@ -162,7 +163,8 @@ TEST_CASE("IoU error figure from evaluation curves, mean and std", "[eval][plot]
   const LinePlot p = iou_error_plot(r);
   REQUIRE(p.series.size() == 3);
   const std::string dir = objslam::test::make_temp_dir("objslam_plot");
-  REQUIRE(write_line_plot_png(dir + "/iou.png", p));
+  Diagnostics wd;
+  REQUIRE(write_line_plot_png(dir + "/iou.png", p, wd));
   const cv::Mat img = cv::imread(dir + "/iou.png", cv::IMREAD_COLOR);
   REQUIRE(img.cols == p.width);
   REQUIRE(img.rows == p.height);

@@ -71,8 +71,8 @@ TEST_CASE("TUM trajectory: the writer's file reads back; bad lines name file:lin
   const std::string path = dir.file("traj.txt");
   std::vector<TrajectoryRow> rows;
   for (const auto& p : gt) rows.push_back({p.t_ns, p.pose});
-  std::string err;
-  REQUIRE(write_trajectory(path, rows, &err));
+  Diagnostics wd;
+  REQUIRE(write_trajectory(path, rows, wd));
   std::vector<TimedPose> back;
   Diagnostics diag;
   REQUIRE(read_tum_trajectory(path, back, diag));

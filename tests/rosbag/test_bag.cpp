@@ -264,7 +264,7 @@ TEST_CASE("shared data: the real fr3_cabinet frames as a bag replay to the folde
   io.image_height = 480;
   std::vector<objslam::io::DetectionRow> dets;
   REQUIRE(sim::import_ellipsoid(data + "/bbox", io, dets, diag));
-  REQUIRE(objslam::io::write_detections_csv(t.file("cab/detections.csv"), dets));
+  REQUIRE(objslam::io::write_detections_csv(t.file("cab/detections.csv"), dets, diag));
 
   sim::OpenCvImageLoader loader;
   INFO(all_diags(diag));

@@ -37,7 +37,7 @@ TEST_CASE("fr2_desk real detections: one landmark per object, no junk landmarks"
   std::vector<sim::DetectionRow> rows;
   sim::Diagnostics diag;
   REQUIRE(sim::import_oaslam(src + "/detections_yolov5_oaslam.json", io, rows, diag));
-  REQUIRE(sim::write_detections_csv(ds + "/detections.csv", rows));
+  REQUIRE(sim::write_detections_csv(ds + "/detections.csv", rows, diag));
 
   sim::RunOptions opt;
   opt.odometry = objslam::sim::OdometryInput::kGroundTruth;

@@ -65,8 +65,8 @@ TEST_CASE("detections.csv: write then read gives the same rows") {
   rows[1].score = 1;
   rows[1].box = Box(0, 0, 640, 480);
   TempDir tmp;
-  std::string err;
-  REQUIRE(write_detections_csv(tmp.file("d.csv"), rows, &err));
+  Diagnostics wd;
+  REQUIRE(write_detections_csv(tmp.file("d.csv"), rows, wd));
   Diagnostics d;
   std::vector<DetectionRow> back;
   REQUIRE(read_detections_csv(tmp.file("d.csv"), {}, back, d));

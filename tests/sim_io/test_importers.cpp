@@ -175,8 +175,8 @@ TEST_CASE("shared data: OA-SLAM YOLOv5 JSON of fr2_desk imports 34,331 detection
   REQUIRE(out.front().t_ns == 1311868164363181000LL);
   // round trip through detections.csv keeps every row
   TempDir t;
-  std::string err;
-  REQUIRE(write_detections_csv(t.file("detections.csv"), out, &err));
+  Diagnostics wd;
+  REQUIRE(write_detections_csv(t.file("detections.csv"), out, wd));
   std::vector<DetectionRow> back;
   Diagnostics e;
   REQUIRE(read_detections_csv(t.file("detections.csv"), {}, back, e));

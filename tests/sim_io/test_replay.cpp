@@ -21,14 +21,15 @@ void make_dataset(const TempDir& t) {
   t.mkdir("depth");
   std::vector<std::uint8_t> grey(w * h, 128);
   std::vector<std::uint16_t> depth(w * h, 2000);  // 2 m
-  std::string err;
+  Diagnostics wd;
   for (int k = 0; k < 5; ++k) {
     grey[0] = static_cast<std::uint8_t>(k);
-    write_pnm8(t.file("rgb/" + std::to_string(k) + ".pgm"), w, h, 1, grey.data(), &err);
-    write_pgm16(t.file("depth/" + std::to_string(k) + ".pgm"), w, h, depth.data(), &err);
+    write_pnm8(t.file("rgb/" + std::to_string(k) + ".pgm"), w, h, 1, grey.data(), wd);
+    write_pgm16(t.file("depth/" + std::to_string(k) + ".pgm"), w, h, depth.data(), wd);
   }
   // frame 2: depth of the wrong size; frame 3: corrupt colour
-  write_pgm16(t.file("depth/2.pgm"), w + 1, h, std::vector<std::uint16_t>((w + 1) * h, 1).data(), &err);
+  write_pgm16(t.file("depth/2.pgm"), w + 1, h, std::vector<std::uint16_t>((w + 1) * h, 1).data(), wd);
+  REQUIRE(wd.ok());
   t.write("rgb/3.pgm", "P5\n8 6\n255\n\x01\x02");
   t.write("rgb.txt", "0.0 rgb/0.pgm\n0.1 rgb/1.pgm\n0.2 rgb/2.pgm\n0.3 rgb/3.pgm\n0.4 rgb/4.pgm\n0.5 rgb/missing.pgm\n");
   t.write("depth.txt", "0.0 depth/0.pgm\n0.1 depth/1.pgm\n0.2 depth/2.pgm\n0.3 depth/3.pgm\n0.4 depth/4.pgm\n");

@@ -15,6 +15,7 @@
 using namespace objslam;
 using namespace objslam::io;
 using namespace objslam::sim;
+using objslam::test_io::has_diag;
 using objslam::test_io::TempDir;
 
 namespace {
@@ -23,43 +24,46 @@ std::size_t files_in(const std::string& dir) { return list_files(dir, "").size()
 
 TEST_CASE("atomic write replaces the file and leaves no temporary") {
   TempDir t;
-  std::string err;
-  REQUIRE(write_file_atomic(t.file("a.txt"), "first\n", &err));
+  Diagnostics wd;
+  REQUIRE(write_file_atomic(t.file("a.txt"), "first\n", wd));
   REQUIRE(t.read("a.txt") == "first\n");
-  REQUIRE(write_file_atomic(t.file("a.txt"), "second\n", &err));
+  REQUIRE(write_file_atomic(t.file("a.txt"), "second\n", wd));
   REQUIRE(t.read("a.txt") == "second\n");
   REQUIRE(files_in(t.path) == 1);
 }
 
 TEST_CASE("atomic write: a failed write leaves the old file intact") {
   TempDir t;
-  std::string err;
-  REQUIRE(write_file_atomic(t.file("map.csv"), "old content\n", &err));
+  Diagnostics wd;
+  REQUIRE(write_file_atomic(t.file("map.csv"), "old content\n", wd));
   const std::string big(100000, 'x');
   for (auto fault : {AtomicWriteFault::kPartialWrite, AtomicWriteFault::kBeforeRename}) {
     set_atomic_write_fault_for_testing(fault);
-    err.clear();
-    REQUIRE_FALSE(write_file_atomic(t.file("map.csv"), big, &err));
-    REQUIRE(err.find(t.file("map.csv")) == 0);
-    REQUIRE(err.find("injected fault") != std::string::npos);
+    wd.clear();
+    REQUIRE_FALSE(write_file_atomic(t.file("map.csv"), big, wd));
+    REQUIRE(wd.errors() == 1);
+    REQUIRE(wd.items()[0].file == t.file("map.csv"));
+    REQUIRE(wd.items()[0].line == 0);
+    REQUIRE(wd.items()[0].str().find(t.file("map.csv") + ": error: ") == 0);
+    REQUIRE(wd.items()[0].message.find("injected fault") != std::string::npos);
     REQUIRE(t.read("map.csv") == "old content\n");
     REQUIRE(files_in(t.path) == 1);  // the temporary file was removed
   }
   // the fault is one-shot
-  REQUIRE(write_file_atomic(t.file("map.csv"), "new\n", &err));
+  REQUIRE(write_file_atomic(t.file("map.csv"), "new\n", wd));
   REQUIRE(t.read("map.csv") == "new\n");
 }
 
 TEST_CASE("atomic write: real failures (rename over a folder, missing folder)") {
   TempDir t;
   t.mkdir("out.csv");  // a folder where the file should go: rename fails
-  std::string err;
-  REQUIRE_FALSE(write_file_atomic(t.file("out.csv"), "x", &err));
-  REQUIRE(err.find("rename failed") != std::string::npos);
+  Diagnostics wd;
+  REQUIRE_FALSE(write_file_atomic(t.file("out.csv"), "x", wd));
+  REQUIRE(has_diag(wd, t.file("out.csv") + ": error: rename failed"));
   REQUIRE(is_directory(t.file("out.csv")));
   REQUIRE(files_in(t.path) == 0);  // no temporary left behind
-  REQUIRE_FALSE(write_file_atomic(t.file("no/such/dir.csv"), "x", &err));
-  REQUIRE(err.find("cannot create temporary file") != std::string::npos);
+  REQUIRE_FALSE(write_file_atomic(t.file("no/such/dir.csv"), "x", wd));
+  REQUIRE(has_diag(wd, t.file("no/such/dir.csv") + ": error: cannot create temporary file"));
 }
 
 TEST_CASE("map.csv: header, canonical quaternion, optional instance column") {
@@ -96,8 +100,8 @@ TEST_CASE("trajectory.txt is TUM and reads back") {
   rows[1].t_ns = 1341841279510700000LL;
   rows[1].T_w_c.R = Eigen::AngleAxisd(0.3, Vec3(1, 2, 3).normalized()).toRotationMatrix();
   TempDir t;
-  std::string err;
-  REQUIRE(write_trajectory(t.file("trajectory.txt"), rows, &err));
+  Diagnostics wd;
+  REQUIRE(write_trajectory(t.file("trajectory.txt"), rows, wd));
   const std::string text = t.read("trajectory.txt");
   REQUIRE(split_lines(text)[1].text == "1341841278.842700 1.250000 -0.500000 2.000000 0.000000 0.000000 0.000000 1.000000");
   Diagnostics d;
@@ -185,7 +189,8 @@ TEST_CASE("16-bit PGM round trip and malformed headers") {
   px[1] = 0;
   TempDir t;
   std::string err;
-  REQUIRE(write_pgm16(t.file("d.pgm"), w, h, px.data(), &err));
+  Diagnostics wd;
+  REQUIRE(write_pgm16(t.file("d.pgm"), w, h, px.data(), wd));
   PnmImage im;
   REQUIRE(read_pnm(t.file("d.pgm"), im, err));
   REQUIRE(im.width == w);
@@ -199,7 +204,7 @@ TEST_CASE("16-bit PGM round trip and malformed headers") {
 
   std::vector<std::uint8_t> rgb(3 * 2 * 2);
   for (std::size_t i = 0; i < rgb.size(); ++i) rgb[i] = static_cast<std::uint8_t>(i * 20);
-  REQUIRE(write_pnm8(t.file("c.ppm"), 2, 2, 3, rgb.data(), &err));
+  REQUIRE(write_pnm8(t.file("c.ppm"), 2, 2, 3, rgb.data(), wd));
   REQUIRE(read_pnm(t.file("c.ppm"), im, err));
   REQUIRE(im.channels == 3);
   REQUIRE(im.bytes() == rgb);

@@ -166,7 +166,5 @@ EvalResult evaluate(const std::string& run_dir, const std::string& dataset_dir, 
 std::string eval_json(const EvalResult& r);
 /// CSV `id,gt_instance,label,dt_s,iou,iou_err` of every curve.
 std::string curves_csv(const EvalResult& r);
-/// Writes text to a file atomically; false (and an error in diag) on failure.
-bool write_text_file(const std::string& path, const std::string& text, Diagnostics& diag);
 
 }  // namespace objslam::eval

@@ -55,8 +55,9 @@ struct TopDownMap {
   double label_scale = 0.4;         ///< font scale of the ellipse labels
   bool avoid_label_overlap = true;  ///< move ellipse labels off each other (leader line when moved)
 };
-/// False (and *err) when the size is unusable or the PNG cannot be written.
-bool write_top_down_png(const std::string& path, const TopDownMap& map, std::string* err = nullptr,
+/// False (and an error naming path in diag) when the size is unusable or the
+/// PNG cannot be written.
+bool write_top_down_png(const std::string& path, const TopDownMap& map, Diagnostics& diag,
                         std::size_t* left_out = nullptr);
 
 /// Convenience: boxes from objects.csv, ellipsoids from map.csv rows,
@@ -76,9 +77,9 @@ struct LinePlot {
   int width = 900, height = 600;
   bool y_include_zero = false;  ///< extend the y range to contain 0
 };
-/// Non-finite points are skipped. False (and *err) on an unusable size or a
-/// failed write.
-bool write_line_plot_png(const std::string& path, const LinePlot& plot, std::string* err = nullptr);
+/// Non-finite points are skipped. False (and an error naming path in diag) on
+/// an unusable size or a failed write.
+bool write_line_plot_png(const std::string& path, const LinePlot& plot, Diagnostics& diag);
 
 /// Mean and std of several curves on the grid 0, step, 2 step, ...: each curve
 /// holds its last value between snapshots and counts up to its last time;

@@ -6,10 +6,13 @@
 // temporary file is removed and the old file is left untouched.
 #include <string>
 
+#include "objslam/io/diag.hpp"
+
 namespace objslam::io {
 
-/// False with `err` ("path: reason") set on failure.
-bool write_file_atomic(const std::string& path, const std::string& content, std::string* err = nullptr);
+/// False on failure, with an error in diag: the path (line 0) and what failed
+/// ("rename failed: Permission denied").
+bool write_file_atomic(const std::string& path, const std::string& content, Diagnostics& diag);
 
 /// Fault injection for tests: the next write_file_atomic fails at the given
 /// step (after the temporary file is written partly, or just before the

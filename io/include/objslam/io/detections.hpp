@@ -46,8 +46,8 @@ bool read_detections_csv(const std::string& path, const DetectionReadOptions& op
 /// (exact from ns), score %.6f, box %.3f; the instance column is written when
 /// any row has instance >= 0.
 std::string detections_csv_text(const std::vector<DetectionRow>& rows);
-/// Atomic write of detections_csv_text(); false with `err` set on failure.
-bool write_detections_csv(const std::string& path, const std::vector<DetectionRow>& rows, std::string* err = nullptr);
+/// Atomic write of detections_csv_text(); false (and an error in diag) on failure.
+bool write_detections_csv(const std::string& path, const std::vector<DetectionRow>& rows, Diagnostics& diag);
 
 /// Conversion to the core's fixed-size detection.
 Detection to_core(const DetectionRow& r);

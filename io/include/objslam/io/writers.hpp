@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "objslam/core/geometry/se3.hpp"
+#include "objslam/io/diag.hpp"
 
 namespace objslam::io {
 
@@ -50,11 +51,13 @@ std::string timing_csv_text(const std::vector<std::string>& stages, const std::v
 /// rings x segments vertices per ellipsoid (at least 3 x 3).
 std::string map_ply_text(const std::vector<MapRow>& rows, int rings = 10, int segments = 20);
 
-bool write_map_csv(const std::string& path, const std::vector<MapRow>& rows, std::string* err = nullptr);
-bool write_trajectory(const std::string& path, const std::vector<TrajectoryRow>& rows, std::string* err = nullptr);
+/// Atomic writes of the texts above (atomic_file.hpp); false, with an error
+/// naming the path in diag, on failure.
+bool write_map_csv(const std::string& path, const std::vector<MapRow>& rows, Diagnostics& diag);
+bool write_trajectory(const std::string& path, const std::vector<TrajectoryRow>& rows, Diagnostics& diag);
 bool write_timing_csv(const std::string& path, const std::vector<std::string>& stages,
-                      const std::vector<TimingRow>& rows, std::string* err = nullptr);
-bool write_map_ply(const std::string& path, const std::vector<MapRow>& rows, std::string* err = nullptr);
+                      const std::vector<TimingRow>& rows, Diagnostics& diag);
+bool write_map_ply(const std::string& path, const std::vector<MapRow>& rows, Diagnostics& diag);
 
 /// Deterministic RGB colour of a class label (FNV-1a hash -> hue, fixed
 /// saturation/value), identical on every platform.
@@ -84,6 +87,6 @@ class JsonObject {
 };
 std::string json_escape(const std::string& s);
 
-bool write_summary_json(const std::string& path, const JsonObject& summary, std::string* err = nullptr);
+bool write_summary_json(const std::string& path, const JsonObject& summary, Diagnostics& diag);
 
 }  // namespace objslam::io

@@ -29,6 +29,6 @@ bool parse_objects_csv(const std::string& text, const std::string& file, std::ve
 bool read_objects_csv(const std::string& path, std::vector<ObjectRow>& out, Diagnostics& diag);
 /// objects.csv text (%.6f; quaternion sign with qw >= 0).
 std::string objects_csv_text(const std::vector<ObjectRow>& rows);
-bool write_objects_csv(const std::string& path, const std::vector<ObjectRow>& rows, std::string* err = nullptr);
+bool write_objects_csv(const std::string& path, const std::vector<ObjectRow>& rows, Diagnostics& diag);
 
 }  // namespace objslam::sim

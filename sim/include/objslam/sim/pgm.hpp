@@ -7,6 +7,9 @@
 #include <string>
 #include <vector>
 
+#include "objslam/io/diag.hpp"
+#include "objslam/sim/io_names.hpp"
+
 namespace objslam::sim {
 
 struct PnmImage {
@@ -31,9 +34,10 @@ bool read_pnm(const std::string& path, PnmImage& out, std::string& err);
 std::string encode_pgm16(int width, int height, const std::uint16_t* samples);
 /// Encodes an 8-bit P5 (channels 1) or P6 (channels 3).
 std::string encode_pnm8(int width, int height, int channels, const std::uint8_t* samples);
-/// Atomic writes of the encodings above.
-bool write_pgm16(const std::string& path, int width, int height, const std::uint16_t* samples, std::string* err = nullptr);
+/// Atomic writes of the encodings above; false (and an error naming path in
+/// diag) on failure.
+bool write_pgm16(const std::string& path, int width, int height, const std::uint16_t* samples, Diagnostics& diag);
 bool write_pnm8(const std::string& path, int width, int height, int channels, const std::uint8_t* samples,
-                std::string* err = nullptr);
+                Diagnostics& diag);
 
 }  // namespace objslam::sim
