@@ -488,28 +488,34 @@ struct Pending {
   std::size_t i;
 };
 
-}  // namespace
-
-bool write_tum_bag(const std::string& dir, const std::string& bag_path, ImageLoader& loader, Diagnostics& diag) {
-  const std::size_t errors_before = diag.errors();
+/// What write_tum_bag puts in a bag: the folder's camera and lists, and the
+/// order of their messages.
+struct FolderStreams {
   CameraModel cam;
-  if (!resolve_camera(dir, "", cam, diag)) return false;
   std::vector<TimedPath> rgb, depth;
   std::vector<TumFields> gt;
   std::vector<TimedVec3> accel;
-  if (!read_tum_list(join_path(dir, "rgb.txt"), rgb, diag)) return false;
+  std::vector<Pending> order;
+};
+
+/// Reads the folder's camera and lists; false (errors in diag) when one
+/// cannot be read or a stamp is not after 0.
+bool read_folder_streams(const std::string& dir, FolderStreams& s, Diagnostics& diag) {
+  const std::size_t errors_before = diag.errors();
+  if (!resolve_camera(dir, "", s.cam, diag)) return false;
+  if (!read_tum_list(join_path(dir, "rgb.txt"), s.rgb, diag)) return false;
   const std::string depth_txt = join_path(dir, "depth.txt"), gt_txt = join_path(dir, "groundtruth.txt"),
                     acc_txt = join_path(dir, "accelerometer.txt");
-  if (path_exists(depth_txt)) read_tum_list(depth_txt, depth, diag);
-  if (path_exists(gt_txt)) read_tum_fields(gt_txt, gt, diag);
-  if (path_exists(acc_txt)) read_tum_vec3(acc_txt, accel, diag);
+  if (path_exists(depth_txt)) read_tum_list(depth_txt, s.depth, diag);
+  if (path_exists(gt_txt)) read_tum_fields(gt_txt, s.gt, diag);
+  if (path_exists(acc_txt)) read_tum_vec3(acc_txt, s.accel, diag);
   if (diag.errors() != errors_before) return false;
 
-  std::vector<Pending> order;
-  for (std::size_t i = 0; i < rgb.size(); ++i) order.push_back({rgb[i].t_ns, 0, i});
-  for (std::size_t i = 0; i < depth.size(); ++i) order.push_back({depth[i].t_ns, 1, i});
-  for (std::size_t i = 0; i < gt.size(); ++i) order.push_back({gt[i].t_ns, 2, i});
-  for (std::size_t i = 0; i < accel.size(); ++i) order.push_back({accel[i].t_ns, 3, i});
+  std::vector<Pending>& order = s.order;
+  for (std::size_t i = 0; i < s.rgb.size(); ++i) order.push_back({s.rgb[i].t_ns, 0, i});
+  for (std::size_t i = 0; i < s.depth.size(); ++i) order.push_back({s.depth[i].t_ns, 1, i});
+  for (std::size_t i = 0; i < s.gt.size(); ++i) order.push_back({s.gt[i].t_ns, 2, i});
+  for (std::size_t i = 0; i < s.accel.size(); ++i) order.push_back({s.accel[i].t_ns, 3, i});
   // Record time = stamp, as a recording would have it; ties in a fixed order.
   std::stable_sort(order.begin(), order.end(), [](const Pending& a, const Pending& b) {
     return a.t_ns != b.t_ns ? a.t_ns < b.t_ns : a.kind < b.kind;
@@ -520,76 +526,124 @@ bool write_tum_bag(const std::string& dir, const std::string& bag_path, ImageLoa
       return false;
     }
   }
+  return true;
+}
 
-  const BagTopics tp;
+/// /tf under the type name TUM's bags carry (ROS 1's tf/tfMessage, the same
+/// definition and md5 as tf2_msgs/TFMessage), which readers must accept.
+boost::shared_ptr<ros::M_string> tf_connection_header() {
+  auto h = boost::make_shared<ros::M_string>();
+  (*h)["type"] = "tf/tfMessage";
+  (*h)["md5sum"] = ros::message_traits::MD5Sum<tf2_msgs::TFMessage>::value();
+  (*h)["message_definition"] = ros::message_traits::Definition<tf2_msgs::TFMessage>::value();
+  (*h)["callerid"] = "/objslam_synth";
+  return h;
+}
+
+/// Writes the folder's messages, one at a time, into an open bag.
+struct BagMessageWriter {
+  BagMessageWriter(const std::string& folder, const FolderStreams& streams, ImageLoader& images, Diagnostics& d,
+                   rosbag::Bag& out)
+      : dir(folder), s(streams), loader(images), diag(d), bag(out) {}
+
+  const std::string& dir;
+  const FolderStreams& s;
+  ImageLoader& loader;
+  Diagnostics& diag;
+  rosbag::Bag& bag;
+  const BagTopics tp{};
+  const boost::shared_ptr<ros::M_string> tf_header = tf_connection_header();
+  ColourImage colour;
+  DepthImage d16;
+  std::uint32_t seq_rgb = 0, seq_depth = 0, seq_imu = 0;
+
+  /// False (an error in diag) when an image cannot be loaded.
+  bool write(const Pending& p) {
+    const ros::Time t = ros_time(p.t_ns);
+    if (p.kind == 0) return write_rgb(t, p.i);
+    if (p.kind == 1) return write_depth(t, p.i);
+    if (p.kind == 2) {
+      write_tf(t, p.i);
+    } else {
+      write_imu(t, p.i);
+    }
+    return true;
+  }
+
+  bool write_rgb(const ros::Time& t, std::size_t i) {
+    const std::string file = join_path(dir, s.rgb[i].path);
+    std::string err;
+    if (!loader.load_colour(file, colour, err)) {
+      diag.error(file, 0, err);
+      return false;
+    }
+    const char* enc = colour.format == hal::ColourView::Format::kGray8   ? "mono8"
+                      : colour.format == hal::ColourView::Format::kBGR8 ? "bgr8"
+                                                                         : "rgb8";
+    sensor_msgs::Image im = image_message(t, seq_rgb++, kRgbFrame, colour.width, colour.height, enc,
+                                          static_cast<std::uint32_t>(colour.channels()));
+    im.data = colour.data;
+    bag.write(tp.rgb, t, im);
+    bag.write(tp.camera_info, t, camera_info(s.cam, t));
+    return true;
+  }
+
+  bool write_depth(const ros::Time& t, std::size_t i) {
+    const std::string file = join_path(dir, s.depth[i].path);
+    std::string err;
+    if (!loader.load_depth(file, d16, err)) {
+      diag.error(file, 0, err);
+      return false;
+    }
+    sensor_msgs::Image im = image_message(t, seq_depth++, kDepthFrame, d16.width, d16.height, "32FC1", 4);
+    im.data.resize(d16.data.size() * 4);
+    for (std::size_t k = 0; k < d16.data.size(); ++k) {
+      // TUM's float depth: metres, NaN where the sensor gave none.
+      const float m = d16.data[k] == 0 ? std::nanf("")
+                                       : static_cast<float>(static_cast<double>(d16.data[k]) / s.cam.depth_scale);
+      std::memcpy(im.data.data() + 4 * k, &m, 4);
+    }
+    bag.write(tp.depth, t, im);
+    return true;
+  }
+
+  void write_tf(const ros::Time& t, std::size_t i) {
+    // The folder's numbers as parsed (not a rotation matrix turned back
+    // into a quaternion), so that the bag's ground truth is the folder's.
+    const double identity[7] = {0, 0, 0, 0, 0, 0, 1};
+    tf2_msgs::TFMessage tf;
+    tf.transforms.push_back(transform(t, kWorld, kCameraLink, s.gt[i].v));
+    tf.transforms.push_back(transform(t, kCameraLink, kRgbFrame, identity));
+    bag.write(tp.tf, t, tf, tf_header);
+  }
+
+  void write_imu(const ros::Time& t, std::size_t i) {
+    sensor_msgs::Imu imu;
+    imu.header.stamp = t;
+    imu.header.seq = seq_imu++;
+    imu.header.frame_id = kCameraLink;
+    imu.orientation_covariance[0] = -1;  // REP 145: no orientation estimate
+    imu.linear_acceleration.x = s.accel[i].v.x();
+    imu.linear_acceleration.y = s.accel[i].v.y();
+    imu.linear_acceleration.z = s.accel[i].v.z();
+    bag.write(tp.imu, t, imu);
+  }
+};
+
+}  // namespace
+
+bool write_tum_bag(const std::string& dir, const std::string& bag_path, ImageLoader& loader, Diagnostics& diag) {
+  FolderStreams s;
+  if (!read_folder_streams(dir, s, diag)) return false;
   const std::string tmp = bag_path + ".partial";
-  const double identity[7] = {0, 0, 0, 0, 0, 0, 1};
-  // /tf under the type name TUM's bags carry (ROS 1's tf/tfMessage, the same
-  // definition and md5 as tf2_msgs/TFMessage), which readers must accept.
-  auto tf_header = boost::make_shared<ros::M_string>();
-  (*tf_header)["type"] = "tf/tfMessage";
-  (*tf_header)["md5sum"] = ros::message_traits::MD5Sum<tf2_msgs::TFMessage>::value();
-  (*tf_header)["message_definition"] = ros::message_traits::Definition<tf2_msgs::TFMessage>::value();
-  (*tf_header)["callerid"] = "/objslam_synth";
   bool written = false;
   try {
     rosbag::Bag bag;
     bag.open(tmp, rosbag::bagmode::Write);
-    ColourImage colour;
-    DepthImage d16;
-    std::uint32_t seq_rgb = 0, seq_depth = 0, seq_imu = 0;
+    BagMessageWriter w(dir, s, loader, diag, bag);
     written = true;
-    for (const auto& p : order) {
-      const ros::Time t = ros_time(p.t_ns);
-      std::string err;
-      if (p.kind == 0) {
-        const std::string file = join_path(dir, rgb[p.i].path);
-        if (!(written = loader.load_colour(file, colour, err))) {
-          diag.error(file, 0, err);
-          break;
-        }
-        const char* enc = colour.format == hal::ColourView::Format::kGray8   ? "mono8"
-                          : colour.format == hal::ColourView::Format::kBGR8 ? "bgr8"
-                                                                             : "rgb8";
-        sensor_msgs::Image im = image_message(t, seq_rgb++, kRgbFrame, colour.width, colour.height, enc,
-                                              static_cast<std::uint32_t>(colour.channels()));
-        im.data = colour.data;
-        bag.write(tp.rgb, t, im);
-        bag.write(tp.camera_info, t, camera_info(cam, t));
-      } else if (p.kind == 1) {
-        const std::string file = join_path(dir, depth[p.i].path);
-        if (!(written = loader.load_depth(file, d16, err))) {
-          diag.error(file, 0, err);
-          break;
-        }
-        sensor_msgs::Image im = image_message(t, seq_depth++, kDepthFrame, d16.width, d16.height, "32FC1", 4);
-        im.data.resize(d16.data.size() * 4);
-        for (std::size_t k = 0; k < d16.data.size(); ++k) {
-          // TUM's float depth: metres, NaN where the sensor gave none.
-          const float m = d16.data[k] == 0 ? std::nanf("")
-                                           : static_cast<float>(static_cast<double>(d16.data[k]) / cam.depth_scale);
-          std::memcpy(im.data.data() + 4 * k, &m, 4);
-        }
-        bag.write(tp.depth, t, im);
-      } else if (p.kind == 2) {
-        // The folder's numbers as parsed (not a rotation matrix turned back
-        // into a quaternion), so that the bag's ground truth is the folder's.
-        tf2_msgs::TFMessage tf;
-        tf.transforms.push_back(transform(t, kWorld, kCameraLink, gt[p.i].v));
-        tf.transforms.push_back(transform(t, kCameraLink, kRgbFrame, identity));
-        bag.write(tp.tf, t, tf, tf_header);
-      } else {
-        sensor_msgs::Imu imu;
-        imu.header.stamp = t;
-        imu.header.seq = seq_imu++;
-        imu.header.frame_id = kCameraLink;
-        imu.orientation_covariance[0] = -1;  // REP 145: no orientation estimate
-        imu.linear_acceleration.x = accel[p.i].v.x();
-        imu.linear_acceleration.y = accel[p.i].v.y();
-        imu.linear_acceleration.z = accel[p.i].v.z();
-        bag.write(tp.imu, t, imu);
-      }
-    }
+    for (const auto& p : s.order)
+      if (!(written = w.write(p))) break;
     bag.close();
   } catch (const std::exception& e) {
     diag.error(bag_path, 0, std::string("cannot write the bag: ") + e.what());
