@@ -6,20 +6,13 @@
 
 #include "objslam/core/frontend/association.hpp"
 #include "objslam/core/geometry/box.hpp"
+#include "core_test_util.hpp"
 
 using namespace objslam;
 
 namespace {
 
-Intrinsics intr() {
-  Intrinsics K;
-  K.fx = K.fy = 300;
-  K.cx = 159.5;
-  K.cy = 119.5;
-  K.width = 320;
-  K.height = 240;
-  return K;
-}
+Intrinsics intr() { return objslam::test::small_K(300); }
 
 MapLandmark lm(std::int32_t id, const Vec3& t, double s, const char* label) {
   MapLandmark m;

@@ -11,6 +11,7 @@
 #include "objslam/core/frontend/frontend.hpp"
 #include "objslam/core/frontend/landmarks.hpp"
 #include "objslam/core/geometry/box.hpp"
+#include "core_test_util.hpp"
 
 using namespace objslam;
 
@@ -201,12 +202,7 @@ TEST_CASE("labels_confusable and class_min_score parse their documented strings"
 }
 
 TEST_CASE("Frontend: per-class score threshold and a rare class never becomes a landmark") {
-  Intrinsics K;
-  K.fx = K.fy = 280;
-  K.cx = 159.5;
-  K.cy = 119.5;
-  K.width = 320;
-  K.height = 240;
+  Intrinsics K = objslam::test::small_K(280);
   FrontendParams p;
   p.class_min_score = "person:0.8";
   auto fe = std::make_unique<Frontend>();

@@ -8,7 +8,7 @@
 
 #include "objslam/core/factors/factors.hpp"
 #include "objslam/core/geometry/iou3d.hpp"
-#include "test_geometry_support.hpp"
+#include "core_test_util.hpp"
 
 // Counting global operator new: the per-frame calls must not allocate.
 static long g_news = 0;
@@ -45,15 +45,7 @@ Quadric random_quadric(Rng& rng) {
   return q;
 }
 
-Intrinsics ref_K() {
-  Intrinsics K;
-  K.fx = K.fy = 525;
-  K.cx = 320;
-  K.cy = 240;
-  K.width = 640;
-  K.height = 480;
-  return K;
-}
+using objslam::test::ref_K;
 
 Mat6 random_sqrt_info(Rng& rng) {
   Mat6 W = Mat6::Zero();

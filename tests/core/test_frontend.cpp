@@ -22,6 +22,7 @@
 #include "objslam/core/frontend/init.hpp"
 #include "objslam/core/frontend/priors.hpp"
 #include "objslam/core/geometry/box.hpp"
+#include "core_test_util.hpp"
 
 // ---- allocation counting (this TU replaces the global operator new) --------
 static std::atomic<long> g_allocs{0};
@@ -47,15 +48,7 @@ struct Object {
   const char* label;
 };
 
-Intrinsics intr() {
-  Intrinsics K;
-  K.fx = K.fy = 280;
-  K.cx = 159.5;
-  K.cy = 119.5;
-  K.width = 320;
-  K.height = 240;
-  return K;
-}
+Intrinsics intr() { return objslam::test::small_K(280); }
 
 Pose look_at(const Vec3& c, const Vec3& target) {
   Pose T;

@@ -10,7 +10,7 @@
 #include "objslam/core/geometry/box.hpp"
 #include "objslam/core/geometry/conic.hpp"
 #include "objslam/core/geometry/quadric.hpp"
-#include "test_geometry_support.hpp"
+#include "core_test_util.hpp"
 #include "test_support.hpp"
 
 using namespace objslam;
@@ -20,16 +20,7 @@ using objslam::test::Rng;
 
 namespace {
 
-Intrinsics ref_K() {
-  Intrinsics K;
-  K.fx = 525;
-  K.fy = 525;
-  K.cx = 320;
-  K.cy = 240;
-  K.width = 640;
-  K.height = 480;
-  return K;
-}
+using objslam::test::ref_K;
 
 Pose cam_at(const Vec3& c) {
   Pose T;

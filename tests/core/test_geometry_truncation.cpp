@@ -7,7 +7,7 @@
 
 #include "objslam/core/geometry/box.hpp"
 #include "objslam/core/geometry/conic.hpp"
-#include "test_geometry_support.hpp"
+#include "core_test_util.hpp"
 
 using namespace objslam;
 using objslam::test::Rng;
@@ -81,15 +81,7 @@ bool reference_box(const Ellipse2& e, double W, double H, Box* out, int* n_cross
   return true;
 }
 
-Intrinsics ref_K() {
-  Intrinsics K;
-  K.fx = K.fy = 525;
-  K.cx = 320;
-  K.cy = 240;
-  K.width = 640;
-  K.height = 480;
-  return K;
-}
+using objslam::test::ref_K;
 
 }  // namespace
 

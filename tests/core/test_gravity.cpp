@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "objslam/core/frontend/gravity.hpp"
+#include "core_test_util.hpp"
 
 using namespace objslam;
 
@@ -48,15 +49,7 @@ std::vector<float> render(const Intrinsics& K, const Pose& T, double wall_x, std
   return d;
 }
 
-Intrinsics intr() {
-  Intrinsics K;
-  K.fx = K.fy = 300;
-  K.cx = 159.5;
-  K.cy = 119.5;
-  K.width = 320;
-  K.height = 240;
-  return K;
-}
+Intrinsics intr() { return objslam::test::small_K(300); }
 
 DepthView view(const std::vector<float>& d, const Intrinsics& K) {
   DepthView dv;

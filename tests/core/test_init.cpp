@@ -12,21 +12,13 @@
 
 #include "objslam/core/frontend/init.hpp"
 #include "objslam/core/frontend/priors.hpp"
+#include "core_test_util.hpp"
 
 using namespace objslam;
 
 namespace {
 
-Intrinsics intr() {
-  Intrinsics K;
-  K.fx = 500;
-  K.fy = 480;
-  K.cx = 319.5;
-  K.cy = 239.5;
-  K.width = 640;
-  K.height = 480;
-  return K;
-}
+Intrinsics intr() { return objslam::test::pinhole(500, 480, 319.5, 239.5, 640, 480); }
 
 struct Scene {
   std::vector<float> d;

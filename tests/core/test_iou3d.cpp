@@ -4,7 +4,7 @@
 #include <limits>
 
 #include "objslam/core/geometry/iou3d.hpp"
-#include "test_geometry_support.hpp"
+#include "core_test_util.hpp"
 
 using namespace objslam;
 using objslam::test::Rng;

@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "objslam/core/solver/solver.hpp"
-#include "test_geometry_support.hpp"
+#include "core_test_util.hpp"
 
 using namespace objslam;
 using objslam::test::numeric_jacobian;

@@ -21,14 +21,11 @@
 #include "objslam/sim/runner.hpp"
 #include "test_support.hpp"
 
+using objslam::test::slurp;
+using objslam::test::write_file;
+
 namespace {
 
-std::string read_all(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
 
 std::vector<std::string> split(const std::string& s, char sep) {
   std::vector<std::string> out;
@@ -74,7 +71,7 @@ objslam::sim::RunOptions case_options(const std::string& dir) {
   opt.checkpoint_frames = 0;
   opt.write_history = false;
   std::vector<std::string> args{"run"};
-  std::istringstream ss(read_all(dir + "/options.txt"));
+  std::istringstream ss(slurp(dir + "/options.txt"));
   std::string tok;
   while (ss >> tok) args.push_back(tok);
   std::vector<char*> argv;
@@ -93,8 +90,8 @@ std::string temp_dir(const std::string& tag) { return objslam::test::make_temp_d
 /// Compares two CSV-like files cell by cell: non-numeric cells exactly,
 /// numeric cells within `tol` (absolute). `sep` is ',' or ' '.
 void compare_table(const std::string& expected_path, const std::string& actual_path, char sep, double tol) {
-  const auto e = lines(read_all(expected_path));
-  const auto a = lines(read_all(actual_path));
+  const auto e = lines(slurp(expected_path));
+  const auto a = lines(slurp(actual_path));
   INFO("expected " << expected_path << " vs " << actual_path);
   REQUIRE(!e.empty());
   REQUIRE(e.size() == a.size());
@@ -124,8 +121,8 @@ void compare_table(const std::string& expected_path, const std::string& actual_p
 /// gravity-aligned axis choice can pick another one on another
 /// architecture while the ellipsoid is the same.
 void compare_map(const std::string& expected_path, const std::string& actual_path, double tol_c, double tol_m) {
-  const auto e = lines(read_all(expected_path));
-  const auto a = lines(read_all(actual_path));
+  const auto e = lines(slurp(expected_path));
+  const auto a = lines(slurp(actual_path));
   INFO("expected " << expected_path << " vs " << actual_path);
   REQUIRE(!e.empty());
   REQUIRE(e.size() == a.size());
@@ -199,7 +196,7 @@ TEST_CASE("two runs produce byte-identical outputs", "[golden][determinism]") {
   }
   for (const char* f : {"map.csv", "trajectory.txt", "map.ply"}) {
     INFO(f);
-    const std::string a = read_all(outs[0] + "/" + f), b = read_all(outs[1] + "/" + f);
+    const std::string a = slurp(outs[0] + "/" + f), b = slurp(outs[1] + "/" + f);
     REQUIRE(!a.empty());
     REQUIRE(a == b);
   }

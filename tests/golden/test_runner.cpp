@@ -15,15 +15,11 @@
 #include "objslam/sim/runner.hpp"
 #include "test_support.hpp"
 
+using objslam::test::slurp;
+using objslam::test::write_file;
+
 namespace {
 
-std::string read_all(const std::string& p) {
-  std::ifstream f(p, std::ios::binary);
-  std::stringstream ss;
-  ss << f.rdbuf();
-  return ss.str();
-}
-void write_all(const std::string& p, const std::string& s) { std::ofstream(p, std::ios::binary) << s; }
 
 /// Removed when the suite exits (tests/support).
 std::string temp_dir() { return objslam::test::make_temp_dir("objslam_runner"); }
@@ -64,23 +60,23 @@ TEST_CASE("run writes every output of the format", "[runner]") {
   objslam::sim::RunResult res;
   REQUIRE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, diag, &res));
   for (const char* f : {"map.csv", "trajectory.txt", "timing.csv", "map.ply", "summary.json", "map_history.csv"})
-    REQUIRE(!read_all(out + "/" + f).empty());
-  REQUIRE(read_all(out + "/map.csv").rfind("id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations", 0) == 0);
-  REQUIRE(read_all(out + "/timing.csv").rfind("timestamp,odometry,detection,association,optimisation,total", 0) == 0);
+    REQUIRE(!slurp(out + "/" + f).empty());
+  REQUIRE(slurp(out + "/map.csv").rfind("id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations", 0) == 0);
+  REQUIRE(slurp(out + "/timing.csv").rfind("timestamp,odometry,detection,association,optimisation,total", 0) == 0);
   // One trajectory pose per processed frame.
-  std::istringstream tr(read_all(out + "/trajectory.txt"));
+  std::istringstream tr(slurp(out + "/trajectory.txt"));
   std::string line;
   std::size_t n = 0;
   while (std::getline(tr, line))
     if (!line.empty() && line[0] != '#') ++n;
   REQUIRE(n == res.frames);
-  REQUIRE(read_all(out + "/summary.json").find("\"landmarks\": " + std::to_string(res.landmarks)) != std::string::npos);
+  REQUIRE(slurp(out + "/summary.json").find("\"landmarks\": " + std::to_string(res.landmarks)) != std::string::npos);
 }
 
 TEST_CASE("an invalid priors table stops the run with its file:line report", "[runner][priors]") {
   const std::string ds = copy_dataset(), out = temp_dir() + "/out";
   const std::string table = out + ".priors.csv";
-  write_all(table, "object,length,width,height,orientation\ncup,0.1,0.1,0.1,0\nchair,-0.5,0.5,0.9,0\nbottle,0.1,0.1,0.3,7\n");
+  write_file(table, "object,length,width,height,orientation\ncup,0.1,0.1,0.1,0\nchair,-0.5,0.5,0.9,0\nbottle,0.1,0.1,0.3,7\n");
   objslam::sim::RunOptions opt;
   opt.priors_file = table;
   objslam::sim::Diagnostics diag;
@@ -89,12 +85,12 @@ TEST_CASE("an invalid priors table stops the run with its file:line report", "[r
   REQUIRE(res.error.find(table) != std::string::npos);
   REQUIRE(has_message(diag, table + ":3", ""));
   REQUIRE(has_message(diag, table + ":4", ""));
-  REQUIRE(read_all(out + "/map.csv").empty());  // nothing ran
+  REQUIRE(slurp(out + "/map.csv").empty());  // nothing ran
 }
 
 TEST_CASE("malformed detection lines are reported with file and line; --strict makes them fatal", "[runner][faults]") {
   const std::string ds = copy_dataset();
-  std::string det = read_all(ds + "/detections.csv");
+  std::string det = slurp(ds + "/detections.csv");
   // Line 3 gets a non-numeric score, and a NaN box line is appended.
   std::istringstream ss(det);
   std::string l, out_text;
@@ -109,7 +105,7 @@ TEST_CASE("malformed detection lines are reported with file and line; --strict m
   }
   const int nan_line = ln + 1;
   out_text += "1000.000000,cup,0.9,nan,1,20,20\n";
-  write_all(ds + "/detections.csv", out_text);
+  write_file(ds + "/detections.csv", out_text);
 
   objslam::sim::RunOptions opt;
   objslam::sim::Diagnostics diag;
@@ -150,11 +146,11 @@ TEST_CASE("a failing run keeps the outputs of an earlier run intact", "[runner][
   objslam::sim::Diagnostics diag;
   objslam::sim::RunResult res;
   REQUIRE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, diag, &res));
-  const std::string before = read_all(out + "/map.csv");
+  const std::string before = slurp(out + "/map.csv");
   REQUIRE(!before.empty());
   opt.priors_file = "/nonexistent/priors.csv";
   REQUIRE_FALSE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, diag, &res));
-  REQUIRE(read_all(out + "/map.csv") == before);
+  REQUIRE(slurp(out + "/map.csv") == before);
 }
 
 TEST_CASE("run options are parsed and bad values rejected with a message", "[runner][options]") {
@@ -206,16 +202,16 @@ TEST_CASE("odometry that starts late and drops out: anchored, held, bridged, cou
   objslam::sim::Diagnostics d0;
   objslam::sim::RunResult r0;
   REQUIRE(objslam::sim::run_dataset(ref_ds, ref_out, opt, nullptr, nullptr, d0, &r0));
-  const std::vector<std::string> ref_traj = tum_rows(read_all(ref_out + "/trajectory.txt"));
+  const std::vector<std::string> ref_traj = tum_rows(slurp(ref_out + "/trajectory.txt"));
   REQUIRE(ref_traj.size() == 30);
   // The same with odometry missing for the first 3 frames and frames 12..16.
   const std::string ds = copy_dataset(), out = temp_dir() + "/out";
-  const std::vector<std::string> odo = tum_rows(read_all(ds + "/odometry.txt"));
+  const std::vector<std::string> odo = tum_rows(slurp(ds + "/odometry.txt"));
   REQUIRE(odo.size() == 30);
   std::string cut;
   for (std::size_t i = 0; i < odo.size(); ++i)
     if (i >= 3 && !(i >= 12 && i <= 16)) cut += odo[i] + "\n";
-  write_all(ds + "/odometry.txt", cut);
+  write_file(ds + "/odometry.txt", cut);
   objslam::sim::Diagnostics d1;
   objslam::sim::RunResult r1;
   REQUIRE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, d1, &r1));
@@ -223,11 +219,11 @@ TEST_CASE("odometry that starts late and drops out: anchored, held, bridged, cou
   REQUIRE(r1.counters.frames_held == 5);
   REQUIRE(r1.counters.odometry_gaps == 1);
   REQUIRE(r1.counters.gaps_bridged == 1);
-  const std::string summary = read_all(out + "/summary.json");
+  const std::string summary = slurp(out + "/summary.json");
   REQUIRE(summary.find("\"frames_held\": 5") != std::string::npos);
   REQUIRE(summary.find("\"gaps_bridged\": 1") != std::string::npos);
   // Frames without a pose of their own are not written.
-  const std::vector<std::string> traj = tum_rows(read_all(out + "/trajectory.txt"));
+  const std::vector<std::string> traj = tum_rows(slurp(out + "/trajectory.txt"));
   REQUIRE(traj.size() == 30 - 3 - 5);
   // The map is anchored at the first odometry (frame 3), and the pose after
   // the gap follows the odometry delta across it: it stays near the

@@ -25,7 +25,6 @@
 #include "objslam/sim/llm.hpp"
 #include "test_support.hpp"
 
-using objslam::test::read_all;
 using objslam::test::slurp;
 using objslam::test::tmp_path;
 using objslam::test::write_file;
@@ -155,10 +154,7 @@ nlohmann::json body_of(const std::string& req) {
 }
 
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using Run = objslam::test::CommandRun;
 
 const char* kSecret = "sk-test-SECRET-0123456789abcdef";
 
@@ -169,17 +165,7 @@ Run run_generate(const std::string& url, const std::string& vocab_file, const st
                                    "--model", "test-model", "--api-key-env", "OBJSLAM_TEST_KEY",
                                    "--out", out_file};
   args.insert(args.end(), extra.begin(), extra.end());
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(&a[0]);
-  std::FILE* o = std::tmpfile();
-  std::FILE* e = std::tmpfile();
-  Run r;
-  r.code = objslam::apps::priors_command(static_cast<int>(argv.size()), argv.data(), o, e);
-  r.out = read_all(o);
-  r.err = read_all(e);
-  std::fclose(o);
-  std::fclose(e);
-  return r;
+  return objslam::test::run_captured(args, objslam::apps::priors_command);
 }
 
 const std::string kVocab = "chair\ndining table\ncup\n";
@@ -373,16 +359,11 @@ TEST_CASE("generate: missing API key variable and unreachable endpoint", "[llm]"
   const std::string vf = tmp_path("vocab.txt"), of = tmp_path("priors.csv");
   write_file(vf, kVocab);
   ::unsetenv("OBJSLAM_TEST_NO_SUCH_KEY");
-  std::vector<std::string> args = {"priors", "generate", "--vocab", vf, "--endpoint", "http://127.0.0.1:9/x",
-                                   "--api-key-env", "OBJSLAM_TEST_NO_SUCH_KEY", "--out", of};
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(&a[0]);
-  std::FILE* o = std::tmpfile();
-  std::FILE* e = std::tmpfile();
-  REQUIRE(objslam::apps::priors_command(static_cast<int>(argv.size()), argv.data(), o, e) == 1);
-  REQUIRE(contains(read_all(e), "environment variable OBJSLAM_TEST_NO_SUCH_KEY is not set or empty"));
-  std::fclose(o);
-  std::fclose(e);
+  const Run nokey = objslam::test::run_captured({"priors", "generate", "--vocab", vf, "--endpoint", "http://127.0.0.1:9/x",
+                                                "--api-key-env", "OBJSLAM_TEST_NO_SUCH_KEY", "--out", of},
+                                               objslam::apps::priors_command);
+  REQUIRE(nokey.code == 1);
+  REQUIRE(contains(nokey.err, "environment variable OBJSLAM_TEST_NO_SUCH_KEY is not set or empty"));
   // Port 9 (discard) on loopback: nothing listens, connection refused.
   const Run r = run_generate("http://127.0.0.1:9/x", vf, of, {"--timeout", "2"});
   REQUIRE(r.code == 1);

@@ -16,31 +16,17 @@
 #include "objslam/sim/llm_eval.hpp"
 #include "test_support.hpp"
 
-using objslam::test::read_all;
 using objslam::test::slurp;
 using objslam::test::tmp_path;
 using objslam::test::write_file;
 
 namespace {
 
-struct Run {
-  int code = -1;
-  std::string out, err;
-};
+using Run = objslam::test::CommandRun;
 
 Run run(std::vector<std::string> args) {
   args.insert(args.begin(), "priors");
-  std::vector<char*> argv;
-  for (auto& a : args) argv.push_back(&a[0]);
-  std::FILE* o = std::tmpfile();
-  std::FILE* e = std::tmpfile();
-  Run r;
-  r.code = objslam::apps::priors_command(static_cast<int>(argv.size()), argv.data(), o, e);
-  r.out = read_all(o);
-  r.err = read_all(e);
-  std::fclose(o);
-  std::fclose(e);
-  return r;
+  return objslam::test::run_captured(args, objslam::apps::priors_command);
 }
 
 

@@ -1,7 +1,7 @@
 #pragma once
-// Helpers shared by the suites (tests/core keeps its own for now): where the
-// sources and ../shared are, and small file helpers - whole-file read and
-// write, temporary paths and folders, the text of a tmpfile() stream.
+// Helpers shared by the suites: where the sources and ../shared are, and
+// small file helpers - whole-file read and write, temporary paths and
+// folders, the text of a tmpfile() stream, a command run with its output.
 #include <stdlib.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -59,6 +59,30 @@ inline std::string read_all(std::FILE* f) {
   std::size_t n;
   while ((n = std::fread(b, 1, sizeof b, f)) > 0) s.append(b, n);
   return s;
+}
+
+/// What a command function printed and returned.
+struct CommandRun {
+  int code = -1;
+  std::string out, err;
+};
+/// Runs `command(argc, argv, out, err)` (a command of apps/commands, such as
+/// objslam::apps::priors_command) on args, its two streams captured.
+template <typename Command>
+CommandRun run_captured(std::vector<std::string> args, Command command) {
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(&a[0]);
+  std::FILE* o = std::tmpfile();
+  std::FILE* e = std::tmpfile();
+  REQUIRE(o != nullptr);
+  REQUIRE(e != nullptr);
+  CommandRun r;
+  r.code = command(static_cast<int>(argv.size()), argv.data(), o, e);
+  r.out = read_all(o);
+  r.err = read_all(e);
+  std::fclose(o);
+  std::fclose(e);
+  return r;
 }
 
 /// A path under /tmp unique within this run: /tmp/objslam_test_<pid>_<n>_<name>.

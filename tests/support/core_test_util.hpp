@@ -1,14 +1,32 @@
 #pragma once
-// Helpers of the geometry/factor suites: seeded random inputs and central
-// differences on the manifolds (pose: right perturbation, quadric: retract).
+// Helpers of the core suites: the cameras they use, seeded random inputs and
+// central differences on the manifolds (pose: right perturbation, quadric:
+// retract).
 #include <Eigen/Core>
 #include <Eigen/Geometry>
 #include <cmath>
 #include <random>
 
 #include "objslam/core/geometry/quadric.hpp"
+#include "objslam/core/types.hpp"
 
 namespace objslam::test {
+
+/// A pinhole camera.
+inline Intrinsics pinhole(double fx, double fy, double cx, double cy, int width, int height) {
+  Intrinsics K;
+  K.fx = fx;
+  K.fy = fy;
+  K.cx = cx;
+  K.cy = cy;
+  K.width = width;
+  K.height = height;
+  return K;
+}
+/// TUM's 640x480 camera of the geometry and factor suites (fx = fy = 525).
+inline Intrinsics ref_K() { return pinhole(525, 525, 320, 240, 640, 480); }
+/// The 320x240 camera of the front-end suites, focal length f.
+inline Intrinsics small_K(double f) { return pinhole(f, f, 159.5, 119.5, 320, 240); }
 
 struct Rng {
   std::mt19937_64 g;
