@@ -5,6 +5,9 @@
 #include <array>
 #include <Eigen/Geometry>  // cross()
 #include <cmath>
+#include <utility>
+
+#include "objslam/core/geometry/so3.hpp"
 
 namespace objslam {
 
@@ -143,22 +146,28 @@ void truncated_candidates(const ConicParams& k, double W, double H, CandidateSet
   }
 }
 
-// Bounding box of the candidates, with the rows of d(box)/dk. The first
-// candidate attaining an extreme wins (deterministic).
+// Indices of the points with the least x, least y, largest x and largest y
+// (n >= 1). The first point attaining an extreme wins (deterministic).
+template <typename Points>
+std::array<std::size_t, 4> extremes(const Points& p, int n) {
+  std::array<std::size_t, 4> e{0, 0, 0, 0};
+  for (std::size_t i = 1; i < static_cast<std::size_t>(n); ++i) {
+    if (p[i].x < p[e[0]].x) e[0] = i;
+    if (p[i].y < p[e[1]].y) e[1] = i;
+    if (p[i].x > p[e[2]].x) e[2] = i;
+    if (p[i].y > p[e[3]].y) e[3] = i;
+  }
+  return e;
+}
+
+// Bounding box of the candidates, with the rows of d(box)/dk.
 bool candidates_box(const CandidateSet& cs, Box* box, Eigen::Matrix<double, 4, 5>* J) {
   if (cs.n == 0) return false;
-  int i0 = 0, i1 = 0, i2 = 0, i3 = 0;
-  for (int i = 1; i < cs.n; ++i) {
-    const Candidate& c = cs.c[static_cast<std::size_t>(i)];
-    if (c.x < cs.c[static_cast<std::size_t>(i0)].x) i0 = i;
-    if (c.y < cs.c[static_cast<std::size_t>(i1)].y) i1 = i;
-    if (c.x > cs.c[static_cast<std::size_t>(i2)].x) i2 = i;
-    if (c.y > cs.c[static_cast<std::size_t>(i3)].y) i3 = i;
-  }
-  const Candidate& a = cs.c[static_cast<std::size_t>(i0)];
-  const Candidate& b = cs.c[static_cast<std::size_t>(i1)];
-  const Candidate& c = cs.c[static_cast<std::size_t>(i2)];
-  const Candidate& d = cs.c[static_cast<std::size_t>(i3)];
+  const std::array<std::size_t, 4> e = extremes(cs.c, cs.n);
+  const Candidate& a = cs.c[e[0]];
+  const Candidate& b = cs.c[e[1]];
+  const Candidate& c = cs.c[e[2]];
+  const Candidate& d = cs.c[e[3]];
   (*box) << a.x, b.y, c.x, d.y;
   if (!((*box)(2) > (*box)(0)) || !((*box)(3) > (*box)(1))) return false;  // empty or a single point/segment
   if (J) {
@@ -347,8 +356,185 @@ bool conic_box(const ConicParams& k, const Intrinsics& K, bool truncated, Box* b
   return true;
 }
 
+// ---- box-shaped landmarks (QuadricShape::kBox) ------------------------------
+// The image box of a box is the box of its eight projected corners
+// p_w = t + R (s o sigma), sigma in {-1, 1}^3; truncated at the image border,
+// it is the box of (projected hull ∩ image), whose vertices are projected
+// corners inside the image, crossings of the 12 projected edges with the
+// border lines (the hull's edges are among them; crossings of inner edges lie
+// inside the hull and change nothing), and image corners inside the hull.
+// Each is a closed-form function of the corners, so the Jacobians are exact
+// (piecewise: which corner is extreme changes with the view, as the tangent
+// point of an ellipse moves continuously).
+
+/// A point in the image with d(x, y)/d(rho, phi, theta, t, s).
+struct PointJ {
+  double x = 0, y = 0;
+  Eigen::Matrix<double, 1, 15> dx = Eigen::Matrix<double, 1, 15>::Zero(), dy = Eigen::Matrix<double, 1, 15>::Zero();
+};
+
+struct CornerSet {
+  std::array<PointJ, 8> p{};
+  std::array<Vec3, 8> sigma{};
+};
+
+inline Vec3 corner_sigma(int i) {
+  return Vec3((i & 1) ? 1.0 : -1.0, (i & 2) ? 1.0 : -1.0, (i & 4) ? 1.0 : -1.0);
+}
+
+// Projected corners (check_projectable has put every corner in front).
+bool project_corners(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool want_J, CornerSet* cs) {
+  const Mat3 Rt = T_w_c.R.transpose();
+  const Mat3 RtR = Rt * q.R;  // object axes in the camera
+  for (int i = 0; i < 8; ++i) {
+    const Vec3 sg = corner_sigma(i);
+    const Vec3 m = q.s.cwiseProduct(sg);
+    const Vec3 pc = Rt * (q.t + q.R * m - T_w_c.t);
+    if (!(pc(2) > kMinDepth) || !pc.allFinite()) return false;
+    PointJ& P = cs->p[static_cast<std::size_t>(i)];
+    cs->sigma[static_cast<std::size_t>(i)] = sg;
+    const double iz = 1.0 / pc(2);
+    P.x = K.fx * pc(0) * iz + K.cx;
+    P.y = K.fy * pc(1) * iz + K.cy;
+    if (!want_J) continue;
+    Eigen::Matrix<double, 2, 3> Jp;
+    Jp << K.fx * iz, 0.0, -K.fx * pc(0) * iz * iz, 0.0, K.fy * iz, -K.fy * pc(1) * iz * iz;
+    Eigen::Matrix<double, 3, 15> D;
+    D.block<3, 3>(0, 0) = -Mat3::Identity();  // rho: p_c <- p_c - rho
+    D.block<3, 3>(0, 3) = so3::hat(pc);        // phi: p_c <- Exp(-phi) p_c
+    D.block<3, 3>(0, 6) = -RtR * so3::hat(m);  // theta: R <- R Exp(theta)
+    D.block<3, 3>(0, 9) = Rt;                  // t
+    D.block<3, 3>(0, 12) = RtR * sg.asDiagonal();  // s
+    const Eigen::Matrix<double, 2, 15> J = Jp * D;
+    P.dx = J.row(0);
+    P.dy = J.row(1);
+  }
+  return true;
+}
+
+// Crossing of segment (a, b) with the line coordinate(c) = X (c = 0: x, 1: y)
+// within the segment and within [0, lim] along the other coordinate.
+bool segment_crossing(const PointJ& a, const PointJ& b, int c, double X, double lim, PointJ* out) {
+  const double ua = c == 0 ? a.x : a.y, ub = c == 0 ? b.x : b.y;
+  const double va = c == 0 ? a.y : a.x, vb = c == 0 ? b.y : b.x;
+  const double du = ub - ua;
+  if (!(std::fabs(du) > 1e-12)) return false;
+  const double lam = (X - ua) / du;
+  if (!(lam >= 0.0 && lam <= 1.0)) return false;
+  const double v = va + lam * (vb - va);
+  if (!(v >= 0.0 && v <= lim)) return false;
+  const auto& dua = c == 0 ? a.dx : a.dy;
+  const auto& dub = c == 0 ? b.dx : b.dy;
+  const auto& dva = c == 0 ? a.dy : a.dx;
+  const auto& dvb = c == 0 ? b.dy : b.dx;
+  // v = va + lam (vb - va), lam = (X - ua) / (ub - ua).
+  const Eigen::Matrix<double, 1, 15> dv =
+      (1.0 - lam) * dva + lam * dvb + ((vb - va) / du) * ((lam - 1.0) * dua - lam * dub);
+  PointJ p;
+  if (c == 0) {
+    p.x = X;
+    p.y = v;
+    p.dy = dv;
+  } else {
+    p.y = X;
+    p.x = v;
+    p.dx = dv;
+  }
+  *out = p;
+  return true;
+}
+
+// True when the viewing ray of pixel (X, Y) meets the box (slab test in its
+// frame; every corner is in front, so any meeting point is).
+bool ray_hits_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, double X, double Y) {
+  const Vec3 d = q.R.transpose() * (T_w_c.R * Vec3((X - K.cx) / K.fx, (Y - K.cy) / K.fy, 1.0));
+  const Vec3 o = q.R.transpose() * (T_w_c.t - q.t);
+  double lo = 0.0, hi = 1e300;
+  for (int k = 0; k < 3; ++k) {
+    if (std::fabs(d(k)) < 1e-300) {
+      if (std::fabs(o(k)) > q.s(k)) return false;
+      continue;
+    }
+    double a = (-q.s(k) - o(k)) / d(k), b = (q.s(k) - o(k)) / d(k);
+    if (a > b) std::swap(a, b);
+    lo = std::fmax(lo, a);
+    hi = std::fmin(hi, b);
+    if (lo > hi) return false;
+  }
+  return true;
+}
+
+struct PointSet {
+  std::array<PointJ, 60> p{};  // 8 corners, 12 edges x 4 borders, 4 image corners
+  int n = 0;
+  void add(const PointJ& v) {
+    if (n < 60) p[static_cast<std::size_t>(n++)] = v;
+  }
+};
+
+Status predict_cuboid(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool truncated, Box* box,
+                      Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
+  const Status st = check_projectable(T_w_c, q, K);
+  if (st != Status::kOk) return st;
+  const bool want_J = d_box_d_pose != nullptr || d_box_d_q != nullptr;
+  CornerSet cs;
+  if (!project_corners(T_w_c, q, K, want_J, &cs)) return Status::kBehindCamera;
+  PointSet ps;
+  const double W = K.width, H = K.height;
+  for (const PointJ& p : cs.p) {
+    if (!truncated || inside_image(p.x, p.y, W, H)) ps.add(p);
+  }
+  if (truncated) {
+    for (int i = 0; i < 8; ++i) {
+      for (int a = 0; a < 3; ++a) {
+        const int j = i | (1 << a);
+        if (j == i) continue;  // each edge once: from its corner with sigma_a = -1
+        const PointJ& A = cs.p[static_cast<std::size_t>(i)];
+        const PointJ& B = cs.p[static_cast<std::size_t>(j)];
+        PointJ x;
+        for (const double X : {0.0, W})
+          if (segment_crossing(A, B, 0, X, H, &x)) ps.add(x);
+        for (const double Y : {0.0, H})
+          if (segment_crossing(A, B, 1, Y, W, &x)) ps.add(x);
+      }
+    }
+    for (const double X : {0.0, W}) {
+      for (const double Y : {0.0, H}) {
+        if (!ray_hits_box(T_w_c, q, K, X, Y)) continue;
+        PointJ c;
+        c.x = X;
+        c.y = Y;
+        ps.add(c);
+      }
+    }
+  }
+  if (ps.n == 0) return Status::kOutsideImage;
+  const std::array<std::size_t, 4> ex = extremes(ps.p, ps.n);
+  const PointJ& a = ps.p[ex[0]];
+  const PointJ& b = ps.p[ex[1]];
+  const PointJ& c = ps.p[ex[2]];
+  const PointJ& d = ps.p[ex[3]];
+  Box bb;
+  bb << a.x, b.y, c.x, d.y;
+  if (!bb.allFinite()) return Status::kNotEllipse;
+  if (!(bb(2) > bb(0)) || !(bb(3) > bb(1))) return Status::kOutsideImage;
+  if (want_J) {
+    Eigen::Matrix<double, 4, 15> J;
+    J.row(0) = a.dx;
+    J.row(1) = b.dy;
+    J.row(2) = c.dx;
+    J.row(3) = d.dy;
+    if (!J.allFinite()) return Status::kNotEllipse;
+    if (d_box_d_pose) *d_box_d_pose = J.leftCols<6>();
+    if (d_box_d_q) *d_box_d_q = J.rightCols<9>();
+  }
+  if (box) *box = bb;
+  return Status::kOk;
+}
+
 Status predict(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool truncated, Box* box,
                Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
+  if (q.is_box()) return predict_cuboid(T_w_c, q, K, truncated, box, d_box_d_pose, d_box_d_q);
   const bool want_J = d_box_d_pose != nullptr || d_box_d_q != nullptr;
   ConicParams k;
   Mat5x15 Jk;

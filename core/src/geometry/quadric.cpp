@@ -46,15 +46,18 @@ Mat4 Quadric::matrix() const {
 
 bool Quadric::contains(const Vec3& p) const {
   const Vec3 l = R.transpose() * (p - t);
+  if (is_box()) return std::fabs(l(0)) <= s(0) && std::fabs(l(1)) <= s(1) && std::fabs(l(2)) <= s(2);
   double e = 0.0;
   for (int k = 0; k < 3; ++k) e += (l(k) / s(k)) * (l(k) / s(k));
   return e <= 1.0;
 }
 
 void Quadric::bounds(Vec3* lo, Vec3* hi) const {
-  // Support function of the ellipsoid along e_k: |S R^T e_k| = |row_k(R) S|.
+  // Support function of the ellipsoid along e_k: |S R^T e_k| = |row_k(R) S|
+  // (of a box: the 1-norm, its farthest corner).
   for (int k = 0; k < 3; ++k) {
-    const double h = R.row(k).cwiseProduct(s.transpose()).norm();
+    const auto row = R.row(k).cwiseProduct(s.transpose());
+    const double h = is_box() ? row.cwiseAbs().sum() : row.norm();
     if (lo) (*lo)(k) = t(k) - h;
     if (hi) (*hi)(k) = t(k) + h;
   }
@@ -62,6 +65,7 @@ void Quadric::bounds(Vec3* lo, Vec3* hi) const {
 
 Quadric retract(const Quadric& q, const Vec9& d) {
   Quadric o;
+  o.shape = q.shape;
   o.R = q.R * so3::Exp(d.head<3>());
   o.t = q.t + d.segment<3>(3);
   o.s = q.s + d.tail<3>();
@@ -80,7 +84,8 @@ void depth_range(const Pose& T_w_c, const Quadric& q, double* z_min, double* z_m
   // Camera z axis in the world is R_wc e_z; centre depth e_z^T R_wc^T (t - t_wc).
   const Vec3 ez_w = T_w_c.R.col(2);
   const double zc = ez_w.dot(q.t - T_w_c.t);
-  const double h = (q.R.transpose() * ez_w).cwiseProduct(q.s).norm();
+  const Vec3 sup = (q.R.transpose() * ez_w).cwiseProduct(q.s);
+  const double h = q.is_box() ? sup.cwiseAbs().sum() : sup.norm();
   if (z_min) *z_min = zc - h;
   if (z_max) *z_max = zc + h;
 }

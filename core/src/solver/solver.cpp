@@ -153,7 +153,7 @@ inline bool same_bits(const Pose& a, const Pose& b) {
          std::memcmp(a.t.data(), b.t.data(), sizeof(double) * 3) == 0;
 }
 inline bool same_bits(const Quadric& a, const Quadric& b) {
-  return std::memcmp(a.R.data(), b.R.data(), sizeof(double) * 9) == 0 &&
+  return a.shape == b.shape && std::memcmp(a.R.data(), b.R.data(), sizeof(double) * 9) == 0 &&
          std::memcmp(a.t.data(), b.t.data(), sizeof(double) * 3) == 0 &&
          std::memcmp(a.s.data(), b.s.data(), sizeof(double) * 3) == 0;
 }
