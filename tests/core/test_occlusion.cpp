@@ -79,23 +79,32 @@ Pose camera_pose(int f, int n) {
 }
 
 struct Run {
-  Quadric fridge;
-  bool found = false;
+  Quadric fridge, table;
+  bool found = false, found_table = false;
   std::uint64_t sides_occluded = 0;
 };
 
 /// Refrigerator (semi-axes 0.35, 0.35, 0.875) behind a table (0.5, 0.4,
 /// 0.375): the table hides the lower part, so the refrigerator's box ends at
 /// the table's top edge (a modal box, as a detector gives it).
-Run run(bool mask) {
+// box_table: the table is a box of its class prior's size (1.6 x 0.9 x
+// 0.75 m) and the system models tables as boxes
+// (PipelineParams::box_shaped_tables). A table 40 % narrower than its prior
+// (the other case's 1.0 x 0.8 m) is placed 0.8 m too far by the box model
+// after two monocular keyframes (where the prior's size puts it), reaches
+// behind the refrigerator, and that keyframe's refrigerator bottom is not
+// masked: measured, the reason the box model is off by default.
+Run run(bool mask, bool box_table = false) {
   const Intrinsics K = camera();
-  const Quadric table = upright(Vec3(0, 2.0, 0.375), Vec3(0.5, 0.4, 0.375));
+  Quadric table = upright(Vec3(0, 2.0, 0.375), box_table ? Vec3(0.8, 0.45, 0.375) : Vec3(0.5, 0.4, 0.375));
+  if (box_table) table.shape = QuadricShape::kBox;
   const Quadric fridge = upright(Vec3(0, 3.3, 0.875), Vec3(0.35, 0.35, 0.875));
   SystemConfig cfg;
   cfg.use_depth = false;
   cfg.gravity_given = true;
   cfg.gravity_up_world = Vec3(0, 0, 1);
   cfg.params.pipeline.mask_occluded_sides = mask;
+  cfg.params.pipeline.box_shaped_tables = box_table;
   auto sys = std::make_unique<System>();
   REQUIRE(sys->init(cfg, K, nullptr) == Status::kOk);
   const int n = 150;
@@ -133,9 +142,14 @@ Run run(bool mask) {
   r.sides_occluded = sys->counters().sides_occluded;
   LandmarkInfo li;
   for (std::size_t i = 0; i < sys->num_landmarks(); ++i)
-    if (sys->landmark(i, &li) && li.confirmed && std::string(li.label.c_str()) == "refrigerator") {
-      r.fridge = li.q;
-      r.found = true;
+    if (sys->landmark(i, &li) && li.confirmed) {
+      if (std::string(li.label.c_str()) == "refrigerator") {
+        r.fridge = li.q;
+        r.found = true;
+      } else if (std::string(li.label.c_str()) == "dining table") {
+        r.table = li.q;
+        r.found_table = true;
+      }
     }
   return r;
 }
@@ -167,4 +181,16 @@ TEST_CASE("System: a side hidden by a nearer object is not the object's outline 
   CHECK(e_off > 0.4);
   CHECK(e_on < 0.05);
   CHECK(std::abs(on.fridge.t.y() - 3.3) < 0.3);
+}
+
+TEST_CASE("System: a box-shaped table modelled as a box comes out where it is, and still masks", "[occlusion][system][boxshape]") {
+  const Run box = run(true, true);
+  REQUIRE(box.found);
+  REQUIRE(box.found_table);
+  CHECK(box.sides_occluded > 0);
+  CHECK(box.table.is_box());
+  INFO("table t " << box.table.t.transpose() << " s " << box.table.s.transpose());
+  CHECK((box.table.t - Vec3(0, 2.0, 0.375)).norm() < 0.02);
+  CHECK((box.table.s - Vec3(0.8, 0.45, 0.375)).norm() < 0.02);
+  CHECK(bottom_error(box.fridge) < 0.05);
 }

@@ -394,6 +394,15 @@ Vec3 ClassPrior::semi_axes_sorted() const {
   return Vec3(0.5 * d[0], 0.5 * d[1], 0.5 * d[2]);
 }
 
+bool ClassPrior::box_shaped() const {
+  // Last word of the (normalised) name: after the last space, or all of it.
+  const char* n = name.c_str();
+  const char* w = n;
+  for (const char* c = n; *c; ++c)
+    if (*c == ' ') w = c + 1;
+  return std::strcmp(w, "table") == 0 || std::strcmp(w, "desk") == 0;
+}
+
 Label normalize_label(const char* s) {
   char buf[cap::kLabelBytes] = {};
   std::size_t k = 0;

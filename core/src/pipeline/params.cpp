@@ -86,6 +86,7 @@ const Entry kEntries[] = {
     OBJSLAM_P(pipeline, odom_noise_trans_floor, Kind::kDouble),
     OBJSLAM_P(pipeline, odom_noise_rot_floor, Kind::kDouble),
     OBJSLAM_P(pipeline, mask_occluded_sides, Kind::kBool),
+    OBJSLAM_P(pipeline, box_shaped_tables, Kind::kBool),
     OBJSLAM_P(pipeline, occlusion_margin_px, Kind::kDouble),
 };
 

@@ -50,13 +50,8 @@ struct DepthSpan {
 };
 DepthSpan depth_span(const Quadric& q, const Pose& T_w_c) {
   DepthSpan d;
-  const Vec3 n = T_w_c.R.col(2);
-  const double z = n.dot(q.t - T_w_c.t);
-  const double h = q.s.cwiseProduct(q.R.transpose() * n).norm();
-  if (!std::isfinite(z) || !std::isfinite(h)) return d;
-  d.ok = true;
-  d.near = z - h;
-  d.far = z + h;
+  depth_range(T_w_c, q, &d.near, &d.far);  // of the ellipsoid, or of the box's corners
+  d.ok = std::isfinite(d.near) && std::isfinite(d.far);
   return d;
 }
 }  // namespace
@@ -199,6 +194,16 @@ LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quad
     pr.t_alpha = o.centroid_w;
     pr.centroid_sigma = centroid_prior_sigma(s_alpha, fa.k_t);
   }
+  // A box-shaped class is a box only with its extents and its up axis known
+  // (size and orientation priors, i.e. --priors full): a box's outline
+  // depends on its yaw and its extent along the ray more than an
+  // ellipsoid's, and without those priors the corners' fit ran away
+  // (Table IV, fr3-like: orientation only, a table's size error 0.76 -> 1.89
+  // m; size only, a table's centroid 0.09 -> 0.31 m). The ellipsoid stays
+  // the safer model of an unknown extent.
+  if (o.prior && cfg_.params.pipeline.box_shaped_tables && o.prior->box_shaped() && pr.use_size &&
+      pr.use_orientation)
+    q0->shape = QuadricShape::kBox;
   return pr;
 }
 

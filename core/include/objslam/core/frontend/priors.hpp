@@ -46,6 +46,12 @@ struct ClassPrior {
   /// sorted(length, width, height) / 2, ascending: the expected semi-axes of
   /// the quadric up to their assignment to axes.
   Vec3 semi_axes_sorted() const;
+  /// Commonsense shape: a table or a desk (the name's last word is "table" or
+  /// "desk": "dining table", "coffee table", "bedside table") is a box, with a
+  /// flat top and vertical sides; everything else keeps the paper's ellipsoid.
+  /// The prompt's table has no shape column, so the rule is on the name
+  /// (PipelineParams::box_shaped_tables, docs/GEOMETRY.md "Box-shaped landmarks").
+  bool box_shaped() const;
 };
 
 /// Receives every problem: 1-based line of the text being checked (0 when the

@@ -50,6 +50,17 @@ struct PipelineParams {
   /// than this many pixels outside it (a modal box ends at the occluder's
   /// edge), and the occluder's box spans at least half of it. Range [0, 50].
   double occlusion_margin_px = 4.0;
+
+  // ---- landmark shape ----
+  /// true: landmarks of a class whose prior is box-shaped
+  /// (ClassPrior::box_shaped: tables, desks) are boxes (QuadricShape::kBox)
+  /// when both its size and its orientation prior act (--priors full): their
+  /// predicted image box is that of the projected corners. false (default):
+  /// every landmark is an ellipsoid (the paper's model). Off by default: a
+  /// box's yaw has local minima that an ellipsoid's has not, and a table
+  /// created 41 degrees off its yaw stayed there and ran away in the demo
+  /// (docs/GEOMETRY.md, "Box-shaped landmarks"); the bench gains are there.
+  bool box_shaped_tables = false;
 };
 
 }  // namespace objslam
