@@ -78,6 +78,30 @@ std::vector<Eigen::Vector2d> box_corners_xy(const PlotBox& b) {
   return pts;
 }
 
+/// Top-down outline of a box-shaped estimate: the convex hull of its corners
+/// (monotone chain, counter-clockwise).
+std::vector<Eigen::Vector2d> box_outline_xy(const PlotEllipsoid& e) {
+  std::vector<Eigen::Vector2d> p = box_corners_xy(PlotBox{e.T, e.semi_axes, e.label});
+  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
+    h[k++] = p[i - 1];
+  }
+  h.resize(k - 1);
+  return h;
+}
+
 /// Interpolation-free world -> pixel map with equal scale.
 struct View {
   double xmin = 0, ymax = 0, s = 1;
@@ -132,7 +156,7 @@ TopDownMap make_top_down(const std::vector<GtObject>& gt, const std::vector<EstO
   TopDownMap m;
   for (const auto& g : gt) m.boxes.push_back({Pose{g.R, g.c}, 0.5 * g.d, g.label});
   for (const auto& e : est)
-    m.ellipsoids.push_back({Pose{e.R, e.c}, e.a, label_ids ? e.label + "#" + std::to_string(e.id) : e.label});
+    m.ellipsoids.push_back({Pose{e.R, e.c}, e.a, label_ids ? e.label + "#" + std::to_string(e.id) : e.label, e.box});
   return m;
 }
 
@@ -172,7 +196,7 @@ struct TopDownShapes {
 TopDownShapes shapes_xy(const TopDownMap& map) {
   TopDownShapes sh;
   for (const auto& b : map.boxes) sh.boxes.push_back(box_corners_xy(b));
-  for (const auto& e : map.ellipsoids) sh.ells.push_back(ellipse_xy(e));
+  for (const auto& e : map.ellipsoids) sh.ells.push_back(e.box ? box_outline_xy(e) : ellipse_xy(e));
   for (const auto& t : map.trajectories) {
     std::vector<Eigen::Vector2d> p;
     for (const auto& q : t.xyz)

@@ -136,6 +136,7 @@ bool read_est_rows(const std::string& path, bool history, std::vector<EstObject>
   if (history) req.insert(req.begin(), "t");
   if (!rd.open(req)) return false;
   const bool has_instance = rd.has("instance");
+  const bool has_shape = rd.has("shape");
   while (rd.next()) {
     EstObject e;
     if (history && !rd.num("t", &e.t)) continue;
@@ -148,6 +149,14 @@ bool read_est_rows(const std::string& path, bool history, std::vector<EstObject>
     }
     if (!read_rotation(rd, &e.R)) continue;
     if (!rd.integer("observations", &e.observations)) continue;
+    if (has_shape) {
+      const std::string s = rd.str("shape");
+      if (s != "ellipsoid" && s != "box") {
+        rd.err("column 'shape': ellipsoid or box, got '" + s + "'");
+        continue;
+      }
+      e.box = s == "box";
+    }
     if (has_instance) {
       const std::string s = rd.str("instance");
       if (!s.empty() && !parse_long(s, &e.instance)) {

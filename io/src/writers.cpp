@@ -22,9 +22,12 @@ constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 std::string map_csv_text(const std::vector<MapRow>& rows) {
-  bool inst = false;
-  for (const auto& r : rows) inst = inst || r.instance >= 0;
+  bool inst = false, shape = false;
+  for (const auto& r : rows) inst = inst || r.instance >= 0, shape = shape || r.box;
+  // Optional columns, written when some row needs them: a map of ellipsoids
+  // only reads as before.
   std::string s = "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations";
+  if (shape) s += ",shape";
   s += inst ? ",instance\n" : "\n";
   char buf[512];
   for (const auto& r : rows) {
@@ -33,6 +36,7 @@ std::string map_csv_text(const std::vector<MapRow>& rows) {
                   csv_quote(r.label).c_str(), r.c.x(), r.c.y(), r.c.z(), r.a.x(), r.a.y(), r.a.z(), q.w(), q.x(), q.y(),
                   q.z(), r.observations);
     s += buf;
+    if (shape) s += r.box ? ",box" : ",ellipsoid";
     if (inst) s += "," + std::to_string(r.instance);
     s += '\n';
   }
@@ -111,7 +115,10 @@ std::string map_ply_text(const std::vector<MapRow>& rows, int rings, int segment
   for (const auto& r : rows) {
     const auto col = label_colour(r.label);
     const Mat3 R = canonical(r.q).toRotationMatrix();
-    auto emit = [&](const Vec3& u) {
+    auto emit = [&](const Vec3& u0) {
+      // A box-shaped landmark: the same mesh, its vertices pushed out to the
+      // box's surface along their direction (central projection on the cube).
+      const Vec3 u = r.box ? Vec3(u0 / u0.cwiseAbs().maxCoeff()) : u0;
       const Vec3 p = r.c + R * r.a.cwiseProduct(u);
       std::snprintf(buf, sizeof buf, "%.6f %.6f %.6f %u %u %u\n", p.x(), p.y(), p.z(), col[0], col[1], col[2]);
       s += buf;

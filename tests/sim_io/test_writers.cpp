@@ -3,11 +3,14 @@
 #include <catch2/catch.hpp>
 
 #include <Eigen/Geometry>
+#include <cmath>
 #include <limits>
+#include <sstream>
 
 #include "io_test_util.hpp"
 #include "objslam/io/atomic_file.hpp"
 #include "objslam/io/csv.hpp"
+#include "objslam/io/map_csv.hpp"
 #include "objslam/io/tum.hpp"
 #include "objslam/io/writers.hpp"
 #include "objslam/sim/pgm.hpp"
@@ -91,6 +94,63 @@ TEST_CASE("map.csv: header, canonical quaternion, optional instance column") {
   s = map_csv_text({r});
   REQUIRE(split_lines(s)[0].text == "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations,instance");
   REQUIRE(split_csv(split_lines(s)[1].text).back() == "4");
+}
+
+TEST_CASE("map.csv: a shape column when a landmark is a box, read back; a bad shape names its line") {
+  MapRow e, b;
+  e.id = 1;
+  e.label = "cup";
+  b.id = 2;
+  b.label = "dining table";
+  b.a = Vec3(0.8, 0.45, 0.375);
+  REQUIRE(split_lines(map_csv_text({e}))[0].text == "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations");
+  b.box = true;
+  const std::string s = map_csv_text({e, b});
+  const auto lines = split_lines(s);
+  REQUIRE(lines[0].text == "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations,shape");
+  REQUIRE(split_csv(lines[1].text).back() == "ellipsoid");
+  REQUIRE(split_csv(lines[2].text).back() == "box");
+  TempDir dir;
+  const std::string p = dir.path + "/map.csv";
+  REQUIRE(write_map_csv(p, {e, b}));
+  Diagnostics diag;
+  std::vector<EstObject> est;
+  REQUIRE(read_map_csv(p, est, diag));
+  REQUIRE(diag.errors() == 0);
+  REQUIRE(est.size() == 2);
+  REQUIRE_FALSE(est[0].box);
+  REQUIRE(est[1].box);
+  REQUIRE(est[1].a.isApprox(Vec3(0.8, 0.45, 0.375), 1e-6));
+  dir.write("map.csv", "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations,shape\n1,cup,0,0,0,1,1,1,1,0,0,0,3,cube\n");
+  Diagnostics d2;
+  std::vector<EstObject> e2;
+  REQUIRE(read_map_csv(p, e2, d2));
+  REQUIRE(e2.empty());
+  REQUIRE(d2.errors() == 1);
+  REQUIRE(d2.items().at(0).line == 2);
+  REQUIRE(d2.items().at(0).message.find("'cube'") != std::string::npos);
+}
+
+TEST_CASE("map.ply: a box-shaped landmark's vertices lie on its box") {
+  MapRow b;
+  b.label = "dining table";
+  b.c = Vec3(1, 2, 0.4);
+  b.a = Vec3(0.8, 0.45, 0.375);
+  b.box = true;
+  const auto lines = split_lines(map_ply_text({b}, 4, 8));
+  std::size_t i = 0;
+  while (i < lines.size() && lines[i].text != "end_header") ++i;
+  int n = 0;
+  for (++i; i < lines.size(); ++i) {
+    std::istringstream in(lines[i].text);
+    double x = 0, y = 0, z = 0;
+    int r = 0, g = 0, bl = 0;
+    if (!(in >> x >> y >> z >> r >> g >> bl)) break;  // the faces follow
+    const Vec3 u = (Vec3(x, y, z) - b.c).cwiseQuotient(b.a);
+    REQUIRE(std::fabs(u.cwiseAbs().maxCoeff() - 1.0) < 1e-5);
+    ++n;
+  }
+  REQUIRE(n == 2 + 3 * 8);
 }
 
 TEST_CASE("trajectory.txt is TUM and reads back") {

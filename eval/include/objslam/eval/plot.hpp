@@ -31,6 +31,7 @@ struct PlotEllipsoid {
   Pose T;
   Vec3 semi_axes = Vec3::Ones();
   std::string label;
+  bool box = false;  ///< a box-shaped estimate: drawn as its outline, semi_axes its half-extents
 };
 struct PlotPolyline {
   std::vector<Vec3> xyz;  ///< only x, y are drawn

@@ -3,7 +3,8 @@
 // time), the reading side. The writer is map_csv_text() / write_map_csv() in
 // writers.hpp; the format is documented there and in docs/FORMATS.md:
 //
-//   map.csv          id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations[,instance]
+//   map.csv          id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations[,shape][,instance]
+//                    (shape: ellipsoid | box; absent: every row an ellipsoid)
 //   map_history.csv  t,<the map.csv columns without instance>
 #include <string>
 #include <vector>
@@ -22,6 +23,7 @@ struct EstObject {
   Mat3 R = Mat3::Identity();   ///< world <- quadric
   long observations = 0;
   long instance = -1;          ///< optional column; -1 when absent
+  bool box = false;            ///< optional column shape = box: a are a box's half-extents
   double t = 0;                ///< map_history.csv only: snapshot time (s)
 };
 

@@ -28,6 +28,7 @@ inline std::vector<MapRow> map_rows(const System& sys, bool all = false) {
     r.q.normalize();
     r.observations = static_cast<int>(li.observations);
     r.instance = li.instance;
+    r.box = li.q.is_box();
     rows.push_back(r);
   }
   return rows;

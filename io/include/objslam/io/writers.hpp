@@ -32,6 +32,7 @@ struct MapRow {
   Eigen::Quaterniond q = Eigen::Quaterniond::Identity();  ///< world<-quadric
   int observations = 0;
   int instance = -1;      ///< ground-truth identity when known
+  bool box = false;       ///< a box-shaped landmark (QuadricShape::kBox): a are half-extents
 };
 
 struct TrajectoryRow {
