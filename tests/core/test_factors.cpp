@@ -27,8 +27,8 @@ using objslam::test::Rng;
 
 namespace {
 
-Pose retract_pose(const Pose& T, const Vec6& d) { return se3::retract(T, d); }
-Quadric retract_quadric(const Quadric& q, const Vec9& d) { return retract(q, d); }
+using objslam::test::retract_pose;
+using objslam::test::retract_quadric;
 
 Pose random_pose(Rng& rng, double trans = 3.0) {
   Pose T;

@@ -10,6 +10,7 @@
 #include "objslam/core/geometry/box.hpp"
 #include "objslam/core/geometry/conic.hpp"
 #include "objslam/core/geometry/quadric.hpp"
+#include "box_test_util.hpp"
 #include "core_test_util.hpp"
 #include "test_support.hpp"
 
@@ -46,26 +47,7 @@ void random_scene(Rng& rng, const Intrinsics& K, double u, double v, double z, P
   q->s = rng.vec(0.2, 1.0);
 }
 
-Pose retract_pose(const Pose& T, const Vec6& d) { return se3::retract(T, d); }
-Quadric retract_quadric(const Quadric& q, const Vec9& d) { return retract(q, d); }
-
-// d box / d(pose, quadric) of predict_box (or the untruncated variant) vs central differences.
-double jacobian_error(const Pose& T, const Quadric& q, const Intrinsics& K, bool truncated) {
-  auto pred = [&](const Pose& Tp, const Quadric& qp) {
-    Box b = Box::Zero();
-    const Status st = truncated ? predict_box(Tp, qp, K, &b) : predict_box_untruncated(Tp, qp, K, &b);
-    REQUIRE(st == Status::kOk);
-    return Vec4(b);
-  };
-  Eigen::Matrix<double, 4, 6> Jx;
-  Eigen::Matrix<double, 4, 9> Jq;
-  Box b;
-  const Status st = truncated ? predict_box(T, q, K, &b, &Jx, &Jq) : predict_box_untruncated(T, q, K, &b, &Jx, &Jq);
-  REQUIRE(st == Status::kOk);
-  const auto Nx = numeric_jacobian<4, 6>(T, [&](const Pose& Tp) { return pred(Tp, q); }, retract_pose);
-  const auto Nq = numeric_jacobian<4, 9>(q, [&](const Quadric& qp) { return pred(T, qp); }, retract_quadric);
-  return std::fmax(rel_err(Jx, Nx), rel_err(Jq, Nq));
-}
+using objslam::test::jacobian_error;
 
 }  // namespace
 

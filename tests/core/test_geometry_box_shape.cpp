@@ -11,25 +11,16 @@
 
 #include "objslam/core/geometry/box.hpp"
 #include "objslam/core/geometry/conic.hpp"
-#include "test_geometry_support.hpp"
+#include "box_test_util.hpp"
+#include "core_test_util.hpp"
 
 using namespace objslam;
-using objslam::test::numeric_jacobian;
-using objslam::test::rel_err;
+using objslam::test::jacobian_error;
 using objslam::test::Rng;
 
 namespace {
 
-Intrinsics K640() {
-  Intrinsics K;
-  K.fx = 520.0;
-  K.fy = 525.0;
-  K.cx = 319.5;
-  K.cy = 239.5;
-  K.width = 640;
-  K.height = 480;
-  return K;
-}
+Intrinsics K640() { return objslam::test::pinhole(520.0, 525.0, 319.5, 239.5, 640, 480); }
 
 std::array<Vec3, 8> corners(const Quadric& q) {
   std::array<Vec3, 8> c;
@@ -104,26 +95,6 @@ void random_box_scene(Rng& rng, const Intrinsics& K, double u, double v, double 
   q->R = rng.rot();
   q->t = *T * Vec3((u - K.cx) / K.fx * z, (v - K.cy) / K.fy * z, z);
   q->s = rng.vec(0.1, 0.8);
-}
-
-Pose retract_pose(const Pose& T, const Vec6& d) { return se3::retract(T, d); }
-Quadric retract_quadric(const Quadric& q, const Vec9& d) { return retract(q, d); }
-
-double jacobian_error(const Pose& T, const Quadric& q, const Intrinsics& K, bool truncated) {
-  auto pred = [&](const Pose& Tp, const Quadric& qp) {
-    Box b = Box::Zero();
-    const Status st = truncated ? predict_box(Tp, qp, K, &b) : predict_box_untruncated(Tp, qp, K, &b);
-    REQUIRE(st == Status::kOk);
-    return Vec4(b);
-  };
-  Box b;
-  Eigen::Matrix<double, 4, 6> Jx;
-  Eigen::Matrix<double, 4, 9> Jq;
-  const Status st = truncated ? predict_box(T, q, K, &b, &Jx, &Jq) : predict_box_untruncated(T, q, K, &b, &Jx, &Jq);
-  REQUIRE(st == Status::kOk);
-  const auto Nx = numeric_jacobian<4, 6>(T, [&](const Pose& Tp) { return pred(Tp, q); }, retract_pose);
-  const auto Nq = numeric_jacobian<4, 9>(q, [&](const Quadric& qp) { return pred(T, qp); }, retract_quadric);
-  return std::max(rel_err(Jx, Nx), rel_err(Jq, Nq));
 }
 
 }  // namespace

@@ -112,7 +112,8 @@ TEST_CASE("map.csv: a shape column when a landmark is a box, read back; a bad sh
   REQUIRE(split_csv(lines[2].text).back() == "box");
   TempDir dir;
   const std::string p = dir.path + "/map.csv";
-  REQUIRE(write_map_csv(p, {e, b}));
+  Diagnostics wdiag;
+  REQUIRE(write_map_csv(p, {e, b}, wdiag));
   Diagnostics diag;
   std::vector<EstObject> est;
   REQUIRE(read_map_csv(p, est, diag));

@@ -68,4 +68,8 @@ double rel_err(const A& a, const B& b) {
   return (a - b).cwiseAbs().maxCoeff() / (1.0 + b.cwiseAbs().maxCoeff());
 }
 
+/// The manifolds' retractions as plain functions, for numeric_jacobian.
+inline Pose retract_pose(const Pose& T, const Vec6& d) { return se3::retract(T, d); }
+inline Quadric retract_quadric(const Quadric& q, const Vec9& d) { return retract(q, d); }
+
 }  // namespace objslam::test
