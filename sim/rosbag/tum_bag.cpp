@@ -22,6 +22,7 @@
 #include "objslam/io/csv.hpp"
 #include "objslam/io/detections.hpp"
 #include "objslam/sim/rosbag.hpp"
+#include "objslam/sim/rosbag_image.hpp"
 
 namespace objslam::sim {
 namespace {
@@ -74,6 +75,64 @@ bool check_rows(const sensor_msgs::Image& msg, std::size_t bpp, std::string& err
 
 }  // namespace
 
+bool decode_colour_image(const sensor_msgs::Image& msg, ColourImage& out, std::string& err) {
+  std::size_t ch = 3;
+  if (msg.encoding == "rgb8") {
+    out.format = hal::ColourView::Format::kRGB8;
+  } else if (msg.encoding == "bgr8") {
+    out.format = hal::ColourView::Format::kBGR8;
+  } else if (msg.encoding == "mono8") {
+    out.format = hal::ColourView::Format::kGray8;
+    ch = 1;
+  } else {
+    return err = "colour encoding '" + msg.encoding + "' not supported (rgb8, bgr8, mono8)", false;
+  }
+  if (!check_rows(msg, ch, err)) return false;
+  out.width = static_cast<int>(msg.width);
+  out.height = static_cast<int>(msg.height);
+  const std::size_t row = static_cast<std::size_t>(msg.width) * ch;
+  out.data.resize(row * msg.height);
+  for (std::size_t r = 0; r < msg.height; ++r)
+    std::memcpy(out.data.data() + r * row, msg.data.data() + r * msg.step, row);
+  return true;
+}
+
+bool decode_depth_image(const sensor_msgs::Image& msg, DepthImage& out, std::string& err) {
+  const bool f32 = msg.encoding == "32FC1";
+  if (!f32 && msg.encoding != "16UC1" && msg.encoding != "mono16")
+    return err = "depth encoding '" + msg.encoding + "' not supported (32FC1 metres, 16UC1 millimetres)", false;
+  const std::size_t bpp = f32 ? 4 : 2;
+  if (!check_rows(msg, bpp, err)) return false;
+  const bool swap = (msg.is_bigendian != 0) != host_big_endian();
+  out.width = static_cast<int>(msg.width);
+  out.height = static_cast<int>(msg.height);
+  out.data.resize(static_cast<std::size_t>(msg.width) * msg.height);
+  for (std::size_t r = 0; r < msg.height; ++r) {
+    const std::uint8_t* src = msg.data.data() + r * msg.step;
+    for (std::size_t c = 0; c < msg.width; ++c) {
+      std::uint8_t b[4];
+      std::memcpy(b, src + c * bpp, bpp);
+      if (swap) std::reverse(b, b + bpp);
+      std::uint16_t raw = 0;
+      if (f32) {
+        float m;
+        std::memcpy(&m, b, 4);
+        const double units = static_cast<double>(m) * kDepthScale;
+        // NaN fails both tests: no depth, as 0 in a TUM depth PNG. The
+        // bound is the last value that rounds to 65535 (65535 / 5000 as a
+        // float is a little above 65535 units).
+        if (units > 0 && units < 65535.5) raw = static_cast<std::uint16_t>(std::lround(units));
+      } else {
+        std::uint16_t mm;
+        std::memcpy(&mm, b, 2);
+        if (mm <= 65535 / 5) raw = static_cast<std::uint16_t>(mm * 5);  // 5000 units per metre
+      }
+      out.data[r * msg.width + c] = raw;
+    }
+  }
+  return true;
+}
+
 // ---------------------------------------------------------------------------
 // Reading
 // ---------------------------------------------------------------------------
@@ -103,64 +162,12 @@ struct BagDataset::Impl final : ImageLoader {
 
   bool load_colour(const std::string& key, ColourImage& out, std::string& err) override {
     const auto msg = image(rgb, key, err);
-    if (!msg) return false;
-    std::size_t ch = 3;
-    if (msg->encoding == "rgb8") {
-      out.format = hal::ColourView::Format::kRGB8;
-    } else if (msg->encoding == "bgr8") {
-      out.format = hal::ColourView::Format::kBGR8;
-    } else if (msg->encoding == "mono8") {
-      out.format = hal::ColourView::Format::kGray8;
-      ch = 1;
-    } else {
-      return err = "colour encoding '" + msg->encoding + "' not supported (rgb8, bgr8, mono8)", false;
-    }
-    if (!check_rows(*msg, ch, err)) return false;
-    out.width = static_cast<int>(msg->width);
-    out.height = static_cast<int>(msg->height);
-    const std::size_t row = static_cast<std::size_t>(msg->width) * ch;
-    out.data.resize(row * msg->height);
-    for (std::size_t r = 0; r < msg->height; ++r)
-      std::memcpy(out.data.data() + r * row, msg->data.data() + r * msg->step, row);
-    return true;
+    return msg && decode_colour_image(*msg, out, err);
   }
 
   bool load_depth(const std::string& key, DepthImage& out, std::string& err) override {
     const auto msg = image(depth, key, err);
-    if (!msg) return false;
-    const bool f32 = msg->encoding == "32FC1";
-    if (!f32 && msg->encoding != "16UC1" && msg->encoding != "mono16")
-      return err = "depth encoding '" + msg->encoding + "' not supported (32FC1 metres, 16UC1 millimetres)", false;
-    const std::size_t bpp = f32 ? 4 : 2;
-    if (!check_rows(*msg, bpp, err)) return false;
-    const bool swap = (msg->is_bigendian != 0) != host_big_endian();
-    out.width = static_cast<int>(msg->width);
-    out.height = static_cast<int>(msg->height);
-    out.data.resize(static_cast<std::size_t>(msg->width) * msg->height);
-    for (std::size_t r = 0; r < msg->height; ++r) {
-      const std::uint8_t* src = msg->data.data() + r * msg->step;
-      for (std::size_t c = 0; c < msg->width; ++c) {
-        std::uint8_t b[4];
-        std::memcpy(b, src + c * bpp, bpp);
-        if (swap) std::reverse(b, b + bpp);
-        std::uint16_t raw = 0;
-        if (f32) {
-          float m;
-          std::memcpy(&m, b, 4);
-          const double units = static_cast<double>(m) * kDepthScale;
-          // NaN fails both tests: no depth, as 0 in a TUM depth PNG. The
-          // bound is the last value that rounds to 65535 (65535 / 5000 as a
-          // float is a little above 65535 units).
-          if (units > 0 && units < 65535.5) raw = static_cast<std::uint16_t>(std::lround(units));
-        } else {
-          std::uint16_t mm;
-          std::memcpy(&mm, b, 2);
-          if (mm <= 65535 / 5) raw = static_cast<std::uint16_t>(mm * 5);  // 5000 units per metre
-        }
-        out.data[r * msg->width + c] = raw;
-      }
-    }
-    return true;
+    return msg && decode_depth_image(*msg, out, err);
   }
 };
 

@@ -116,41 +116,12 @@ struct LoopState {
   std::vector<Pose> anchor_rel;
   bool have_prev_t = false;
   std::int64_t prev_t = 0;
-  // Buffers the backends fill, reused from frame to frame.
-  hal::DetectionList dets;
-  hal::OdometryMeasurement om;
-  hal::ImuSample imu_sample;
+  FrameBuffers buffers;  ///< what the backends fill, reused from frame to frame
 };
 
-/// Priors table: built-in, or a file that must validate completely (a run
-/// with an invalid table stops with the validator's report). nullptr on error.
-const PriorsTable* load_priors_table(const RunContext& ctx, std::string* source) {
-  static PriorsTable file_table;  // large: kept off the stack
-  const RunOptions& opt = ctx.opt;
-  if (opt.priors_file == "indoor") {
-    *source = "builtin:indoor";
-    return &PriorsTable::builtin_indoor();
-  }
-  if (opt.priors_file.empty() || opt.priors_file == "coco80") {
-    *source = "builtin:coco80";
-    return &PriorsTable::builtin_coco80();
-  }
-  std::ifstream f(opt.priors_file, std::ios::binary);
-  if (!f) {
-    ctx.diag.error(opt.priors_file, 0, "cannot open priors table");
-    ctx.res.error = "cannot read priors table " + opt.priors_file;
-    return nullptr;
-  }
-  std::stringstream ss;
-  ss << f.rdbuf();
-  const std::string text = ss.str();
-  FileReport report{&ctx.diag, opt.priors_file};
-  if (file_table.parse_csv(text.data(), text.size(), &report_error, &report) != Status::kOk) {
-    ctx.res.error = "invalid priors table " + opt.priors_file + " (see the errors above)";
-    return nullptr;
-  }
-  *source = opt.priors_file;
-  return &file_table;
+/// The run's priors table (load_priors_table below); nullptr with res.error.
+const PriorsTable* run_priors_table(const RunContext& ctx, std::string* source) {
+  return load_priors_table(ctx.opt.priors_file, ctx.diag, source, &ctx.res.error);
 }
 
 /// Odometry source through the HAL for --odometry gt|file|vo; nullptr on error.
@@ -181,28 +152,6 @@ hal::OdometrySource* select_odometry(const RunContext& ctx, const Dataset& ds, h
   return external;
 }
 
-/// The System's configuration from the run options, --param values applied in
-/// order; false with *error on an unknown parameter or a bad value.
-bool make_system_config(const RunOptions& opt, bool use_depth, SystemConfig* cfg, std::string* error) {
-  cfg->solve = opt.solve;
-  cfg->association = opt.association;
-  cfg->priors = opt.priors;
-  cfg->use_depth = use_depth;
-  cfg->gravity_given = opt.gravity_given;
-  cfg->gravity_up_world = opt.gravity_up;
-  cfg->params.frontend.gravity_seed = opt.seed;
-  for (const auto& kv : opt.params) {
-    const Status ps = set_param(&cfg->params, kv.first.c_str(), kv.second);
-    if (ps != Status::kOk) {
-      *error = "--param " + kv.first + ": " +
-               (ps == Status::kNotFound ? std::string("unknown parameter (objslam run --help lists them)")
-                                        : std::string("invalid value for this parameter"));
-      return false;
-    }
-  }
-  return true;
-}
-
 enum class FrameUse { kUse, kSkip, kStop };
 
 /// --every, --max-frames and the increasing-timestamp rule for a frame just read.
@@ -220,56 +169,18 @@ FrameUse classify_frame(const RunContext& ctx, const hal::RgbdFrame& frame, Loop
   return FrameUse::kUse;
 }
 
-/// The System's input of a frame from odometry and accelerometer (detections come later).
-SystemInput sensor_input(const RunOptions& opt, const hal::RgbdFrame& frame, Backends& be, LoopState& st) {
-  SystemInput in;
-  in.t_ns = frame.t_ns;
-  in.depth = frame.depth;
-  hal::OdometryMeasurement& om = st.om;
-  const bool have_odom = be.odom.update(frame, om) && om.valid;
-  in.odom_valid = have_odom;
-  if (have_odom) {
-    in.odom_T_w_c = om.pose;
-    // --odom-sigma: a per-frame constant covariance; otherwise the core's
-    // motion-proportional noise model (PipelineParams, docs/PIPELINE.md).
-    in.odom_cov_given = opt.odom_sigma_given;
-    in.odom_cov = Mat6::Zero();
-    in.odom_cov.diagonal() << Vec3::Constant(opt.odom_sigma_trans * opt.odom_sigma_trans),
-        Vec3::Constant(opt.odom_sigma_rot * opt.odom_sigma_rot);
-  }
-  if (be.imu.read(frame.t_ns, st.imu_sample)) {
-    in.accel_valid = true;
-    in.accel_cam = st.imu_sample.accel;
-  }
-  return in;
-}
-
 /// One frame through odometry, detection, association and optimisation, timed
 /// per stage from t0 (before the camera read); its pose joins the trajectory.
 void track_frame(const RunContext& ctx, System& sys, Backends& be, const hal::RgbdFrame& frame,
                  Clock::time_point t0, LoopState& st) {
   RunResult& res = ctx.res;
-  SystemInput in = sensor_input(ctx.opt, frame, be, st);
-  const double t_odom = ms_since(t0);
-
-  auto t1 = Clock::now();
-  st.dets.clear();
-  be.detector.detect(frame, st.dets);
-  in.detections = st.dets.data();
-  in.num_detections = st.dets.size();
-  const double t_det = ms_since(t1);
-
-  auto t2 = Clock::now();
-  const Status fs = sys.track_and_associate(in);
-  const double t_assoc = ms_since(t2);
-  auto t3 = Clock::now();
-  if (fs == Status::kOk) sys.optimize();
-  const double t_opt = ms_since(t3);
+  FrameTiming t;
+  const Status fs = process_frame(sys, ctx.opt, frame, be.odom, be.detector, &be.imu, st.buffers, t0, &t);
   if (fs != Status::kOk && fs != Status::kNotFound) {
     ctx.diag.warning(ctx.dataset_dir, 0, std::string("frame t=") + std::to_string(frame.t_ns) + " ns: " + to_string(fs));
   }
 
-  res.timing.push_back(TimingRow{frame.t_ns, {t_odom, t_det, t_assoc, t_opt}});
+  res.timing.push_back(TimingRow{frame.t_ns, {t.odometry, t.detection, t.association, t.optimisation}});
   // Frames before the first odometry and frames held in an odometry gap
   // have no pose of their own: they are counted in summary.json, not written.
   if (sys.pose_valid()) {
@@ -433,7 +344,7 @@ bool run_loaded(const Dataset& ds, const std::string& source, const std::string&
 
   if (!open_output(ctx)) return false;
   std::string priors_source;
-  const PriorsTable* priors = load_priors_table(ctx, &priors_source);
+  const PriorsTable* priors = run_priors_table(ctx, &priors_source);
   if (!priors) return false;
   std::unique_ptr<ReplayOdometry> replay_odom;
   hal::OdometrySource* odom = select_odometry(ctx, ds, backends.odometry, &replay_odom);
@@ -476,6 +387,107 @@ bool run_loaded(const Dataset& ds, const std::string& source, const std::string&
   res.ok = diag.ok(opt.strict);
   if (!res.ok) res.error = opt.strict ? "warnings with --strict" : "errors while reading the dataset";
   return res.ok;
+}
+
+const PriorsTable* load_priors_table(const std::string& file, Diagnostics& diag, std::string* source,
+                                     std::string* error) {
+  static PriorsTable file_table;  // large: kept off the stack
+  if (file == "indoor") {
+    *source = "builtin:indoor";
+    return &PriorsTable::builtin_indoor();
+  }
+  if (file.empty() || file == "coco80") {
+    *source = "builtin:coco80";
+    return &PriorsTable::builtin_coco80();
+  }
+  std::ifstream f(file, std::ios::binary);
+  if (!f) {
+    diag.error(file, 0, "cannot open priors table");
+    *error = "cannot read priors table " + file;
+    return nullptr;
+  }
+  std::stringstream ss;
+  ss << f.rdbuf();
+  const std::string text = ss.str();
+  FileReport report{&diag, file};
+  if (file_table.parse_csv(text.data(), text.size(), &report_error, &report) != Status::kOk) {
+    *error = "invalid priors table " + file + " (see the errors above)";
+    return nullptr;
+  }
+  *source = file;
+  return &file_table;
+}
+
+/// The System's configuration from the run options, --param values applied in
+/// order; false with *error on an unknown parameter or a bad value.
+bool make_system_config(const RunOptions& opt, bool use_depth, SystemConfig* cfg, std::string* error) {
+  cfg->solve = opt.solve;
+  cfg->association = opt.association;
+  cfg->priors = opt.priors;
+  cfg->use_depth = use_depth;
+  cfg->gravity_given = opt.gravity_given;
+  cfg->gravity_up_world = opt.gravity_up;
+  cfg->params.frontend.gravity_seed = opt.seed;
+  for (const auto& kv : opt.params) {
+    const Status ps = set_param(&cfg->params, kv.first.c_str(), kv.second);
+    if (ps != Status::kOk) {
+      *error = "--param " + kv.first + ": " +
+               (ps == Status::kNotFound ? std::string("unknown parameter (objslam run --help lists them)")
+                                        : std::string("invalid value for this parameter"));
+      return false;
+    }
+  }
+  return true;
+}
+
+namespace {
+/// The System's input of a frame from odometry and accelerometer (detections come later).
+SystemInput sensor_input(const RunOptions& opt, const hal::RgbdFrame& frame, hal::OdometrySource& odom, hal::Imu* imu,
+                         FrameBuffers& buf) {
+  SystemInput in;
+  in.t_ns = frame.t_ns;
+  in.depth = frame.depth;
+  hal::OdometryMeasurement& om = buf.om;
+  const bool have_odom = odom.update(frame, om) && om.valid;
+  in.odom_valid = have_odom;
+  if (have_odom) {
+    in.odom_T_w_c = om.pose;
+    // --odom-sigma: a per-frame constant covariance; otherwise the core's
+    // motion-proportional noise model (PipelineParams, docs/PIPELINE.md).
+    in.odom_cov_given = opt.odom_sigma_given;
+    in.odom_cov = Mat6::Zero();
+    in.odom_cov.diagonal() << Vec3::Constant(opt.odom_sigma_trans * opt.odom_sigma_trans),
+        Vec3::Constant(opt.odom_sigma_rot * opt.odom_sigma_rot);
+  }
+  if (imu && imu->read(frame.t_ns, buf.imu_sample)) {
+    in.accel_valid = true;
+    in.accel_cam = buf.imu_sample.accel;
+  }
+  return in;
+}
+
+}  // namespace
+
+Status process_frame(System& sys, const RunOptions& opt, const hal::RgbdFrame& frame, hal::OdometrySource& odom,
+                     hal::Detector& detector, hal::Imu* imu, FrameBuffers& buf, std::chrono::steady_clock::time_point t0,
+                     FrameTiming* timing) {
+  SystemInput in = sensor_input(opt, frame, odom, imu, buf);
+  timing->odometry = ms_since(t0);
+
+  auto t1 = Clock::now();
+  buf.dets.clear();
+  detector.detect(frame, buf.dets);
+  in.detections = buf.dets.data();
+  in.num_detections = buf.dets.size();
+  timing->detection = ms_since(t1);
+
+  auto t2 = Clock::now();
+  const Status fs = sys.track_and_associate(in);
+  timing->association = ms_since(t2);
+  auto t3 = Clock::now();
+  if (fs == Status::kOk) sys.optimize();
+  timing->optimisation = ms_since(t3);
+  return fs;
 }
 
 const char* odometry_input_name(OdometryInput o) {

@@ -9,6 +9,7 @@
 // in; sim/imageio adds PNG/JPEG), visual odometry by an injected
 // hal::OdometrySource (platform/opencv). The golden suite runs this on
 // aarch64 under qemu.
+#include <chrono>
 #include <cstdint>
 #include <string>
 #include <utility>
@@ -103,6 +104,39 @@ bool run_loaded(const Dataset& ds, const std::string& source, const std::string&
 
 /// "none", "orientation", "size" or "full": the --priors value of a mode.
 const char* prior_mode_name(PriorMode m);
+
+// The pieces of a run that a program fed frame by frame (the ROS node,
+// apps/ros) uses as they are, so that its frames take the path of
+// `objslam run`'s frames: the same configuration, priors and per-frame calls.
+
+/// --priors-table: "" or "coco80" and "indoor" (built in), else a file that
+/// must validate completely (its problems in diag). nullptr with *error.
+const PriorsTable* load_priors_table(const std::string& file, Diagnostics& diag, std::string* source,
+                                     std::string* error);
+
+/// The System's configuration from the run options, --param values applied in
+/// order; false with *error on an unknown parameter or a bad value.
+bool make_system_config(const RunOptions& opt, bool use_depth, SystemConfig* cfg, std::string* error);
+
+/// What one frame's backends fill, reused from frame to frame (no allocation per frame).
+struct FrameBuffers {
+  hal::DetectionList dets;
+  hal::OdometryMeasurement om;
+  hal::ImuSample imu_sample;
+};
+/// timing.csv's stages of one frame, in ms.
+struct FrameTiming {
+  double odometry = 0, detection = 0, association = 0, optimisation = 0;
+};
+/// One frame through the System, as every frame of a run: odometry from
+/// `odom` (opt's --odom-sigma as its covariance when given), the
+/// accelerometer from `imu` (null: none), detections from `detector` into
+/// buf.dets, then track_and_associate() and, when that succeeded, optimize().
+/// timing->odometry counts from t0 (the caller's start of the frame, e.g.
+/// before its camera read). Returns track_and_associate()'s status.
+Status process_frame(System& sys, const RunOptions& opt, const hal::RgbdFrame& frame, hal::OdometrySource& odom,
+                     hal::Detector& detector, hal::Imu* imu, FrameBuffers& buf, std::chrono::steady_clock::time_point t0,
+                     FrameTiming* timing);
 
 // The command-line options of `objslam run` are apps/commands
 // (objslam/apps/commands.hpp: add_run_options).
