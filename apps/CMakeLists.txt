@@ -66,3 +66,8 @@ if(Ceres_FOUND)
   target_link_libraries(objslam-bench-solver PRIVATE Ceres::ceres)
   target_compile_definitions(objslam-bench-solver PRIVATE OBJSLAM_HAVE_CERES=1)
 endif()
+
+# The ROS 1 node (native desktop only; cmake/ObjslamRos.cmake).
+if(OBJSLAM_HAVE_ROSNODE)
+  add_subdirectory(ros)
+endif()

@@ -18,6 +18,14 @@ PKGS=(
   # librosbag-dev: it adds roscpp, topic_tools and ~70 more packages that
   # reading and writing a bag do not use.
   librosbag-storage-dev libsensor-msgs-dev libtf2-msgs-dev
+  # The ROS 1 node (apps/ros: objslam_ros): roscpp, tf2_ros and the message
+  # headers it uses; std_msgs' .msg files and genmsg/gencpp to generate the
+  # project's detection messages; rosmaster and rosbag's player for its suites
+  # (tests/ros start a master of their own). Not ros-core (roslaunch and the
+  # command-line tools) nor rviz: docs/ROS.md says what to add for a robot,
+  # tools/ros_screenshot.sh installs rviz and xvfb itself.
+  libroscpp-dev libnav-msgs-dev libvisualization-msgs-dev libtf2-ros-dev libstd-srvs-dev
+  ros-std-msgs python3-genmsg python3-gencpp python3-rosmaster python3-rosbag
 )
 
 missing=()
