@@ -41,6 +41,30 @@ if(NOT OBJSLAM_CORE_ONLY)
     target_compile_definitions(rosbag_test_bag_cli PRIVATE OBJSLAM_EXE="$<TARGET_FILE:objslam>")
     add_dependencies(rosbag_test_bag_cli objslam)
   endif()
+  # The ROS node (apps/ros): the suites run a ROS master of their own and
+  # rosbag's player, so they are registered only when those are installed
+  # (ros-core, python3-rosbag: tools/setup.sh); without them, or without the
+  # node, there is no ros suite.
+  if(TARGET objslam_ros)
+    find_program(OBJSLAM_ROSMASTER rosmaster PATHS /usr/bin NO_DEFAULT_PATH)
+    find_program(OBJSLAM_ROSBAG_PLAY play PATHS /usr/lib/rosbag NO_DEFAULT_PATH)
+    if(OBJSLAM_ROSMASTER AND OBJSLAM_ROSBAG_PLAY)
+      objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/ros ros LIBS objslam_ros_node_lib objslam_io)
+      foreach(_t ros_test_node ros_test_node_faults)
+        if(TARGET ${_t})
+          target_compile_definitions(${_t} PRIVATE OBJSLAM_EXE="$<TARGET_FILE:objslam>"
+            OBJSLAM_ROS_EXE="$<TARGET_FILE:objslam_ros>" OBJSLAM_ROS_BAGDET_EXE="$<TARGET_FILE:objslam_ros_bag_detections>"
+            ROSMASTER_EXE="${OBJSLAM_ROSMASTER}" ROSBAG_PLAY_EXE="${OBJSLAM_ROSBAG_PLAY}")
+          add_dependencies(${_t} objslam objslam_ros objslam_ros_bag_detections)
+          # One master each, on ports of their own: they may run side by side.
+          set_tests_properties(${_t} PROPERTIES TIMEOUT 300)
+        endif()
+      endforeach()
+      message(STATUS "ROS node suites: yes (tests/ros)")
+    else()
+      message(STATUS "ROS node suites: no (install ros-core python3-rosbag: tools/setup.sh)")
+    endif()
+  endif()
   if(TARGET objslam_platform_libcamera)
     objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/libcamera libcamera LIBS objslam_platform_libcamera objslam_hal objslam_core)
   endif()

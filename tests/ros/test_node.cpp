@@ -1,0 +1,183 @@
+// objslam_ros against `objslam run` on the same bag, through a real ROS
+// master: a synthetic scene as a TUM-like bag with its detections on the
+// node's topic, played by rosbag's player at its recorded rate (30 Hz), the
+// node subscribed to it (TF odometry world -> camera, the detections topic),
+// and this suite subscribed to the node's markers. After the playback the
+// suite calls ~finish (the final solve `objslam run` does at the end of a
+// sequence) and checks the markers against `objslam run --bag`'s map.csv:
+// the same landmarks (count, ids, labels), centroids and semi-axes within
+// 1e-6 m, rotations within 3e-6 rad. No frame may be dropped or lost, and the
+// node's own map.csv (io's writer, as objslam run's) must be objslam run's
+// byte for byte: the node's System saw the same inputs.
+//
+// Why a tolerance for the markers at all: they carry the map's doubles, and
+// map.csv prints 6 decimals (half a unit of the last one is 5e-7 m, and on the
+// quaternion's four components at most 2e-6 rad).
+#include <catch2/catch.hpp>
+
+#include <map>
+#include <mutex>
+
+#include <nav_msgs/Path.h>
+#include <std_srvs/Trigger.h>
+#include <tf2_ros/buffer.h>
+#include <tf2_ros/transform_listener.h>
+#include <visualization_msgs/MarkerArray.h>
+
+#include "io_test_util.hpp"
+#include "objslam/io/map_csv.hpp"
+#include "ros_test_util.hpp"
+
+using objslam::test_io::TempDir;
+using objslam::test_ros::Child;
+using objslam::test_ros::count_after;
+using objslam::test_ros::Master;
+
+namespace {
+
+int run(const std::string& cmd, const std::string& log) {
+  const int r = std::system((cmd + " > '" + log + "' 2>&1").c_str());
+  return WIFEXITED(r) ? WEXITSTATUS(r) : -1;
+}
+
+/// The markers as RViz would hold them: ADD replaces, DELETE and DELETEALL remove.
+struct MarkerState {
+  std::mutex mu;
+  std::map<std::pair<std::string, int>, visualization_msgs::Marker> shown;
+  std::size_t messages = 0, deletes = 0;
+  void apply(const visualization_msgs::MarkerArray& a) {
+    std::lock_guard<std::mutex> lk(mu);
+    ++messages;
+    for (const auto& m : a.markers) {
+      if (m.action == visualization_msgs::Marker::DELETEALL) {
+        shown.clear();
+      } else if (m.action == visualization_msgs::Marker::DELETE) {
+        deletes += shown.erase({m.ns, m.id});
+      } else {
+        shown[{m.ns, m.id}] = m;
+      }
+    }
+  }
+};
+
+bool call_trigger(const std::string& service, std::string* message) {
+  std_srvs::Trigger t;
+  if (!ros::service::call(service, t)) return false;
+  *message = t.response.message;
+  return t.response.success;
+}
+
+}  // namespace
+
+TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played at 30 Hz") {
+  TempDir dir;
+  const std::string ds = dir.file("ds"), bag = dir.file("ds.bag"), det_bag = dir.file("det.bag");
+  const std::string exe = std::string("'") + OBJSLAM_EXE + "'";
+  REQUIRE(run(exe + " synth --scene tiny --seed 5 --frames 60 --quiet --out '" + ds + "' --bag '" + bag + "'",
+              dir.file("synth.log")) == 0);
+  REQUIRE(run(std::string("'") + OBJSLAM_ROS_BAGDET_EXE + "' '" + bag + "' '" + ds + "/detections.csv' '" + det_bag +
+                  "'",
+              dir.file("bagdet.log")) == 0);
+  // The reference: objslam run on the very bag the node is played (it ignores the detections topic).
+  REQUIRE(run(exe + " run --bag '" + det_bag + "' --detections '" + ds + "/detections.csv' --odometry gt --quiet --out '" +
+                  dir.file("ref") + "'",
+              dir.file("ref.log")) == 0);
+  objslam::io::Diagnostics diag;
+  std::vector<objslam::io::EstObject> ref;
+  REQUIRE(objslam::io::read_map_csv(dir.file("ref/map.csv"), ref, diag));
+  REQUIRE(ref.size() >= 2);
+  const std::string ref_summary = dir.read("ref/summary.json");
+  const long frames = count_after(ref_summary, "\"frames\": ");
+  const long keyframes = count_after(ref_summary, "\"keyframes\": ");
+  REQUIRE(frames == 60);
+
+  Master master(dir.path);
+  INFO(dir.read("rosmaster.log"));
+  REQUIRE(master.up());
+  ros::NodeHandle nh;
+  MarkerState markers;
+  auto sub = nh.subscribe<visualization_msgs::MarkerArray>(
+      "/objslam_ros/markers", 100, [&](const visualization_msgs::MarkerArray::ConstPtr& a) { markers.apply(*a); });
+  std::size_t path_poses = 0;
+  auto path_sub = nh.subscribe<nav_msgs::Path>("/objslam_ros/keyframes", 10,
+                                               [&](const nav_msgs::Path::ConstPtr& p) { path_poses = p->poses.size(); });
+  tf2_ros::Buffer tf;
+  tf2_ros::TransformListener tf_listener(tf, nh);
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+
+  Child node({OBJSLAM_ROS_EXE, "__name:=objslam_ros", "_detections_topic:=/objslam/detections", "_odom_frame:=world",
+              "_queue_size:=64", "_out_dir:=" + dir.file("node")},
+             dir.file("node.log"));
+  INFO(dir.read("node.log"));
+  REQUIRE(ros::service::waitForService("/objslam_ros/finish", ros::Duration(30)));
+
+  // --wait-for-subscribers: the player starts when the node listens to every topic of the bag.
+  const auto t_play = std::chrono::steady_clock::now();
+  Child play({ROSBAG_PLAY_EXE, "--wait-for-subscribers", "-q", det_bag}, dir.file("play.log"));
+  REQUIRE(play.wait_exit(120) == 0);
+  const double play_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_play).count();
+
+  // The node has every frame once it says so (its last frame may still be in work).
+  std::string msg;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < end) {
+    REQUIRE(call_trigger("/objslam_ros/save", &msg));
+    if (count_after(msg, "processed ") >= frames) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  INFO(msg);
+  CHECK(count_after(msg, "frames received ") == frames);
+  CHECK(count_after(msg, "processed ") == frames);
+  CHECK(count_after(msg, "dropped ") == 0);
+  CHECK(count_after(msg, "lost before the node ") == 0);
+  CHECK(count_after(msg, "without depth ") == 0);
+  CHECK(count_after(msg, "without detections ") == 0);
+  CHECK(count_after(msg, "without odometry ") == 0);
+  WARN("playback " << play_s << " s for " << frames << " frames; node: " << msg);
+
+  REQUIRE(call_trigger("/objslam_ros/finish", &msg));
+  // The node's map.csv after the final solve, written by io's writer as objslam run writes it.
+  CHECK(dir.read("node/map.csv") == dir.read("ref/map.csv"));
+
+  // The markers of the finished map (published latched by ~finish).
+  const auto settle = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  std::size_t last_messages = 0;
+  while (std::chrono::steady_clock::now() < settle) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    std::lock_guard<std::mutex> lk(markers.mu);
+    if (markers.messages == last_messages && markers.messages > 0) break;
+    last_messages = markers.messages;
+  }
+  std::lock_guard<std::mutex> lk(markers.mu);
+  std::size_t ellipsoids = 0;
+  for (const auto& kv : markers.shown) ellipsoids += kv.first.first == "objslam/ellipsoids";
+  CHECK(ellipsoids == ref.size());
+  CHECK(markers.shown.size() == 2 * ref.size());
+  for (const auto& o : ref) {
+    INFO("landmark " << o.id << " " << o.label);
+    const auto e = markers.shown.find({"objslam/ellipsoids", static_cast<int>(o.id)});
+    const auto t = markers.shown.find({"objslam/labels", static_cast<int>(o.id)});
+    REQUIRE(e != markers.shown.end());
+    REQUIRE(t != markers.shown.end());
+    CHECK(t->second.text == o.label + " " + std::to_string(o.id));
+    CHECK(e->second.type == visualization_msgs::Marker::SPHERE);
+    CHECK(e->second.header.frame_id == "map");
+    const auto& p = e->second.pose.position;
+    CHECK(std::abs(p.x - o.c.x()) < 1e-6);
+    CHECK(std::abs(p.y - o.c.y()) < 1e-6);
+    CHECK(std::abs(p.z - o.c.z()) < 1e-6);
+    CHECK(std::abs(e->second.scale.x / 2 - o.a.x()) < 1e-6);
+    CHECK(std::abs(e->second.scale.y / 2 - o.a.y()) < 1e-6);
+    CHECK(std::abs(e->second.scale.z / 2 - o.a.z()) < 1e-6);
+    const auto& q = e->second.pose.orientation;
+    const Eigen::Quaterniond qm(q.w, q.x, q.y, q.z), qr(o.R);
+    CHECK(qm.angularDistance(qr) < 3e-6);
+  }
+  // One pose per keyframe in the path; the correction map -> odom (here: -> world) on TF.
+  CHECK(static_cast<long>(path_poses) == keyframes);
+  CHECK(tf.canTransform("map", "world", ros::Time(0)));
+
+  CHECK(node.stop(SIGINT, 20) == 0);
+  CHECK(dir.read("node.log").find("dropped 0 (processing slower than input)") != std::string::npos);
+}
