@@ -178,8 +178,10 @@ bool read_options(const ros::NodeHandle& pnh, NodeOptions* o, std::string* error
   pnh.param("stale_after", o->stale_s, o->stale_s);
   pnh.param("max_dt", o->max_dt_s, o->max_dt_s);
   pnh.param("odom_max_dt", o->odom_max_dt_s, o->odom_max_dt_s);
-  for (const double v : {o->sync_timeout_s, o->stale_s, o->max_dt_s, o->odom_max_dt_s})
-    if (!(v >= 0 && v < 60)) return *error = "~sync_timeout, ~stale_after, ~max_dt and ~odom_max_dt are seconds in [0, 60)", false;
+  pnh.param("stall_after", o->stall_after_s, o->stall_after_s);
+  for (const double v : {o->sync_timeout_s, o->stale_s, o->max_dt_s, o->odom_max_dt_s, o->stall_after_s})
+    if (!(v >= 0 && v < 60))
+      return *error = "~sync_timeout, ~stale_after, ~max_dt, ~odom_max_dt and ~stall_after are seconds in [0, 60)", false;
 
   sim::RunOptions& r = o->run;
   std::string priors = "full";
@@ -263,6 +265,8 @@ bool Node::start(std::string* error) {
   if (!opt_.depth_topic.empty() && opt_.run.depth)
     subs_.push_back(nh_.subscribe(opt_.depth_topic, 30, &Node::on_depth, this, ros::TransportHints().tcpNoDelay()));
   if (!opt_.imu_topic.empty()) subs_.push_back(nh_.subscribe(opt_.imu_topic, 1000, &Node::on_imu, this));
+  // The stamps of /tf's moving links, to tell a gap in the odometry (odometry_pose).
+  if (opt_.odometry == OdomInput::kTf) subs_.push_back(nh_.subscribe("/tf", 1000, &Node::on_tf, this));
   if (opt_.odometry == OdomInput::kTopic) subs_.push_back(nh_.subscribe(opt_.odom_topic, 200, &Node::on_odometry, this));
   if (!opt_.detections_topic.empty())
     subs_.push_back(nh_.subscribe(opt_.detections_topic, 100, &Node::on_detections, this));
@@ -310,6 +314,7 @@ void Node::stop() {
 
 void Node::on_image(const sensor_msgs::ImageConstPtr& msg) {
   std::uint64_t dropped = 0;
+  double stall_s = 0;
   {
     std::lock_guard<std::mutex> lk(in_mu_);
     if (stop_) return;
@@ -319,6 +324,18 @@ void Node::on_image(const sensor_msgs::ImageConstPtr& msg) {
     if (have_seq_ && msg->header.seq > last_seq_ + 1) counters_.frames_seq_gaps += msg->header.seq - last_seq_ - 1;
     have_seq_ = true;
     last_seq_ = msg->header.seq;
+    // A camera that went silent and came back (by arrival time: a stall is
+    // what the robot lived through, whatever the stamps say).
+    const auto now = Clock::now();
+    if (have_arrival_) {
+      const double silent = std::chrono::duration<double>(now - last_arrival_).count();
+      if (silent > opt_.stall_after_s) {
+        ++counters_.camera_stalls;
+        stall_s = silent;
+      }
+    }
+    have_arrival_ = true;
+    last_arrival_ = now;
     if (frames_.size() >= static_cast<std::size_t>(opt_.queue_size)) {
       frames_.pop_front();
       dropped = ++counters_.frames_dropped;
@@ -326,6 +343,7 @@ void Node::on_image(const sensor_msgs::ImageConstPtr& msg) {
     frames_.push_back(msg);
   }
   in_cv_.notify_all();
+  if (stall_s > 0) ROS_WARN("objslam_ros: %s silent for %.2f s; frames again", opt_.image_topic.c_str(), stall_s);
   if (dropped) ROS_WARN_THROTTLE(5.0, "objslam_ros: %llu frames dropped so far (processing slower than input)",
                                  static_cast<unsigned long long>(dropped));
 }
@@ -389,6 +407,17 @@ void Node::on_odometry(const nav_msgs::OdometryConstPtr& msg) {
     while (odom_.size() > 2000) odom_.pop_front();
   }
   in_cv_.notify_all();
+}
+
+void Node::on_tf(const tf2_msgs::TFMessageConstPtr& msg) {
+  std::lock_guard<std::mutex> lk(in_mu_);
+  for (const auto& t : msg->transforms) {
+    auto& st = tf_stamps_[strip_slash(t.child_frame_id)];
+    const std::int64_t ns = stamp_ns(t.header.stamp);
+    if (!st.empty() && ns <= st.back()) continue;  // tf2 keeps the first of equal stamps too
+    st.push_back(ns);
+    while (st.size() > 4000) st.pop_front();
+  }
 }
 
 void Node::on_detections(const objslam_msgs::Detection2DArrayConstPtr& msg) {
@@ -461,6 +490,30 @@ bool Node::odometry_pose(std::int64_t t_ns, const std::string& camera_frame, Pos
   try {
     if (opt_.odometry == OdomInput::kTf) {
       const auto tr = tf_->lookupTransform(opt_.odom_frame, camera_frame, to_stamp(t_ns));
+      // tf2 interpolates between any two transforms, however far apart: a
+      // frame inside a gap of the odometry would get a made-up pose. Every
+      // moving link of the chain must have a transform within odom_max_dt.
+      std::vector<std::string> chain;
+      tf_->_chainAsVector(opt_.odom_frame, to_stamp(t_ns), camera_frame, to_stamp(t_ns), opt_.odom_frame, chain);
+      const auto max_dt = static_cast<std::int64_t>(opt_.odom_max_dt_s * 1e9);
+      {
+        std::lock_guard<std::mutex> lk(in_mu_);
+        for (const std::string& f : chain) {
+          // The root's own parent link (map -> odom, which this node publishes) is not odometry.
+          if (f == opt_.odom_frame) continue;
+          const auto it = tf_stamps_.find(f);
+          if (it == tf_stamps_.end()) continue;  // the root, or a /tf_static link
+          const auto& st = it->second;
+          const auto after = std::lower_bound(st.begin(), st.end(), t_ns);
+          const bool near_after = after != st.end() && *after - t_ns <= max_dt;
+          const bool near_before = after != st.begin() && t_ns - *(after - 1) <= max_dt;
+          if (!near_after && !near_before) {
+            ROS_WARN_THROTTLE(5.0, "objslam_ros: odometry gap: no /tf transform of '%s' within %.3f s of the frame at %.6f",
+                              f.c_str(), opt_.odom_max_dt_s, static_cast<double>(t_ns) * 1e-9);
+            return false;
+          }
+        }
+      }
       const auto& a = tr.transform;
       return pose_from_ros(a.translation.x, a.translation.y, a.translation.z, a.rotation.x, a.rotation.y,
                            a.rotation.z, a.rotation.w, T_odom_cam);
@@ -745,11 +798,12 @@ std::string Node::summary_line() const {
   char b[768];
   std::snprintf(b, sizeof b,
                 "objslam_ros: frames received %llu, processed %llu, dropped %llu (processing slower than input), "
-                "lost before the node %llu, out of order %llu, before camera_info %llu, without depth %llu, "
+                "lost before the node %llu, camera stalls %llu, out of order %llu, before camera_info %llu, without depth %llu, "
                 "without detections %llu, without odometry %llu, sync timeouts %llu, invalid detections %llu, "
                 "landmarks deleted %llu, resets %llu; per frame mean %.2f ms, max %.2f ms",
                 static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_processed),
                 static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_seq_gaps),
+                static_cast<unsigned long long>(c.camera_stalls),
                 static_cast<unsigned long long>(c.frames_out_of_order),
                 static_cast<unsigned long long>(c.frames_before_camera_info),
                 static_cast<unsigned long long>(c.frames_without_depth),
@@ -775,6 +829,7 @@ bool Node::write_outputs(std::string* message) {
       .add("frames_processed", static_cast<std::int64_t>(c.frames_processed))
       .add("frames_dropped", static_cast<std::int64_t>(c.frames_dropped))
       .add("frames_lost_before_node", static_cast<std::int64_t>(c.frames_seq_gaps))
+      .add("camera_stalls", static_cast<std::int64_t>(c.camera_stalls))
       .add("frames_out_of_order", static_cast<std::int64_t>(c.frames_out_of_order))
       .add("frames_before_camera_info", static_cast<std::int64_t>(c.frames_before_camera_info))
       .add("frames_bad_image", static_cast<std::int64_t>(c.frames_bad_image))
@@ -853,8 +908,10 @@ bool Node::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& re
     ++counters_.resets;
     // The next frame starts a new map: earlier stamps may come again (a bag played anew).
     have_prev_t_ = false;
+    have_arrival_ = false;
     processed_any_ = false;
     newest_ = Newest{};
+    tf_stamps_.clear();
   }
   res.success = true;
   res.message = "map reset";

@@ -18,9 +18,11 @@
 #include <ros/ros.h>
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <cstdint>
 #include <deque>
+#include <map>
 #include <memory>
 #include <mutex>
 #include <string>
@@ -34,6 +36,7 @@
 #include <sensor_msgs/Image.h>
 #include <sensor_msgs/Imu.h>
 #include <std_srvs/Trigger.h>
+#include <tf2_msgs/TFMessage.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_broadcaster.h>
 #include <tf2_ros/transform_listener.h>
@@ -68,7 +71,8 @@ struct NodeOptions {
   double sync_timeout_s = 0.25;       ///< how long a frame waits for its depth, detections, odometry
   double stale_s = 0.5;               ///< a stream silent this long before a frame is not waited for
   double max_dt_s = 0.02;             ///< depth / detections: nearest message within this of the frame
-  double odom_max_dt_s = 0.05;        ///< odometry topic: nearest message within this when none brackets the frame
+  double odom_max_dt_s = 0.05;        ///< odometry: a transform (TF) or message (topic) within this of the frame
+  double stall_after_s = 0.5;         ///< images silent this long (arrival time) count as a camera stall
   sim::RunOptions run;                ///< priors, depth, --param values, odometry sigma, seed
 };
 
@@ -82,6 +86,7 @@ struct NodeCounters {
   std::uint64_t frames_dropped = 0;        ///< queue full: processing slower than input
   std::uint64_t frames_out_of_order = 0;   ///< stamp not later than the previous frame's: skipped
   std::uint64_t frames_seq_gaps = 0;       ///< header.seq jumped: frames lost before the node
+  std::uint64_t camera_stalls = 0;         ///< images silent > stall_after, then back
   std::uint64_t frames_before_camera_info = 0;
   std::uint64_t frames_bad_image = 0;      ///< undecodable colour image: skipped
   std::uint64_t frames_without_depth = 0;  ///< depth topic on, no depth within max_dt
@@ -120,6 +125,7 @@ class Node {
   void on_imu(const sensor_msgs::ImuConstPtr& msg);
   void on_odometry(const nav_msgs::OdometryConstPtr& msg);
   void on_detections(const objslam_msgs::Detection2DArrayConstPtr& msg);
+  void on_tf(const tf2_msgs::TFMessageConstPtr& msg);
   bool on_save(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool on_finish(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool on_reset(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
@@ -157,8 +163,11 @@ class Node {
     std::int64_t depth = -1, detections = -1, imu = -1, odom = -1;
   };
   Newest newest_;
+  std::map<std::string, std::deque<std::int64_t>> tf_stamps_;  ///< /tf stamps per child frame
   bool have_K_ = false;
   Intrinsics K_;
+  bool have_arrival_ = false;
+  std::chrono::steady_clock::time_point last_arrival_;
   bool have_seq_ = false;
   std::uint32_t last_seq_ = 0;
   NodeCounters counters_;  // also in_mu_

@@ -54,6 +54,9 @@ class Child {
         ::dup2(fd, 1);
         ::dup2(fd, 2);
       }
+      // Not the suite's own sockets (its ROS node's listening ports): a child
+      // holding them would accept connections meant for the suite.
+      for (int i = 3; i < 4096; ++i) ::close(i);
       std::vector<char*> args;
       for (const auto& a : argv) args.push_back(const_cast<char*>(a.c_str()));
       args.push_back(nullptr);

@@ -1,0 +1,115 @@
+// objslam_ros through faults of its inputs (issue 16 item 4, the node's part),
+// on a 3 s synthetic bag played in three pieces by rosbag's player:
+//   1. the first second, everything;
+//   2. after a pause of 1 s (the camera stops: no message at all), 1.3-1.9 s
+//      without /tf: images, depth and detections come, the odometry does not
+//      (stale; tf2 would interpolate across the gap, the node must not);
+//   3. from 2.0 s to the end, everything again.
+// The node goes on through all of it and counts what happened: a camera stall,
+// frames without odometry (the core holds them and bridges the gap when the
+// odometry is back), frames the player skipped (header.seq jumps); no frame it
+// received is dropped or left unprocessed. SIGTERM then ends it with a
+// map.csv that io's reader reads and a summary.json with the counters.
+#include <catch2/catch.hpp>
+
+#include "io_test_util.hpp"
+#include "objslam/io/map_csv.hpp"
+#include "ros_test_util.hpp"
+
+#include <std_srvs/Trigger.h>
+
+using objslam::test_io::TempDir;
+using objslam::test_ros::Child;
+using objslam::test_ros::count_after;
+using objslam::test_ros::Master;
+
+namespace {
+int run(const std::string& cmd, const std::string& log) {
+  const int r = std::system((cmd + " > '" + log + "' 2>&1").c_str());
+  return WIFEXITED(r) ? WEXITSTATUS(r) : -1;
+}
+std::string save(std::string* message) {
+  std_srvs::Trigger t;
+  if (!ros::service::call("/objslam_ros/save", t)) return "no answer";
+  *message = t.response.message;
+  return t.response.success ? "ok" : "failed";
+}
+}  // namespace
+
+TEST_CASE("objslam_ros goes on through a camera stop and stale odometry, and counts them") {
+  TempDir dir;
+  const std::string ds = dir.file("ds"), bag = dir.file("ds.bag"), det_bag = dir.file("det.bag");
+  REQUIRE(run(std::string("'") + OBJSLAM_EXE + "' synth --scene tiny --seed 3 --frames 90 --quiet --out '" + ds +
+                  "' --bag '" + bag + "'",
+              dir.file("synth.log")) == 0);
+  REQUIRE(run(std::string("'") + OBJSLAM_ROS_BAGDET_EXE + "' '" + bag + "' '" + ds + "/detections.csv' '" + det_bag +
+                  "'",
+              dir.file("bagdet.log")) == 0);
+
+  Master master(dir.path);
+  REQUIRE(master.up());
+  ros::NodeHandle nh;
+  ros::AsyncSpinner spinner(1);
+  spinner.start();
+  Child node({OBJSLAM_ROS_EXE, "__name:=objslam_ros", "_detections_topic:=/objslam/detections", "_odom_frame:=world",
+              "_queue_size:=64", "_sync_timeout:=0.1", "_out_dir:=" + dir.file("node")},
+             dir.file("node.log"));
+  INFO(dir.read("node.log"));
+  REQUIRE(ros::service::waitForService("/objslam_ros/save", ros::Duration(30)));
+
+  const std::string play = ROSBAG_PLAY_EXE;
+  {
+    Child a({play, "--wait-for-subscribers", "-q", "-u", "1.0", det_bag}, dir.file("play1.log"));
+    REQUIRE(a.wait_exit(60) == 0);
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  {
+    Child b({play, "--wait-for-subscribers", "-q", "-s", "1.3", "-u", "0.6", det_bag, "--topics",
+             "/camera/rgb/image_color", "/camera/depth/image", "/camera/rgb/camera_info", "/imu", "/objslam/detections"},
+            dir.file("play2.log"));
+    REQUIRE(b.wait_exit(60) == 0);
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  {
+    Child c({play, "--wait-for-subscribers", "-q", "-s", "2.0", det_bag}, dir.file("play3.log"));
+    REQUIRE(c.wait_exit(60) == 0);
+  }
+  REQUIRE(node.running());
+
+  std::string msg;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < end) {
+    REQUIRE(save(&msg) == "ok");
+    const long received = count_after(msg, "frames received ");
+    if (received > 0 && count_after(msg, "processed ") == received) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  INFO(msg);
+  const long received = count_after(msg, "frames received ");
+  // 90 frames less the 0.3 s (9 frames) and 0.1 s (2 or 3) the player skipped.
+  CHECK(received >= 76);
+  CHECK(received <= 80);
+  CHECK(count_after(msg, "processed ") == received);
+  CHECK(count_after(msg, "dropped ") == 0);
+  CHECK(count_after(msg, "camera stalls ") == 2);  // before piece 2 and before piece 3
+  CHECK(count_after(msg, "lost before the node ") == 90 - received);
+  // Piece 2's ~18 frames have no odometry (the first ones wait for it, the rest see it stale).
+  CHECK(count_after(msg, "without odometry ") >= 15);
+  CHECK(count_after(msg, "without odometry ") <= 20);
+  CHECK(count_after(msg, "without depth ") == 0);
+  CHECK(count_after(msg, "without detections ") == 0);
+
+  // SIGTERM: the node ends cleanly with its outputs complete.
+  CHECK(node.stop(SIGTERM, 20) == 0);
+  objslam::io::Diagnostics diag;
+  std::vector<objslam::io::EstObject> map;
+  CHECK(objslam::io::read_map_csv(dir.file("node/map.csv"), map, diag));
+  CHECK(diag.ok());
+  CHECK(map.size() >= 1);
+  const std::string summary = dir.read("node/summary.json");
+  INFO(summary);
+  CHECK(count_after(summary, "\"core_odometry_gaps\": ") == 1);
+  CHECK(count_after(summary, "\"core_gaps_bridged\": ") == 1);
+  CHECK(count_after(summary, "\"core_frames_held\": ") == count_after(msg, "without odometry "));
+  CHECK(dir.read("node.log").find("silent for") != std::string::npos);
+}
