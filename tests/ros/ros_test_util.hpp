@@ -22,6 +22,7 @@
 #include <vector>
 
 #include <ros/ros.h>
+#include <std_srvs/Trigger.h>
 
 namespace objslam::test_ros {
 
@@ -153,6 +154,23 @@ class Master {
   bool up_ = false;
   std::unique_ptr<Child> master_;
 };
+
+/// `cmd` through the shell, its output to `log`; its exit code.
+inline int run(const std::string& cmd, const std::string& log) {
+  const int r = std::system((cmd + " > '" + log + "' 2>&1").c_str());
+  return WIFEXITED(r) ? WEXITSTATUS(r) : -1;
+}
+
+/// Calls a std_srvs/Trigger service; its success, with its message in *message.
+inline bool call_trigger(const std::string& service, std::string* message) {
+  std_srvs::Trigger t;
+  if (!ros::service::call(service, t)) {
+    *message = "no answer from " + service;
+    return false;
+  }
+  *message = t.response.message;
+  return t.response.success;
+}
 
 /// The number after `key` in text ("frames processed 12, ..."), or -1.
 inline long count_after(const std::string& text, const std::string& key) {

@@ -19,7 +19,6 @@
 #include <mutex>
 
 #include <nav_msgs/Path.h>
-#include <std_srvs/Trigger.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
@@ -32,13 +31,10 @@ using objslam::test_io::TempDir;
 using objslam::test_ros::Child;
 using objslam::test_ros::count_after;
 using objslam::test_ros::Master;
+using objslam::test_ros::call_trigger;
+using objslam::test_ros::run;
 
 namespace {
-
-int run(const std::string& cmd, const std::string& log) {
-  const int r = std::system((cmd + " > '" + log + "' 2>&1").c_str());
-  return WIFEXITED(r) ? WEXITSTATUS(r) : -1;
-}
 
 /// The markers as RViz would hold them: ADD replaces, DELETE and DELETEALL remove.
 struct MarkerState {
@@ -59,13 +55,6 @@ struct MarkerState {
     }
   }
 };
-
-bool call_trigger(const std::string& service, std::string* message) {
-  std_srvs::Trigger t;
-  if (!ros::service::call(service, t)) return false;
-  *message = t.response.message;
-  return t.response.success;
-}
 
 }  // namespace
 

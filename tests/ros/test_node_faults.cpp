@@ -16,25 +16,14 @@
 #include "objslam/io/map_csv.hpp"
 #include "ros_test_util.hpp"
 
-#include <std_srvs/Trigger.h>
 
 using objslam::test_io::TempDir;
 using objslam::test_ros::Child;
 using objslam::test_ros::count_after;
 using objslam::test_ros::Master;
+using objslam::test_ros::call_trigger;
+using objslam::test_ros::run;
 
-namespace {
-int run(const std::string& cmd, const std::string& log) {
-  const int r = std::system((cmd + " > '" + log + "' 2>&1").c_str());
-  return WIFEXITED(r) ? WEXITSTATUS(r) : -1;
-}
-std::string save(std::string* message) {
-  std_srvs::Trigger t;
-  if (!ros::service::call("/objslam_ros/save", t)) return "no answer";
-  *message = t.response.message;
-  return t.response.success ? "ok" : "failed";
-}
-}  // namespace
 
 TEST_CASE("objslam_ros goes on through a camera stop and stale odometry, and counts them") {
   TempDir dir;
@@ -51,6 +40,24 @@ TEST_CASE("objslam_ros goes on through a camera stop and stale odometry, and cou
   ros::NodeHandle nh;
   ros::AsyncSpinner spinner(1);
   spinner.start();
+  // Bad parameters: one clear line and a non-zero exit, before anything runs (a
+  // name each: private parameters stay on the master after their node).
+  {
+    Child bad({OBJSLAM_ROS_EXE, "__name:=bad1", "_detections_topic:=/d", "_odometry:=gps"}, dir.file("bad1.log"));
+    CHECK(bad.wait_exit(30) == 2);
+    CHECK(dir.read("bad1.log").find("~odometry must be tf, topic or none (got 'gps')") != std::string::npos);
+    Child nodet({OBJSLAM_ROS_EXE, "__name:=bad2"}, dir.file("bad2.log"));
+    CHECK(nodet.wait_exit(30) == 2);
+    CHECK(dir.read("bad2.log").find("no detections: give ~model") != std::string::npos);
+    Child model({OBJSLAM_ROS_EXE, "__name:=bad3", "_model:=" + dir.file("none.onnx")}, dir.file("bad3.log"));
+    CHECK(model.wait_exit(30) == 1);
+    CHECK(dir.read("bad3.log").find("cannot load the detector") != std::string::npos);
+    Child param({OBJSLAM_ROS_EXE, "__name:=bad4", "_detections_topic:=/d", "_params:=no.such.param=1"},
+                dir.file("bad4.log"));
+    CHECK(param.wait_exit(30) == 2);
+    CHECK(dir.read("bad4.log").find("~params: --param no.such.param: unknown parameter") != std::string::npos);
+  }
+
   Child node({OBJSLAM_ROS_EXE, "__name:=objslam_ros", "_detections_topic:=/objslam/detections", "_odom_frame:=world",
               "_queue_size:=64", "_sync_timeout:=0.1", "_out_dir:=" + dir.file("node")},
              dir.file("node.log"));
@@ -79,7 +86,7 @@ TEST_CASE("objslam_ros goes on through a camera stop and stale odometry, and cou
   std::string msg;
   const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
   while (std::chrono::steady_clock::now() < end) {
-    REQUIRE(save(&msg) == "ok");
+    REQUIRE(call_trigger("/objslam_ros/save", &msg));
     const long received = count_after(msg, "frames received ");
     if (received > 0 && count_after(msg, "processed ") == received) break;
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
