@@ -75,7 +75,8 @@ endif()
 # last in name order, would run alone at the end. Seconds under ASan+UBSan
 # (apps_test_live_faults, native only: ~10 s, most of it starting programs).
 foreach(_cost IN ITEMS sim_test_bench_paper:130 apps_test_live_faults:10 core_test_system:39 platform_test_vo_tum:23 sim_test_real_fr2_frontend:22
-                       core_test_solver:16 sim_io_test_importers:10 sim_io_test_import_cli:8 golden_test_golden:3)
+                       core_test_solver:16 sim_io_test_importers:10 sim_io_test_import_cli:8 golden_test_golden:3
+                       ros_test_node_faults:10 ros_test_node:6)
   string(REPLACE ":" ";" _cost ${_cost})
   list(GET _cost 0 _name)
   list(GET _cost 1 _seconds)
