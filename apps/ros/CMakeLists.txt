@@ -11,7 +11,7 @@ objslam_ros_generate_messages(objslam_msgs objslam_msgs ${CMAKE_CURRENT_SOURCE_D
 add_library(objslam_ros_node_lib STATIC ${CMAKE_CURRENT_SOURCE_DIR}/node.cpp ${CMAKE_CURRENT_SOURCE_DIR}/markers.cpp)
 target_include_directories(objslam_ros_node_lib PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(objslam_ros_node_lib PUBLIC objslam_msgs objslam_ros1_node objslam_sim_rosbag objslam_sim_runner
-  objslam_platform_opencv objslam_io objslam_core objslam_hal)
+  objslam_platform_opencv objslam_hal_faults objslam_io objslam_core objslam_hal)
 objslam_project_flags(objslam_ros_node_lib)
 
 set(OBJSLAM_ROS_PACKAGE_DIR ${CMAKE_BINARY_DIR}/ros/objslam_ros CACHE INTERNAL "the node's ROS package folder")

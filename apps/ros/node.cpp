@@ -170,6 +170,15 @@ bool read_options(const ros::NodeHandle& pnh, NodeOptions* o, std::string* error
                     "(objslam_msgs/Detection2DArray)", false;
   if (!o->detections_topic.empty() && !o->model.empty())
     return *error = "give ~model or ~detections_topic, not both", false;
+  std::string fault;
+  pnh.param<std::string>("fault", fault, fault);
+  std::string why;
+  if (!hal::parse_fault_plan(fault, &o->fault, &why)) return *error = "~fault: " + why, false;
+  for (const auto& ev : o->fault.events)
+    if (ev.kind != hal::FaultEvent::Kind::kSlow)
+      return *error = "~fault: the node injects detector delays only (slow:D:MS); a camera's or odometry's faults "
+                      "come from its topics",
+             false;
   pnh.param<std::string>("out_dir", o->out_dir, o->out_dir);
   pnh.param("save_on_exit", o->save_on_exit, o->save_on_exit);
   pnh.param("queue_size", o->queue_size, o->queue_size);
@@ -240,6 +249,12 @@ bool Node::start(std::string* error) {
       return false;
     }
     onnx_ = std::move(det);
+  }
+  topic_det_ = std::make_unique<FrameDetections>();
+  detector_ = onnx_ ? onnx_.get() : topic_det_.get();
+  if (!opt_.fault.empty()) {
+    faulty_det_ = std::make_unique<hal::FaultyDetector>(*detector_, opt_.fault);
+    detector_ = faulty_det_.get();
   }
   {
     // The priors table is checked before the first frame: a bad file is an error now.
@@ -689,7 +704,8 @@ void Node::process(const sensor_msgs::ImageConstPtr& img) {
       ROS_WARN_THROTTLE(5.0, "objslam_ros: %s: %s; frame without depth", opt_.depth_topic.c_str(), err.c_str());
     }
   }
-  FrameDetections topic_dets;
+  auto& topic_dets = static_cast<FrameDetections&>(*topic_det_);
+  topic_dets.dets.clear();
   std::uint64_t invalid = 0;
   if (det_msg) {
     io::DetectionReadOptions ro;
@@ -710,7 +726,6 @@ void Node::process(const sensor_msgs::ImageConstPtr& img) {
       topic_dets.dets.push_back(io::to_core(row));
     }
   }
-  hal::Detector& detector = onnx_ ? *onnx_ : static_cast<hal::Detector&>(topic_dets);
 
   // 3. The frame through the System on objslam run's per-frame path, then what is published.
   {
@@ -721,13 +736,17 @@ void Node::process(const sensor_msgs::ImageConstPtr& img) {
       return;
     }
     sim::FrameTiming timing;
-    const Status fs = sim::process_frame(*sys_, opt_.run, frame, odom, detector, &imu, buffers_, t0, &timing);
+    const Status fs = sim::process_frame(*sys_, opt_.run, frame, odom, *detector_, &imu, buffers_, t0, &timing);
     if (fs != Status::kOk && fs != Status::kNotFound)
       ROS_WARN_THROTTLE(5.0, "objslam_ros: frame at %.6f: %s", static_cast<double>(t_ns) * 1e-9, to_string(fs));
     finished_ = false;
     if (sys_->last_was_keyframe()) keyframes_.push_back(Keyframe{sys_->anchor_keyframe(), t_ns, sys_->current_pose()});
     publish(t_ns, odom.valid, odom.T_odom_cam);
   }
+  // ~fault's slow detector: the time a slow forward pass would take, really
+  // spent, so that frames pile up behind it as they would.
+  if (faulty_det_ && faulty_det_->last_latency_ns() > 0)
+    std::this_thread::sleep_for(std::chrono::nanoseconds(faulty_det_->last_latency_ns()));
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   std::lock_guard<std::mutex> lk(in_mu_);
   processed_any_ = true;

@@ -43,6 +43,7 @@
 
 #include "markers.hpp"
 #include "objslam/core/pipeline/system.hpp"
+#include "objslam/hal/fault_injection.hpp"
 #include "objslam/hal/hal.hpp"
 #include "objslam/sim/runner.hpp"
 
@@ -65,6 +66,10 @@ struct NodeOptions {
   std::string detections_topic;                      ///< "" : the ONNX detector (~model)
   std::string model, classes;                        ///< ONNX detector: model .onnx and class names
   double score_threshold = 0.25;
+  /// ~fault: detector events of hal/fault_injection.hpp's plans (slow:D:MS:
+  /// detector call D takes MS ms more, slept for real), to try the node's
+  /// handling of a detector slower than the camera.
+  hal::FaultPlan fault;
   std::string out_dir = "objslam_ros_out";
   bool save_on_exit = true;
   int queue_size = 2;                 ///< frames waiting for the worker; more are dropped (oldest first)
@@ -141,6 +146,9 @@ class Node {
   ros::NodeHandle nh_, pnh_;
   NodeOptions opt_;
   std::unique_ptr<hal::Detector> onnx_;
+  std::unique_ptr<hal::Detector> topic_det_;  ///< the frame's detections from the topic (worker only)
+  std::unique_ptr<hal::FaultyDetector> faulty_det_;  ///< with ~fault, around onnx_ or topic_det_
+  hal::Detector* detector_ = nullptr;         ///< what the frames use: one of the three
   std::unique_ptr<tf2_ros::Buffer> tf_;
   std::unique_ptr<tf2_ros::TransformListener> tf_listener_;
   tf2_ros::TransformBroadcaster tf_broadcaster_;

@@ -10,6 +10,8 @@
 // odometry is back), frames the player skipped (header.seq jumps); no frame it
 // received is dropped or left unprocessed. SIGTERM then ends it with a
 // map.csv that io's reader reads and a summary.json with the counters.
+// Then a second node whose detector is made slower than the camera (~fault)
+// must drop and count frames, never block its callbacks, and catch up.
 #include <catch2/catch.hpp>
 
 #include "io_test_util.hpp"
@@ -25,7 +27,7 @@ using objslam::test_ros::call_trigger;
 using objslam::test_ros::run;
 
 
-TEST_CASE("objslam_ros goes on through a camera stop and stale odometry, and counts them") {
+TEST_CASE("objslam_ros goes on through a camera stop, stale odometry and a slow detector, and counts them") {
   TempDir dir;
   const std::string ds = dir.file("ds"), bag = dir.file("ds.bag"), det_bag = dir.file("det.bag");
   REQUIRE(run(std::string("'") + OBJSLAM_EXE + "' synth --scene tiny --seed 3 --frames 90 --quiet --out '" + ds +
@@ -119,4 +121,39 @@ TEST_CASE("objslam_ros goes on through a camera stop and stale odometry, and cou
   CHECK(count_after(summary, "\"core_gaps_bridged\": ") == 1);
   CHECK(count_after(summary, "\"core_frames_held\": ") == count_after(msg, "without odometry "));
   CHECK(dir.read("node.log").find("silent for") != std::string::npos);
+
+  // A detector slower than the camera (~fault: hal/fault_injection.hpp's slow
+  // events, slept for real): detector calls 10 and 11 take 0.5 s longer each,
+  // a second in which ~30 frames arrive at a queue of 2. The callbacks go on
+  // taking frames, the oldest waiting ones are dropped and counted, every
+  // frame is either processed or dropped, and the node keeps up afterwards.
+  // (The same master: roscpp cannot be started twice in one process.)
+  {
+    Child bad({OBJSLAM_ROS_EXE, "__name:=bad5", "_detections_topic:=/d", "_fault:=stall:3:2"}, dir.file("bad5.log"));
+    CHECK(bad.wait_exit(30) == 2);
+    CHECK(dir.read("bad5.log").find("~fault: the node injects detector delays only") != std::string::npos);
+  }
+  Child slow({OBJSLAM_ROS_EXE, "__name:=objslam_ros_slow", "_detections_topic:=/objslam/detections",
+              "_odom_frame:=world", "_fault:=slow:10:500,slow:11:500", "_out_dir:=" + dir.file("slow")},
+             dir.file("slow.log"));
+  INFO(dir.read("slow.log"));
+  REQUIRE(ros::service::waitForService("/objslam_ros_slow/save", ros::Duration(30)));
+  {
+    Child d({play, "--wait-for-subscribers", "-q", det_bag}, dir.file("play4.log"));
+    REQUIRE(d.wait_exit(60) == 0);
+  }
+  const auto end2 = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+  while (std::chrono::steady_clock::now() < end2) {
+    REQUIRE(call_trigger("/objslam_ros_slow/save", &msg));
+    if (count_after(msg, "processed ") + count_after(msg, "dropped ") >= 90) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  INFO(msg);
+  CHECK(count_after(msg, "frames received ") == 90);
+  CHECK(count_after(msg, "processed ") + count_after(msg, "dropped ") == 90);
+  CHECK(count_after(msg, "dropped ") >= 20);
+  CHECK(count_after(msg, "processed ") >= 40);
+  WARN("slow detector: " << msg);
+  CHECK(slow.stop(SIGINT, 20) == 0);
+  CHECK(dir.read("slow.log").find("frames dropped so far (processing slower than input)") != std::string::npos);
 }
