@@ -921,9 +921,21 @@ bool Node::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& re
   finished_ = false;
   keyframes_.clear();
   markers_pub_.publish(markers_.clear(opt_.map_frame, ros::Time::now()));
-  path_pub_.publish(nav_msgs::Path());
+  nav_msgs::Path empty;
+  empty.header.frame_id = opt_.map_frame;
+  path_pub_.publish(empty);
+  // The TF buffer stays: clearing it would lose the latched /tf_static
+  // transforms (a robot's URDF), which are not sent again. A bag played anew
+  // after a reset brings the same transforms at the same stamps.
   {
     std::lock_guard<std::mutex> ilk(in_mu_);
+    // What was received for the old map is not the new map's input: an old
+    // accelerometer sample would stand before the new ones, an old detection
+    // message would match a new frame of the same stamp.
+    depth_.clear();
+    detections_.clear();
+    imu_.clear();
+    odom_.clear();
     ++counters_.resets;
     // The next frame starts a new map: earlier stamps may come again (a bag played anew).
     have_prev_t_ = false;

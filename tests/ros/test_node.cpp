@@ -8,7 +8,8 @@
 // the same landmarks (count, ids, labels), centroids and semi-axes within
 // 1e-6 m, rotations within 3e-6 rad. No frame may be dropped or lost, and the
 // node's own map.csv (io's writer, as objslam run's) must be objslam run's
-// byte for byte: the node's System saw the same inputs.
+// byte for byte: the node's System saw the same inputs. Then ~reset clears
+// the markers, and the bag played again gives the same map once more.
 //
 // Why a tolerance for the markers at all: they carry the map's doubles, and
 // map.csv prints 6 decimals (half a unit of the last one is 5e-7 m, and on the
@@ -101,71 +102,95 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   INFO(dir.read("node.log"));
   REQUIRE(ros::service::waitForService("/objslam_ros/finish", ros::Duration(30)));
 
-  // --wait-for-subscribers: the player starts when the node listens to every topic of the bag.
-  const auto t_play = std::chrono::steady_clock::now();
-  Child play({ROSBAG_PLAY_EXE, "--wait-for-subscribers", "-q", det_bag}, dir.file("play.log"));
-  REQUIRE(play.wait_exit(120) == 0);
-  const double play_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_play).count();
-
-  // The node has every frame once it says so (its last frame may still be in work).
+  // One playback at the recorded rate (--wait-for-subscribers: the player
+  // starts when the node listens to every topic of the bag), until the node
+  // says it has processed `total` frames (its last one may still be in work).
   std::string msg;
-  const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-  while (std::chrono::steady_clock::now() < end) {
-    REQUIRE(call_trigger("/objslam_ros/save", &msg));
-    if (count_after(msg, "processed ") >= frames) break;
-    std::this_thread::sleep_for(std::chrono::milliseconds(100));
-  }
-  INFO(msg);
-  CHECK(count_after(msg, "frames received ") == frames);
-  CHECK(count_after(msg, "processed ") == frames);
-  CHECK(count_after(msg, "dropped ") == 0);
-  CHECK(count_after(msg, "lost before the node ") == 0);
-  CHECK(count_after(msg, "without depth ") == 0);
-  CHECK(count_after(msg, "without detections ") == 0);
-  CHECK(count_after(msg, "without odometry ") == 0);
-  WARN("playback " << play_s << " s for " << frames << " frames; node: " << msg);
+  auto play_bag = [&](long total, const std::string& log) {
+    const auto t_play = std::chrono::steady_clock::now();
+    Child play({ROSBAG_PLAY_EXE, "--wait-for-subscribers", "-q", det_bag}, dir.file(log));
+    REQUIRE(play.wait_exit(120) == 0);
+    const double play_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_play).count();
+    const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (std::chrono::steady_clock::now() < end) {
+      REQUIRE(call_trigger("/objslam_ros/save", &msg));
+      if (count_after(msg, "processed ") >= total) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    }
+    INFO(msg);
+    CHECK(count_after(msg, "frames received ") == total);
+    CHECK(count_after(msg, "processed ") == total);
+    CHECK(count_after(msg, "dropped ") == 0);
+    CHECK(count_after(msg, "lost before the node ") == 0);
+    CHECK(count_after(msg, "without depth ") == 0);
+    CHECK(count_after(msg, "without detections ") == 0);
+    CHECK(count_after(msg, "without odometry ") == 0);
+    WARN("playback " << play_s << " s for " << frames << " frames; node: " << msg);
+  };
+  // Waits until no marker message has come for 0.3 s (they are latched and published on each frame and by ~finish).
+  auto settle_markers = [&] {
+    const auto settle = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+    std::size_t last_messages = 0;
+    while (std::chrono::steady_clock::now() < settle) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(300));
+      std::lock_guard<std::mutex> lk(markers.mu);
+      if (markers.messages == last_messages && markers.messages > 0) break;
+      last_messages = markers.messages;
+    }
+  };
+  // The markers as RViz holds them against objslam run's map.csv.
+  auto check_markers = [&] {
+    std::lock_guard<std::mutex> lk(markers.mu);
+    std::size_t ellipsoids = 0;
+    for (const auto& kv : markers.shown) ellipsoids += kv.first.first == "objslam/ellipsoids";
+    CHECK(ellipsoids == ref.size());
+    CHECK(markers.shown.size() == 2 * ref.size());
+    for (const auto& o : ref) {
+      INFO("landmark " << o.id << " " << o.label);
+      const auto e = markers.shown.find({"objslam/ellipsoids", static_cast<int>(o.id)});
+      const auto t = markers.shown.find({"objslam/labels", static_cast<int>(o.id)});
+      REQUIRE(e != markers.shown.end());
+      REQUIRE(t != markers.shown.end());
+      CHECK(t->second.text == o.label + " " + std::to_string(o.id));
+      CHECK(e->second.type == visualization_msgs::Marker::SPHERE);
+      CHECK(e->second.header.frame_id == "map");
+      const auto& p = e->second.pose.position;
+      CHECK(std::abs(p.x - o.c.x()) < 1e-6);
+      CHECK(std::abs(p.y - o.c.y()) < 1e-6);
+      CHECK(std::abs(p.z - o.c.z()) < 1e-6);
+      CHECK(std::abs(e->second.scale.x / 2 - o.a.x()) < 1e-6);
+      CHECK(std::abs(e->second.scale.y / 2 - o.a.y()) < 1e-6);
+      CHECK(std::abs(e->second.scale.z / 2 - o.a.z()) < 1e-6);
+      const auto& q = e->second.pose.orientation;
+      const Eigen::Quaterniond qm(q.w, q.x, q.y, q.z), qr(o.R);
+      CHECK(qm.angularDistance(qr) < 3e-6);
+    }
+  };
 
+  play_bag(frames, "play.log");
   REQUIRE(call_trigger("/objslam_ros/finish", &msg));
   // The node's map.csv after the final solve, written by io's writer as objslam run writes it.
   CHECK(dir.read("node/map.csv") == dir.read("ref/map.csv"));
-
-  // The markers of the finished map (published latched by ~finish).
-  const auto settle = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-  std::size_t last_messages = 0;
-  while (std::chrono::steady_clock::now() < settle) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
-    std::lock_guard<std::mutex> lk(markers.mu);
-    if (markers.messages == last_messages && markers.messages > 0) break;
-    last_messages = markers.messages;
-  }
-  std::lock_guard<std::mutex> lk(markers.mu);
-  std::size_t ellipsoids = 0;
-  for (const auto& kv : markers.shown) ellipsoids += kv.first.first == "objslam/ellipsoids";
-  CHECK(ellipsoids == ref.size());
-  CHECK(markers.shown.size() == 2 * ref.size());
-  for (const auto& o : ref) {
-    INFO("landmark " << o.id << " " << o.label);
-    const auto e = markers.shown.find({"objslam/ellipsoids", static_cast<int>(o.id)});
-    const auto t = markers.shown.find({"objslam/labels", static_cast<int>(o.id)});
-    REQUIRE(e != markers.shown.end());
-    REQUIRE(t != markers.shown.end());
-    CHECK(t->second.text == o.label + " " + std::to_string(o.id));
-    CHECK(e->second.type == visualization_msgs::Marker::SPHERE);
-    CHECK(e->second.header.frame_id == "map");
-    const auto& p = e->second.pose.position;
-    CHECK(std::abs(p.x - o.c.x()) < 1e-6);
-    CHECK(std::abs(p.y - o.c.y()) < 1e-6);
-    CHECK(std::abs(p.z - o.c.z()) < 1e-6);
-    CHECK(std::abs(e->second.scale.x / 2 - o.a.x()) < 1e-6);
-    CHECK(std::abs(e->second.scale.y / 2 - o.a.y()) < 1e-6);
-    CHECK(std::abs(e->second.scale.z / 2 - o.a.z()) < 1e-6);
-    const auto& q = e->second.pose.orientation;
-    const Eigen::Quaterniond qm(q.w, q.x, q.y, q.z), qr(o.R);
-    CHECK(qm.angularDistance(qr) < 3e-6);
-  }
+  settle_markers();
+  check_markers();
   // One pose per keyframe in the path; the correction map -> odom (here: -> world) on TF.
   CHECK(static_cast<long>(path_poses) == keyframes);
   CHECK(tf.canTransform("map", "world", ros::Time(0)));
+
+  // ~reset: every marker goes; the same bag played again builds the same map
+  // from scratch (a fresh System on the same inputs: the same numbers).
+  REQUIRE(call_trigger("/objslam_ros/reset", &msg));
+  settle_markers();
+  {
+    std::lock_guard<std::mutex> lk(markers.mu);
+    CHECK(markers.shown.empty());
+  }
+  play_bag(2 * frames, "play2.log");
+  REQUIRE(call_trigger("/objslam_ros/finish", &msg));
+  CHECK(count_after(msg, "resets ") == 1);
+  CHECK(dir.read("node/map.csv") == dir.read("ref/map.csv"));
+  settle_markers();
+  check_markers();
 
   CHECK(node.stop(SIGINT, 20) == 0);
   CHECK(dir.read("node.log").find("dropped 0 (processing slower than input)") != std::string::npos);
