@@ -1,4 +1,5 @@
 // objslam_ros_bag_detections IN.bag DETECTIONS.csv OUT.bag [--topic T] [--image-topic T]
+//                            [--odometry TOPIC:PARENT:CHILD]
 //
 // A copy of a bag with a detections.csv (docs/FORMATS.md) added as the node's
 // detections topic (objslam_msgs/Detection2DArray, default
@@ -9,10 +10,17 @@
 // objslam_ros with ~detections_topic then gives the node the detections that
 // `objslam run` gives the System (tests/ros; docs/ROS.md).
 //
+// --odometry TOPIC:PARENT:CHILD also writes each /tf transform PARENT -> CHILD
+// (e.g. world:openni_camera, the motion capture of a TUM bag) as
+// nav_msgs/Odometry on TOPIC, at its stamp, so that the node's ~odometry topic
+// input can be tried on the same bag (frame names compared without a leading '/').
+//
 // Exit status: 0, 2 for a usage error, 1 when a file cannot be read or written.
 #include <rosbag/bag.h>
 #include <rosbag/view.h>
+#include <nav_msgs/Odometry.h>
 #include <sensor_msgs/Image.h>
+#include <tf2_msgs/TFMessage.h>
 
 #include <cstdio>
 #include <cstdlib>
@@ -26,6 +34,12 @@
 
 namespace {
 
+std::string strip_slash(const std::string& f) {
+  std::size_t i = 0;
+  while (i < f.size() && f[i] == '/') ++i;
+  return f.substr(i);
+}
+
 std::int64_t stamp_ns(const ros::Time& t) {
   return static_cast<std::int64_t>(t.sec) * 1'000'000'000 + static_cast<std::int64_t>(t.nsec);
 }
@@ -34,7 +48,7 @@ int usage(const char* why) {
   std::fprintf(stderr,
                "objslam_ros_bag_detections: %s\n"
                "usage: objslam_ros_bag_detections IN.bag DETECTIONS.csv OUT.bag [--topic /objslam/detections] "
-               "[--image-topic /camera/rgb/image_color]\n",
+               "[--image-topic /camera/rgb/image_color] [--odometry TOPIC:PARENT:CHILD]\n",
                why);
   return 2;
 }
@@ -43,11 +57,11 @@ int usage(const char* why) {
 
 int main(int argc, char** argv) {
   std::vector<std::string> pos;
-  std::string topic = "/objslam/detections", image_topic = "/camera/rgb/image_color";
+  std::string topic = "/objslam/detections", image_topic = "/camera/rgb/image_color", odometry;
   for (int i = 1; i < argc; ++i) {
     const std::string a = argv[i];
-    if ((a == "--topic" || a == "--image-topic") && i + 1 < argc) {
-      (a == "--topic" ? topic : image_topic) = argv[++i];
+    if ((a == "--topic" || a == "--image-topic" || a == "--odometry") && i + 1 < argc) {
+      (a == "--topic" ? topic : a == "--image-topic" ? image_topic : odometry) = argv[++i];
     } else if (a.rfind("--", 0) == 0) {
       return usage(("unknown option " + a).c_str());
     } else {
@@ -55,6 +69,15 @@ int main(int argc, char** argv) {
     }
   }
   if (pos.size() != 3) return usage("needs IN.bag DETECTIONS.csv OUT.bag");
+  std::string odom_topic, odom_parent, odom_child;
+  if (!odometry.empty()) {
+    const std::size_t c1 = odometry.find(':'), c2 = odometry.find(':', c1 == std::string::npos ? 0 : c1 + 1);
+    if (c1 == std::string::npos || c2 == std::string::npos || c1 == 0 || c2 == c1 + 1 || c2 + 1 == odometry.size())
+      return usage("--odometry wants TOPIC:PARENT:CHILD");
+    odom_topic = odometry.substr(0, c1);
+    odom_parent = strip_slash(odometry.substr(c1 + 1, c2 - c1 - 1));
+    odom_child = strip_slash(odometry.substr(c2 + 1));
+  }
 
   objslam::io::Diagnostics diag;
   std::vector<objslam::io::DetectionRow> rows;
@@ -95,8 +118,25 @@ int main(int argc, char** argv) {
     }
     rosbag::Bag out(pos[2], rosbag::bagmode::Write);
     rosbag::View all(in);
+    std::size_t odometry_written = 0;
     for (const rosbag::MessageInstance& m : all) {
       out.write(m.getTopic(), m.getTime(), m, m.getConnectionHeader());
+      if (!odom_topic.empty() && m.getTopic() == "/tf") {
+        // tf/tfMessage (TUM) and tf2_msgs/TFMessage are one definition (the same md5).
+        const auto tf = m.instantiate<tf2_msgs::TFMessage>();
+        for (const auto& t : tf ? tf->transforms : std::vector<geometry_msgs::TransformStamped>{}) {
+          if (strip_slash(t.header.frame_id) != odom_parent || strip_slash(t.child_frame_id) != odom_child) continue;
+          nav_msgs::Odometry o;
+          o.header = t.header;
+          o.child_frame_id = t.child_frame_id;
+          o.pose.pose.position.x = t.transform.translation.x;
+          o.pose.pose.position.y = t.transform.translation.y;
+          o.pose.pose.position.z = t.transform.translation.z;
+          o.pose.pose.orientation = t.transform.rotation;
+          out.write(odom_topic, m.getTime(), o);
+          ++odometry_written;
+        }
+      }
       if (m.getTopic() != image_topic) continue;
       const auto img = m.instantiate<sensor_msgs::Image>();
       if (!img) continue;
@@ -116,6 +156,15 @@ int main(int argc, char** argv) {
       out.write(topic, m.getTime(), msg);
     }
     out.close();
+    if (!odom_topic.empty()) {
+      std::printf("objslam_ros_bag_detections: %zu odometry messages (%s -> %s) on %s\n", odometry_written,
+                  odom_parent.c_str(), odom_child.c_str(), odom_topic.c_str());
+      if (odometry_written == 0) {
+        std::fprintf(stderr, "objslam_ros_bag_detections: no /tf transform %s -> %s for --odometry\n",
+                     odom_parent.c_str(), odom_child.c_str());
+        return 1;
+      }
+    }
     std::printf("objslam_ros_bag_detections: %zu detections on %zu images written to %s (%s)%s\n",
                 rows.size() - unmatched, images.size(), pos[2].c_str(), topic.c_str(),
                 unmatched ? (", " + std::to_string(unmatched) + " rows with no image within 0.02 s left out").c_str()

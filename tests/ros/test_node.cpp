@@ -9,7 +9,8 @@
 // 1e-6 m, rotations within 3e-6 rad. No frame may be dropped or lost, and the
 // node's own map.csv (io's writer, as objslam run's) must be objslam run's
 // byte for byte: the node's System saw the same inputs. Then ~reset clears
-// the markers, and the bag played again gives the same map once more.
+// the markers, and the bag played again gives the same map once more; and a
+// node taking the odometry from nav_msgs/Odometry instead of TF gives it too.
 //
 // Why a tolerance for the markers at all: they carry the map's doubles, and
 // map.csv prints 6 decimals (half a unit of the last one is 5e-7 m, and on the
@@ -19,6 +20,7 @@
 #include <map>
 #include <mutex>
 
+#include <nav_msgs/Odometry.h>
 #include <nav_msgs/Path.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -65,8 +67,9 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   const std::string exe = std::string("'") + OBJSLAM_EXE + "'";
   REQUIRE(run(exe + " synth --scene tiny --seed 5 --frames 60 --quiet --out '" + ds + "' --bag '" + bag + "'",
               dir.file("synth.log")) == 0);
+  // The motion capture also as nav_msgs/Odometry on /odom, for the node's ~odometry topic.
   REQUIRE(run(std::string("'") + OBJSLAM_ROS_BAGDET_EXE + "' '" + bag + "' '" + ds + "/detections.csv' '" + det_bag +
-                  "'",
+                  "' --odometry /odom:world:openni_camera",
               dir.file("bagdet.log")) == 0);
   // The reference: objslam run on the very bag the node is played (it ignores the detections topic).
   REQUIRE(run(exe + " run --bag '" + det_bag + "' --detections '" + ds + "/detections.csv' --odometry gt --quiet --out '" +
@@ -91,6 +94,9 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   std::size_t path_poses = 0;
   auto path_sub = nh.subscribe<nav_msgs::Path>("/objslam_ros/keyframes", 10,
                                                [&](const nav_msgs::Path::ConstPtr& p) { path_poses = p->poses.size(); });
+  // Only the last node listens to /odom; the player waits for a listener on every topic.
+  auto odom_sub = nh.subscribe<nav_msgs::Odometry>(
+      "/odom", 10, boost::function<void(const nav_msgs::Odometry::ConstPtr&)>([](const nav_msgs::Odometry::ConstPtr&) {}));
   tf2_ros::Buffer tf;
   tf2_ros::TransformListener tf_listener(tf, nh);
   ros::AsyncSpinner spinner(1);
@@ -194,4 +200,18 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
 
   CHECK(node.stop(SIGINT, 20) == 0);
   CHECK(dir.read("node.log").find("dropped 0 (processing slower than input)") != std::string::npos);
+
+  // The odometry as nav_msgs/Odometry of openni_camera (the camera frame one
+  // static /tf link below it): the same poses, so the same map again.
+  Child odom_node({OBJSLAM_ROS_EXE, "__name:=objslam_ros", "_detections_topic:=/objslam/detections",
+                   "_odometry:=topic", "_odom_topic:=/odom", "_queue_size:=64", "_out_dir:=" + dir.file("node_odom")},
+                  dir.file("node_odom.log"));
+  INFO(dir.read("node_odom.log"));
+  REQUIRE(ros::service::waitForService("/objslam_ros/finish", ros::Duration(30)));
+  play_bag(frames, "play3.log");
+  REQUIRE(call_trigger("/objslam_ros/finish", &msg));
+  CHECK(dir.read("node_odom/map.csv") == dir.read("ref/map.csv"));
+  settle_markers();
+  check_markers();
+  CHECK(odom_node.stop(SIGINT, 20) == 0);
 }
