@@ -30,7 +30,8 @@ visualization_msgs::MarkerArray MarkerBuilder::update(const std::vector<io::MapR
     now.insert(r.id);
     const auto rgb = io::label_colour(r.label);
     visualization_msgs::Marker e = base_marker(kEllipsoidNs, r.id, frame, stamp);
-    e.type = visualization_msgs::Marker::SPHERE;
+    // A box-shaped landmark (pipeline.box_shaped_tables) is drawn as its box: a are its half-extents.
+    e.type = r.box ? visualization_msgs::Marker::CUBE : visualization_msgs::Marker::SPHERE;
     e.action = visualization_msgs::Marker::ADD;
     e.pose.position.x = r.c.x();
     e.pose.position.y = r.c.y();
@@ -39,7 +40,7 @@ visualization_msgs::MarkerArray MarkerBuilder::update(const std::vector<io::MapR
     e.pose.orientation.x = r.q.x();
     e.pose.orientation.y = r.q.y();
     e.pose.orientation.z = r.q.z();
-    // A SPHERE's scale is its diameter along each of its axes.
+    // A SPHERE's scale is its diameter along each of its axes, a CUBE's its side lengths.
     e.scale.x = 2 * r.a.x();
     e.scale.y = 2 * r.a.y();
     e.scale.z = 2 * r.a.z();

@@ -4,7 +4,8 @@
 //
 // Each confirmed landmark is two markers with its id: an ellipsoid (namespace
 // "objslam/ellipsoids", a SPHERE scaled to the quadric's diameters 2 a_i and
-// rotated by its R, so that it is the quadric itself) and a TEXT label
+// rotated by its R, so that it is the quadric itself; a CUBE of side 2 a_i
+// for a box-shaped landmark, pipeline.box_shaped_tables) and a TEXT label
 // ("objslam/labels", "chair 12" above the ellipsoid). Colours per class are
 // io::label_colour's, the colours of map.ply. A landmark that was there in the
 // previous array and is not now (merged into another, or pruned) gets a

@@ -60,6 +60,14 @@ TEST_CASE("markers: an ellipsoid and a label per landmark, DELETE when it leaves
   CHECK(b.deleted() == 1);
   CHECK(b.update({row(7, "tv", -1)}, "map", stamp).markers.size() == 2);
 
+  // A box-shaped landmark is its box.
+  MapRow box = row(9, "dining table", 0);
+  box.box = true;
+  const auto bx = b.update({row(7, "tv", -1), box}, "map", stamp);
+  REQUIRE(bx.markers.size() == 4);
+  CHECK(bx.markers[2].type == Marker::CUBE);
+  CHECK(bx.markers[2].scale.x == Approx(0.6));
+
   // After a reset one DELETEALL, and nothing is deleted twice.
   auto c = b.clear("map", stamp);
   REQUIRE(c.markers.size() == 1);
