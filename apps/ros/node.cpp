@@ -609,82 +609,72 @@ bool Node::init_system(std::string* error) {
   return true;
 }
 
-void Node::process(const sensor_msgs::ImageConstPtr& img) {
-  const auto t0 = Clock::now();
-  const std::int64_t t_ns = stamp_ns(img->header.stamp);
-  const std::string camera_frame = opt_.camera_frame.empty() ? strip_slash(img->header.frame_id) : opt_.camera_frame;
-
-  // 1. Wait (bounded) for the frame's other inputs, then take them.
-  sensor_msgs::ImageConstPtr depth_msg;
-  objslam_msgs::Detection2DArrayConstPtr det_msg;
-  FrameImu imu;
-  Intrinsics K;
-  {
-    std::unique_lock<std::mutex> lk(in_mu_);
-    if (have_prev_t_ && t_ns <= prev_t_) {
-      ++counters_.frames_out_of_order;
-      lk.unlock();
-      ROS_WARN_THROTTLE(5.0, "objslam_ros: frame at %.6f not later than the previous one: skipped",
-                        static_cast<double>(t_ns) * 1e-9);
-      return;
-    }
-    const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt_.sync_timeout_s));
-    bool ready = inputs_ready(t_ns, camera_frame, !processed_any_);
-    while (!ready && !stop_ && Clock::now() < deadline) {
-      // Also woken by every callback; the 5 ms bound is for TF, which arrives on tf2's own thread.
-      in_cv_.wait_until(lk, std::min(deadline, Clock::now() + std::chrono::milliseconds(5)));
-      ready = inputs_ready(t_ns, camera_frame, !processed_any_);
-    }
-    if (stop_) return;
-    if (!ready) ++counters_.sync_timeouts;
-    if (!have_K_) {
-      ++counters_.frames_before_camera_info;
-      return;
-    }
-    K = K_;
-    const auto max_dt = static_cast<std::int64_t>(opt_.max_dt_s * 1e9);
-    const long di = nearest(depth_, t_ns, max_dt);
-    if (di >= 0) depth_msg = depth_[static_cast<std::size_t>(di)];
-    const long ki = nearest(detections_, t_ns, max_dt);
-    if (ki >= 0) {
-      det_msg = detections_[static_cast<std::size_t>(ki)];
-      // Each detection message is for one frame: it and older ones are used up.
-      detections_.erase(detections_.begin(), detections_.begin() + ki + 1);
-    }
-    // The accelerometer sample is the newest at or before the frame (as ReplayImu's).
-    for (const auto& s : imu_) {
-      if (s.t_ns > t_ns) break;
-      imu.have = true;
-      imu.sample = s;
-    }
-    // What no later frame can use any more.
-    while (imu_.size() > 1 && imu_[1].t_ns <= t_ns) imu_.pop_front();
-    while (!depth_.empty() && stamp_ns(depth_.front()->header.stamp) < t_ns - max_dt) depth_.pop_front();
-    while (odom_.size() > 2 && stamp_ns(odom_[1]->header.stamp) < t_ns - static_cast<std::int64_t>(1e9)) odom_.pop_front();
-    if (!opt_.depth_topic.empty() && opt_.run.depth && !depth_msg) ++counters_.frames_without_depth;
-    if (!opt_.detections_topic.empty() && !det_msg) ++counters_.frames_without_detections;
-    have_prev_t_ = true;
-    prev_t_ = t_ns;
+/// Waits (at most sync_timeout) for the frame's other inputs and takes them;
+/// false when the frame is not to be processed (out of order, no camera_info, stopping).
+bool Node::take_inputs(std::int64_t t_ns, const std::string& camera_frame, std::chrono::steady_clock::time_point t0,
+                       FrameInputs* in) {
+  std::unique_lock<std::mutex> lk(in_mu_);
+  if (have_prev_t_ && t_ns <= prev_t_) {
+    ++counters_.frames_out_of_order;
+    lk.unlock();
+    ROS_WARN_THROTTLE(5.0, "objslam_ros: frame at %.6f not later than the previous one: skipped",
+                      static_cast<double>(t_ns) * 1e-9);
+    return false;
   }
-  FrameOdometry odom;
-  odom.valid = odometry_pose(t_ns, camera_frame, &odom.T_odom_cam);
+  const auto deadline = t0 + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(opt_.sync_timeout_s));
+  bool ready = inputs_ready(t_ns, camera_frame, !processed_any_);
+  while (!ready && !stop_ && Clock::now() < deadline) {
+    // Also woken by every callback; the 5 ms bound is for TF, which arrives on tf2's own thread.
+    in_cv_.wait_until(lk, std::min(deadline, Clock::now() + std::chrono::milliseconds(5)));
+    ready = inputs_ready(t_ns, camera_frame, !processed_any_);
+  }
+  if (stop_) return false;
+  if (!ready) ++counters_.sync_timeouts;
+  if (!have_K_) {
+    ++counters_.frames_before_camera_info;
+    return false;
+  }
+  in->K = K_;
+  const auto max_dt = static_cast<std::int64_t>(opt_.max_dt_s * 1e9);
+  const long di = nearest(depth_, t_ns, max_dt);
+  if (di >= 0) in->depth = depth_[static_cast<std::size_t>(di)];
+  const long ki = nearest(detections_, t_ns, max_dt);
+  if (ki >= 0) {
+    in->detections = detections_[static_cast<std::size_t>(ki)];
+    // Each detection message is for one frame: it and older ones are used up.
+    detections_.erase(detections_.begin(), detections_.begin() + ki + 1);
+  }
+  // The accelerometer sample is the newest at or before the frame (as ReplayImu's).
+  for (const auto& s : imu_) {
+    if (s.t_ns > t_ns) break;
+    in->have_imu = true;
+    in->imu = s;
+  }
+  // What no later frame can use any more.
+  while (imu_.size() > 1 && imu_[1].t_ns <= t_ns) imu_.pop_front();
+  while (!depth_.empty() && stamp_ns(depth_.front()->header.stamp) < t_ns - max_dt) depth_.pop_front();
+  while (odom_.size() > 2 && stamp_ns(odom_[1]->header.stamp) < t_ns - static_cast<std::int64_t>(1e9)) odom_.pop_front();
+  if (!opt_.depth_topic.empty() && opt_.run.depth && !in->depth) ++counters_.frames_without_depth;
+  if (!opt_.detections_topic.empty() && !in->detections) ++counters_.frames_without_detections;
+  have_prev_t_ = true;
+  prev_t_ = t_ns;
+  return true;
+}
 
-  // 2. The frame as the HAL's RgbdFrame (the images decoded as the bag reader does).
-  hal::RgbdFrame frame;
-  frame.t_ns = t_ns;
-  frame.sequence = img->header.seq;
-  frame.intrinsics = K;
-  sim::ColourImage colour;
-  sim::DepthImage depth;
+/// The frame's images into `frame` (views of `colour` and `depth`), decoded as
+/// the bag reader decodes them; false when the colour image the detector
+/// needs cannot be decoded (the frame is skipped; a bad depth image only warns).
+bool Node::decode_images(const sensor_msgs::Image& img, const sensor_msgs::ImageConstPtr& depth_msg,
+                         sim::ColourImage& colour, sim::DepthImage& depth, hal::RgbdFrame& frame) {
   std::string err;
   if (onnx_) {  // only a detector looks at the colours (as in `objslam run`)
-    if (!sim::decode_colour_image(*img, colour, err)) {
+    if (!sim::decode_colour_image(img, colour, err)) {
       {
         std::lock_guard<std::mutex> lk(in_mu_);
         ++counters_.frames_bad_image;
       }
       ROS_WARN_THROTTLE(5.0, "objslam_ros: %s: %s; frame skipped", opt_.image_topic.c_str(), err.c_str());
-      return;
+      return false;
     }
     frame.colour.format = colour.format;
     frame.colour.data = colour.data.data();
@@ -692,44 +682,73 @@ void Node::process(const sensor_msgs::ImageConstPtr& img) {
     frame.colour.height = colour.height;
     frame.colour.stride_bytes = static_cast<std::size_t>(colour.width) * static_cast<std::size_t>(colour.channels());
   }
-  if (depth_msg) {
-    if (sim::decode_depth_image(*depth_msg, depth, err)) {
-      frame.depth.kind = DepthView::Kind::kRawU16;
-      frame.depth.data = depth.data.data();
-      frame.depth.width = depth.width;
-      frame.depth.height = depth.height;
-      frame.depth.stride_bytes = static_cast<std::size_t>(depth.width) * sizeof(std::uint16_t);
-      frame.depth.metres_per_unit = sim::kBagMetresPerUnit;
-    } else {
-      ROS_WARN_THROTTLE(5.0, "objslam_ros: %s: %s; frame without depth", opt_.depth_topic.c_str(), err.c_str());
-    }
+  if (!depth_msg) return true;
+  if (!sim::decode_depth_image(*depth_msg, depth, err)) {
+    ROS_WARN_THROTTLE(5.0, "objslam_ros: %s: %s; frame without depth", opt_.depth_topic.c_str(), err.c_str());
+    return true;
   }
+  frame.depth.kind = DepthView::Kind::kRawU16;
+  frame.depth.data = depth.data.data();
+  frame.depth.width = depth.width;
+  frame.depth.height = depth.height;
+  frame.depth.stride_bytes = static_cast<std::size_t>(depth.width) * sizeof(std::uint16_t);
+  frame.depth.metres_per_unit = sim::kBagMetresPerUnit;
+  return true;
+}
+
+/// The topic's detections of the frame, checked as detections.csv's rows are
+/// (io::validate_detection), into topic_det_; the number refused.
+std::uint64_t Node::take_topic_detections(const objslam_msgs::Detection2DArrayConstPtr& msg, std::int64_t t_ns) {
   auto& topic_dets = static_cast<FrameDetections&>(*topic_det_);
   topic_dets.dets.clear();
+  if (!msg) return 0;
   std::uint64_t invalid = 0;
-  if (det_msg) {
-    io::DetectionReadOptions ro;
-    for (const auto& d : det_msg->detections) {
-      io::DetectionRow row;
-      row.t_ns = t_ns;
-      row.label = d.label;
-      row.score = d.score;
-      row.box = Box(d.x_min, d.y_min, d.x_max, d.y_max);
-      row.instance = d.instance;
-      std::string why;
-      if (!io::validate_detection(row, ro, why)) {
-        ++invalid;
-        ROS_WARN_THROTTLE(5.0, "objslam_ros: %s: detection '%s' refused: %s", opt_.detections_topic.c_str(),
-                          d.label.c_str(), why.c_str());
-        continue;
-      }
-      topic_dets.dets.push_back(io::to_core(row));
+  const io::DetectionReadOptions ro;
+  for (const auto& d : msg->detections) {
+    io::DetectionRow row;
+    row.t_ns = t_ns;
+    row.label = d.label;
+    row.score = d.score;
+    row.box = Box(d.x_min, d.y_min, d.x_max, d.y_max);
+    row.instance = d.instance;
+    std::string why;
+    if (!io::validate_detection(row, ro, why)) {
+      ++invalid;
+      ROS_WARN_THROTTLE(5.0, "objslam_ros: %s: detection '%s' refused: %s", opt_.detections_topic.c_str(),
+                        d.label.c_str(), why.c_str());
+      continue;
     }
+    topic_dets.dets.push_back(io::to_core(row));
   }
+  return invalid;
+}
 
-  // 3. The frame through the System on objslam run's per-frame path, then what is published.
+void Node::process(const sensor_msgs::ImageConstPtr& img) {
+  const auto t0 = Clock::now();
+  const std::int64_t t_ns = stamp_ns(img->header.stamp);
+  const std::string camera_frame = opt_.camera_frame.empty() ? strip_slash(img->header.frame_id) : opt_.camera_frame;
+
+  // 1. The frame's other inputs (a bounded wait), its odometry and images, as the HAL's RgbdFrame.
+  FrameInputs in;
+  if (!take_inputs(t_ns, camera_frame, t0, &in)) return;
+  FrameOdometry odom;
+  odom.valid = odometry_pose(t_ns, camera_frame, &odom.T_odom_cam);
+  FrameImu imu;
+  imu.have = in.have_imu;
+  imu.sample = in.imu;
+  hal::RgbdFrame frame;
+  frame.t_ns = t_ns;
+  frame.sequence = img->header.seq;
+  frame.intrinsics = in.K;
+  sim::ColourImage colour;
+  sim::DepthImage depth;
+  if (!decode_images(*img, in.depth, colour, depth, frame)) return;
+  const std::uint64_t invalid = take_topic_detections(in.detections, t_ns);
+
+  // 2. The frame through the System on objslam run's per-frame path, then what is published.
   {
     std::lock_guard<std::mutex> lk(sys_mu_);
+    std::string err;
     if (!sys_ready_ && !init_system(&err)) {
       ROS_ERROR("objslam_ros: %s", err.c_str());
       ros::requestShutdown();

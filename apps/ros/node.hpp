@@ -45,6 +45,7 @@
 #include "objslam/core/pipeline/system.hpp"
 #include "objslam/hal/fault_injection.hpp"
 #include "objslam/hal/hal.hpp"
+#include "objslam/sim/replay.hpp"
 #include "objslam/sim/runner.hpp"
 
 namespace objslam::ros_node {
@@ -135,8 +136,21 @@ class Node {
   bool on_finish(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
   bool on_reset(std_srvs::Trigger::Request& req, std_srvs::Trigger::Response& res);
 
+  /// What a frame takes from the other streams.
+  struct FrameInputs {
+    sensor_msgs::ImageConstPtr depth;
+    objslam_msgs::Detection2DArrayConstPtr detections;
+    bool have_imu = false;
+    hal::ImuSample imu;
+    Intrinsics K;
+  };
   void worker();
   void process(const sensor_msgs::ImageConstPtr& img);
+  bool take_inputs(std::int64_t t_ns, const std::string& camera_frame, std::chrono::steady_clock::time_point t0,
+                   FrameInputs* in);
+  bool decode_images(const sensor_msgs::Image& img, const sensor_msgs::ImageConstPtr& depth_msg,
+                     sim::ColourImage& colour, sim::DepthImage& depth, hal::RgbdFrame& frame);
+  std::uint64_t take_topic_detections(const objslam_msgs::Detection2DArrayConstPtr& msg, std::int64_t t_ns);
   bool inputs_ready(std::int64_t t_ns, const std::string& camera_frame, bool first) const;
   bool odometry_pose(std::int64_t t_ns, const std::string& camera_frame, Pose* T_odom_cam);
   bool init_system(std::string* error);
