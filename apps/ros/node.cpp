@@ -165,6 +165,10 @@ bool read_options(const ros::NodeHandle& pnh, NodeOptions* o, std::string* error
   pnh.param<std::string>("model", o->model, o->model);
   pnh.param<std::string>("classes", o->classes, o->classes);
   pnh.param("score_threshold", o->score_threshold, o->score_threshold);
+  pnh.param("net_width", o->net_width, o->net_width);
+  pnh.param("net_height", o->net_height, o->net_height);
+  if (o->net_width < 1 || o->net_height < 1 || o->net_width > 8192 || o->net_height > 8192)
+    return *error = "~net_width and ~net_height must be 1..8192 pixels", false;
   if (o->detections_topic.empty() && o->model.empty())
     return *error = "no detections: give ~model (an ONNX detector, with ~classes) or ~detections_topic "
                     "(objslam_msgs/Detection2DArray)", false;
@@ -240,6 +244,8 @@ bool Node::start(std::string* error) {
     d.model_path = opt_.model;
     d.classes_path = opt_.classes;
     d.decode.score_threshold = static_cast<float>(opt_.score_threshold);
+    d.net_width = opt_.net_width;
+    d.net_height = opt_.net_height;
     auto det = std::make_unique<platform::OnnxDetector>(d);
     io::Diagnostics diag;
     if (!det->load(diag)) {

@@ -67,6 +67,7 @@ struct NodeOptions {
   std::string detections_topic;                      ///< "" : the ONNX detector (~model)
   std::string model, classes;                        ///< ONNX detector: model .onnx and class names
   double score_threshold = 0.25;
+  int net_width = 640, net_height = 640;            ///< the model's input size (objslam run --net-size)
   /// ~fault: detector events of hal/fault_injection.hpp's plans (slow:D:MS:
   /// detector call D takes MS ms more, slept for real), to try the node's
   /// handling of a detector slower than the camera.

@@ -10,7 +10,8 @@
 // node's own map.csv (io's writer, as objslam run's) must be objslam run's
 // byte for byte: the node's System saw the same inputs. Then ~reset clears
 // the markers, and the bag played again gives the same map once more; and a
-// node taking the odometry from nav_msgs/Odometry instead of TF gives it too.
+// node taking the odometry from nav_msgs/Odometry instead of TF gives it too;
+// and the node's default detector (the ONNX model) gives objslam run --model's map.
 //
 // Why a tolerance for the markers at all: they carry the map's doubles, and
 // map.csv prints 6 decimals (half a unit of the last one is 5e-7 m, and on the
@@ -21,12 +22,14 @@
 #include <mutex>
 
 #include <nav_msgs/Odometry.h>
+#include <objslam_msgs/Detection2DArray.h>
 #include <nav_msgs/Path.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
 #include <visualization_msgs/MarkerArray.h>
 
 #include "io_test_util.hpp"
+#include "test_support.hpp"
 #include "objslam/io/map_csv.hpp"
 #include "ros_test_util.hpp"
 
@@ -94,9 +97,13 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   std::size_t path_poses = 0;
   auto path_sub = nh.subscribe<nav_msgs::Path>("/objslam_ros/keyframes", 10,
                                                [&](const nav_msgs::Path::ConstPtr& p) { path_poses = p->poses.size(); });
-  // Only the last node listens to /odom; the player waits for a listener on every topic.
+  // Not every node below listens to /odom and the detections topic; the player waits for a listener on every topic.
   auto odom_sub = nh.subscribe<nav_msgs::Odometry>(
       "/odom", 10, boost::function<void(const nav_msgs::Odometry::ConstPtr&)>([](const nav_msgs::Odometry::ConstPtr&) {}));
+  auto det_sub = nh.subscribe<objslam_msgs::Detection2DArray>(
+      "/objslam/detections", 10,
+      boost::function<void(const objslam_msgs::Detection2DArray::ConstPtr&)>(
+          [](const objslam_msgs::Detection2DArray::ConstPtr&) {}));
   tf2_ros::Buffer tf;
   tf2_ros::TransformListener tf_listener(tf, nh);
   ros::AsyncSpinner spinner(1);
@@ -203,6 +210,8 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
 
   // The odometry as nav_msgs/Odometry of openni_camera (the camera frame one
   // static /tf link below it): the same poses, so the same map again.
+  // A node's private parameters stay on the master after it: each next node starts from none.
+  ros::param::del("/objslam_ros");
   Child odom_node({OBJSLAM_ROS_EXE, "__name:=objslam_ros", "_detections_topic:=/objslam/detections",
                    "_odometry:=topic", "_odom_topic:=/odom", "_queue_size:=64", "_out_dir:=" + dir.file("node_odom")},
                   dir.file("node_odom.log"));
@@ -214,4 +223,32 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   settle_markers();
   check_markers();
   CHECK(odom_node.stop(SIGINT, 20) == 0);
+
+  // The default detector: the ONNX model on the bag's colour images, against
+  // objslam run --bag --model with the same model (the fixture network at
+  // 64x64 finds boxes in the synthetic images: a map of its own).
+  const std::string model = objslam::test::source_dir() + "/fixtures/models/tiny_yolov8";
+  REQUIRE(run(exe + " run --bag '" + det_bag + "' --model '" + model + ".onnx' --classes '" + model +
+                  ".names' --net-size 64,64 --odometry gt --quiet --out '" + dir.file("ref_onnx") + "'",
+              dir.file("ref_onnx.log")) == 0);
+  ref.clear();
+  REQUIRE(objslam::io::read_map_csv(dir.file("ref_onnx/map.csv"), ref, diag));
+  REQUIRE(ref.size() >= 1);
+  ros::param::del("/objslam_ros");
+  Child onnx_node({OBJSLAM_ROS_EXE, "__name:=objslam_ros", "_model:=" + model + ".onnx",
+                   "_classes:=" + model + ".names", "_net_width:=64", "_net_height:=64", "_odom_frame:=world",
+                   "_queue_size:=64", "_out_dir:=" + dir.file("node_onnx")},
+                  dir.file("node_onnx.log"));
+  INFO(dir.read("node_onnx.log"));
+  REQUIRE(ros::service::waitForService("/objslam_ros/finish", ros::Duration(30)));
+  {
+    std::lock_guard<std::mutex> lk(markers.mu);
+    markers.shown.clear();  // the previous node's latched markers
+  }
+  play_bag(frames, "play4.log");
+  REQUIRE(call_trigger("/objslam_ros/finish", &msg));
+  CHECK(dir.read("node_onnx/map.csv") == dir.read("ref_onnx/map.csv"));
+  settle_markers();
+  check_markers();
+  CHECK(onnx_node.stop(SIGINT, 20) == 0);
 }
