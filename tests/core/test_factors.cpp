@@ -129,7 +129,8 @@ TEST_CASE("box factor Jacobians, robust scaling and mask", "[factors][box][jacob
     const double z = rng.uni(1.5, 7.0);
     Quadric q;
     q.R = rng.rot();
-    q.t = T * Vec3(rng.uni(-0.8, 0.8) * z, rng.uni(-0.6, 0.6) * z, z);
+    const double fy = rng.uni(-0.6, 0.6), fx = rng.uni(-0.8, 0.8);  // one draw per statement, x86-64's order
+    q.t = T * Vec3(fx * z, fy * z, z);
     q.s = rng.vec(0.2, 1.0);
     Box pred, full;
     if (predict_box(T, q, K, &pred) != Status::kOk) continue;
@@ -141,7 +142,10 @@ TEST_CASE("box factor Jacobians, robust scaling and mask", "[factors][box][jacob
     }
     if (near_switch) continue;
     ++n;
-    const Box measured = pred + Vec4(rng.vec(-15, 15).x(), rng.uni(-15, 15), rng.uni(-15, 15), rng.uni(-15, 15));
+    // One draw per statement, in x86-64's order (rng.vec draws z, y, x).
+    const double m3 = rng.uni(-15, 15), m2 = rng.uni(-15, 15), m1 = rng.uni(-15, 15);
+    const double m0 = rng.vec(-15, 15).x();
+    const Box measured = pred + Vec4(m0, m1, m2, m3);
     FactorParams p;
     p.box_kernel = (i % 3 == 0) ? RobustKernel::kNone : (i % 3 == 1 ? RobustKernel::kHuber : RobustKernel::kCauchy);
     BoxMask mask;

@@ -338,7 +338,8 @@ TEST_CASE("untruncated box Jacobians match central differences", "[geometry][jac
   for (int i = 0; i < 200; ++i) {
     Pose T;
     Quadric q;
-    random_scene(rng, K, rng.uni(-200, 840), rng.uni(-200, 680), rng.uni(2.5, 9.0), &T, &q);
+    const double z_ = rng.uni(2.5, 9.0), v_ = rng.uni(-200, 680), u_ = rng.uni(-200, 840);  // x86-64's order
+    random_scene(rng, K, u_, v_, z_, &T, &q);
     Box b;
     if (predict_box_untruncated(T, q, K, &b) != Status::kOk) continue;
     ++n;
@@ -356,7 +357,8 @@ TEST_CASE("truncated box Jacobians match central differences", "[geometry][jacob
   for (int i = 0; i < 600; ++i) {
     Pose T;
     Quadric q;
-    random_scene(rng, K, rng.uni(-150, 790), rng.uni(-150, 630), rng.uni(1.5, 6.0), &T, &q);
+    const double z_ = rng.uni(1.5, 6.0), v_ = rng.uni(-150, 630), u_ = rng.uni(-150, 790);  // x86-64's order
+    random_scene(rng, K, u_, v_, z_, &T, &q);
     Box b, full;
     if (predict_box(T, q, K, &b) != Status::kOk) continue;
     REQUIRE(predict_box_untruncated(T, q, K, &full) == Status::kOk);
@@ -393,7 +395,8 @@ TEST_CASE("random scenes: a status or a finite box, never NaN", "[geometry][dege
     Quadric q;
     q.R = rng.rot();
     q.t = rng.vec(-5, 5);
-    q.s = Vec3(std::exp(rng.uni(-10, 8)), std::exp(rng.uni(-10, 8)), std::exp(rng.uni(-10, 8)));
+    const double e2 = rng.uni(-10, 8), e1 = rng.uni(-10, 8), e0 = rng.uni(-10, 8);  // x86-64's order
+    q.s = Vec3(std::exp(e0), std::exp(e1), std::exp(e2));
     Box b = Box::Zero();
     Eigen::Matrix<double, 4, 6> Jx = Eigen::Matrix<double, 4, 6>::Zero();
     Eigen::Matrix<double, 4, 9> Jq = Eigen::Matrix<double, 4, 9>::Zero();

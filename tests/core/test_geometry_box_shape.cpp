@@ -147,7 +147,8 @@ TEST_CASE("a box's image box is that of its projected corners, cut by the image"
   for (int i = 0; i < 600; ++i) {
     Pose T;
     Quadric q;
-    random_box_scene(rng, K, rng.uni(-150, 790), rng.uni(-150, 630), rng.uni(1.0, 6.0), &T, &q);
+    const double z_ = rng.uni(1.0, 6.0), v_ = rng.uni(-150, 630), u_ = rng.uni(-150, 790);  // x86-64's order
+    random_box_scene(rng, K, u_, v_, z_, &T, &q);
     Box got, full;
     const Status st = predict_box(T, q, K, &got);
     if (st == Status::kBehindCamera || st == Status::kCameraInside) continue;
@@ -191,7 +192,8 @@ TEST_CASE("box-shaped image box Jacobians match central differences", "[geometry
   for (int i = 0; i < 400; ++i) {
     Pose T;
     Quadric q;
-    random_box_scene(rng, K, rng.uni(-150, 790), rng.uni(-150, 630), rng.uni(1.5, 6.0), &T, &q);
+    const double z_ = rng.uni(1.5, 6.0), v_ = rng.uni(-150, 630), u_ = rng.uni(-150, 790);  // x86-64's order
+    random_box_scene(rng, K, u_, v_, z_, &T, &q);
     Box b, full;
     if (predict_box(T, q, K, &b) != Status::kOk) continue;
     REQUIRE(predict_box_untruncated(T, q, K, &full) == Status::kOk);

@@ -92,8 +92,10 @@ TEST_CASE("truncated 2-D ellipses agree with refined dense sampling to 1e-6 px",
   for (int i = 0; i < 400; ++i) {
     Ellipse2 e;
     const double ang = rng.uni(0, M_PI);
-    const Vec2 r(rng.uni(20, 500), rng.uni(20, 500));
-    const Mat3 C = ellipse_dual_conic(Vec2(rng.uni(-300, 940), rng.uni(-300, 780)), ang, r);
+    const double ry = rng.uni(20, 500), rx = rng.uni(20, 500);  // one draw per statement, x86-64's order
+    const Vec2 r(rx, ry);
+    const double cy = rng.uni(-300, 780), cx = rng.uni(-300, 940);
+    const Mat3 C = ellipse_dual_conic(Vec2(cx, cy), ang, r);
     REQUIRE(dual_conic_to_ellipse(C, &e) == Status::kOk);
     Box ref, got;
     int n_cross = 0;

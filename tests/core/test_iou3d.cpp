@@ -94,7 +94,8 @@ TEST_CASE("3-D IoU: rotated boxes against a seeded Monte-Carlo estimate", "[iou3
     // Fraction of uniform samples of A inside B; std of the estimate of the volume.
     int hits = 0;
     for (int k = 0; k < N; ++k) {
-      const Vec3 l(rng.uni(-ha.x(), ha.x()), rng.uni(-ha.y(), ha.y()), rng.uni(-ha.z(), ha.z()));
+      const double lz = rng.uni(-ha.z(), ha.z()), ly = rng.uni(-ha.y(), ha.y()), lx = rng.uni(-ha.x(), ha.x());  // x86-64's order
+      const Vec3 l(lx, ly, lz);
       if (inside_box(B, hb, A * l)) ++hits;
     }
     const double f = double(hits) / N;

@@ -216,16 +216,20 @@ void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mod
   truth->true_quads.clear();
   for (int k = 0; k < nposes; ++k) {
     // Cameras on a 3 m baseline, all looking at (0, 4, 1.0).
-    const Vec3 c(-1.5 + 3.0 * k / std::max(1, nposes - 1), 0.1 * rng.normal(), 1.4 + 0.05 * rng.normal());
+    // One draw per statement, in x86-64's order (solverbench::Rng::normal3).
+    const double cz = 1.4 + 0.05 * rng.normal(), cy = 0.1 * rng.normal();
+    const Vec3 c(-1.5 + 3.0 * k / std::max(1, nposes - 1), cy, cz);
     const Vec3 d = Vec3(0, 4, 1.0) - c;
     truth->true_poses.push_back(solverbench::camera_pose(c, std::atan2(d.y(), d.x()) + 0.03 * rng.normal(),
                                                         std::atan2(d.z(), d.head<2>().norm())));
   }
   for (int i = 0; i < nlm; ++i) {
     Quadric q;
-    q.s = Vec3(rng.uniform(0.2, 0.4), rng.uniform(0.2, 0.4), rng.uniform(0.25, 0.5));
+    const double sz = rng.uniform(0.25, 0.5), sy = rng.uniform(0.2, 0.4), sx = rng.uniform(0.2, 0.4);
+    q.s = Vec3(sx, sy, sz);
     q.R = solverbench::yaw_rotation(rng.uniform(-M_PI, M_PI));
-    q.t = Vec3(rng.uniform(-1.2, 1.2), rng.uniform(3.2, 4.8), rng.uniform(0.6, 1.4));
+    const double tz = rng.uniform(0.6, 1.4), ty = rng.uniform(3.2, 4.8), tx = rng.uniform(-1.2, 1.2);
+    q.t = Vec3(tx, ty, tz);
     truth->true_quads.push_back(q);
   }
   const Mat6 W = Mat6::Identity() * 50.0;
@@ -241,7 +245,7 @@ void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mod
   for (int i = 0; i < nlm; ++i) {
     Quadric q0 = truth->true_quads[i];
     q0.t += rng.normal3(0.2);
-    q0.s = (q0.s.array() * (1.0 + 0.15 * Eigen::Array3d(rng.normal(), rng.normal(), rng.normal()))).matrix();
+    q0.s = (q0.s.array() * (1.0 + 0.15 * rng.normal3(1.0).array())).matrix();
     q0.R = q0.R * so3::Exp(rng.normal3(0.1));
     LandmarkPriors pr;
     if (priors_on) {

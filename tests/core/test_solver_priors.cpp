@@ -523,7 +523,8 @@ TEST_CASE("marginal priors equal the diagonal blocks of the dense Schur marginal
         REQUIRE(b(1) > 20);
         REQUIRE(b(2) < K.width - 20);
         REQUIRE(b(3) < K.height - 20);
-        b += Vec4(rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2), rng.uni(-2, 2));
+        const double d3 = rng.uni(-2, 2), d2 = rng.uni(-2, 2), d1 = rng.uni(-2, 2), d0 = rng.uni(-2, 2);  // x86-64's order
+        b += Vec4(d0, d1, d2, d3);
         boxes[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)] = b;
         REQUIRE(s->add_observation(k, 10 + i, b, BoxMask{}) == Status::kOk);
         REQUIRE(s->observation_weight(k, 10 + i, &weights[static_cast<std::size_t>(k)][static_cast<std::size_t>(i)]));

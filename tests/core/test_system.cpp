@@ -38,7 +38,9 @@ std::vector<FrameData> make_frames(int n, std::uint64_t seed) {
       if (predict_box(fd.odom, scene.objects()[j], scene.K(), &b) != Status::kOk) continue;
       if (box_area(b) < 200) continue;
       Detection d;
-      d.box = b + Box(rng.normal() * 1.5, rng.normal() * 1.5, rng.normal() * 1.5, rng.normal() * 1.5);
+      // One draw per statement, in x86-64's order (solverbench::Rng::normal3).
+      const double n3 = rng.normal() * 1.5, n2 = rng.normal() * 1.5, n1 = rng.normal() * 1.5, n0 = rng.normal() * 1.5;
+      d.box = b + Box(n0, n1, n2, n3);
       d.label.set(kLabels[j % 5]);
       d.score = 0.9;
       d.instance = static_cast<std::int32_t>(j);

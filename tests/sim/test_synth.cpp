@@ -245,9 +245,16 @@ TEST_CASE("unoccluded detection boxes equal the projected object extents", "[syn
     o.instance = 1;
     o.label = "chair";
     o.shape = trial % 2 ? sy::Shape::kBox : sy::Shape::kEllipsoid;
-    o.c = Vec3(5, 5, 1.2) + Vec3(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
-    o.half = Vec3(rng.uniform(0.1, 0.4), rng.uniform(0.1, 0.4), rng.uniform(0.1, 0.4));
-    o.R = sy::det_exp(Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-3, 3)));
+    // One draw per statement, in x86-64's order: the order of the arguments'
+    // evaluation differs by platform (synth_scene.cpp, draw3).
+    auto draw = [&](double lo0, double hi0, double lo1, double hi1, double lo2, double hi2) {
+      const double z = rng.uniform(lo2, hi2), y = rng.uniform(lo1, hi1), x = rng.uniform(lo0, hi0);
+      return Vec3(x, y, z);
+    };
+    const Vec3 dc = draw(-0.3, 0.3, -0.3, 0.3, -0.3, 0.3);
+    o.c = Vec3(5, 5, 1.2) + dc;
+    o.half = draw(0.1, 0.4, 0.1, 0.4, 0.1, 0.4);
+    o.R = sy::det_exp(draw(-1, 1, -1, 1, -3, 3));
     sc.objects.push_back(o);
     const double a = rng.uniform(0, 6.28);
     const Vec3 p = Vec3(5, 5, 1.4) + 2.5 * Vec3(std::cos(a), std::sin(a), 0);

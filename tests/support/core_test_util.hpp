@@ -32,7 +32,12 @@ struct Rng {
   std::mt19937_64 g;
   explicit Rng(std::uint64_t seed) : g(seed) {}
   double uni(double a, double b) { return std::uniform_real_distribution<double>(a, b)(g); }
-  Vec3 vec(double a, double b) { return Vec3(uni(a, b), uni(a, b), uni(a, b)); }
+  /// One draw per statement, z first: GCC evaluates the arguments of one
+  /// call right to left on x86-64 and left to right on aarch64.
+  Vec3 vec(double a, double b) {
+    const double z = uni(a, b), y = uni(a, b), x = uni(a, b);
+    return Vec3(x, y, z);
+  }
   Mat3 rot(double max_angle = M_PI) {
     Vec3 ax = vec(-1, 1);
     while (ax.norm() < 1e-3) ax = vec(-1, 1);

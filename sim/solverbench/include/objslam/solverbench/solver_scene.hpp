@@ -50,7 +50,16 @@ class Rng {
     have_ = true;
     return r * std::cos(2.0 * M_PI * u2);
   }
-  Vec3 normal3(double s) { return Vec3(s * normal(), s * normal(), s * normal()); }
+  /// Three draws in a fixed order, z first (x86-64's order; an expression with several draws is evaluated right to left by GCC on x86-64 and left to right on aarch64):
+  /// never several draws in one expression.
+  Vec3 normal3(double s) {
+    const double z = s * normal(), y = s * normal(), x = s * normal();
+    return Vec3(x, y, z);
+  }
+  Vec3 uniform3(double a, double b) {
+    const double z = uniform(a, b), y = uniform(a, b), x = uniform(a, b);
+    return Vec3(x, y, z);
+  }
 
  private:
   std::mt19937_64 g_;
@@ -105,7 +114,10 @@ class Scene {
       const bool inner = (i % 2) == 0;
       const double r = inner ? rng_.uniform(0.0, 1.4) : rng_.uniform(3.5, 4.5);
       const double th = rng_.uniform(-M_PI, M_PI);
-      q.s = Vec3(rng_.uniform(0.15, 0.5), rng_.uniform(0.15, 0.5), rng_.uniform(0.2, 0.6));
+      {  // one draw per statement, z first (Rng::normal3)
+        const double sz = rng_.uniform(0.2, 0.6), sy = rng_.uniform(0.15, 0.5), sx = rng_.uniform(0.15, 0.5);
+        q.s = Vec3(sx, sy, sz);
+      }
       q.R = yaw_rotation(rng_.uniform(-M_PI, M_PI));
       q.t = Vec3(r * std::cos(th), r * std::sin(th), q.s(2));
       objects_.push_back(q);
