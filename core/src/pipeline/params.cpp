@@ -43,6 +43,7 @@ const Entry kEntries[] = {
     OBJSLAM_P(solver, size_floor_ratio, Kind::kDouble),
     OBJSLAM_P(solver, mature_min_observations, Kind::kInt),
     OBJSLAM_P(solver, mature_min_parallax_deg, Kind::kDouble),
+    OBJSLAM_P(solver, box_after_maturity, Kind::kBool),
     OBJSLAM_P(solver, objects_act_on_poses, Kind::kBool),
     OBJSLAM_P(solver, box_corr_angle_deg, Kind::kDouble),
     OBJSLAM_P(solver, box_corr_rho0, Kind::kDouble),

@@ -223,6 +223,11 @@ struct LmSlot {
   // Maturity (SolverParams::mature_*): the first observing camera centre and
   // the largest parallax seen at the landmark's centroid.
   bool mature = false;
+  // A box landmark (QuadricShape::kBox) is solved as its inscribed ellipsoid
+  // until it is mature (SolverParams::box_after_maturity): a box's outline
+  // has local minima in yaw that the ellipsoid's has not, and a young box
+  // landmark keeps the yaw it was created with (docs/GEOMETRY.md).
+  bool box_when_mature = false;
   bool has_first_cam = false;
   Vec3 first_cam = Vec3::Zero();
   double parallax_rad = 0;
@@ -594,6 +599,10 @@ Status Solver::add_landmark(std::uint32_t id, const Quadric& initial, const Land
   l.id = id;
   l.q = initial;
   l.q_trial = initial;
+  if (initial.is_box() && sp_.box_after_maturity) {
+    l.box_when_mature = true;
+    l.q.shape = l.q_trial.shape = QuadricShape::kEllipsoid;
+  }
   l.initial = initial;
   l.pr = priors;
   l.added_seq = impl_->lm_seq++;
@@ -682,6 +691,10 @@ void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
   if (!l.mature && static_cast<int>(l.n_obs_total) >= sp.mature_min_observations &&
       (l.pr.use_centroid || l.parallax_rad * 180.0 / M_PI >= sp.mature_min_parallax_deg))
     l.mature = true;
+  if (l.mature && l.box_when_mature) {
+    l.box_when_mature = false;
+    l.q.shape = l.q_trial.shape = l.marg_ref.shape = QuadricShape::kBox;
+  }
 }
 // A step may not shrink a semi-axis of a landmark with a size prior below
 // size_floor_ratio of its target (the sorted / up-axis matching of the size

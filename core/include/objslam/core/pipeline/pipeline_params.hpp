@@ -52,15 +52,14 @@ struct PipelineParams {
   double occlusion_margin_px = 4.0;
 
   // ---- landmark shape ----
-  /// true: landmarks of a class whose prior is box-shaped
-  /// (ClassPrior::box_shaped: tables, desks) are boxes (QuadricShape::kBox)
-  /// when both its size and its orientation prior act (--priors full): their
-  /// predicted image box is that of the projected corners. false (default):
-  /// every landmark is an ellipsoid (the paper's model). Off by default: a
-  /// box's yaw has local minima that an ellipsoid's has not, and a table
-  /// created 41 degrees off its yaw stayed there and ran away in the demo
-  /// (docs/GEOMETRY.md, "Box-shaped landmarks"); the bench gains are there.
-  bool box_shaped_tables = false;
+  /// Landmarks of a class whose prior is box-shaped (ClassPrior::box_shaped:
+  /// tables, desks) are boxes (QuadricShape::kBox) when both its size and
+  /// its orientation prior act (--priors full): their predicted image box is
+  /// that of the projected corners; until they are mature they are solved
+  /// as the inscribed ellipsoid (SolverParams::box_after_maturity). false:
+  /// every landmark is an ellipsoid (the paper's model). docs/GEOMETRY.md,
+  /// "Box-shaped landmarks".
+  bool box_shaped_tables = true;
 };
 
 }  // namespace objslam

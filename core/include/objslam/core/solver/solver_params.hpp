@@ -66,6 +66,12 @@ struct SolverParams {
   /// towards that guess). Once mature it stays mature.
   int mature_min_observations = 10;
   double mature_min_parallax_deg = 8.0;
+  /// A box landmark (QuadricShape::kBox) is solved as its inscribed
+  /// ellipsoid until it is mature, then as the box: the ellipsoid settles
+  /// its yaw first, where a box created at a wrong yaw stays in that local
+  /// minimum (docs/GEOMETRY.md, "Box-shaped landmarks"). false: a box from
+  /// its first observation.
+  bool box_after_maturity = true;
   /// false: box factors never act on poses (mapping on a trusted trajectory).
   bool objects_act_on_poses = true;
   /// Box errors are correlated between views of a landmark from nearly the
