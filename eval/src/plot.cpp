@@ -78,30 +78,6 @@ std::vector<Eigen::Vector2d> box_corners_xy(const PlotBox& b) {
   return pts;
 }
 
-/// Top-down outline of a box-shaped estimate: the convex hull of its corners
-/// (monotone chain, counter-clockwise).
-std::vector<Eigen::Vector2d> box_outline_xy(const PlotEllipsoid& e) {
-  std::vector<Eigen::Vector2d> p = box_corners_xy(PlotBox{e.T, e.semi_axes, e.label});
-  std::sort(p.begin(), p.end(), [](const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a.x() - o.x()) * (b.y() - o.y()) - (a.y() - o.y()) * (b.x() - o.x());
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
-
 /// Interpolation-free world -> pixel map with equal scale.
 struct View {
   double xmin = 0, ymax = 0, s = 1;
@@ -196,7 +172,9 @@ struct TopDownShapes {
 TopDownShapes shapes_xy(const TopDownMap& map) {
   TopDownShapes sh;
   for (const auto& b : map.boxes) sh.boxes.push_back(box_corners_xy(b));
-  for (const auto& e : map.ellipsoids) sh.ells.push_back(e.box ? box_outline_xy(e) : ellipse_xy(e));
+  // A box-shaped estimate: its 8 corners, drawn as their hull like a truth box.
+  for (const auto& e : map.ellipsoids)
+    sh.ells.push_back(e.box ? box_corners_xy(PlotBox{e.T, e.semi_axes, e.label}) : ellipse_xy(e));
   for (const auto& t : map.trajectories) {
     std::vector<Eigen::Vector2d> p;
     for (const auto& q : t.xyz)
@@ -293,7 +271,13 @@ void draw_top_down_shapes(cv::Mat& img, const TopDownLayout& L, const TopDownMap
          0.4, kBoxColour);
   }
   for (std::size_t i = 0; i < sh.ells.size(); ++i) {
-    polyline(img, to_px(v, sh.ells[i]), true, kEllipseColour, 2);
+    std::vector<cv::Point> p = to_px(v, sh.ells[i]);
+    if (map.ellipsoids[i].box) {
+      std::vector<cv::Point> hull;
+      cv::convexHull(p, hull);
+      p.swap(hull);
+    }
+    polyline(img, p, true, kEllipseColour, 2);
     const cv::Point2f c = v.px(map.ellipsoids[i].T.t.head<2>());
     cv::drawMarker(img, c, kEllipseColour, cv::MARKER_CROSS, 8, 1, cv::LINE_AA);
   }

@@ -373,10 +373,7 @@ struct PointJ {
   Eigen::Matrix<double, 1, 15> dx = Eigen::Matrix<double, 1, 15>::Zero(), dy = Eigen::Matrix<double, 1, 15>::Zero();
 };
 
-struct CornerSet {
-  std::array<PointJ, 8> p{};
-  std::array<Vec3, 8> sigma{};
-};
+using CornerSet = std::array<PointJ, 8>;
 
 inline Vec3 corner_sigma(int i) {
   return Vec3((i & 1) ? 1.0 : -1.0, (i & 2) ? 1.0 : -1.0, (i & 4) ? 1.0 : -1.0);
@@ -391,8 +388,7 @@ bool project_corners(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, b
     const Vec3 m = q.s.cwiseProduct(sg);
     const Vec3 pc = Rt * (q.t + q.R * m - T_w_c.t);
     if (!(pc(2) > kMinDepth) || !pc.allFinite()) return false;
-    PointJ& P = cs->p[static_cast<std::size_t>(i)];
-    cs->sigma[static_cast<std::size_t>(i)] = sg;
+    PointJ& P = (*cs)[static_cast<std::size_t>(i)];
     const double iz = 1.0 / pc(2);
     P.x = K.fx * pc(0) * iz + K.cx;
     P.y = K.fy * pc(1) * iz + K.cy;
@@ -481,7 +477,7 @@ Status predict_cuboid(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, 
   if (!project_corners(T_w_c, q, K, want_J, &cs)) return Status::kBehindCamera;
   PointSet ps;
   const double W = K.width, H = K.height;
-  for (const PointJ& p : cs.p) {
+  for (const PointJ& p : cs) {
     if (!truncated || inside_image(p.x, p.y, W, H)) ps.add(p);
   }
   if (truncated) {
@@ -489,8 +485,8 @@ Status predict_cuboid(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, 
       for (int a = 0; a < 3; ++a) {
         const int j = i | (1 << a);
         if (j == i) continue;  // each edge once: from its corner with sigma_a = -1
-        const PointJ& A = cs.p[static_cast<std::size_t>(i)];
-        const PointJ& B = cs.p[static_cast<std::size_t>(j)];
+        const PointJ& A = cs[static_cast<std::size_t>(i)];
+        const PointJ& B = cs[static_cast<std::size_t>(j)];
         PointJ x;
         for (const double X : {0.0, W})
           if (segment_crossing(A, B, 0, X, H, &x)) ps.add(x);
