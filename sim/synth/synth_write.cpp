@@ -8,6 +8,7 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "objslam/sim/pgm.hpp"
 #include "objslam/sim/synth.hpp"
 
 namespace objslam::sim::synth {
@@ -49,16 +50,13 @@ void write_pose_line(std::FILE* f, double t, const Pose& T) {
                q(1), q(2), q(3), q(0));
 }
 
+/// The one PGM encoder (sim/pgm.hpp) with a plain write: a generated dataset is
+/// written once and regenerated from its seed, so it skips the atomic
+/// writer's per-file fsync (thousands of frames per scene).
 bool write_pgm16(const std::string& path, const std::vector<std::uint16_t>& d, int w, int h) {
+  const std::string bytes = encode_pgm16(w, h, d.data());
   File f(std::fopen(path.c_str(), "wb"));
-  if (!f) return false;
-  std::fprintf(f.get(), "P5\n%d %d\n65535\n", w, h);
-  std::vector<unsigned char> buf(d.size() * 2);
-  for (std::size_t k = 0; k < d.size(); ++k) {
-    buf[2 * k] = static_cast<unsigned char>(d[k] >> 8);  // big-endian (PGM spec)
-    buf[2 * k + 1] = static_cast<unsigned char>(d[k] & 0xff);
-  }
-  return std::fwrite(buf.data(), 1, buf.size(), f.get()) == buf.size();
+  return f && std::fwrite(bytes.data(), 1, bytes.size(), f.get()) == bytes.size();
 }
 
 }  // namespace
