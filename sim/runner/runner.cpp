@@ -259,6 +259,7 @@ JsonObject counters_json(const SystemCounters& c, const Backends& be) {
       .add("landmarks_created", static_cast<std::int64_t>(c.landmarks_created))
       .add("landmarks_confirmed", static_cast<std::int64_t>(c.landmarks_confirmed))
       .add("landmarks_merged", static_cast<std::int64_t>(c.landmarks_merged))
+      .add("landmarks_reinitialised", static_cast<std::int64_t>(c.landmarks_reinitialised))
       .add("landmarks_pruned", static_cast<std::int64_t>(c.landmarks_pruned))
       .add("no_prior_class", static_cast<std::int64_t>(c.no_prior_class))
       .add("init_failed", static_cast<std::int64_t>(c.init_failed))

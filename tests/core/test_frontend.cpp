@@ -251,6 +251,15 @@ Stats run(Sequence* seq, const FrontendParams& p, const PriorsTable* priors, Fro
   return s;
 }
 
+/// An RGB-D sequence whose image is cropped on the right (width 640 -> 300, same principal
+/// point): objects near the right of the view are cut by the border.
+Sequence cropped_rgbd(std::uint32_t seed, int n_frames) {
+  Sequence seq(seed, n_frames, true, 0.0);
+  seq.K.width = 300;
+  seq.depth.assign(static_cast<std::size_t>(seq.K.width * seq.K.height), 0.0f);
+  return seq;
+}
+
 struct Rig {
   std::unique_ptr<Frontend> fe = std::make_unique<Frontend>();
   std::unique_ptr<FrameInput> in = std::make_unique<FrameInput>();
@@ -444,9 +453,7 @@ TEST_CASE("sparse RGB-D: an object cut by the border in every view initialises f
   const int frames[3] = {0, 30, 60};
   std::size_t confirmed_with = 0, confirmed_without = 0, cut_in_all = 0;
   for (bool allow : {true, false}) {
-    Sequence seq(31, 3, true, 0.0);
-    seq.K.width = 300;
-    seq.depth.assign(static_cast<std::size_t>(seq.K.width * seq.K.height), 0.0f);
+    Sequence seq = cropped_rgbd(31, 3);
     Rig r;
     FrontendParams p;
     p.border_init_sparse_depth = allow;
@@ -476,4 +483,75 @@ TEST_CASE("sparse RGB-D: an object cut by the border in every view initialises f
                            << confirmed_without);
   REQUIRE(cut_in_all >= 1);
   REQUIRE(confirmed_with >= confirmed_without + cut_in_all);
+}
+
+TEST_CASE("RGB-D video: a track cut by the border for border_init_min_hits frames starts, a whole view restarts it") {
+  // Cropped image (width 640 -> 300) at 30 Hz: objects move across the right border as the camera
+  // orbits. Without border_init_min_hits a cut box never initialises in video; with it a track cut
+  // for that many hits starts from the visible part's depth, and the landmark's first whole view
+  // restarts it (DetectionOutcome::reinit) with a whole-view initial quadric.
+  const int n_frames = 90;
+  for (int wait : {0, 6}) {
+    Sequence seq = cropped_rgbd(41, n_frames);
+    Rig r;
+    FrontendParams p;
+    p.border_init_min_hits = wait;
+    REQUIRE(r.fe->init(p, &PriorsTable::builtin_coco80(), seq.K) == Status::kOk);
+    int obj[cap::kMaxDetections];
+    std::map<int, int> first_cut_run;   // object -> cut frames before its first whole view (or all)
+    std::set<int> seen_whole, started_cut;
+    std::set<std::int32_t> cut_landmarks;
+    std::uint64_t reinits = 0;
+    for (int f = 0; f < n_frames; ++f) {
+      seq.frame(f, r.in.get(), obj);
+      REQUIRE(r.fe->process(*r.in, r.map->view(), r.out.get()) == Status::kOk);
+      r.map->apply(*r.in, *r.out);
+      for (std::size_t i = 0; i < r.in->detections.size(); ++i) {
+        const DetectionOutcome& o = r.out->detections[i];
+        const bool cut = box_touches_border(r.in->detections[i].box, seq.K, p.border_margin_px);
+        if (cut && !seen_whole.count(obj[i])) ++first_cut_run[obj[i]];
+        if (!cut) seen_whole.insert(obj[i]);
+        if (o.action == DetectionAction::kNewLandmark && o.init_cut_by_border) {
+          REQUIRE(cut);
+          cut_landmarks.insert(o.landmark_id);
+          started_cut.insert(obj[i]);
+        }
+        if (o.reinit) {
+          INFO("frame " << f << " object " << obj[i]);
+          REQUIRE(o.action == DetectionAction::kMatched);
+          REQUIRE_FALSE(cut);
+          REQUIRE(cut_landmarks.count(o.landmark_id) == 1);
+          REQUIRE(o.init.allFinite());
+          // The restart is the whole view's own start: centred on the box's ray.
+          Box b;
+          REQUIRE(predict_box(r.in->T_w_c, o.init, seq.K, &b) == Status::kOk);
+          const Box& m = r.in->detections[i].box;
+          CHECK(std::abs(0.5 * (b[0] + b[2]) - 0.5 * (m[0] + m[2])) < 0.25 * (m[2] - m[0]));
+          cut_landmarks.erase(o.landmark_id);  // once only
+          ++reinits;
+        }
+      }
+    }
+    const std::uint64_t border_inits = r.out->counters.init_border_depth;
+    REQUIRE(r.out->counters.reinit_whole_view == reinits);
+    if (wait == 0) {
+      REQUIRE(border_inits == 0);
+      REQUIRE(reinits == 0);
+      continue;
+    }
+    // Objects cut for at least `wait` frames before their first whole view (or forever) start cut.
+    int long_cut = 0, long_cut_then_whole = 0;
+    for (const auto& [o, n] : first_cut_run)
+      if (n >= wait + 2) {
+        ++long_cut;
+        long_cut_then_whole += seen_whole.count(o) ? 1 : 0;
+      }
+    INFO("long cut " << long_cut << " then whole " << long_cut_then_whole << " border inits " << border_inits
+                     << " reinits " << reinits);
+    REQUIRE(long_cut >= 1);
+    REQUIRE(border_inits >= 1);
+    REQUIRE(started_cut.size() == border_inits);
+    REQUIRE(long_cut_then_whole >= 1);
+    REQUIRE(reinits >= 1);
+  }
 }

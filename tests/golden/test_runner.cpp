@@ -265,3 +265,28 @@ TEST_CASE("--param sets core parameters by name; unknown names and ill-typed val
   REQUIRE_FALSE(objslam::sim::run_dataset(ds, out, bad, nullptr, nullptr, diag, &res));
   REQUIRE(res.error.find("factor.no_such") != std::string::npos);
 }
+
+TEST_CASE("a track cut by the border in video starts after border_init_min_hits and restarts when whole",
+          "[runner][frontend]") {
+  // tiny-rgbd (30 Hz RGB-D) has an object that enters cut by the border and is seen whole later:
+  // with the rule it starts cut and its first whole view restarts it in the solver (remove + add);
+  // by default (0) neither happens.
+  const std::string ds = copy_dataset();
+  for (int wait : {0, 3}) {
+    const std::string out = temp_dir() + "/out" + std::to_string(wait);
+    objslam::sim::RunOptions opt;
+    opt.params.emplace_back("frontend.border_init_min_hits", static_cast<double>(wait));
+    objslam::sim::Diagnostics diag;
+    objslam::sim::RunResult res;
+    REQUIRE(objslam::sim::run_dataset(ds, out, opt, nullptr, nullptr, diag, &res));
+    const std::string summary = slurp(out + "/summary.json");
+    INFO(summary);
+    const bool restarted = summary.find("\"landmarks_reinitialised\": 1") != std::string::npos;
+    REQUIRE(restarted == (wait > 0));
+    if (wait == 0) REQUIRE(summary.find("\"landmarks_reinitialised\": 0") != std::string::npos);
+    const std::string map = slurp(out + "/map.csv");
+    REQUIRE(map.find("nan") == std::string::npos);
+    REQUIRE(map.find("inf") == std::string::npos);
+    REQUIRE(res.landmarks >= 1);
+  }
+}

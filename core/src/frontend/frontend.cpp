@@ -100,8 +100,12 @@ bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up
   // usually seen whole later, and a start from a cut first view left the
   // TUM-like maps worse (fr2-like centroid 0.050 -> 0.061 m, fr3-like 0.077 ->
   // 0.089 m, same objects).
+  // In video, a track that has stayed cut for border_init_min_hits frames is
+  // taken as one that will not come whole (an object at the image edge).
   const bool border = box_touches_border(d.box, K_, p_.border_margin_px);
-  const bool border_ok = border && p_.border_init_sparse_depth && sparse_gap && in.depth.valid();
+  const bool border_wait_over = p_.border_init_min_hits > 0 && trk && trk->hits >= p_.border_init_min_hits;
+  const bool border_ok =
+      border && in.depth.valid() && ((p_.border_init_sparse_depth && sparse_gap) || border_wait_over);
   if (border && !border_ok) {
     ignore(o, IgnoreReason::kBorder);
     return false;
@@ -115,6 +119,7 @@ bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up
     return false;
   }
   if (border) ++counters_.init_border_depth;
+  const bool started_cut = border && !(p_.border_init_sparse_depth && sparse_gap);
   if (s != Status::kOk) {
     const Vec3* c = o->centroid_source == CentroidSource::kTriangulated ? &o->centroid_w : nullptr;
     s = init_from_prior(d.box, K_, in.T_w_c, up, prior, p_, &r, c);
@@ -129,6 +134,7 @@ bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up
     return false;
   }
   table_.observe(id, frame_, in.t_ns, &d.label);
+  if (LandmarkMeta* m = table_.find(id)) m->started_cut = started_cut;
   o->action = DetectionAction::kNewLandmark;
   o->reason = IgnoreReason::kNone;
   o->landmark_id = id;
@@ -275,7 +281,8 @@ void Frontend::track_and_measure(const FrameInput& in, FrontendOutput* out) {
 }
 
 // Detection i joins landmark lm_id with association weight w.
-void Frontend::match(const FrameInput& in, std::size_t i, std::int32_t lm_id, double w, FrontendOutput* out) {
+void Frontend::match(const FrameInput& in, std::size_t i, std::int32_t lm_id, double w, const Vec3& up,
+                     FrontendOutput* out) {
   DetectionOutcome& o = out->detections[i];
   Track& t = sort_.tracks()[static_cast<std::size_t>(det_track_[i])];
   o.action = DetectionAction::kMatched;
@@ -287,6 +294,30 @@ void Frontend::match(const FrameInput& in, std::size_t i, std::int32_t lm_id, do
   t.landmark_id = lm_id;
   table_.link_track(lm_id, t.id);
   ++counters_.matched;
+  LandmarkMeta* m = table_.find(lm_id);
+  if (m && m->started_cut) reinit_from_whole_view(in, i, up, m, &o);
+}
+
+// A landmark started in video from a box cut by the border (make_landmark,
+// border_init_min_hits) has a biased start: the visible part's depth and the
+// size prior. Its first whole view with depth gives the start the landmark
+// would have had without the rule (the same init_from_depth), so it restarts
+// from there; the cut views' observations go with the old estimate. Measured
+// on the TUM-like scenes: without the restart, tables and couches that came
+// whole later kept the cut start (fr3-like table IoU 0.95 -> 0.51).
+void Frontend::reinit_from_whole_view(const FrameInput& in, std::size_t i, const Vec3& up, LandmarkMeta* m,
+                                      DetectionOutcome* o) {
+  const Detection& d = in.detections[i];
+  if (!in.depth.valid() || box_touches_border(d.box, K_, p_.border_margin_px)) return;
+  InitResult r;
+  if (init_from_depth(d.box, in.depth, K_, in.T_w_c, up, p_, &scratch_, &r, o->prior, false) != Status::kOk) return;
+  m->started_cut = false;
+  o->reinit = true;
+  o->init = r.q;
+  o->s_o = r.s_o;
+  o->init_source = r.source;
+  o->init_cut_by_border = false;
+  ++counters_.reinit_whole_view;
 }
 
 // An unmatched detection starts a landmark once its track has enough hits.
@@ -321,7 +352,7 @@ void Frontend::associate_oracle(const FrameInput& in, const Vec3& up, bool spars
     for (const InstanceLink& l : instances_)
       if (l.instance == inst) lm = l.landmark;
     if (lm >= 0 && table_.find(lm)) {
-      match(in, i, lm, 1.0, out);
+      match(in, i, lm, 1.0, up, out);
       continue;
     }
     // New landmark for this instance (the tentative-track rule does not apply: identity is known).
@@ -363,7 +394,7 @@ void Frontend::associate_map(const FrameInput& in, const MapView& map, const Vec
   const std::size_t mcount = map.landmarks ? (map.count < cap::kMaxLandmarks ? map.count : cap::kMaxLandmarks) : 0;
   for (std::size_t i = 0; i < n; ++i) {
     if (!valid_[i] || ares_[i].map_index < 0) continue;
-    match(in, i, map.landmarks[static_cast<std::size_t>(ares_[i].map_index)].id, ares_[i].weight, out);
+    match(in, i, map.landmarks[static_cast<std::size_t>(ares_[i].map_index)].id, ares_[i].weight, up, out);
   }
   for (std::size_t i = 0; i < n; ++i) {
     if (!valid_[i] || ares_[i].map_index >= 0) continue;
@@ -378,7 +409,7 @@ void Frontend::associate_map(const FrameInput& in, const MapView& map, const Vec
         taken = taken || (k != i && out->detections[k].action != DetectionAction::kIgnored &&
                           out->detections[k].landmark_id == L);
       if (!in_map && !taken) {
-        match(in, i, L, 0.0, out);
+        match(in, i, L, 0.0, up, out);
         continue;
       }
     }

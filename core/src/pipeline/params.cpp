@@ -65,6 +65,7 @@ const Entry kEntries[] = {
     OBJSLAM_P(frontend, depth_init_min_hits, Kind::kInt),
     OBJSLAM_P(frontend, depth_init_sparse_gap_s, Kind::kDouble),
     OBJSLAM_P(frontend, border_init_sparse_depth, Kind::kBool),
+    OBJSLAM_P(frontend, border_init_min_hits, Kind::kInt),
     OBJSLAM_P(frontend, confirm_min_obs_depth, Kind::kInt),
     OBJSLAM_P(frontend, confirm_min_depth_views, Kind::kInt),
     OBJSLAM_P(frontend, confirm_min_obs_mono, Kind::kInt),

@@ -317,7 +317,7 @@ bool System::decide_keyframe(const SystemInput& in, const Pose& T_pred, bool odo
   const PipelineParams& pp = cfg_.params.pipeline;
   bool has_new = false, has_obs = false;
   for (const DetectionOutcome& o : m.fout.detections) {
-    has_new |= o.action == DetectionAction::kNewLandmark;
+    has_new |= o.action == DetectionAction::kNewLandmark || o.reinit;
     has_obs |= o.action != DetectionAction::kIgnored;
   }
   bool keyframe = !m.started;
@@ -366,7 +366,10 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
   std::array<bool, cap::kMaxDetections> failed{};
   for (std::size_t i = 0; i < n; ++i) {
     const DetectionOutcome& o = m.fout.detections[i];
-    if (o.action != DetectionAction::kNewLandmark) continue;
+    if (o.action != DetectionAction::kNewLandmark && !o.reinit) continue;
+    // A restart (Frontend::reinit_from_whole_view) replaces the landmark's estimate and its factors.
+    if (o.reinit && m.solver.remove_landmark(static_cast<std::uint32_t>(o.landmark_id)) == Status::kOk)
+      ++counters_.landmarks_reinitialised;
     Quadric q0;
     const LandmarkPriors pr = priors_of(o, up, &q0);
     if (!o.prior) ++counters_.no_prior_class;
@@ -375,7 +378,7 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
       failed[i] = true;
       continue;
     }
-    ++counters_.landmarks_created;
+    if (!o.reinit) ++counters_.landmarks_created;
   }
   // Depth spans of the observed landmarks at this keyframe, for the occlusion
   // masks (a side hidden by a nearer object is not the object's outline).

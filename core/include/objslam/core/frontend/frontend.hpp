@@ -83,6 +83,10 @@ struct DetectionOutcome {
   /// Initialised from a box cut by the image border (FrontendParams::border_init_sparse_depth):
   /// its depth centroid is that of the visible part, so it is no centroid measurement.
   bool init_cut_by_border = false;
+  /// Matched only: the landmark was started from a box cut by the border in video
+  /// (FrontendParams::border_init_min_hits) and this is its first whole view with
+  /// depth, so `init` (and s_o, init_source) restarts it from this view.
+  bool reinit = false;
   // Data for the priors (set for every valid detection; used for matched and new ones):
   const ClassPrior* prior = nullptr;  ///< the class's prior (nullptr: no prior, size is measurement-only)
   double confidence = 0;          ///< p: detector score clamped to [0, 1]
@@ -98,7 +102,8 @@ struct FrontendCounters {
   std::uint64_t frames = 0, detections = 0, matched = 0, new_landmarks = 0, ignored = 0;
   std::uint64_t ignored_by_reason[static_cast<int>(IgnoreReason::kCount)] = {};
   std::uint64_t init_depth = 0, init_prior = 0, init_default_size = 0, init_triangulated = 0;
-  std::uint64_t init_border_depth = 0;  ///< of those, from depth with a box cut by the border (sparse frames)
+  std::uint64_t init_border_depth = 0;  ///< of those, from depth with a box cut by the border
+  std::uint64_t reinit_whole_view = 0;  ///< landmarks started cut (video) restarted from their first whole view
   std::uint64_t no_prior = 0;          ///< new landmarks of a class without a prior (measurement-only size)
   std::uint64_t track_switches = 0;    ///< a track moved to another landmark
   std::uint64_t track_kept = 0;        ///< matches through a track's existing landmark
@@ -142,7 +147,9 @@ class Frontend {
   void associate_map(const FrameInput& in, const MapView& map, const Vec3& up, bool sparse_frame, bool sparse_gap,
                      FrontendOutput* out);
   void update_life_cycle(const MapView& map, FrontendOutput* out);
-  void match(const FrameInput& in, std::size_t i, std::int32_t lm_id, double w, FrontendOutput* out);
+  void match(const FrameInput& in, std::size_t i, std::int32_t lm_id, double w, const Vec3& up, FrontendOutput* out);
+  void reinit_from_whole_view(const FrameInput& in, std::size_t i, const Vec3& up, LandmarkMeta* m,
+                              DetectionOutcome* o);
   void try_new(const FrameInput& in, std::size_t i, const Vec3& up, bool sparse_frame, bool sparse_gap,
                FrontendOutput* out);
 

@@ -79,6 +79,10 @@ struct FrontendParams {
   /// from the depth of the visible part: on short arcs a large object may be cut by the border
   /// in every view.
   bool border_init_sparse_depth = true;
+  /// ... and in video with depth, once a track has been cut by the border for this many hits
+  /// (0 = never): an object that stays at the image edge is never seen whole, and waiting longer
+  /// loses it (fr1-like: a chair seen in 17 frames, all cut). Range [0, 1000].
+  int border_init_min_hits = 0;
   /// Depth samples taken inside a box (grid subsampling); at most kMaxDepthSamples (4096). Range [64, 4096].
   int depth_max_samples = 1024;
   /// Fewer valid depth samples than this: no depth initialisation. Range [4, 256].

@@ -73,7 +73,10 @@ struct LandmarkMeta {
   // Evidence for confirmation.
   std::uint32_t depth_observations = 0;  ///< observations with a depth centroid
   StaticVector<ViewRay, kMaxViewRays> views;  ///< first view + most recent distinct views
-  double parallax_deg = 0;  ///< largest angle between two of its views' rays at a baseline >= tri_min_baseline_m
+  double parallax_deg = 0;
+  /// Started in video from a box cut by the border (FrontendParams::border_init_min_hits), not yet
+  /// seen whole: its first whole view with depth restarts it (Frontend::reinit_from_whole_view).
+  bool started_cut = false;  ///< largest angle between two of its views' rays at a baseline >= tri_min_baseline_m
   // Co-visibility: slot of this landmark, and the slots of landmarks matched in a frame with it.
   std::uint16_t slot = 0;
   std::bitset<cap::kMaxLandmarks> covisible;

@@ -99,6 +99,8 @@ struct SystemCounters {
   std::uint64_t landmarks_created = 0;
   std::uint64_t landmarks_confirmed = 0;
   std::uint64_t landmarks_merged = 0;
+  /// landmarks started cut by the border (video) restarted from their first whole view
+  std::uint64_t landmarks_reinitialised = 0;
   std::uint64_t landmarks_pruned = 0;
   std::uint64_t no_prior_class = 0;       ///< new landmarks whose class has no prior (measurement-only size)
   std::uint64_t init_failed = 0;          ///< new-landmark candidates that could not be initialised
