@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 
+#include "objslam/core/frontend/hungarian.hpp"
 #include "objslam/core/geometry/iou3d.hpp"
 #include "objslam/eval/eval.hpp"
 
@@ -96,51 +97,16 @@ std::vector<int> hungarian_assign(const std::vector<double>& cost, const std::ve
     const std::size_t k = r * cols + c;
     return (allowed[k] && std::isfinite(cost[k])) ? cost[k] : big;
   };
-  // Kuhn-Munkres with potentials (shortest augmenting paths), O(n^2 m).
-  const double inf = std::numeric_limits<double>::infinity();
-  std::vector<double> u(n + 1, 0.0), v(m + 1, 0.0);
-  std::vector<std::size_t> p(m + 1, 0), way(m + 1, 0);
-  for (std::size_t i = 1; i <= n; ++i) {
-    p[0] = i;
-    std::size_t j0 = 0;
-    std::vector<double> minv(m + 1, inf);
-    std::vector<char> used(m + 1, 0);
-    do {
-      used[j0] = 1;
-      const std::size_t i0 = p[j0];
-      double delta = inf;
-      std::size_t j1 = 0;
-      for (std::size_t j = 1; j <= m; ++j) {
-        if (used[j]) continue;
-        const double cur = a(i0, j) - u[i0] - v[j];
-        if (cur < minv[j]) {
-          minv[j] = cur;
-          way[j] = j0;
-        }
-        if (minv[j] < delta) {
-          delta = minv[j];
-          j1 = j;
-        }
-      }
-      for (std::size_t j = 0; j <= m; ++j) {
-        if (used[j]) {
-          u[p[j]] += delta;
-          v[j] -= delta;
-        } else {
-          minv[j] -= delta;
-        }
-      }
-      j0 = j1;
-    } while (p[j0] != 0);
-    do {
-      const std::size_t j1 = way[j0];
-      p[j0] = p[j1];
-      j0 = j1;
-    } while (j0 != 0);
-  }
+  // Kuhn-Munkres with potentials, the core's (objslam/core/frontend/hungarian.hpp), on storage of this size.
+  std::vector<double> u(m + 1), v(m + 1), minv(m + 1);
+  std::vector<std::int32_t> p(m + 1), way(m + 1);
+  std::vector<std::uint8_t> used(m + 1);
+  if (!objslam::lsap::solve_potentials(n, m, a, {u.data(), v.data(), minv.data(), p.data(), way.data(), used.data()}))
+    return out;  // cannot happen: every cost is finite
   for (std::size_t j = 1; j <= m; ++j) {
     if (p[j] == 0) continue;
-    const std::size_t r = tr ? j - 1 : p[j] - 1, c = tr ? p[j] - 1 : j - 1;
+    const std::size_t pj = static_cast<std::size_t>(p[j]);
+    const std::size_t r = tr ? j - 1 : pj - 1, c = tr ? pj - 1 : j - 1;
     if (allowed[r * cols + c] && std::isfinite(cost[r * cols + c])) out[r] = static_cast<int>(c);
   }
   return out;

@@ -79,54 +79,9 @@ Status Hungarian::solve(Objective obj, Mode mode, std::int32_t* row_to_col, doub
     big_ = (hi - lo + 1.0) * static_cast<double>(n + 1);
   }
 
-  const double kInf = std::numeric_limits<double>::infinity();
-  for (std::size_t j = 0; j <= m; ++j) {
-    u_[j] = 0.0;  // u_ has at least n+1 entries (n <= m)
-    v_[j] = 0.0;
-    p_[j] = 0;
-    way_[j] = 0;
-  }
-  for (std::size_t i = 1; i <= n; ++i) {
-    p_[0] = static_cast<std::int32_t>(i);
-    std::size_t j0 = 0;
-    for (std::size_t j = 0; j <= m; ++j) {
-      minv_[j] = kInf;
-      used_[j] = 0;
-    }
-    do {
-      used_[j0] = 1;
-      const std::size_t i0 = static_cast<std::size_t>(p_[j0]);
-      double delta = kInf;
-      std::size_t j1 = 0;
-      for (std::size_t j = 1; j <= m; ++j) {
-        if (used_[j]) continue;
-        const double cur = cost(i0, j) - u_[i0] - v_[j];
-        if (cur < minv_[j]) {
-          minv_[j] = cur;
-          way_[j] = static_cast<std::int32_t>(j0);
-        }
-        if (minv_[j] < delta) {
-          delta = minv_[j];
-          j1 = j;
-        }
-      }
-      if (j1 == 0) return Status::kIllConditioned;  // cannot happen with finite costs
-      for (std::size_t j = 0; j <= m; ++j) {
-        if (used_[j]) {
-          u_[static_cast<std::size_t>(p_[j])] += delta;
-          v_[j] -= delta;
-        } else {
-          minv_[j] -= delta;
-        }
-      }
-      j0 = j1;
-    } while (p_[j0] != 0);
-    do {
-      const std::size_t j1 = static_cast<std::size_t>(way_[j0]);
-      p_[j0] = p_[j1];
-      j0 = j1;
-    } while (j0 != 0);
-  }
+  const lsap::Work w{u_.data(), v_.data(), minv_.data(), p_.data(), way_.data(), used_.data()};
+  auto cost_ij = [this](std::size_t i, std::size_t j) { return cost(i, j); };
+  if (!lsap::solve_potentials(n, m, cost_ij, w)) return Status::kIllConditioned;  // cannot happen with finite costs
 
   double sum = 0.0;
   std::size_t count = 0;
