@@ -8,6 +8,30 @@
 # present. Only the native desktop build uses them: not the core-only cross
 # builds (no arm64 ROS libraries there), and not the sanitizer or fuzzer
 # builds (tools/test.sh runs the ROS suites natively, where they cost least).
+# objslam_ros_check(FOUND PATHS VARS... LIBS libs...): FOUND is FALSE when one
+# of the cache variables VARS is not set or one of the libraries is not found;
+# PATHS is the list of the libraries found (one definition for the bag and the
+# node parts below).
+function(objslam_ros_check found_var paths_var)
+  cmake_parse_arguments(_c "" "" "VARS;LIBS" ${ARGN})
+  set(_ok TRUE)
+  foreach(_v ${_c_VARS})
+    if(NOT ${_v})
+      set(_ok FALSE)
+    endif()
+  endforeach()
+  set(_paths)
+  foreach(_l ${_c_LIBS})
+    find_library(OBJSLAM_LIB_${_l} ${_l})
+    if(NOT OBJSLAM_LIB_${_l})
+      set(_ok FALSE)
+    endif()
+    list(APPEND _paths ${OBJSLAM_LIB_${_l}})
+  endforeach()
+  set(${found_var} ${_ok} PARENT_SCOPE)
+  set(${paths_var} ${_paths} PARENT_SCOPE)
+endfunction()
+
 option(OBJSLAM_ROS "Build the ROS 1 parts (bag reader/writer) when Debian's ROS packages are installed" ON)
 set(OBJSLAM_HAVE_ROSBAG OFF)
 if(OBJSLAM_ROS AND NOT OBJSLAM_CORE_ONLY AND NOT OBJSLAM_SANITIZE AND NOT OBJSLAM_FUZZ)
@@ -22,21 +46,10 @@ if(OBJSLAM_ROS AND NOT OBJSLAM_CORE_ONLY AND NOT OBJSLAM_SANITIZE AND NOT OBJSLA
   find_path(OBJSLAM_RCPPUTILS_INCLUDE rcpputils/shared_library.hpp PATH_SUFFIXES rcpputils)
   find_path(OBJSLAM_AMENT_INDEX_INCLUDE ament_index_cpp/get_package_prefix.hpp PATH_SUFFIXES ament_index_cpp)
   set(_ros_libs rosbag_storage roslz4 rostime roscpp_serialization cpp_common console_bridge boost_filesystem)
-  set(_ros_found TRUE)
-  foreach(_v OBJSLAM_ROSBAG_INCLUDE OBJSLAM_SENSOR_MSGS_INCLUDE OBJSLAM_TF2_MSGS_INCLUDE OBJSLAM_PLUGINLIB_INCLUDE
-             OBJSLAM_CLASS_LOADER_INCLUDE OBJSLAM_RCUTILS_INCLUDE OBJSLAM_RCPPUTILS_INCLUDE OBJSLAM_AMENT_INDEX_INCLUDE)
-    if(NOT ${_v})
-      set(_ros_found FALSE)
-    endif()
-  endforeach()
-  set(_ros_lib_paths)
-  foreach(_l ${_ros_libs})
-    find_library(OBJSLAM_LIB_${_l} ${_l})
-    if(NOT OBJSLAM_LIB_${_l})
-      set(_ros_found FALSE)
-    endif()
-    list(APPEND _ros_lib_paths ${OBJSLAM_LIB_${_l}})
-  endforeach()
+  objslam_ros_check(_ros_found _ros_lib_paths
+    VARS OBJSLAM_ROSBAG_INCLUDE OBJSLAM_SENSOR_MSGS_INCLUDE OBJSLAM_TF2_MSGS_INCLUDE OBJSLAM_PLUGINLIB_INCLUDE
+         OBJSLAM_CLASS_LOADER_INCLUDE OBJSLAM_RCUTILS_INCLUDE OBJSLAM_RCPPUTILS_INCLUDE OBJSLAM_AMENT_INDEX_INCLUDE
+    LIBS ${_ros_libs})
   if(_ros_found)
     set(OBJSLAM_HAVE_ROSBAG ON)
     add_library(objslam_ros1_bag INTERFACE)
@@ -71,27 +84,16 @@ if(OBJSLAM_HAVE_ROSBAG)
   find_file(OBJSLAM_GENCPP_SCRIPT gen_cpp.py PATHS /usr/lib/gencpp NO_DEFAULT_PATH)
   find_path(OBJSLAM_GENCPP_TEMPLATES msg.h.template PATHS /usr/share/gencpp NO_DEFAULT_PATH)
   find_path(OBJSLAM_STD_MSGS_MSG Header.msg PATHS /usr/share/std_msgs/msg NO_DEFAULT_PATH)
-  set(_node_found TRUE)
-  foreach(_v OBJSLAM_ROSCPP_INCLUDE OBJSLAM_NAV_MSGS_INCLUDE OBJSLAM_VIS_MSGS_INCLUDE OBJSLAM_TF2_ROS_INCLUDE
-             OBJSLAM_STD_SRVS_INCLUDE OBJSLAM_SYSTEM_PYTHON3 OBJSLAM_GENCPP_SCRIPT OBJSLAM_GENCPP_TEMPLATES OBJSLAM_STD_MSGS_MSG)
-    if(NOT ${_v})
-      set(_node_found FALSE)
-    endif()
-  endforeach()
+  objslam_ros_check(_node_found _node_lib_paths
+    VARS OBJSLAM_ROSCPP_INCLUDE OBJSLAM_NAV_MSGS_INCLUDE OBJSLAM_VIS_MSGS_INCLUDE OBJSLAM_TF2_ROS_INCLUDE
+         OBJSLAM_STD_SRVS_INCLUDE OBJSLAM_SYSTEM_PYTHON3 OBJSLAM_GENCPP_SCRIPT OBJSLAM_GENCPP_TEMPLATES OBJSLAM_STD_MSGS_MSG
+    LIBS roscpp rosconsole xmlrpcpp tf2_ros tf2 boost_thread boost_system)
   if(_node_found)
     execute_process(COMMAND ${OBJSLAM_SYSTEM_PYTHON3} -c "import genmsg, gencpp" RESULT_VARIABLE _genmsg_rc OUTPUT_QUIET ERROR_QUIET)
     if(NOT _genmsg_rc EQUAL 0)
       set(_node_found FALSE)
     endif()
   endif()
-  set(_node_lib_paths)
-  foreach(_l roscpp rosconsole xmlrpcpp tf2_ros tf2 boost_thread boost_system)
-    find_library(OBJSLAM_LIB_${_l} ${_l})
-    if(NOT OBJSLAM_LIB_${_l})
-      set(_node_found FALSE)
-    endif()
-    list(APPEND _node_lib_paths ${OBJSLAM_LIB_${_l}})
-  endforeach()
   if(_node_found)
     set(OBJSLAM_HAVE_ROSNODE ON)
     add_library(objslam_ros1_node INTERFACE)
