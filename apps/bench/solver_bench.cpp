@@ -228,20 +228,39 @@ struct CeresResult {
   int iterations = 0;
 };
 
-CeresResult solve_with_ceres(const Solver& s, int max_iterations, ceres::LinearSolverType linear_solver) {
+/// One window problem as Ceres holds it: built from the solver's state, solved later (the
+/// bench solves it before or after our optimize(), see bench_frame).
+struct CeresWindow {
+  std::unique_ptr<ceres::Problem> problem;
+  std::vector<std::array<double, 12>> P;
+  std::vector<std::array<double, 15>> Q;
+  std::vector<bool> active;
+  std::vector<Quadric> q0;  ///< every slot's quadric at build time (inactive ones stay)
+  ceres::Solver::Options opt;
+};
+
+std::unique_ptr<CeresWindow> build_ceres(const Solver& s, int max_iterations, ceres::LinearSolverType linear_solver) {
+  auto w = std::make_unique<CeresWindow>();
   const int np = s.window_size();
-  std::vector<std::array<double, 12>> P(np);
-  std::vector<std::array<double, 15>> Q(Solver::landmark_slots());
-  std::vector<bool> active(Solver::landmark_slots(), false);
+  w->P.resize(np);
+  w->Q.resize(Solver::landmark_slots());
+  w->active.assign(Solver::landmark_slots(), false);
+  w->q0.resize(Solver::landmark_slots());
+  auto& P = w->P;
+  auto& Q = w->Q;
+  auto& active = w->active;
   ceres::Problem::Options po;
   po.manifold_ownership = ceres::DO_NOT_TAKE_OWNERSHIP;
-  ceres::Problem problem(po);
+  w->problem = std::make_unique<ceres::Problem>(po);
+  ceres::Problem& problem = *w->problem;
   static PoseManifold pm;
   static QuadricManifold qm;
   auto* ordering = new ceres::ParameterBlockOrdering;
   for (int a = 0; a < Solver::landmark_slots(); ++a) {
     LandmarkView v;
-    if (!s.landmark_view(a, &v) || v.window_obs <= 0) continue;
+    if (!s.landmark_view(a, &v)) continue;
+    w->q0[a] = v.q;
+    if (v.window_obs <= 0) continue;
     active[a] = true;
     pack(v.q, Q[a].data());
     problem.AddParameterBlock(Q[a].data(), 15, &qm);
@@ -272,7 +291,7 @@ CeresResult solve_with_ceres(const Solver& s, int max_iterations, ceres::LinearS
       problem.AddResidualBlock(new BoxCost(&s, ov), nullptr, P[k].data(), Q[slot].data());
     }
   }
-  ceres::Solver::Options opt;
+  ceres::Solver::Options& opt = w->opt;
   opt.linear_solver_type = linear_solver;
   opt.linear_solver_ordering.reset(ordering);
   opt.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
@@ -280,19 +299,22 @@ CeresResult solve_with_ceres(const Solver& s, int max_iterations, ceres::LinearS
   opt.function_tolerance = s.params().relative_cost_tol;
   opt.num_threads = 1;
   opt.logging_type = ceres::SILENT;
+  return w;
+}
+
+/// Solves a built window (timed: Solve() only) and scores its final state with our objective.
+CeresResult solve_ceres(CeresWindow& w, const Solver& s) {
   ceres::Solver::Summary sum;
   const double t0 = cpu_ms();
-  ceres::Solve(opt, &problem, &sum);
+  ceres::Solve(w.opt, w.problem.get(), &sum);
   CeresResult res;
   res.time_ms = cpu_ms() - t0;
   res.iterations = static_cast<int>(sum.iterations.size()) - 1;
+  const int np = static_cast<int>(w.P.size());
   std::vector<Pose> poses(np);
   std::vector<Quadric> quads(Solver::landmark_slots());
-  for (int k = 0; k < np; ++k) poses[k] = unpack_pose(P[k].data());
-  for (int a = 0; a < Solver::landmark_slots(); ++a) {
-    LandmarkView v;
-    if (s.landmark_view(a, &v)) quads[a] = active[a] ? unpack_quadric(Q[a].data()) : v.q;
-  }
+  for (int k = 0; k < np; ++k) poses[k] = unpack_pose(w.P[k].data());
+  for (int a = 0; a < Solver::landmark_slots(); ++a) quads[a] = w.active[a] ? unpack_quadric(w.Q[a].data()) : w.q0[a];
   res.cost = s.window_cost(poses.data(), quads.data());
   return res;
 }
@@ -339,6 +361,9 @@ bool sparse_schur_available() {
 struct BenchTotals {
   std::vector<double> c_frame, c_opt, t_frame, t_opt, ceres_rel, ceres_ratio, ceres_ms, ours_ms;
   std::vector<double> ceres_dense_ms, ceres_sparse_ms;
+  /// By order (bench_frame): Ceres solved before our optimize(), or after it.
+  std::vector<double> ceres_ratio_ceres_first, ceres_ratio_ours_first, ours_ms_ceres_first, ours_ms_ours_first;
+  std::vector<double> ceres_ms_ceres_first, ceres_ms_ours_first;
   double worst_ms = 0;
   int worst_frame = -1, worst_iters = 0, worst_obs = 0;
   long news = 0, mallocs = 0, total_det = 0, iters = 0, rejected = 0;
@@ -395,22 +420,33 @@ void bench_frame(int f, BenchRun& run, BenchTotals& tot) {
   g_counting = false;
   const double t_add = now_ms() - t0, c_add = cpu_ms() - c0;
 #ifdef OBJSLAM_HAVE_CERES
-  // Same window problem, same initial values, solved by Ceres first (outside the timed/counted region).
-  // Both of Ceres' Schur solvers; the faster one on each problem is Ceres'
-  // time (its best setting for this problem, issue 14).
-  double c_ceres = 0, ms_ceres = 0;
+  // Same window problem, same initial values, built for Ceres here (outside the
+  // timed/counted region) with both of Ceres' Schur solvers; the faster one on
+  // each problem is Ceres' time (its best setting for this problem, issue 14).
+  // The order alternates: on even comparisons Ceres solves first and our
+  // optimize() runs right after it (with the caches as Ceres left them), on odd
+  // ones ours runs first, as on every other frame, and Ceres after it. The
+  // ratio is reported for each order and for both.
+  const bool ours_first = compare && (f / std::max(1, run.args.ceres_every)) % 2 == 1;
+  std::unique_ptr<CeresWindow> cw_dense, cw_sparse;
   if (compare) {
-    const CeresResult dense = solve_with_ceres(*solver, run.sp.max_iterations_online, ceres::DENSE_SCHUR);
+    cw_dense = build_ceres(*solver, run.sp.max_iterations_online, ceres::DENSE_SCHUR);
+    if (sparse_schur_available()) cw_sparse = build_ceres(*solver, run.sp.max_iterations_online, ceres::SPARSE_SCHUR);
+  }
+  double c_ceres = 0, ms_ceres = 0;
+  auto solve_both = [&]() {
+    const CeresResult dense = solve_ceres(*cw_dense, *solver);
     CeresResult best = dense;
-    if (sparse_schur_available()) {
-      const CeresResult sparse = solve_with_ceres(*solver, run.sp.max_iterations_online, ceres::SPARSE_SCHUR);
+    if (cw_sparse) {
+      const CeresResult sparse = solve_ceres(*cw_sparse, *solver);
       tot.ceres_sparse_ms.push_back(sparse.time_ms);
       if (sparse.time_ms < dense.time_ms) best = sparse;
     }
     tot.ceres_dense_ms.push_back(dense.time_ms);
     c_ceres = best.cost;
     ms_ceres = best.time_ms;
-  }
+  };
+  if (compare && !ours_first) solve_both();
 #endif
   g_counting = true;
   const double t1 = now_ms(), c1 = cpu_ms();
@@ -437,9 +473,13 @@ void bench_frame(int f, BenchRun& run, BenchTotals& tot) {
   tot.fingerprint.add(T.R.data(), 9);
   tot.fingerprint.add(T.t.data(), 3);
 #ifdef OBJSLAM_HAVE_CERES
+  if (compare && ours_first) solve_both();
   if (compare) {
     tot.ceres_rel.push_back((c_ceres - rep.final_cost) / std::max(1e-300, rep.final_cost));
     tot.ceres_ratio.push_back(ms_ceres / std::max(1e-6, c2 - c1));
+    (ours_first ? tot.ceres_ratio_ours_first : tot.ceres_ratio_ceres_first).push_back(ms_ceres / std::max(1e-6, c2 - c1));
+    (ours_first ? tot.ours_ms_ours_first : tot.ours_ms_ceres_first).push_back(c2 - c1);
+    (ours_first ? tot.ceres_ms_ours_first : tot.ceres_ms_ceres_first).push_back(ms_ceres);
     tot.ceres_ms.push_back(ms_ceres);
     tot.ours_ms.push_back(c2 - c1);
   }
@@ -508,6 +548,12 @@ void print_results(const BenchRun& run, const BenchTotals& tot) {
                 percentile(tot.ceres_rel, 0.5), percentile(abs_rel, 0.5), percentile(abs_rel, 1.0));
     std::printf("  thread CPU time of Solve() %.3f ms vs our optimize() %.3f ms (medians); ratio ceres/ours median %.1f\n",
                 percentile(tot.ceres_ms, 0.5), percentile(tot.ours_ms, 0.5), percentile(tot.ceres_ratio, 0.5));
+    std::printf("  by order (medians): Ceres first, ours right after it: %zu problems, Ceres %.3f ms, ours %.3f ms, "
+                "ratio %.1f; ours first, Ceres after it: %zu problems, Ceres %.3f ms, ours %.3f ms, ratio %.1f\n",
+                tot.ceres_ratio_ceres_first.size(), percentile(tot.ceres_ms_ceres_first, 0.5),
+                percentile(tot.ours_ms_ceres_first, 0.5), percentile(tot.ceres_ratio_ceres_first, 0.5),
+                tot.ceres_ratio_ours_first.size(), percentile(tot.ceres_ms_ours_first, 0.5),
+                percentile(tot.ours_ms_ours_first, 0.5), percentile(tot.ceres_ratio_ours_first, 0.5));
   }
 #else
   std::printf("Ceres comparison: not built (Ceres not found)\n");
