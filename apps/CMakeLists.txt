@@ -5,6 +5,8 @@
 #             options of `objslam run`, `objslam import` (OpenCV-free, also
 #             cross-built) and, in the native build, `objslam priors`
 #  objslam/   the `objslam` program: main.cpp dispatches, one cmd_<name>.cpp a command
+#  checkpoint/ objslam_checkpoint: the journal of the core's inputs and its manifest,
+#             what objslam-live --resume and objslam_ros ~resume continue from
 #  live/      objslam-live, the on-robot program (platform's backends + core + io's writers)
 #  vo_eval/   objslam-vo-eval (platform's visual odometry, io's TUM readers and ATE)
 #  bench/     objslam-bench-solver (the online solver, and Ceres on the same window
@@ -31,6 +33,11 @@ if(OBJSLAM_CORE_ONLY)
   return()
 endif()
 
+add_library(objslam_checkpoint STATIC ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint/checkpoint.cpp)
+target_include_directories(objslam_checkpoint PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/checkpoint/include)
+target_link_libraries(objslam_checkpoint PUBLIC objslam_io objslam_core)
+objslam_project_flags(objslam_checkpoint)
+
 file(GLOB _objslam_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/objslam/*.cpp)
 add_executable(objslam ${_objslam_srcs})
 target_link_libraries(objslam PRIVATE objslam_commands objslam_sim_bench objslam_eval objslam_sim_synth objslam_sim_llm
@@ -44,7 +51,7 @@ endif()
 file(GLOB _live_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/live/*.cpp)
 add_executable(objslam-live ${_live_srcs})
 # objslam_sim_imageio/_io: --camera dataset:DIR (a recorded sequence with depth as the camera).
-target_link_libraries(objslam-live PRIVATE objslam_cli objslam_hal_faults objslam_platform_opencv objslam_sim_imageio objslam_sim_io
+target_link_libraries(objslam-live PRIVATE objslam_cli objslam_checkpoint objslam_hal_faults objslam_platform_opencv objslam_sim_imageio objslam_sim_io
   objslam_io objslam_core objslam_hal)
 if(TARGET objslam_platform_libcamera)
   target_link_libraries(objslam-live PRIVATE objslam_platform_libcamera)

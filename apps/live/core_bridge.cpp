@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <cstring>
 
+#include "objslam/apps/checkpoint.hpp"
 #include "objslam/core/pipeline/system.hpp"
 #include "objslam/io/system_rows.hpp"
 #include "objslam/io/writers.hpp"
@@ -43,45 +44,7 @@ bool CoreBridge::write_map(const std::string& path, io::Diagnostics& diag) const
 const char* CoreBridge::description() const { return "objslam::System"; }
 bool CoreBridge::last_was_keyframe() const { return impl_->sys.last_was_keyframe(); }
 
-namespace {
-struct Fnv {
-  std::uint64_t h = 1469598103934665603ull;
-  void bytes(const void* p, std::size_t n) {
-    const auto* b = static_cast<const unsigned char*>(p);
-    for (std::size_t i = 0; i < n; ++i) h = (h ^ b[i]) * 1099511628211ull;
-  }
-  template <class M>
-  void doubles(const M& m) {  // element by element: the bits, not a padded struct
-    for (Eigen::Index i = 0; i < m.size(); ++i) {
-      const double v = m.data()[i];
-      bytes(&v, sizeof v);
-    }
-  }
-};
-}  // namespace
-
-std::uint64_t CoreBridge::fingerprint() const {
-  const System& sys = impl_->sys;
-  Fnv f;
-  for (std::size_t i = 0; i < sys.num_landmarks(); ++i) {
-    LandmarkInfo l;
-    if (!sys.landmark(i, &l)) continue;
-    f.bytes(&l.id, sizeof l.id);
-    f.bytes(l.label.c_str(), std::strlen(l.label.c_str()));
-    f.bytes(&l.observations, sizeof l.observations);
-    const unsigned char confirmed = l.confirmed ? 1 : 0;
-    f.bytes(&confirmed, 1);
-    f.doubles(l.q.R);
-    f.doubles(l.q.t);
-    f.doubles(l.q.s);
-  }
-  const Pose p = sys.current_pose();
-  f.doubles(p.R);
-  f.doubles(p.t);
-  const std::uint64_t n[2] = {sys.counters().frames, sys.counters().keyframes};
-  f.bytes(n, sizeof n);
-  return f.h;
-}
+std::uint64_t CoreBridge::fingerprint() const { return checkpoint::fingerprint(impl_->sys); }
 
 std::string CoreBridge::counters_text() const {
   const SystemCounters& c = impl_->sys.counters();

@@ -40,11 +40,9 @@ class CoreBridge {
   std::size_t landmarks() const;
   /// The last frame became a keyframe (checkpoints are counted in keyframes).
   bool last_was_keyframe() const;
-  /// FNV-1a over the map (every landmark, confirmed or not: id, label,
-  /// observations, the quadric's bits), the current pose's bits and the
-  /// frame and keyframe counts: equal only when two cores are in the same
-  /// state, so that --resume can check that replaying the journal rebuilt
-  /// the checkpointed core bit for bit.
+  /// checkpoint::fingerprint of the System: equal only when two cores are
+  /// in the same state, so that --resume can check that replaying the
+  /// journal rebuilt the checkpointed core bit for bit.
   std::uint64_t fingerprint() const;
   /// "name value" lines of the core's odometry counters (gaps held and
   /// bridged, frames before the first odometry) for stats.txt.

@@ -31,7 +31,7 @@
 // never falls behind the camera. --fault PLAN injects these faults
 // (hal/fault_injection.hpp).
 //
-// Checkpoints (checkpoint.hpp): every --checkpoint-every keyframes and on
+// Checkpoints (objslam/apps/checkpoint.hpp, shared with objslam_ros): every --checkpoint-every keyframes and on
 // exit, a journal of the core's inputs in DIR/checkpoint/; --resume DIR
 // rebuilds the core from it, checks it against the checkpoint's
 // fingerprint and continues the run in DIR.
@@ -55,8 +55,8 @@
 #include <string>
 #include <vector>
 
-#include "checkpoint.hpp"
 #include "core_bridge.hpp"
+#include "live_counters.hpp"
 #include "objslam/apps/cli.hpp"
 #include "objslam/hal/fault_injection.hpp"
 #include "objslam/hal/stub.hpp"
@@ -223,8 +223,7 @@ struct Live {
   hal::DetectionList dets;
 
   // Checkpoint state.
-  std::string pending;             ///< journal lines since the last checkpoint
-  std::uint64_t pending_frames = 0, segments = 0, journal_frames = 0;
+  checkpoint::Journal journal{""};  ///< in ckpt_dir(), set once the options are read
   bool journal_depth = false;
   std::uint64_t replayed = 0;      ///< frames rebuilt from the checkpoint by --resume
   std::uint64_t vo_mismatch = 0;   ///< resumed VO disagreed with the journal
@@ -279,32 +278,20 @@ struct Live {
   bool checkpoint() {
     if (!core_ready) return true;
     io::Diagnostics wd;
-    if (::mkdir(ckpt_dir().c_str(), 0755) != 0 && errno != EEXIST) {
-      std::fprintf(stderr, "objslam-live: %s: cannot create: %s\n", ckpt_dir().c_str(), std::strerror(errno));
+    if (!journal.write_segment(wd)) {
+      print_write_errors(wd);
       return false;
-    }
-    if (pending_frames > 0) {
-      if (!io::write_file_atomic(ckpt_dir() + "/" + live::segment_name(segments + 1), pending, wd)) {
-        print_write_errors(wd);
-        return false;
-      }
-      ++segments;
-      journal_frames += pending_frames;
-      pending.clear();
-      pending_frames = 0;
     }
     ++c.checkpoints;
     if (!save()) return false;
-    live::Manifest m;
+    checkpoint::Manifest m;
     m.camera = opt.camera_arg;
-    m.segments = segments;
-    m.journal_frames = journal_frames;
     m.last_t_ns = last_t_ns;
     m.depth = journal_depth;
     m.fingerprint = core.fingerprint();
     m.K = opt.K;
-    m.counters = c;
-    if (!io::write_file_atomic(ckpt_dir() + "/checkpoint.txt", live::manifest_text(m), wd)) {
+    m.counts = live::to_counts(c);
+    if (!journal.commit(m, wd)) {
       print_write_errors(wd);
       return false;
     }
@@ -424,13 +411,12 @@ struct Live {
     last_t_ns = t_ns;
     have_last = true;
 
-    live::JournalFrame j;
+    checkpoint::JournalFrame j;
     j.t_ns = t_ns;
     j.odom_valid = om.valid;
     j.odom = om.pose;
     j.detections.assign(d.begin(), d.end());
-    live::append_journal(j, &pending);
-    ++pending_frames;
+    journal.add(j);
     journal_depth = journal_depth || depth.valid();
 
     if (traj.size() >= static_cast<std::size_t>(opt.max_traj)) {  // bounded: keep every second pose
@@ -513,7 +499,7 @@ struct Live {
       busy_until_ns = frame.t_ns + busy_ns;
       if (opt.checkpoint_every > 0 &&
           ((core.last_was_keyframe() && c.keyframes % static_cast<std::uint64_t>(opt.checkpoint_every) == 0) ||
-           pending_frames >= kMaxPendingFrames)) {
+           journal.pending_frames() >= kMaxPendingFrames)) {
         if (!checkpoint()) status = 1;
       } else if (c.frames % static_cast<std::uint64_t>(opt.save_every) == 0 && !save()) {
         status = 1;
@@ -535,12 +521,18 @@ struct Live {
   /// --resume: the core rebuilt from the journal in DIR/checkpoint; false
   /// (exit 1) with the reason printed.
   bool resume() {
-    const std::string mpath = ckpt_dir() + "/checkpoint.txt";
+    const std::string mpath = journal.manifest_path();
     io::Diagnostics diag;
-    std::string text;
-    live::Manifest m;
-    if (!io::read_text_file(mpath, text, diag) || !live::parse_manifest(text, mpath, &m, diag)) {
+    checkpoint::Manifest m;
+    std::vector<checkpoint::JournalFrame> frames;
+    std::string bad;
+    if (!journal.load(&m, &frames, diag)) {
       diag.print(stderr);
+      return false;
+    }
+    live::LiveCounters restored;
+    if (!live::from_counts(m.counts, &restored, &bad)) {
+      std::fprintf(stderr, "objslam-live: %s: unknown counter %s\n", mpath.c_str(), bad.c_str());
       return false;
     }
     if (m.camera != opt.camera_arg) {
@@ -554,19 +546,6 @@ struct Live {
                    mpath.c_str());
       return false;
     }
-    std::vector<live::JournalFrame> frames;
-    for (std::uint64_t k = 1; k <= m.segments; ++k) {
-      const std::string path = ckpt_dir() + "/" + live::segment_name(k);
-      if (!io::read_text_file(path, text, diag) || !live::parse_journal(text, path, &frames, diag)) {
-        diag.print(stderr);
-        return false;
-      }
-    }
-    if (frames.size() != m.journal_frames) {
-      std::fprintf(stderr, "objslam-live: %s: %zu journalled frames, the manifest says %llu\n", mpath.c_str(),
-                   frames.size(), static_cast<unsigned long long>(m.journal_frames));
-      return false;
-    }
     opt.K = m.K;
     opt.have_K = true;
     if (!start_core(m.depth)) return false;
@@ -576,7 +555,7 @@ struct Live {
     std::size_t k = 0;
     hal::DetectionList d;
     while (k < frames.size()) {
-      const live::JournalFrame& j = frames[k];
+      const checkpoint::JournalFrame& j = frames[k];
       DepthView depth;
       if (is_file) {
         if (!inner_cam->read(frame)) {
@@ -608,10 +587,7 @@ struct Live {
       ++k;
     }
     replayed = frames.size();
-    pending.clear();  // those frames are in the journal already
-    pending_frames = 0;
-    segments = m.segments;
-    journal_frames = m.journal_frames;
+    journal.discard_pending();  // those frames are in the journal already
     journal_depth = m.depth;
     if (vo_mismatch)
       std::fprintf(stderr, "objslam-live: warning: --resume: the visual odometry differed from the journal on %llu frames\n",
@@ -624,7 +600,7 @@ struct Live {
                    static_cast<unsigned long long>(m.fingerprint));
       return false;
     }
-    c = m.counters;  // the counts of the interrupted run go on
+    c = restored;  // the counts of the interrupted run go on
     ++c.resumes;
     last_t_ns = m.last_t_ns;
     have_last = !frames.empty() || have_last;
@@ -775,6 +751,7 @@ int main(int argc, char** argv) {
   sigaction(SIGTERM, &sa, nullptr);
 
   L.traj.reserve(static_cast<std::size_t>(L.opt.max_traj));
+  L.journal = checkpoint::Journal(L.ckpt_dir());
   if (!L.opt.resume_dir.empty() && !L.resume()) return 1;
   std::fprintf(stderr, "objslam-live: camera %s, detector %s, odometry %s, core %s\n", L.cam->name(), L.det->name(),
                L.core_ready ? L.odometry_name() : "(chosen at the first frame)", L.core.description());
