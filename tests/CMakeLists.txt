@@ -50,7 +50,7 @@ if(NOT OBJSLAM_CORE_ONLY)
     find_program(OBJSLAM_ROSBAG_PLAY play PATHS /usr/lib/rosbag NO_DEFAULT_PATH)
     if(OBJSLAM_ROSMASTER AND OBJSLAM_ROSBAG_PLAY)
       objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/ros ros LIBS objslam_ros_node_lib objslam_io)
-      foreach(_t ros_test_node ros_test_node_faults)
+      foreach(_t ros_test_node ros_test_node_faults ros_test_node_resume)
         if(TARGET ${_t})
           target_compile_definitions(${_t} PRIVATE OBJSLAM_EXE="$<TARGET_FILE:objslam>"
             OBJSLAM_ROS_EXE="$<TARGET_FILE:objslam_ros>" OBJSLAM_ROS_BAGDET_EXE="$<TARGET_FILE:objslam_ros_bag_detections>"
@@ -76,7 +76,7 @@ endif()
 # (apps_test_live_faults, native only: ~10 s, most of it starting programs).
 foreach(_cost IN ITEMS sim_test_bench_paper:130 apps_test_live_faults:10 core_test_system:39 platform_test_vo_tum:23 sim_test_real_fr2_frontend:22
                        core_test_solver:16 sim_io_test_importers:10 sim_io_test_import_cli:8 golden_test_golden:3
-                       ros_test_node_faults:10 ros_test_node:6)
+                       ros_test_node_faults:10 ros_test_node_resume:10 ros_test_node:6)
   string(REPLACE ":" ";" _cost ${_cost})
   list(GET _cost 0 _name)
   list(GET _cost 1 _seconds)

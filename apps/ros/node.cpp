@@ -139,6 +139,37 @@ bool parse_prior_mode(const std::string& s, PriorMode* m) {
   return true;
 }
 
+/// The node's counters by name: summary.json's "counters", a checkpoint's counts.
+using CounterField = checkpoint::CounterField<NodeCounters>;
+constexpr CounterField kCounters[] = {
+    {"frames_received", &NodeCounters::frames_received},
+    {"frames_processed", &NodeCounters::frames_processed},
+    {"frames_dropped", &NodeCounters::frames_dropped},
+    {"frames_lost_before_node", &NodeCounters::frames_seq_gaps},
+    {"camera_stalls", &NodeCounters::camera_stalls},
+    {"frames_duplicate", &NodeCounters::frames_duplicate},
+    {"frames_out_of_order", &NodeCounters::frames_out_of_order},
+    {"frames_before_camera_info", &NodeCounters::frames_before_camera_info},
+    {"frames_bad_image", &NodeCounters::frames_bad_image},
+    {"frames_without_depth", &NodeCounters::frames_without_depth},
+    {"frames_without_detections", &NodeCounters::frames_without_detections},
+    {"frames_without_odometry", &NodeCounters::frames_without_odometry},
+    {"sync_timeouts", &NodeCounters::sync_timeouts},
+    {"detections_invalid", &NodeCounters::detections_invalid},
+    {"camera_info_changed", &NodeCounters::camera_info_changed},
+    {"landmarks_deleted", &NodeCounters::landmarks_deleted},
+    {"resets", &NodeCounters::resets},
+    {"signals", &NodeCounters::signals},
+    {"checkpoints", &NodeCounters::checkpoints},
+    {"resumes", &NodeCounters::resumes},
+};
+
+constexpr const char* kProgram = "objslam_ros";
+/// A checkpoint also after this many frames without the keyframes that would
+/// trigger one (a held camera makes few), bounding the journal (and its depth
+/// images) held in memory.
+constexpr std::uint64_t kMaxPendingFrames = 300;
+
 }  // namespace
 
 bool read_options(const ros::NodeHandle& pnh, NodeOptions* o, std::string* error) {
@@ -184,6 +215,15 @@ bool read_options(const ros::NodeHandle& pnh, NodeOptions* o, std::string* error
                       "come from its topics",
              false;
   pnh.param<std::string>("out_dir", o->out_dir, o->out_dir);
+  pnh.param("checkpoint_every", o->checkpoint_every, o->checkpoint_every);
+  if (o->checkpoint_every < 0) return *error = "~checkpoint_every must be >= 0 (0: no checkpoints)", false;
+  pnh.param<std::string>("resume", o->resume, o->resume);
+  if (!o->resume.empty()) {
+    // A resumed node continues in the folder it resumes (as objslam-live --resume DIR).
+    if (pnh.hasParam("out_dir") && o->out_dir != o->resume)
+      return *error = "~resume DIR continues in DIR: ~out_dir must be DIR or unset", false;
+    o->out_dir = o->resume;
+  }
   pnh.param("save_on_exit", o->save_on_exit, o->save_on_exit);
   pnh.param("queue_size", o->queue_size, o->queue_size);
   if (o->queue_size < 1) return *error = "~queue_size must be at least 1", false;
@@ -276,6 +316,9 @@ bool Node::start(std::string* error) {
     *error = "cannot create ~out_dir " + opt_.out_dir;
     return false;
   }
+  journal_ = checkpoint::Journal(opt_.out_dir + "/checkpoint");
+  // Before any subscription: the replayed map stands before the first new frame.
+  if (!opt_.resume.empty() && !resume(error)) return false;
   tf_ = std::make_unique<tf2_ros::Buffer>(ros::Duration(30.0));
   tf_listener_ = std::make_unique<tf2_ros::TransformListener>(*tf_, nh_);
 
@@ -300,6 +343,10 @@ bool Node::start(std::string* error) {
   services_.push_back(spnh.advertiseService("save", &Node::on_save, this));
   services_.push_back(spnh.advertiseService("finish", &Node::on_finish, this));
   services_.push_back(spnh.advertiseService("reset", &Node::on_reset, this));
+  if (frames_replayed_ > 0) {  // the resumed map, before the first new frame
+    std::lock_guard<std::mutex> lk(sys_mu_);
+    publish(prev_t_, false, Pose{});
+  }
   service_spinner_ = std::make_unique<ros::AsyncSpinner>(1, &service_queue_);
   service_spinner_->start();
 
@@ -340,6 +387,18 @@ void Node::on_image(const sensor_msgs::ImageConstPtr& msg) {
     std::lock_guard<std::mutex> lk(in_mu_);
     if (stop_) return;
     ++counters_.frames_received;
+    // A repeated or older stamp than the newest frame taken: dropped here,
+    // before it takes a place in the queue or moves the seq count.
+    const std::int64_t t = stamp_ns(msg->header.stamp);
+    if (have_newest_image_ && t <= newest_image_t_) {
+      const bool dup = t == newest_image_t_;
+      ++(dup ? counters_.frames_duplicate : counters_.frames_out_of_order);
+      ROS_WARN_THROTTLE(5.0, "objslam_ros: frame at %.6f %s the newest (%.6f): dropped", static_cast<double>(t) * 1e-9,
+                        dup ? "repeats" : "is older than", static_cast<double>(newest_image_t_) * 1e-9);
+      return;
+    }
+    have_newest_image_ = true;
+    newest_image_t_ = t;
     // header.seq counts the publisher's frames: a jump is frames lost before
     // they reached this node (transport, or a publisher that skipped them).
     if (have_seq_ && msg->header.seq > last_seq_ + 1) counters_.frames_seq_gaps += msg->header.seq - last_seq_ - 1;
@@ -634,7 +693,10 @@ bool Node::take_inputs(std::int64_t t_ns, const std::string& camera_frame, std::
     in_cv_.wait_until(lk, std::min(deadline, Clock::now() + std::chrono::milliseconds(5)));
     ready = inputs_ready(t_ns, camera_frame, !processed_any_);
   }
-  if (stop_) return false;
+  if (stop_) {
+    ++counters_.frames_dropped;  // taken from the queue but never processed: said, not hidden
+    return false;
+  }
   if (!ready) ++counters_.sync_timeouts;
   if (!have_K_) {
     ++counters_.frames_before_camera_info;
@@ -729,6 +791,35 @@ std::uint64_t Node::take_topic_detections(const objslam_msgs::Detection2DArrayCo
   return invalid;
 }
 
+Status Node::feed(const hal::RgbdFrame& frame, bool odom_valid, const Pose& T_odom_cam, bool have_imu,
+                  const hal::ImuSample& imu_sample, hal::Detector& detector, Clock::time_point t0) {
+  FrameOdometry odom;
+  odom.valid = odom_valid;
+  odom.T_odom_cam = T_odom_cam;
+  FrameImu imu;
+  imu.have = have_imu;
+  imu.sample = imu_sample;
+  sim::FrameTiming timing;
+  const Status fs = sim::process_frame(*sys_, opt_.run, frame, odom, detector, &imu, buffers_, t0, &timing);
+  finished_ = false;
+  if (sys_->last_was_keyframe()) keyframes_.push_back(Keyframe{sys_->anchor_keyframe(), frame.t_ns, sys_->current_pose()});
+  // As objslam-live and `objslam run`: a frame without a pose of its own
+  // (before the first odometry, inside a gap) is not in trajectory.txt.
+  if (sys_->pose_valid()) trajectory_.push_back(io::TrajectoryRow{frame.t_ns, sys_->current_pose()});
+  // The journal: what the core was given (the detections as the detector left
+  // them in buffers_, the depth as decoded), so that a resume rebuilds it.
+  checkpoint::JournalFrame j;
+  j.t_ns = frame.t_ns;
+  j.odom_valid = odom_valid;
+  j.odom = T_odom_cam;
+  j.accel_valid = have_imu;
+  j.accel = imu_sample.accel;
+  j.detections.assign(buffers_.dets.begin(), buffers_.dets.end());
+  const bool use_depth = !opt_.depth_topic.empty() && opt_.run.depth;
+  journal_.add(j, use_depth && frame.depth.valid() ? &frame.depth : nullptr);
+  return fs;
+}
+
 void Node::process(const sensor_msgs::ImageConstPtr& img) {
   const auto t0 = Clock::now();
   const std::int64_t t_ns = stamp_ns(img->header.stamp);
@@ -737,11 +828,8 @@ void Node::process(const sensor_msgs::ImageConstPtr& img) {
   // 1. The frame's other inputs (a bounded wait), its odometry and images, as the HAL's RgbdFrame.
   FrameInputs in;
   if (!take_inputs(t_ns, camera_frame, t0, &in)) return;
-  FrameOdometry odom;
-  odom.valid = odometry_pose(t_ns, camera_frame, &odom.T_odom_cam);
-  FrameImu imu;
-  imu.have = in.have_imu;
-  imu.sample = in.imu;
+  Pose T_odom_cam;
+  const bool odom_valid = odometry_pose(t_ns, camera_frame, &T_odom_cam);
   hal::RgbdFrame frame;
   frame.t_ns = t_ns;
   frame.sequence = img->header.seq;
@@ -760,13 +848,23 @@ void Node::process(const sensor_msgs::ImageConstPtr& img) {
       ros::requestShutdown();
       return;
     }
-    sim::FrameTiming timing;
-    const Status fs = sim::process_frame(*sys_, opt_.run, frame, odom, *detector_, &imu, buffers_, t0, &timing);
+    const Status fs = feed(frame, odom_valid, T_odom_cam, in.have_imu, in.imu, *detector_, t0);
     if (fs != Status::kOk && fs != Status::kNotFound)
       ROS_WARN_THROTTLE(5.0, "objslam_ros: frame at %.6f: %s", static_cast<double>(t_ns) * 1e-9, to_string(fs));
-    finished_ = false;
-    if (sys_->last_was_keyframe()) keyframes_.push_back(Keyframe{sys_->anchor_keyframe(), t_ns, sys_->current_pose()});
-    publish(t_ns, odom.valid, odom.T_odom_cam);
+    publish(t_ns, odom_valid, T_odom_cam);
+    {
+      // Counted before a checkpoint of this frame, so that its counts include it.
+      std::lock_guard<std::mutex> ilk(in_mu_);
+      processed_any_ = true;
+      ++counters_.frames_processed;
+      if (!odom_valid) ++counters_.frames_without_odometry;
+      counters_.detections_invalid += invalid;
+    }
+    const bool due = opt_.checkpoint_every > 0 &&
+                     ((sys_->last_was_keyframe() &&
+                       sys_->counters().keyframes % static_cast<std::uint64_t>(opt_.checkpoint_every) == 0) ||
+                      journal_.pending_frames() >= kMaxPendingFrames);
+    if (due && !checkpoint(&err)) ROS_ERROR_THROTTLE(5.0, "objslam_ros: checkpoint: %s", err.c_str());
   }
   // ~fault's slow detector: the time a slow forward pass would take, really
   // spent, so that frames pile up behind it as they would.
@@ -774,10 +872,6 @@ void Node::process(const sensor_msgs::ImageConstPtr& img) {
     std::this_thread::sleep_for(std::chrono::nanoseconds(faulty_det_->last_latency_ns()));
   const double ms = std::chrono::duration<double, std::milli>(Clock::now() - t0).count();
   std::lock_guard<std::mutex> lk(in_mu_);
-  processed_any_ = true;
-  ++counters_.frames_processed;
-  if (!odom.valid) ++counters_.frames_without_odometry;
-  counters_.detections_invalid += invalid;
   counters_.frame_ms_sum += ms;
   counters_.frame_ms_max = std::max(counters_.frame_ms_max, ms);
 }
@@ -839,15 +933,16 @@ NodeCounters Node::counters() const {
 
 std::string Node::summary_line() const {
   const NodeCounters c = counters();
-  char b[768];
+  char b[1024];
   std::snprintf(b, sizeof b,
                 "objslam_ros: frames received %llu, processed %llu, dropped %llu (processing slower than input), "
-                "lost before the node %llu, camera stalls %llu, out of order %llu, before camera_info %llu, without depth %llu, "
+                "lost before the node %llu, camera stalls %llu, duplicates %llu, out of order %llu, before camera_info %llu, without depth %llu, "
                 "without detections %llu, without odometry %llu, sync timeouts %llu, invalid detections %llu, "
-                "landmarks deleted %llu, resets %llu; per frame mean %.2f ms, max %.2f ms",
+                "landmarks deleted %llu, resets %llu, signals %llu, checkpoints %llu, resumes %llu; per frame mean %.2f ms, "
+                "max %.2f ms",
                 static_cast<unsigned long long>(c.frames_received), static_cast<unsigned long long>(c.frames_processed),
                 static_cast<unsigned long long>(c.frames_dropped), static_cast<unsigned long long>(c.frames_seq_gaps),
-                static_cast<unsigned long long>(c.camera_stalls),
+                static_cast<unsigned long long>(c.camera_stalls), static_cast<unsigned long long>(c.frames_duplicate),
                 static_cast<unsigned long long>(c.frames_out_of_order),
                 static_cast<unsigned long long>(c.frames_before_camera_info),
                 static_cast<unsigned long long>(c.frames_without_depth),
@@ -855,7 +950,8 @@ std::string Node::summary_line() const {
                 static_cast<unsigned long long>(c.frames_without_odometry),
                 static_cast<unsigned long long>(c.sync_timeouts), static_cast<unsigned long long>(c.detections_invalid),
                 static_cast<unsigned long long>(c.landmarks_deleted), static_cast<unsigned long long>(c.resets),
-                c.frames_processed ? c.frame_ms_sum / static_cast<double>(c.frames_processed) : 0.0, c.frame_ms_max);
+                static_cast<unsigned long long>(c.signals), static_cast<unsigned long long>(c.checkpoints),
+                static_cast<unsigned long long>(c.resumes), c.frames_processed ? c.frame_ms_sum / static_cast<double>(c.frames_processed) : 0.0, c.frame_ms_max);
   return b;
 }
 
@@ -869,22 +965,8 @@ bool Node::write_outputs(std::string* message) {
   const NodeCounters c = counters();
   const SystemCounters& sc = sys_->counters();
   io::JsonObject counters;
-  counters.add("frames_received", static_cast<std::int64_t>(c.frames_received))
-      .add("frames_processed", static_cast<std::int64_t>(c.frames_processed))
-      .add("frames_dropped", static_cast<std::int64_t>(c.frames_dropped))
-      .add("frames_lost_before_node", static_cast<std::int64_t>(c.frames_seq_gaps))
-      .add("camera_stalls", static_cast<std::int64_t>(c.camera_stalls))
-      .add("frames_out_of_order", static_cast<std::int64_t>(c.frames_out_of_order))
-      .add("frames_before_camera_info", static_cast<std::int64_t>(c.frames_before_camera_info))
-      .add("frames_bad_image", static_cast<std::int64_t>(c.frames_bad_image))
-      .add("frames_without_depth", static_cast<std::int64_t>(c.frames_without_depth))
-      .add("frames_without_detections", static_cast<std::int64_t>(c.frames_without_detections))
-      .add("frames_without_odometry", static_cast<std::int64_t>(c.frames_without_odometry))
-      .add("sync_timeouts", static_cast<std::int64_t>(c.sync_timeouts))
-      .add("detections_invalid", static_cast<std::int64_t>(c.detections_invalid))
-      .add("camera_info_changed", static_cast<std::int64_t>(c.camera_info_changed))
-      .add("landmarks_deleted", static_cast<std::int64_t>(c.landmarks_deleted))
-      .add("resets", static_cast<std::int64_t>(c.resets))
+  for (const CounterField& f : kCounters) counters.add(f.name, static_cast<std::int64_t>(c.*f.field));
+  counters.add("frames_replayed", static_cast<std::int64_t>(frames_replayed_))
       .add("core_keyframes", static_cast<std::int64_t>(sc.keyframes))
       .add("core_odometry_gaps", static_cast<std::int64_t>(sc.odometry_gaps))
       .add("core_frames_held", static_cast<std::int64_t>(sc.frames_held))
@@ -901,13 +983,121 @@ bool Node::write_outputs(std::string* message) {
   io::Diagnostics diag;
   const std::string& d = opt_.out_dir;
   if (!io::write_map_csv(d + "/map.csv", rows, diag) || !io::write_map_ply(d + "/map.ply", rows, diag) ||
+      !io::write_trajectory(d + "/trajectory.txt", trajectory_, diag) ||
       !io::write_summary_json(d + "/summary.json", summary, diag)) {
     *message = "cannot save:";
     for (const auto& item : diag.items()) *message += " " + item.str();
     return false;
   }
-  *message = "wrote " + d + "/map.csv, map.ply, summary.json (" + std::to_string(rows.size()) + " landmarks); " +
+  *message = "wrote " + d + "/map.csv, map.ply, trajectory.txt, summary.json (" + std::to_string(rows.size()) + " landmarks); " +
              summary_line();
+  return true;
+}
+
+/// A checkpoint (sys_mu_ held): the journal's new segment, the outputs, then
+/// the manifest, the commit point (objslam/apps/checkpoint.hpp).
+bool Node::checkpoint(std::string* message) {
+  if (!sys_ready_) return true;  // nothing processed since the start or a reset
+  io::Diagnostics diag;
+  if (!journal_.write_segment(diag)) {
+    *message = diag.items().empty() ? "cannot write the journal" : diag.items().front().str();
+    return false;
+  }
+  checkpoint::Manifest m;
+  m.program = kProgram;
+  m.camera = opt_.image_topic;
+  m.fingerprint = checkpoint::fingerprint(*sys_);
+  {
+    std::lock_guard<std::mutex> lk(in_mu_);
+    ++counters_.checkpoints;
+    m.last_t_ns = prev_t_;
+    m.K = K_;
+    m.counts = checkpoint::to_counts(counters_, kCounters);
+  }
+  m.depth = !opt_.depth_topic.empty() && opt_.run.depth;
+  if (!write_outputs(message)) return false;
+  if (!journal_.commit(m, diag)) {
+    *message = diag.items().empty() ? "cannot write the manifest" : diag.items().front().str();
+    return false;
+  }
+  return true;
+}
+
+bool Node::checkpoint_now(std::string* message) {
+  std::lock_guard<std::mutex> lk(sys_mu_);
+  if (opt_.checkpoint_every <= 0) return *message = "no checkpoint (~checkpoint_every 0)", true;
+  if (!sys_ready_) return *message = "no checkpoint: no frame processed", true;
+  const bool ok = checkpoint(message);
+  if (ok) *message = "checkpoint in " + journal_.dir() + " (" + std::to_string(journal_.frames()) + " frames)";
+  return ok;
+}
+
+void Node::note_signal() {
+  std::lock_guard<std::mutex> lk(in_mu_);
+  ++counters_.signals;
+}
+
+/// ~resume: the System rebuilt from the checkpoint's journal (its frames
+/// through the same per-frame path, with the journalled depth), checked
+/// against the checkpoint's fingerprint; the counters go on from the
+/// checkpoint's. False with *error (the node does not start).
+bool Node::resume(std::string* error) {
+  io::Diagnostics diag;
+  checkpoint::Manifest m;
+  m.program = kProgram;
+  std::vector<checkpoint::JournalFrame> frames;
+  std::vector<checkpoint::DepthFrame> depth;
+  auto fail = [&](const std::string& why) {
+    *error = "~resume " + opt_.resume + ": " + why;
+    return false;
+  };
+  if (!journal_.load(&m, &frames, diag, &depth)) {
+    std::string all;
+    for (const auto& item : diag.items()) all += (all.empty() ? "" : "; ") + item.str();
+    return fail(all);
+  }
+  NodeCounters restored;
+  std::string bad;
+  if (!checkpoint::from_counts(m.counts, kCounters, &restored, &bad))
+    return fail("unknown counter '" + bad + "' in " + journal_.manifest_path());
+  std::lock_guard<std::mutex> lk(sys_mu_);
+  K_ = m.K;
+  have_K_ = true;
+  if (!init_system(error)) return false;
+  auto& dets = static_cast<FrameDetections&>(*topic_det_);
+  std::size_t di = 0;
+  for (const checkpoint::JournalFrame& j : frames) {
+    hal::RgbdFrame frame;
+    frame.t_ns = j.t_ns;
+    frame.intrinsics = K_;
+    while (di < depth.size() && depth[di].t_ns < j.t_ns) ++di;
+    if (di < depth.size() && depth[di].t_ns == j.t_ns) frame.depth = depth[di].view();
+    dets.dets = j.detections;
+    hal::ImuSample imu;
+    imu.t_ns = j.t_ns;
+    imu.accel = j.accel;
+    feed(frame, j.odom_valid, j.odom, j.accel_valid, imu, dets, Clock::now());
+    if (j.finish_after) {
+      sys_->finish();
+      finished_ = true;
+    }
+  }
+  journal_.discard_pending();  // those frames are in the journal already
+  if (checkpoint::fingerprint(*sys_) != m.fingerprint)
+    return fail("replaying the journal did not rebuild the checkpointed map (a different build or parameters)");
+  frames_replayed_ = frames.size();
+  {
+    std::lock_guard<std::mutex> ilk(in_mu_);
+    counters_ = restored;
+    ++counters_.resumes;
+    processed_any_ = !frames.empty();
+    have_prev_t_ = !frames.empty();
+    prev_t_ = m.last_t_ns;
+    have_newest_image_ = have_prev_t_;
+    newest_image_t_ = m.last_t_ns;
+  }
+  ROS_INFO("objslam_ros: resumed from %s: %zu frames replayed, %zu landmarks", journal_.manifest_path().c_str(),
+           frames.size(), io::map_rows(*sys_).size());
   return true;
 }
 
@@ -924,6 +1114,7 @@ bool Node::finish_and_save(std::string* message) {
   if (sys_ready_ && !finished_) {
     sys_->finish();
     finished_ = true;
+    journal_.add_finish();  // a resume replays it at the same place
     std::int64_t last_t = 0;
     {
       std::lock_guard<std::mutex> ilk(in_mu_);
@@ -945,6 +1136,9 @@ bool Node::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& re
   sys_ready_ = false;  // a fresh System at the next frame
   finished_ = false;
   keyframes_.clear();
+  trajectory_.clear();
+  // The next checkpoint is of the new map: its journal starts again.
+  journal_.restart();
   markers_pub_.publish(markers_.clear(opt_.map_frame, ros::Time::now()));
   nav_msgs::Path empty;
   empty.header.frame_id = opt_.map_frame;
@@ -964,6 +1158,7 @@ bool Node::on_reset(std_srvs::Trigger::Request&, std_srvs::Trigger::Response& re
     ++counters_.resets;
     // The next frame starts a new map: earlier stamps may come again (a bag played anew).
     have_prev_t_ = false;
+    have_newest_image_ = false;
     have_arrival_ = false;
     processed_any_ = false;
     newest_ = Newest{};

@@ -14,6 +14,15 @@
 // counters are in every service reply, a warning line when drops happen, the
 // summary line at exit and summary.json. The services run on a thread of
 // their own, so a save never holds up the callbacks.
+//
+// Faults: a frame whose stamp repeats the newest frame taken or goes back
+// before it is dropped as it arrives and counted (duplicate, out of order),
+// never fed to the core. Every ~checkpoint_every keyframes, and at shutdown
+// (SIGINT, SIGTERM) before the final solve, the node writes a checkpoint in
+// ~out_dir/checkpoint (objslam/apps/checkpoint.hpp, as objslam-live's: a
+// journal of the core's inputs, here with the depth images the core saw),
+// and its outputs; ~resume:=DIR rebuilds the System from DIR's checkpoint
+// and goes on from its last frame.
 #include <ros/callback_queue.h>
 #include <ros/ros.h>
 
@@ -42,9 +51,11 @@
 #include <tf2_ros/transform_listener.h>
 
 #include "markers.hpp"
+#include "objslam/apps/checkpoint.hpp"
 #include "objslam/core/pipeline/system.hpp"
 #include "objslam/hal/fault_injection.hpp"
 #include "objslam/hal/hal.hpp"
+#include "objslam/io/writers.hpp"
 #include "objslam/sim/replay.hpp"
 #include "objslam/sim/runner.hpp"
 
@@ -80,6 +91,8 @@ struct NodeOptions {
   double max_dt_s = 0.02;             ///< depth / detections: nearest message within this of the frame
   double odom_max_dt_s = 0.05;        ///< odometry: a transform (TF) or message (topic) within this of the frame
   double stall_after_s = 0.5;         ///< images silent this long (arrival time) count as a camera stall
+  int checkpoint_every = 10;          ///< keyframes between checkpoints (objslam-live's default); 0: none
+  std::string resume;                 ///< a checkpointed ~out_dir to continue from ("": a new map)
   sim::RunOptions run;                ///< priors, depth, --param values, odometry sigma, seed
 };
 
@@ -91,7 +104,8 @@ struct NodeCounters {
   std::uint64_t frames_received = 0;
   std::uint64_t frames_processed = 0;
   std::uint64_t frames_dropped = 0;        ///< queue full: processing slower than input
-  std::uint64_t frames_out_of_order = 0;   ///< stamp not later than the previous frame's: skipped
+  std::uint64_t frames_duplicate = 0;      ///< stamp equal to the newest frame's: dropped as it arrives
+  std::uint64_t frames_out_of_order = 0;   ///< stamp older than the newest frame's: dropped as it arrives
   std::uint64_t frames_seq_gaps = 0;       ///< header.seq jumped: frames lost before the node
   std::uint64_t camera_stalls = 0;         ///< images silent > stall_after, then back
   std::uint64_t frames_before_camera_info = 0;
@@ -104,6 +118,9 @@ struct NodeCounters {
   std::uint64_t camera_info_changed = 0;   ///< later camera_info with other intrinsics (ignored)
   std::uint64_t resets = 0;
   std::uint64_t landmarks_deleted = 0;     ///< DELETE markers sent (merged or pruned landmarks)
+  std::uint64_t signals = 0;               ///< shutdowns by SIGINT or SIGTERM
+  std::uint64_t checkpoints = 0;
+  std::uint64_t resumes = 0;
   double frame_ms_sum = 0, frame_ms_max = 0;  ///< worker time per processed frame
 };
 
@@ -119,8 +136,13 @@ class Node {
   /// Stops the worker after its current frame (frames still queued are counted as dropped).
   void stop();
   /// The final solve (System::finish, as at the end of `objslam run`), markers
-  /// and path published, map.csv, map.ply and summary.json written to out_dir.
+  /// and path published, map.csv, map.ply, trajectory.txt and summary.json
+  /// written to out_dir.
   bool finish_and_save(std::string* message);
+  /// A checkpoint now (at shutdown, before finish_and_save): false with *message.
+  bool checkpoint_now(std::string* message);
+  /// Counted once: the shutdown came from SIGINT or SIGTERM.
+  void note_signal();
   NodeCounters counters() const;
   /// One line: frames received, processed, dropped and the other counters.
   std::string summary_line() const;
@@ -157,6 +179,12 @@ class Node {
   bool init_system(std::string* error);
   void publish(std::int64_t t_ns, bool have_odom, const Pose& T_odom_cam);
   bool write_outputs(std::string* message);
+  bool checkpoint(std::string* message);
+  bool resume(std::string* error);
+  /// One frame through the System (sys_mu_ held): objslam run's per-frame
+  /// path, then the keyframe path, the trajectory and the journal.
+  Status feed(const hal::RgbdFrame& frame, bool odom_valid, const Pose& T_odom_cam, bool have_imu,
+              const hal::ImuSample& imu, hal::Detector& detector, std::chrono::steady_clock::time_point t0);
 
   ros::NodeHandle nh_, pnh_;
   NodeOptions opt_;
@@ -191,6 +219,8 @@ class Node {
   Intrinsics K_;
   bool have_arrival_ = false;
   std::chrono::steady_clock::time_point last_arrival_;
+  bool have_newest_image_ = false;
+  std::int64_t newest_image_t_ = 0;  ///< the newest frame taken (queued): older or equal ones are dropped
   bool have_seq_ = false;
   std::uint32_t last_seq_ = 0;
   NodeCounters counters_;  // also in_mu_
@@ -208,6 +238,9 @@ class Node {
     Pose T_w_c;
   };
   std::vector<Keyframe> keyframes_;
+  std::vector<io::TrajectoryRow> trajectory_;  ///< every processed frame with a pose of its own (as objslam-live's)
+  checkpoint::Journal journal_{""};            ///< in out_dir/checkpoint
+  std::uint64_t frames_replayed_ = 0;          ///< by ~resume
   // The previous frame's stamp, guarded by in_mu_ (the worker checks it when it takes a frame).
   bool have_prev_t_ = false;
   std::int64_t prev_t_ = 0;
