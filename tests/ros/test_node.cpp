@@ -13,11 +13,21 @@
 // node taking the odometry from nav_msgs/Odometry instead of TF gives it too;
 // and the node's default detector (the ONNX model) gives objslam run --model's map.
 //
+// On a loaded machine: the map is compared byte for byte, so no frame may
+// miss an input. The nodes wait up to 5 s (~sync_timeout, 0.25 s by default)
+// for a frame's depth, detections and /tf: a player held up for more than
+// 0.25 s between an image and its detections would otherwise give a frame
+// without detections (the likely cause of the one failure of this suite seen
+// under heavy load; its log was not kept). And the suite waits for the
+// markers it expects (with a time-out), not for a quiet spell of marker
+// messages, which a late message would end too early.
+//
 // Why a tolerance for the markers at all: they carry the map's doubles, and
 // map.csv prints 6 decimals (half a unit of the last one is 5e-7 m, and on the
 // quaternion's four components at most 2e-6 rad).
 #include <catch2/catch.hpp>
 
+#include <condition_variable>
 #include <map>
 #include <mutex>
 
@@ -45,20 +55,37 @@ namespace {
 /// The markers as RViz would hold them: ADD replaces, DELETE and DELETEALL remove.
 struct MarkerState {
   std::mutex mu;
+  std::condition_variable cv;
   std::map<std::pair<std::string, int>, visualization_msgs::Marker> shown;
-  std::size_t messages = 0, deletes = 0;
+  std::size_t messages = 0, deletes = 0, path_poses = 0;
   void apply(const visualization_msgs::MarkerArray& a) {
-    std::lock_guard<std::mutex> lk(mu);
-    ++messages;
-    for (const auto& m : a.markers) {
-      if (m.action == visualization_msgs::Marker::DELETEALL) {
-        shown.clear();
-      } else if (m.action == visualization_msgs::Marker::DELETE) {
-        deletes += shown.erase({m.ns, m.id});
-      } else {
-        shown[{m.ns, m.id}] = m;
+    {
+      std::lock_guard<std::mutex> lk(mu);
+      ++messages;
+      for (const auto& m : a.markers) {
+        if (m.action == visualization_msgs::Marker::DELETEALL) {
+          shown.clear();
+        } else if (m.action == visualization_msgs::Marker::DELETE) {
+          deletes += shown.erase({m.ns, m.id});
+        } else {
+          shown[{m.ns, m.id}] = m;
+        }
       }
     }
+    cv.notify_all();
+  }
+  void path(std::size_t poses) {
+    {
+      std::lock_guard<std::mutex> lk(mu);
+      path_poses = poses;
+    }
+    cv.notify_all();
+  }
+  /// Waits (at most timeout_s) until pred() holds with mu held; whether it did.
+  template <class Pred>
+  bool wait_until(Pred pred, double timeout_s) {
+    std::unique_lock<std::mutex> lk(mu);
+    return cv.wait_for(lk, std::chrono::duration<double>(timeout_s), pred);
   }
 };
 
@@ -94,9 +121,8 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   MarkerState markers;
   auto sub = nh.subscribe<visualization_msgs::MarkerArray>(
       "/objslam_ros/markers", 100, [&](const visualization_msgs::MarkerArray::ConstPtr& a) { markers.apply(*a); });
-  std::size_t path_poses = 0;
   auto path_sub = nh.subscribe<nav_msgs::Path>("/objslam_ros/keyframes", 10,
-                                               [&](const nav_msgs::Path::ConstPtr& p) { path_poses = p->poses.size(); });
+                                               [&](const nav_msgs::Path::ConstPtr& p) { markers.path(p->poses.size()); });
   // Not every node below listens to /odom and the detections topic; the player waits for a listener on every topic.
   auto odom_sub = nh.subscribe<nav_msgs::Odometry>(
       "/odom", 10, boost::function<void(const nav_msgs::Odometry::ConstPtr&)>([](const nav_msgs::Odometry::ConstPtr&) {}));
@@ -110,7 +136,7 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   spinner.start();
 
   Child node({OBJSLAM_ROS_EXE, "__name:=objslam_ros", "_detections_topic:=/objslam/detections", "_odom_frame:=world",
-              "_queue_size:=64", "_out_dir:=" + dir.file("node")},
+              "_queue_size:=64", "_sync_timeout:=5", "_out_dir:=" + dir.file("node")},
              dir.file("node.log"));
   INFO(dir.read("node.log"));
   REQUIRE(ros::service::waitForService("/objslam_ros/finish", ros::Duration(30)));
@@ -140,17 +166,29 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
     CHECK(count_after(msg, "without odometry ") == 0);
     WARN("playback " << play_s << " s for " << frames << " frames; node: " << msg);
   };
-  // Waits until no marker message has come for 0.3 s (they are latched and published on each frame and by ~finish).
-  auto settle_markers = [&] {
-    const auto settle = std::chrono::steady_clock::now() + std::chrono::seconds(5);
-    std::size_t last_messages = 0;
-    while (std::chrono::steady_clock::now() < settle) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(300));
-      std::lock_guard<std::mutex> lk(markers.mu);
-      if (markers.messages == last_messages && markers.messages > 0) break;
-      last_messages = markers.messages;
+  // Whether the markers as RViz holds them are ref's landmarks (mu held): what
+  // check_markers checks, without its messages, to wait for. The ~finish reply
+  // comes before its markers may have reached this suite (another connection),
+  // so the suite waits for the map it expects, with a time-out, rather than for
+  // a quiet spell of marker messages: on a loaded machine a late message would
+  // end a quiet spell too early.
+  auto markers_are_ref = [&] {
+    std::size_t matched = 0;
+    for (const auto& o : ref) {
+      const auto e = markers.shown.find({"objslam/ellipsoids", static_cast<int>(o.id)});
+      if (e == markers.shown.end()) return false;
+      const auto& p = e->second.pose.position;
+      const auto& q = e->second.pose.orientation;
+      const Eigen::Quaterniond qm(q.w, q.x, q.y, q.z), qr(o.R);
+      if (std::abs(p.x - o.c.x()) >= 1e-6 || std::abs(p.y - o.c.y()) >= 1e-6 || std::abs(p.z - o.c.z()) >= 1e-6 ||
+          std::abs(e->second.scale.x / 2 - o.a.x()) >= 1e-6 || std::abs(e->second.scale.y / 2 - o.a.y()) >= 1e-6 ||
+          std::abs(e->second.scale.z / 2 - o.a.z()) >= 1e-6 || qm.angularDistance(qr) >= 3e-6)
+        return false;
+      ++matched;
     }
+    return markers.shown.size() == 2 * matched;
   };
+  auto settle_markers = [&] { markers.wait_until(markers_are_ref, 20); };
   // The markers as RViz holds them against objslam run's map.csv.
   auto check_markers = [&] {
     std::lock_guard<std::mutex> lk(markers.mu);
@@ -187,17 +225,13 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   settle_markers();
   check_markers();
   // One pose per keyframe in the path; the correction map -> odom (here: -> world) on TF.
-  CHECK(static_cast<long>(path_poses) == keyframes);
+  CHECK(markers.wait_until([&] { return static_cast<long>(markers.path_poses) == keyframes; }, 20));
   CHECK(tf.canTransform("map", "world", ros::Time(0)));
 
   // ~reset: every marker goes; the same bag played again builds the same map
   // from scratch (a fresh System on the same inputs: the same numbers).
   REQUIRE(call_trigger("/objslam_ros/reset", &msg));
-  settle_markers();
-  {
-    std::lock_guard<std::mutex> lk(markers.mu);
-    CHECK(markers.shown.empty());
-  }
+  CHECK(markers.wait_until([&] { return markers.shown.empty(); }, 20));
   play_bag(2 * frames, "play2.log");
   REQUIRE(call_trigger("/objslam_ros/finish", &msg));
   CHECK(count_after(msg, "resets ") == 1);
@@ -213,7 +247,8 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   // A node's private parameters stay on the master after it: each next node starts from none.
   ros::param::del("/objslam_ros");
   Child odom_node({OBJSLAM_ROS_EXE, "__name:=objslam_ros", "_detections_topic:=/objslam/detections",
-                   "_odometry:=topic", "_odom_topic:=/odom", "_queue_size:=64", "_out_dir:=" + dir.file("node_odom")},
+                   "_odometry:=topic", "_odom_topic:=/odom", "_queue_size:=64", "_sync_timeout:=5",
+                   "_out_dir:=" + dir.file("node_odom")},
                   dir.file("node_odom.log"));
   INFO(dir.read("node_odom.log"));
   REQUIRE(ros::service::waitForService("/objslam_ros/finish", ros::Duration(30)));
@@ -237,7 +272,7 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   ros::param::del("/objslam_ros");
   Child onnx_node({OBJSLAM_ROS_EXE, "__name:=objslam_ros", "_model:=" + model + ".onnx",
                    "_classes:=" + model + ".names", "_net_width:=64", "_net_height:=64", "_odom_frame:=world",
-                   "_queue_size:=64", "_out_dir:=" + dir.file("node_onnx")},
+                   "_queue_size:=64", "_sync_timeout:=5", "_out_dir:=" + dir.file("node_onnx")},
                   dir.file("node_onnx.log"));
   INFO(dir.read("node_onnx.log"));
   REQUIRE(ros::service::waitForService("/objslam_ros/finish", ros::Duration(30)));
