@@ -28,7 +28,7 @@ if(NOT OBJSLAM_CORE_ONLY)
   # tests/apps run the built programs (paths compiled in). Not in the
   # sanitizer build, which builds only the suites and what they link.
   if(NOT OBJSLAM_SANITIZE AND TARGET objslam AND TARGET objslam-live)
-    objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/apps apps LIBS objslam_io opencv_core opencv_videoio)
+    objslam_add_tests(${CMAKE_CURRENT_SOURCE_DIR}/apps apps LIBS objslam_checkpoint objslam_io opencv_core opencv_videoio)
     foreach(_t apps_test_live_eval apps_test_live_faults)
       target_compile_definitions(${_t} PRIVATE OBJSLAM_EXE="$<TARGET_FILE:objslam>"
         OBJSLAM_LIVE_EXE="$<TARGET_FILE:objslam-live>")

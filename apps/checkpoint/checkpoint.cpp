@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include "objslam/core/pipeline/system.hpp"
 #include "objslam/io/atomic_file.hpp"
@@ -356,8 +357,13 @@ bool Journal::write_segment(io::Diagnostics& diag) {
   }
   if (pending_.empty()) return true;
   // The depth first: a segment whose depth is missing would replay other maps.
-  if (!pending_depth_.empty() && !io::write_file_atomic(dir_ + "/" + depth_segment_name(segments_ + 1), pending_depth_, diag))
+  const std::string dpath = dir_ + "/" + depth_segment_name(segments_ + 1);
+  if (!pending_depth_.empty() && !io::write_file_atomic(dpath, pending_depth_, diag)) return false;
+  // A segment without depth: no depth file of an earlier journal in this folder may stand for it.
+  if (pending_depth_.empty() && ::unlink(dpath.c_str()) != 0 && errno != ENOENT) {
+    diag.error(dpath, 0, std::string("cannot remove: ") + std::strerror(errno));
     return false;
+  }
   if (!io::write_file_atomic(dir_ + "/" + segment_name(segments_ + 1), pending_, diag)) return false;
   ++segments_;
   journal_frames_ += pending_frames_;
