@@ -4,6 +4,8 @@
          roslaunch objslam_ros objslam_ros.launch odom_frame:=world detections_topic:=/objslam/detections
        With a robot (odometry on /odom, the ONNX detector):
          roslaunch objslam_ros objslam_ros.launch odometry:=topic model:=yolov8n.onnx classes:=coco.names
+       Continuing from the last checkpoint of a former run's out_dir (the outputs go there too):
+         roslaunch objslam_ros objslam_ros.launch ... resume:=DIR out_dir:=DIR
        The package is found with ROS_PACKAGE_PATH=BUILD/ros (the build puts it there). -->
   <arg name="image_topic" default="/camera/rgb/image_color"/>
   <arg name="depth_topic" default="/camera/depth/image"/>
@@ -20,6 +22,8 @@
   <arg name="priors" default="full"/>
   <arg name="params" default=""/>
   <arg name="out_dir" default="$(optenv HOME /tmp)/objslam_ros_out"/>
+  <arg name="checkpoint_every" default="10"/>
+  <arg name="resume" default=""/>
   <arg name="rviz" default="true"/>
 
   <node pkg="objslam_ros" type="objslam_ros" name="objslam_ros" output="screen" required="true">
@@ -38,6 +42,8 @@
     <param name="priors" type="str" value="$(arg priors)"/>
     <param name="params" type="str" value="$(arg params)"/>
     <param name="out_dir" type="str" value="$(arg out_dir)"/>
+    <param name="checkpoint_every" type="int" value="$(arg checkpoint_every)"/>
+    <param name="resume" type="str" value="$(arg resume)"/>
   </node>
 
   <node if="$(arg rviz)" pkg="rviz" type="rviz" name="rviz" args="-d $(find objslam_ros)/rviz/objslam.rviz"/>
