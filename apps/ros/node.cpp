@@ -169,6 +169,8 @@ constexpr const char* kProgram = "objslam_ros";
 /// trigger one (a held camera makes few), bounding the journal (and its depth
 /// images) held in memory.
 constexpr std::uint64_t kMaxPendingFrames = 300;
+/// trajectory.txt's rows at most (objslam-live's --max-trajectory default: an hour at 30 Hz).
+constexpr std::size_t kMaxTrajectory = 100000;
 
 }  // namespace
 
@@ -804,7 +806,13 @@ Status Node::feed(const hal::RgbdFrame& frame, bool odom_valid, const Pose& T_od
   finished_ = false;
   if (sys_->last_was_keyframe()) keyframes_.push_back(Keyframe{sys_->anchor_keyframe(), frame.t_ns, sys_->current_pose()});
   // As objslam-live and `objslam run`: a frame without a pose of its own
-  // (before the first odometry, inside a gap) is not in trajectory.txt.
+  // (before the first odometry, inside a gap) is not in trajectory.txt. Bounded
+  // as objslam-live's (--max-trajectory): when full, every second pose goes.
+  if (trajectory_.size() >= kMaxTrajectory) {
+    std::size_t k = 0;
+    for (std::size_t i = 0; i < trajectory_.size(); i += 2) trajectory_[k++] = trajectory_[i];
+    trajectory_.resize(k);
+  }
   if (sys_->pose_valid()) trajectory_.push_back(io::TrajectoryRow{frame.t_ns, sys_->current_pose()});
   // The journal: what the core was given (the detections as the detector left
   // them in buffers_, the depth as decoded), so that a resume rebuilds it.
@@ -882,7 +890,7 @@ void Node::publish(std::int64_t t_ns, bool have_odom, const Pose& T_odom_cam) {
   markers_pub_.publish(markers_.update(io::map_rows(*sys_), opt_.map_frame, stamp));
   {
     std::lock_guard<std::mutex> lk(in_mu_);
-    counters_.landmarks_deleted = markers_.deleted();
+    counters_.landmarks_deleted = deleted_before_ + markers_.deleted();
   }
 
   // The keyframes still in the window follow the solver; older ones keep their last estimate.
@@ -1090,6 +1098,7 @@ bool Node::resume(std::string* error) {
     std::lock_guard<std::mutex> ilk(in_mu_);
     counters_ = restored;
     ++counters_.resumes;
+    deleted_before_ = restored.landmarks_deleted;  // the interrupted node's DELETEs
     processed_any_ = !frames.empty();
     have_prev_t_ = !frames.empty();
     prev_t_ = m.last_t_ns;

@@ -241,6 +241,7 @@ class Node {
   std::vector<io::TrajectoryRow> trajectory_;  ///< every processed frame with a pose of its own (as objslam-live's)
   checkpoint::Journal journal_{""};            ///< in out_dir/checkpoint
   std::uint64_t frames_replayed_ = 0;          ///< by ~resume
+  std::uint64_t deleted_before_ = 0;           ///< landmarks_deleted of the run a resume continues
   // The previous frame's stamp, guarded by in_mu_ (the worker checks it when it takes a frame).
   bool have_prev_t_ = false;
   std::int64_t prev_t_ = 0;

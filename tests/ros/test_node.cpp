@@ -226,7 +226,7 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   check_markers();
   // One pose per keyframe in the path; the correction map -> odom (here: -> world) on TF.
   CHECK(markers.wait_until([&] { return static_cast<long>(markers.path_poses) == keyframes; }, 20));
-  CHECK(tf.canTransform("map", "world", ros::Time(0)));
+  CHECK(tf.canTransform("map", "world", ros::Time(0), ros::Duration(10)));  // waits: the listener may lag
 
   // ~reset: every marker goes; the same bag played again builds the same map
   // from scratch (a fresh System on the same inputs: the same numbers).
