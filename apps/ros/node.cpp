@@ -435,7 +435,10 @@ void Node::on_depth(const sensor_msgs::ImageConstPtr& msg) {
     std::lock_guard<std::mutex> lk(in_mu_);
     depth_.push_back(msg);
     newest_.depth = std::max(newest_.depth, stamp_ns(msg->header.stamp));
-    while (depth_.size() > 16) depth_.pop_front();  // ~0.5 s at 30 Hz: enough to pair, bounded memory
+    // Bounded memory, but enough to pair every frame waiting in the queue
+    // (~0.5 s at 30 Hz more): a worker held up for a while must still find
+    // the depth of the frames queued behind it.
+    while (depth_.size() > static_cast<std::size_t>(opt_.queue_size) + 16) depth_.pop_front();
   }
   in_cv_.notify_all();
 }
@@ -507,7 +510,7 @@ void Node::on_detections(const objslam_msgs::Detection2DArrayConstPtr& msg) {
     std::lock_guard<std::mutex> lk(in_mu_);
     detections_.push_back(msg);
     newest_.detections = std::max(newest_.detections, stamp_ns(msg->header.stamp));
-    while (detections_.size() > 256) detections_.pop_front();
+    while (detections_.size() > static_cast<std::size_t>(opt_.queue_size) + 256) detections_.pop_front();
   }
   in_cv_.notify_all();
 }

@@ -17,12 +17,16 @@
 #include <chrono>
 #include <cstdlib>
 #include <memory>
+#include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
+#include <ros/network.h>
 #include <ros/ros.h>
+#include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
+#include <xmlrpcpp/XmlRpcClient.h>
 
 namespace objslam::test_ros {
 
@@ -170,6 +174,91 @@ inline bool call_trigger(const std::string& service, std::string* message) {
   }
   *message = t.response.message;
   return t.response.success;
+}
+
+/// The topics that `publisher` publishes and `subscriber` subscribes to, as the
+/// master knows them (getSystemState; node names with their leading '/').
+inline std::set<std::string> shared_topics(const std::string& publisher, const std::string& subscriber) {
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  std::set<std::string> pubs, both;
+  if (!ros::master::execute("getSystemState", args, result, payload, false)) return both;
+  auto has = [](XmlRpc::XmlRpcValue& nodes, const std::string& n) {
+    for (int i = 0; i < nodes.size(); ++i)
+      if (static_cast<std::string>(nodes[i]) == n) return true;
+    return false;
+  };
+  for (int i = 0; i < payload[0].size(); ++i)
+    if (has(payload[0][i][1], publisher)) pubs.insert(static_cast<std::string>(payload[0][i][0]));
+  for (int i = 0; i < payload[1].size(); ++i) {
+    const std::string topic = payload[1][i][0];
+    if (pubs.count(topic) && has(payload[1][i][1], subscriber)) both.insert(topic);
+  }
+  return both;
+}
+
+/// The topics on which `publisher` has an outgoing connection to
+/// `subscriber`, as `publisher`'s own slave API says (getBusInfo): what it
+/// will deliver to it from its next message on.
+inline std::set<std::string> connected_topics(const std::string& publisher, const std::string& subscriber) {
+  std::set<std::string> topics;
+  XmlRpc::XmlRpcValue args, result, payload;
+  args[0] = ros::this_node::getName();
+  args[1] = publisher;
+  std::string host;
+  std::uint32_t port = 0;
+  if (!ros::master::execute("lookupNode", args, result, payload, false) ||
+      !ros::network::splitURI(static_cast<std::string>(payload), host, port))
+    return topics;
+  XmlRpc::XmlRpcClient client(host.c_str(), static_cast<int>(port), "/");
+  XmlRpc::XmlRpcValue bargs, bus;
+  bargs[0] = ros::this_node::getName();
+  if (!client.execute("getBusInfo", bargs, bus) || bus.getType() != XmlRpc::XmlRpcValue::TypeArray || bus.size() < 3)
+    return topics;
+  XmlRpc::XmlRpcValue& links = bus[2];
+  for (int i = 0; i < links.size(); ++i)  // [id, destination, direction, transport, topic, ...]
+    if (links[i].size() >= 5 && static_cast<std::string>(links[i][2]) == "o" &&
+        static_cast<std::string>(links[i][1]) == subscriber)
+      topics.insert(static_cast<std::string>(links[i][4]));
+  return topics;
+}
+
+/// rosbag's player on `bag` (`extra` options before it), started paused and
+/// set going once it is connected to `node` ("/objslam_ros") on every topic of
+/// the bag that the node subscribes to: --wait-for-subscribers would be
+/// satisfied by any listener (this suite's own), and a message published
+/// before the node's connection is up never reaches it. The player, or null
+/// with *why when it could not be set going within timeout_s.
+inline std::unique_ptr<Child> play_to(const std::string& node, const std::string& bag, const std::string& log,
+                                      std::string* why, std::vector<std::string> extra = {}, double timeout_s = 60) {
+  static int n = 0;
+  const std::string name = "objslam_suite_player_" + std::to_string(::getpid()) + "_" + std::to_string(++n);
+  std::vector<std::string> argv{ROSBAG_PLAY_EXE, "__name:=" + name, "--pause", "-q"};
+  argv.insert(argv.end(), extra.begin(), extra.end());
+  argv.push_back(bag);
+  auto player = std::make_unique<Child>(argv, log);
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
+  const std::string pause = "/" + name + "/pause_playback";
+  if (!ros::service::waitForService(pause, ros::Duration(timeout_s))) return *why = "no " + pause, nullptr;
+  std::set<std::string> want, have;
+  while (std::chrono::steady_clock::now() < end) {
+    want = shared_topics("/" + name, node);
+    have = connected_topics("/" + name, node);
+    bool all = !want.empty();
+    for (const auto& t : want) all = all && have.count(t) > 0;
+    if (all) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));  // polling two XML-RPC servers: nothing to wait on
+  }
+  std::string missing;
+  for (const auto& t : want)
+    if (!have.count(t)) missing += " " + t;
+  if (want.empty() || !missing.empty())
+    return *why = "the player is not connected to " + node + " on" + (want.empty() ? std::string(" any topic") : missing),
+           nullptr;
+  std_srvs::SetBool go;
+  go.request.data = false;  // not paused
+  if (!ros::service::call(pause, go) || !go.response.success) return *why = pause + " refused", nullptr;
+  return player;
 }
 
 /// The number after `key` in text ("frames processed 12, ..."), or -1.

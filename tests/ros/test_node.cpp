@@ -31,8 +31,6 @@
 #include <map>
 #include <mutex>
 
-#include <nav_msgs/Odometry.h>
-#include <objslam_msgs/Detection2DArray.h>
 #include <nav_msgs/Path.h>
 #include <tf2_ros/buffer.h>
 #include <tf2_ros/transform_listener.h>
@@ -123,13 +121,6 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
       "/objslam_ros/markers", 100, [&](const visualization_msgs::MarkerArray::ConstPtr& a) { markers.apply(*a); });
   auto path_sub = nh.subscribe<nav_msgs::Path>("/objslam_ros/keyframes", 10,
                                                [&](const nav_msgs::Path::ConstPtr& p) { markers.path(p->poses.size()); });
-  // Not every node below listens to /odom and the detections topic; the player waits for a listener on every topic.
-  auto odom_sub = nh.subscribe<nav_msgs::Odometry>(
-      "/odom", 10, boost::function<void(const nav_msgs::Odometry::ConstPtr&)>([](const nav_msgs::Odometry::ConstPtr&) {}));
-  auto det_sub = nh.subscribe<objslam_msgs::Detection2DArray>(
-      "/objslam/detections", 10,
-      boost::function<void(const objslam_msgs::Detection2DArray::ConstPtr&)>(
-          [](const objslam_msgs::Detection2DArray::ConstPtr&) {}));
   tf2_ros::Buffer tf;
   tf2_ros::TransformListener tf_listener(tf, nh);
   ros::AsyncSpinner spinner(1);
@@ -141,14 +132,19 @@ TEST_CASE("objslam_ros publishes the map of objslam run on the same bag played a
   INFO(dir.read("node.log"));
   REQUIRE(ros::service::waitForService("/objslam_ros/finish", ros::Duration(30)));
 
-  // One playback at the recorded rate (--wait-for-subscribers: the player
-  // starts when the node listens to every topic of the bag), until the node
-  // says it has processed `total` frames (its last one may still be in work).
+  // One playback at the recorded rate (play_to: the player starts when it is
+  // connected to the node on every topic of the bag the node listens to; this
+  // suite's own listeners below would satisfy --wait-for-subscribers before the
+  // node is connected, and the node would miss the first messages on a loaded
+  // machine), until the node says it has processed `total` frames.
   std::string msg;
   auto play_bag = [&](long total, const std::string& log) {
     const auto t_play = std::chrono::steady_clock::now();
-    Child play({ROSBAG_PLAY_EXE, "--wait-for-subscribers", "-q", det_bag}, dir.file(log));
-    REQUIRE(play.wait_exit(120) == 0);
+    std::string why;
+    const auto play = objslam::test_ros::play_to("/objslam_ros", det_bag, dir.file(log), &why);
+    INFO(why);
+    REQUIRE(play);
+    REQUIRE(play->wait_exit(120) == 0);
     const double play_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t_play).count();
     const auto end = std::chrono::steady_clock::now() + std::chrono::seconds(20);
     while (std::chrono::steady_clock::now() < end) {
