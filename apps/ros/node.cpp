@@ -818,7 +818,9 @@ Status Node::feed(const hal::RgbdFrame& frame, bool odom_valid, const Pose& T_od
   }
   if (sys_->pose_valid()) trajectory_.push_back(io::TrajectoryRow{frame.t_ns, sys_->current_pose()});
   // The journal: what the core was given (the detections as the detector left
-  // them in buffers_, the depth as decoded), so that a resume rebuilds it.
+  // them in buffers_, the depth as decoded), so that a resume rebuilds it;
+  // nothing without checkpoints (it would only grow).
+  if (opt_.checkpoint_every <= 0) return fs;
   checkpoint::JournalFrame j;
   j.t_ns = frame.t_ns;
   j.odom_valid = odom_valid;

@@ -134,7 +134,8 @@ TEST_CASE("objslam_ros goes on through a camera stop, stale odometry and a slow 
     CHECK(dir.read("bad5.log").find("~fault: the node injects detector delays only") != std::string::npos);
   }
   Child slow({OBJSLAM_ROS_EXE, "__name:=objslam_ros_slow", "_detections_topic:=/objslam/detections",
-              "_odom_frame:=world", "_fault:=slow:10:500,slow:11:500", "_out_dir:=" + dir.file("slow")},
+              "_odom_frame:=world", "_fault:=slow:10:500,slow:11:500", "_checkpoint_every:=0",
+              "_out_dir:=" + dir.file("slow")},
              dir.file("slow.log"));
   INFO(dir.read("slow.log"));
   REQUIRE(ros::service::waitForService("/objslam_ros_slow/save", ros::Duration(30)));
@@ -155,5 +156,9 @@ TEST_CASE("objslam_ros goes on through a camera stop, stale odometry and a slow 
   CHECK(count_after(msg, "processed ") >= 40);
   WARN("slow detector: " << msg);
   CHECK(slow.stop(SIGINT, 20) == 0);
+  // Checkpoints off: none written, not even at shutdown (the outputs are).
+  CHECK(count_after(dir.read("slow/summary.json"), "\"checkpoints\": ") == 0);
+  CHECK(dir.read("slow/checkpoint/checkpoint.txt").empty());
+  CHECK(dir.read("slow.log").find("no checkpoint (~checkpoint_every 0)") != std::string::npos);
   CHECK(dir.read("slow.log").find("frames dropped so far (processing slower than input)") != std::string::npos);
 }
