@@ -24,6 +24,8 @@
 
 #include <ros/network.h>
 #include <ros/ros.h>
+#include <rosbag/bag.h>
+#include <rosbag/view.h>
 #include <std_srvs/SetBool.h>
 #include <std_srvs/Trigger.h>
 #include <xmlrpcpp/XmlRpcClient.h>
@@ -176,23 +178,23 @@ inline bool call_trigger(const std::string& service, std::string* message) {
   return t.response.success;
 }
 
-/// The topics that `publisher` publishes and `subscriber` subscribes to, as the
-/// master knows them (getSystemState; node names with their leading '/').
-inline std::set<std::string> shared_topics(const std::string& publisher, const std::string& subscriber) {
+/// The topics of `bag` that `subscriber` subscribes to, as the master knows
+/// its subscriptions (getSystemState; node names with their leading '/').
+inline std::set<std::string> subscribed_bag_topics(const std::string& bag, const std::string& subscriber) {
+  std::set<std::string> in_bag, both;
+  {
+    rosbag::Bag b(bag, rosbag::bagmode::Read);
+    rosbag::View v(b);
+    for (const rosbag::ConnectionInfo* c : v.getConnections()) in_bag.insert(c->topic);
+  }
   XmlRpc::XmlRpcValue args, result, payload;
   args[0] = ros::this_node::getName();
-  std::set<std::string> pubs, both;
   if (!ros::master::execute("getSystemState", args, result, payload, false)) return both;
-  auto has = [](XmlRpc::XmlRpcValue& nodes, const std::string& n) {
-    for (int i = 0; i < nodes.size(); ++i)
-      if (static_cast<std::string>(nodes[i]) == n) return true;
-    return false;
-  };
-  for (int i = 0; i < payload[0].size(); ++i)
-    if (has(payload[0][i][1], publisher)) pubs.insert(static_cast<std::string>(payload[0][i][0]));
   for (int i = 0; i < payload[1].size(); ++i) {
     const std::string topic = payload[1][i][0];
-    if (pubs.count(topic) && has(payload[1][i][1], subscriber)) both.insert(topic);
+    XmlRpc::XmlRpcValue& nodes = payload[1][i][1];
+    for (int k = 0; k < nodes.size(); ++k)
+      if (in_bag.count(topic) && static_cast<std::string>(nodes[k]) == subscriber) both.insert(topic);
   }
   return both;
 }
@@ -223,11 +225,13 @@ inline std::set<std::string> connected_topics(const std::string& publisher, cons
   return topics;
 }
 
-/// rosbag's player on `bag` (`extra` options before it), started paused and
-/// set going once it is connected to `node` ("/objslam_ros") on every topic of
-/// the bag that the node subscribes to: --wait-for-subscribers would be
-/// satisfied by any listener (this suite's own), and a message published
-/// before the node's connection is up never reaches it. The player, or null
+/// rosbag's player on the whole `bag` (`extra` options before it), started
+/// paused and set going once it is connected to `node` ("/objslam_ros") on
+/// every topic of the bag that the node subscribes to: --wait-for-subscribers
+/// would be satisfied by any listener (this suite's own), and a message
+/// published before the node's connection is up never reaches it. The topics
+/// come from the bag, not from what the player has advertised so far (it
+/// offers its pause service before it advertises them). The player, or null
 /// with *why when it could not be set going within timeout_s.
 inline std::unique_ptr<Child> play_to(const std::string& node, const std::string& bag, const std::string& log,
                                       std::string* why, std::vector<std::string> extra = {}, double timeout_s = 60) {
@@ -240,9 +244,9 @@ inline std::unique_ptr<Child> play_to(const std::string& node, const std::string
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(timeout_s);
   const std::string pause = "/" + name + "/pause_playback";
   if (!ros::service::waitForService(pause, ros::Duration(timeout_s))) return *why = "no " + pause, nullptr;
-  std::set<std::string> want, have;
+  const std::set<std::string> want = subscribed_bag_topics(bag, node);
+  std::set<std::string> have;
   while (std::chrono::steady_clock::now() < end) {
-    want = shared_topics("/" + name, node);
     have = connected_topics("/" + name, node);
     bool all = !want.empty();
     for (const auto& t : want) all = all && have.count(t) > 0;
@@ -255,10 +259,16 @@ inline std::unique_ptr<Child> play_to(const std::string& node, const std::string
   if (want.empty() || !missing.empty())
     return *why = "the player is not connected to " + node + " on" + (want.empty() ? std::string(" any topic") : missing),
            nullptr;
+  // Until the player has entered its paused loop, it answers "already" (not
+  // paused yet, then it pauses itself): asked again until it goes.
   std_srvs::SetBool go;
   go.request.data = false;  // not paused
-  if (!ros::service::call(pause, go) || !go.response.success) return *why = pause + " refused", nullptr;
-  return player;
+  while (true) {
+    if (!ros::service::call(pause, go)) return *why = pause + " did not answer", nullptr;
+    if (go.response.success) return player;
+    if (std::chrono::steady_clock::now() > end) return *why = pause + ": " + go.response.message, nullptr;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
 }
 
 /// The number after `key` in text ("frames processed 12, ..."), or -1.
