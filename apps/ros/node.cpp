@@ -553,7 +553,16 @@ bool Node::inputs_ready(std::int64_t t_ns, const std::string& camera_frame, bool
   if (waiting(use_depth, newest_.depth >= 0, newest_.depth)) return false;
   if (waiting(!opt_.detections_topic.empty(), newest_.detections >= 0, newest_.detections)) return false;
   if (waiting(!opt_.imu_topic.empty(), newest_.imu >= 0, newest_.imu)) return false;
-  if (opt_.odometry == OdomInput::kTopic && waiting(true, newest_.odom >= 0, newest_.odom)) return false;
+  if (opt_.odometry == OdomInput::kTopic) {
+    if (waiting(true, newest_.odom >= 0, newest_.odom)) return false;
+    // The first frame also waits for the static link from the odometry's
+    // frame to the camera: tf2's listener may bring it a moment after /odom
+    // (later frames do not wait for a link that never comes).
+    if (first && !odom_.empty()) {
+      const std::string child = strip_slash(odom_.back()->child_frame_id);
+      if (!child.empty() && child != camera_frame && !tf_->canTransform(child, camera_frame, ros::Time(0))) return false;
+    }
+  }
   if (opt_.odometry == OdomInput::kTf) {
     if (tf_->canTransform(opt_.odom_frame, camera_frame, to_stamp(t_ns))) return true;
     // Not yet: the newest transform of the chain tells whether it may still come.
