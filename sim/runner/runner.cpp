@@ -256,6 +256,8 @@ JsonObject counters_json(const SystemCounters& c, const Backends& be) {
       .add("observations", static_cast<std::int64_t>(c.observations))
       .add("sides_occluded", static_cast<std::int64_t>(c.sides_occluded))
       .add("centroid_observations", static_cast<std::int64_t>(c.centroid_observations))
+      .add("depth_observations", static_cast<std::int64_t>(c.depth_observations))
+      .add("depth_observations_gated", static_cast<std::int64_t>(c.depth_observations_gated))
       .add("landmarks_created", static_cast<std::int64_t>(c.landmarks_created))
       .add("landmarks_confirmed", static_cast<std::int64_t>(c.landmarks_confirmed))
       .add("landmarks_merged", static_cast<std::int64_t>(c.landmarks_merged))

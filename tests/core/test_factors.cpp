@@ -328,6 +328,148 @@ TEST_CASE("depth centroid observation: residual, Jacobians, kernel and weight", 
   REQUIRE(eval_centroid_obs(T, q, Vec3::Zero(), 0.0, hub, &bad) == Status::kInvalidInput);
 }
 
+namespace {
+// A quadric 2.5-6 m in front of a random camera (the camera outside it) and the
+// ray from the camera through q.t + R (s o v): v = 0 through the centre, |v| -> 1
+// towards the outline and beyond.
+struct DepthCase {
+  Pose T;
+  Quadric q;
+  Vec3 ray;
+};
+DepthCase depth_case(Rng& rng, const Vec3& v, QuadricShape shape) {
+  DepthCase c;
+  c.T = random_pose(rng);
+  c.q.R = rng.rot();
+  c.q.s = rng.vec(0.1, 0.6);
+  c.q.t = c.T * Vec3(rng.uni(-1, 1), rng.uni(-1, 1), rng.uni(2.5, 6.0));
+  c.q.shape = shape;
+  const Vec3 pc = c.T.inverse() * (c.q.t + c.q.R * c.q.s.cwiseProduct(v));
+  c.ray = pc / pc.z();
+  return c;
+}
+Vec3 in_quadric_frame(const DepthCase& c, double lambda) {
+  return c.q.R.transpose() * (c.T * (lambda * c.ray) - c.q.t);
+}
+}  // namespace
+
+TEST_CASE("surface depth observation: first surface, Jacobians, rim and miss", "[factors][depth][jacobian]") {
+  Rng rng(37);
+  FactorParams fp;
+  fp.box_kernel = RobustKernel::kNone;
+  // |v| up to 1.6: inside the rim, in its tangent continuation, beyond (closest approach).
+  const double radii[] = {0.0, 0.3, 0.6, 0.8, 0.95, 1.05, 1.2, 1.6};
+  for (QuadricShape shape : {QuadricShape::kEllipsoid, QuadricShape::kBox}) {
+    for (int i = 0; i < 160; ++i) {
+      const double rad = radii[i % 8];
+      Vec3 v = rng.vec(-1, 1);
+      v = shape == QuadricShape::kBox ? Vec3(rad * v / v.cwiseAbs().maxCoeff()) : Vec3(rad * v.normalized());
+      const DepthCase c = depth_case(rng, v, shape);
+      DepthMeasurement m;
+      m.ray = c.ray;
+      m.z = (c.T.inverse() * c.q.t).z() + rng.uni(-0.5, 0.2);
+      m.sigma = rng.uni(0.01, 0.2);
+      DepthObsEval e;
+      REQUIRE(eval_depth_obs(c.T, c.q, m, fp, &e) == Status::kOk);
+      INFO("shape " << static_cast<int>(shape) << " case " << i << " |v| " << rad << " depth " << e.depth);
+      REQUIRE(e.r == Approx((e.depth - m.z) / m.sigma).margin(1e-12));
+      REQUIRE(e.cost == Approx(0.5 * e.r * e.r));
+      // Where the ray meets the landmark well inside its outline, λ d is its
+      // first surface: on it, and just before it outside.
+      const bool hit = shape == QuadricShape::kBox ? rad < 0.99 : rad < 0.85;
+      if (hit) {
+        const auto level = [&](double lambda) {
+          const Vec3 u = in_quadric_frame(c, lambda).cwiseQuotient(c.q.s);
+          return shape == QuadricShape::kBox ? u.cwiseAbs().maxCoeff() : u.norm();
+        };
+        REQUIRE(level(e.depth) == Approx(1.0).margin(1e-9));
+        REQUIRE(level(e.depth * (1 - 1e-4)) > 1.0);
+        REQUIRE(level(e.depth * (1 + 1e-4)) < 1.0);
+      }
+      const auto Nx = numeric_jacobian<1, 6>(c.T, [&](const Pose& Tp) {
+        DepthObsEval o;
+        REQUIRE(eval_depth_obs(Tp, c.q, m, fp, &o) == Status::kOk);
+        return Eigen::Matrix<double, 1, 1>(o.r);
+      }, retract_pose);
+      const auto Nq = numeric_jacobian<1, 9>(c.q, [&](const Quadric& qp) {
+        DepthObsEval o;
+        REQUIRE(eval_depth_obs(c.T, qp, m, fp, &o) == Status::kOk);
+        return Eigen::Matrix<double, 1, 1>(o.r);
+      }, retract_quadric);
+      REQUIRE(rel_err(e.J_x, Nx) < kTol);
+      REQUIRE(rel_err(e.J_q, Nq) < kTol);
+      // A weight w scales the information (r, J by sqrt(w)) and the cost, not chi^2.
+      DepthObsEval w;
+      REQUIRE(eval_depth_obs(c.T, c.q, m, fp, &w, 0.25) == Status::kOk);
+      REQUIRE(w.chi2 == Approx(e.chi2));
+      REQUIRE(std::fabs(w.r - 0.5 * e.r) < 1e-12);
+      REQUIRE(w.cost == Approx(0.25 * e.cost));
+    }
+  }
+  // Continuous from the centre across the rim to a miss: a sweep of the ray
+  // over an ellipsoid and a box moves the prediction in small steps only.
+  for (QuadricShape shape : {QuadricShape::kEllipsoid, QuadricShape::kBox}) {
+    Rng r2(38);
+    const Vec3 dir = r2.vec(-1, 1).normalized();
+    const Pose T;
+    Quadric q;
+    q.t = Vec3(0.1, -0.2, 3.0);
+    q.R = so3::Exp(Vec3(0.3, -0.5, 0.2));
+    q.s = Vec3(0.4, 0.25, 0.3);
+    q.shape = shape;
+    double prev = 0, max_step = 0;
+    for (int k = 0; k <= 4000; ++k) {
+      const Vec3 p = q.t + q.R * q.s.cwiseProduct(1.6 * k / 4000.0 * dir);
+      double lambda = 0;
+      REQUIRE(predict_surface_depth(T, q, p / p.z(), &lambda, nullptr, nullptr) == Status::kOk);
+      if (k > 0) max_step = std::fmax(max_step, std::fabs(lambda - prev));
+      prev = lambda;
+    }
+    INFO("shape " << static_cast<int>(shape));
+    REQUIRE(max_step < 2e-3);  // 4000 steps over ~1 m of silhouette: a jump would be ~0.1 m
+  }
+  // Huber: beyond the width the cost grows linearly in |r|.
+  FactorParams hub;
+  Quadric q;
+  q.t = Vec3(0, 0, 5);
+  q.s = Vec3(1, 1, 1);
+  DepthObsEval h;
+  DepthMeasurement m;
+  m.z = 3.0;  // the sphere's front at 4 m: r = 10 at sigma 0.1
+  m.sigma = 0.1;
+  REQUIRE(eval_depth_obs(Pose{}, q, m, hub, &h) == Status::kOk);
+  REQUIRE(h.depth == Approx(4.0));
+  const double k = hub.box_kernel_width;
+  REQUIRE(h.chi2 == Approx(100.0));
+  REQUIRE(h.cost == Approx(0.5 * (2 * k * 10.0 - k * k)));
+  q.shape = QuadricShape::kBox;
+  REQUIRE(eval_depth_obs(Pose{}, q, m, hub, &h) == Status::kOk);
+  REQUIRE(h.depth == Approx(4.0));
+  // Sigma: the sensor's z^2 term and k_d times the box's half diagonal at z.
+  Intrinsics K;
+  K.fx = 500, K.fy = 500, K.cx = 320, K.cy = 240, K.width = 640, K.height = 480;
+  const double shape_sigma = 0.1 * 0.5 * 2.0 * std::hypot(0.6, 0.8), sensor = 0.0025 * 4.0;
+  REQUIRE(depth_obs_sigma(Box(100, 100, 400, 500), 2.0, K, 0.1, 0.0025) == Approx(std::hypot(shape_sigma, sensor)));
+  // Invalid input; the camera inside (the near root behind it); a landmark behind.
+  DepthObsEval bad;
+  m.sigma = 0;
+  REQUIRE(eval_depth_obs(Pose{}, q, m, hub, &bad) == Status::kInvalidInput);
+  m.sigma = 0.1;
+  m.z = NAN;
+  REQUIRE(eval_depth_obs(Pose{}, q, m, hub, &bad) == Status::kInvalidInput);
+  m.z = 3.0;
+  for (QuadricShape shape : {QuadricShape::kEllipsoid, QuadricShape::kBox}) {
+    Quadric inside;
+    inside.shape = shape;
+    inside.s = Vec3(2, 2, 2);
+    REQUIRE(eval_depth_obs(Pose{}, inside, m, hub, &bad) == Status::kBehindCamera);
+    Quadric behind = q;
+    behind.shape = shape;
+    behind.t = Vec3(0, 0, -5);
+    REQUIRE(eval_depth_obs(Pose{}, behind, m, hub, &bad) == Status::kBehindCamera);
+  }
+}
+
 TEST_CASE("orientation prior: residual, symmetry and Jacobian", "[factors][orientation][jacobian]") {
   Rng rng(35);
   for (int i = 0; i < 200; ++i) {

@@ -80,6 +80,17 @@ struct DenseProblem {
         BoxEval e;
         if (eval_box(P[k], Q[a], s->intrinsics(), ov.box, ov.mask, s->factor_params(), &e, ov.weight) != Status::kOk)
           continue;
+        // An observation whose depth term does not evaluate is dropped with its box.
+        DepthObsEval de;
+        if (ov.has_depth &&
+            eval_depth_obs(P[k], Q[a], ov.depth, s->factor_params(), &de, ov.weight) != Status::kOk)
+          continue;
+        if (ov.has_depth) {
+          Eigen::MatrixXd Jd = Eigen::MatrixXd::Zero(1, n);
+          Jd.block(0, 6 * k, 1, 6) = de.J_x;
+          Jd.block(0, 6 * np + 9 * a, 1, 9) = de.J_q;
+          add(Eigen::VectorXd::Constant(1, de.r), Jd, de.cost);
+        }
         Eigen::MatrixXd Jf = Eigen::MatrixXd::Zero(4, n);
         Jf.block(0, 6 * k, 4, 6) = e.J_x;
         Jf.block(0, 6 * np + 9 * a, 4, 9) = e.J_q;
@@ -197,8 +208,13 @@ struct SmallProblem {
 
 /// centroid_sigma > 0: every box comes with a depth centroid observation,
 /// the true camera-frame centre plus N(0, centroid_sigma^2) per axis.
+/// depth_sigma > 0: every box comes with a surface depth observation, the
+/// true first-surface depth on its centre's ray plus N(0, depth_sigma^2).
+/// approach: the cameras move 2 m towards the objects as they cross 1 m
+/// (instead of crossing 3 m at a constant distance).
 void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mode mode, const FactorParams& fp,
-                 SmallProblem* truth, bool priors_on = true, double centroid_sigma = 0.0, double odom_scale = 1.0) {
+                 SmallProblem* truth, bool priors_on = true, double centroid_sigma = 0.0, double odom_scale = 1.0,
+                 double depth_sigma = 0.0, bool approach = false) {
   Rng rng(seed);
   const Intrinsics K = solverbench::scene_intrinsics();
   SolverParams sp;
@@ -218,7 +234,8 @@ void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mod
     // Cameras on a 3 m baseline, all looking at (0, 4, 1.0).
     // One draw per statement, in x86-64's order (solverbench::Rng::normal3).
     const double cz = 1.4 + 0.05 * rng.normal(), cy = 0.1 * rng.normal();
-    const Vec3 c(-1.5 + 3.0 * k / std::max(1, nposes - 1), cy, cz);
+    const double f = static_cast<double>(k) / std::max(1, nposes - 1);
+    const Vec3 c = approach ? Vec3(-0.5 + f, -2.0 + 2.0 * f + cy, cz) : Vec3(-1.5 + 3.0 * f, cy, cz);
     const Vec3 d = Vec3(0, 4, 1.0) - c;
     truth->true_poses.push_back(solverbench::camera_pose(c, std::atan2(d.y(), d.x()) + 0.03 * rng.normal(),
                                                         std::atan2(d.z(), d.head<2>().norm())));
@@ -268,6 +285,16 @@ void build_small(Solver* s, std::uint64_t seed, int nposes, int nlm, Solver::Mod
       if (centroid_sigma > 0) {
         const Vec3 c = truth->true_poses[k].inverse() * truth->true_quads[i].t + rng.normal3(centroid_sigma);
         REQUIRE(s->add_observation(k, 100 + i, b, m, &c, centroid_sigma) == Status::kOk);
+        continue;
+      }
+      if (depth_sigma > 0) {
+        DepthMeasurement dm;
+        dm.ray = Vec3((0.5 * (b(0) + b(2)) - K.cx) / K.fx, (0.5 * (b(1) + b(3)) - K.cy) / K.fy, 1.0);
+        REQUIRE(predict_surface_depth(truth->true_poses[k], truth->true_quads[i], dm.ray, &dm.z, nullptr, nullptr) ==
+                Status::kOk);
+        dm.z += depth_sigma * rng.normal();
+        dm.sigma = depth_sigma;
+        REQUIRE(s->add_observation(k, 100 + i, b, m, nullptr, 0.0, &dm) == Status::kOk);
         continue;
       }
       REQUIRE(s->add_observation(k, 100 + i, b, m) == Status::kOk);
@@ -366,7 +393,14 @@ TEST_CASE("batch Schur/LM reaches the brute-force dense GN minimum, cost monoton
   }
 }
 
-TEST_CASE("depth centroid observations: Schur/LM agrees with the dense reference", "[solver][centroid]") {
+namespace {
+/// Schur/LM against the dense reference on build_small problems whose boxes
+/// come with centroid (centroid_sigma > 0) or surface depth (depth_sigma > 0)
+/// observations, batch and online. approach: build_small's (surface depths:
+/// with the crossing cameras, two of the three seeds have minima that the
+/// two LMs reach differently, the landmarks' extent along the rays trading
+/// against the cameras' positions).
+void check_depth_terms_against_dense(double centroid_sigma, double depth_sigma, bool approach) {
   FactorParams fp;  // no kernel: the dense reference's plain LM can stop on a Huber kink
   fp.box_kernel = RobustKernel::kNone;
   fp.box_pose_gate_chi2 = 1e300;
@@ -374,11 +408,13 @@ TEST_CASE("depth centroid observations: Schur/LM agrees with the dense reference
     for (Solver::Mode mode : {Solver::Mode::kBatch, Solver::Mode::kOnline}) {
       auto s = std::make_unique<Solver>();
       SmallProblem t;
-      build_small(s.get(), seed, 5, 3, mode, fp, &t, true, 0.05);
+      build_small(s.get(), seed, 5, 3, mode, fp, &t, true, centroid_sigma, 1.0, depth_sigma, approach);
       ObservationView ov;
       REQUIRE(s->window_observation(0, 0, &ov));
-      REQUIRE(ov.has_centroid);
-      REQUIRE(ov.centroid_sigma == 0.05);
+      REQUIRE(ov.has_centroid == (centroid_sigma > 0));
+      REQUIRE(ov.centroid_sigma == centroid_sigma);
+      REQUIRE(ov.has_depth == (depth_sigma > 0));
+      REQUIRE(ov.depth.sigma == (depth_sigma > 0 ? depth_sigma : 0.0));
       DenseProblem dp;
       dp.build(*s);
       std::vector<Pose> P;
@@ -396,7 +432,7 @@ TEST_CASE("depth centroid observations: Schur/LM agrees with the dense reference
       Eigen::VectorXd r;
       Eigen::MatrixXd J;
       const double c0 = dp.eval(P, Q, &r, &J);
-      // The solver's objective at the start holds the same centroid terms.
+      // The solver's objective at the start holds the same centroid / depth terms.
       REQUIRE(std::fabs(s->window_cost(nullptr, nullptr) - c0) <= 1e-9 * c0);
       const double c_dense = dp.solve(&P, &Q);
       const SolveReport rep = s->optimize();
@@ -414,10 +450,11 @@ TEST_CASE("depth centroid observations: Schur/LM agrees with the dense reference
 
 // Boxes are bearings: scaling the whole scene about any point keeps every
 // box, so without size priors an odometry that is 15 % long keeps its scale.
-// The depth centroids give every keyframe metric range; at 5 mm they outweigh
-// build_small's 2 cm odometry steps (at 3 cm the two are about even and the
-// optimum lies between: 0.28 -> 0.21 m on seed 11, as it should).
-TEST_CASE("depth centroid observations correct an odometry's scale error", "[solver][centroid]") {
+// Depth centroids, or surface depths, give every keyframe metric range; at
+// 5 mm they outweigh build_small's 2 cm odometry steps (centroids at 3 cm: the
+// two are about even and the optimum lies between, 0.28 -> 0.21 m on seed 11,
+// as it should).
+void check_scale_corrected(double centroid_sigma, double depth_sigma, bool priors_and_approach, double max_ratio) {
   FactorParams fp;
   // The landmarks start near the truth, the poses at the long odometry: the
   // boxes' pose gate would keep every object off the poses (its own test),
@@ -428,18 +465,41 @@ TEST_CASE("depth centroid observations correct an odometry's scale error", "[sol
   for (std::uint64_t seed = 11; seed <= 13; ++seed) {
     auto a = std::make_unique<Solver>(), b = std::make_unique<Solver>();
     SmallProblem ta, tb;
-    build_small(a.get(), seed, 6, 4, Solver::Mode::kBatch, fp, &ta, false, 0.0, 1.15);
-    build_small(b.get(), seed, 6, 4, Solver::Mode::kBatch, fp, &tb, false, 0.005, 1.15);
+    const bool pa = priors_and_approach;
+    build_small(a.get(), seed, 6, 4, Solver::Mode::kBatch, fp, &ta, pa, 0.0, 1.15, 0.0, pa);
+    build_small(b.get(), seed, 6, 4, Solver::Mode::kBatch, fp, &tb, pa, centroid_sigma, 1.15, depth_sigma, pa);
     const SolveReport ra = a->optimize(), rb = b->optimize();
     REQUIRE(ra.status == Status::kOk);
     REQUIRE(rb.status == Status::kOk);
     const double ea = pose_error(*a, ta), eb = pose_error(*b, tb);
-    INFO("seed " << seed << ": boxes only " << ea << " m, with centroids " << eb << " m; steps " << ra.accepted_steps
+    INFO("seed " << seed << ": boxes only " << ea << " m, with depth terms " << eb << " m; steps " << ra.accepted_steps
                  << " / " << rb.accepted_steps << ", cost " << ra.initial_cost << " -> " << ra.final_cost << " / "
                  << rb.initial_cost << " -> " << rb.final_cost << " iterations " << rb.iterations);
     REQUIRE(ea > 0.05);
-    REQUIRE(eb < 0.3 * ea);
+    REQUIRE(eb < max_ratio * ea);
   }
+}
+}  // namespace
+
+TEST_CASE("depth centroid observations: Schur/LM agrees with the dense reference", "[solver][centroid]") {
+  check_depth_terms_against_dense(0.05, 0.0, false);
+}
+
+TEST_CASE("depth centroid observations correct an odometry's scale error", "[solver][centroid]") {
+  check_scale_corrected(0.005, 0.0, false, 0.3);
+}
+
+TEST_CASE("surface depth observations: Schur/LM agrees with the dense reference", "[solver][depth]") {
+  check_depth_terms_against_dense(0.0, 0.02, true);
+}
+
+// A surface depth is one range, not a 3-D point: with the crossing cameras
+// and no size priors the landmarks' extent along the rays absorbs most of the
+// scale (0.28 -> 0.25 m on seed 11), and the crossing cameras' lateral scale
+// error stays invisible to a range. Cameras that approach the objects, and
+// size priors that hold the extents, let it show: 0.21-0.23 m -> 0.08-0.12 m.
+TEST_CASE("surface depth observations correct an odometry's scale error", "[solver][depth]") {
+  check_scale_corrected(0.0, 0.005, true, 0.6);
 }
 
 TEST_CASE("Huber kernel: Schur/LM agrees with the dense reference too", "[solver]") {

@@ -89,6 +89,13 @@ TEST_CASE("System: no heap allocation per frame after init", "[system][alloc]") 
   SystemConfig cfg_d;
   auto sys_d = std::make_unique<System>();
   REQUIRE(sys_d->init(cfg_d, solverbench::scene_intrinsics(), nullptr) == Status::kOk);
+  // And with the per-keyframe depth terms on (centroid and surface depth
+  // observations: the central patch's median, the ray-quadric entry).
+  SystemConfig cfg_t;
+  cfg_t.params.factor.k_c = 0.5;
+  cfg_t.params.factor.k_d = 0.1;
+  auto sys_t = std::make_unique<System>();
+  REQUIRE(sys_t->init(cfg_t, solverbench::scene_intrinsics(), nullptr) == Status::kOk);
 
   long news = 0, mallocs = 0;
   for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
@@ -107,6 +114,8 @@ TEST_CASE("System: no heap allocation per frame after init", "[system][alloc]") 
     sys->optimize();
     sys_d->track_and_associate(in_d);
     sys_d->optimize();
+    sys_t->track_and_associate(in_d);
+    sys_t->optimize();
     Eigen::internal::set_is_malloc_allowed(true);
     g_counting = false;
     news += g_news;
@@ -117,6 +126,8 @@ TEST_CASE("System: no heap allocation per frame after init", "[system][alloc]") 
   g_counting = false;
   REQUIRE(sys->counters().keyframes > 20);
   REQUIRE(sys->counters().landmarks_created >= 5);
+  REQUIRE(sys_t->counters().depth_observations > 0);
+  REQUIRE(sys_t->counters().centroid_observations > 0);
   REQUIRE(news == 0);
   REQUIRE(mallocs == 0);
   REQUIRE(g_news == 0);

@@ -2,6 +2,7 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "objslam/core/frontend/priors.hpp"
@@ -92,6 +93,28 @@ Status box_depth_stats(const Box& b, const DepthView& depth, const FrontendParam
   st.mean = sum / kept;
   st.min = mn;
   *out = st;
+  return Status::kOk;
+}
+
+Status box_center_depth(const Box& b, const DepthView& depth, const FrontendParams& p, double* z) {
+  if (!z || !box_ok(b) || !depth.valid()) return Status::kInvalidInput;
+  constexpr int G = kCenterDepthGrid;
+  const double uc = 0.5 * (b[0] + b[2]), vc = 0.5 * (b[1] + b[3]);
+  const double hu = std::fmax(1.0, 0.05 * (b[2] - b[0])), hv = std::fmax(1.0, 0.05 * (b[3] - b[1]));
+  std::array<double, G * G> zs{};
+  int n = 0;
+  for (int i = 0; i < G; ++i) {
+    const int v = static_cast<int>(std::lround(vc + hv * (2.0 * i / (G - 1) - 1.0)));
+    for (int j = 0; j < G; ++j) {
+      const int u = static_cast<int>(std::lround(uc + hu * (2.0 * j / (G - 1) - 1.0)));
+      const double d = depth.at(u, v);  // 0 outside the image
+      if (d >= p.depth_min_m && d <= p.depth_max_m) zs[static_cast<std::size_t>(n++)] = d;
+    }
+  }
+  if (2 * n <= G * G) return Status::kNotFound;
+  std::sort(zs.begin(), zs.begin() + n);
+  *z = (n % 2) ? zs[static_cast<std::size_t>(n / 2)]
+               : 0.5 * (zs[static_cast<std::size_t>(n / 2 - 1)] + zs[static_cast<std::size_t>(n / 2)]);
   return Status::kOk;
 }
 

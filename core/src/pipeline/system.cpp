@@ -9,9 +9,11 @@
 #include <new>
 
 #include "objslam/core/factors/centroid_prior.hpp"
+#include "objslam/core/factors/depth_obs.hpp"
 #include "objslam/core/factors/orientation_prior.hpp"
 #include "objslam/core/factors/size_prior.hpp"
 #include "objslam/core/frontend/frontend.hpp"
+#include "objslam/core/frontend/init.hpp"
 #include "objslam/core/frontend/priors.hpp"
 
 namespace objslam {
@@ -404,10 +406,34 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
     const bool centroid = fa.k_c > 0.0 && o.centroid_source == CentroidSource::kDepth && mask.count() == 4;
     const double c_sigma = centroid ? centroid_obs_sigma(d.box, o.centroid_c.z(), K_, fa.k_c) : 0.0;
     const bool use_c = centroid && c_sigma > 0.0 && std::isfinite(c_sigma);
+    // The surface depth on the box centre's ray (factors/depth_obs.hpp), with
+    // the same gating: only a box that is its object's whole outline has its
+    // centre on the object.
+    DepthMeasurement dm;
+    bool use_d = false;
+    if (fa.k_d > 0.0 && o.centroid_source == CentroidSource::kDepth && mask.count() == 4 &&
+        box_center_depth(d.box, m.fin.depth, cfg_.params.frontend, &dm.z) == Status::kOk) {
+      dm.ray = backproject(K_, 0.5 * (d.box[0] + d.box[2]), 0.5 * (d.box[1] + d.box[3]), 1.0);
+      dm.sigma = depth_obs_sigma(d.box, dm.z, K_, fa.k_d, fa.depth_sigma_z2);
+      use_d = dm.sigma > 0.0 && std::isfinite(dm.sigma);
+      // The patch must see this object: a depth outside the landmark's own
+      // depth range (its estimate at this keyframe, +- 3 sigma) is another
+      // surface, an object in front (whose box need not cover a whole side)
+      // or the background through the object. Decided once, here, so that
+      // the term does not come and go with the state.
+      Quadric q;
+      double z_near = 0, z_far = 0;
+      if (use_d && m.solver.landmark(static_cast<std::uint32_t>(o.landmark_id), &q)) {
+        depth_range(m.kf_est, q, &z_near, &z_far);
+        use_d = dm.z >= z_near - 3.0 * dm.sigma && dm.z <= z_far + 3.0 * dm.sigma;
+        if (!use_d) ++counters_.depth_observations_gated;
+      }
+    }
     if (m.solver.add_observation(m.kf_id, static_cast<std::uint32_t>(o.landmark_id), d.box, mask,
-                                 use_c ? &o.centroid_c : nullptr, c_sigma) == Status::kOk) {
+                                 use_c ? &o.centroid_c : nullptr, c_sigma, use_d ? &dm : nullptr) == Status::kOk) {
       ++counters_.observations;
       if (use_c) ++counters_.centroid_observations;
+      if (use_d) ++counters_.depth_observations;
     }
   }
 }

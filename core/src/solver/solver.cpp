@@ -33,12 +33,19 @@ struct CentroidMeas {
   double sigma = 0;       ///< m
 };
 
+/// The surface depth observation that may come with a box (depth_obs.hpp).
+struct DepthMeas {
+  bool has = false;
+  DepthMeasurement m;
+};
+
 struct FixedObs {
   Pose T;
   Box z = Box::Zero();
   BoxMask mask;
   double w = 1;  ///< correlation weight (SolverParams::box_corr_angle_deg)
   CentroidMeas cm;
+  DepthMeas dm;
 };
 
 struct ObsData {
@@ -47,6 +54,7 @@ struct ObsData {
   BoxMask mask;
   double w = 1;  ///< correlation weight (SolverParams::box_corr_angle_deg)
   CentroidMeas cm;
+  DepthMeas dm;
 };
 
 struct ObsLin {
@@ -76,16 +84,42 @@ inline bool centroid_term(const Pose& T, const Quadric& q, const CentroidMeas& c
   return cm.has && eval_centroid_obs(T, q, cm.c, cm.sigma, fp, e, w) == Status::kOk;
 }
 
+/// out += A^T B for R-row A (R x M) and B (R x N): plain loops in a fixed
+/// order, so that every target forms the same bits (-ffp-contract=off).
+template <int R, int M, int N, typename Out>
+inline void add_AtB(const Eigen::Matrix<double, R, M>& A, const Eigen::Matrix<double, R, N>& B, Out* out) {
+  for (int i = 0; i < M; ++i)
+    for (int j = 0; j < N; ++j) {
+      double a = 0;
+      for (int k = 0; k < R; ++k) a += A(k, i) * B(k, j);
+      (*out)(i, j) += a;
+    }
+}
+
+/// The depth term of an observation at (T, q): kOk with *e set, kNotFound
+/// when it has none, else the failure (then the observation is dropped with
+/// its box at that state, so that two states' costs compare the same terms).
+inline Status depth_term(const Pose& T, const Quadric& q, const DepthMeas& dm, double w, const FactorParams& fp,
+                         DepthObsEval* e) {
+  return dm.has ? eval_depth_obs(T, q, dm.m, fp, e, w) : Status::kNotFound;
+}
+
+/// Adds a depth term's Jacobian products (one row) to a box's.
+inline void add_depth_products(const DepthObsEval& e, BoxLin* L) {
+  const Eigen::Matrix<double, 1, 1> r(e.r);
+  add_AtB<1, 6, 6>(e.J_x, e.J_x, &L->JxtJx);
+  add_AtB<1, 6, 9>(e.J_x, e.J_q, &L->JxtJq);
+  add_AtB<1, 6, 1>(e.J_x, r, &L->Jxtr);
+  add_AtB<1, 9, 9>(e.J_q, e.J_q, &L->JqtJq);
+  add_AtB<1, 9, 1>(e.J_q, r, &L->Jqtr);
+  L->cost += e.cost;  // chi2 stays the box's own (the pose gate's 4-dof test)
+}
+
 /// out += A^T B for 3-row A (3 x M) and B (3 x N): plain loops in a fixed
 /// order, so that every target forms the same bits (-ffp-contract=off).
 template <int M, int N, typename Out>
 inline void add_AtB3(const Eigen::Matrix<double, 3, M>& A, const Eigen::Matrix<double, 3, N>& B, Out* out) {
-  for (int i = 0; i < M; ++i)
-    for (int j = 0; j < N; ++j) {
-      double a = 0;
-      for (int k = 0; k < 3; ++k) a += A(k, i) * B(k, j);
-      (*out)(i, j) += a;
-    }
+  add_AtB<3, M, N>(A, B, out);
 }
 
 /// Adds a centroid term's Jacobian products to a box's.
@@ -99,12 +133,15 @@ inline void add_centroid_products(const CentroidObsEval& e, BoxLin* L) {
   L->cost += e.cost;  // chi2 stays the box's own (the pose gate's 4-dof test)
 }
 
-/// eval_box at (T, q) as a BoxLin, plus its centroid term when it has one;
-/// false (and *out untouched) where eval_box fails.
+/// eval_box at (T, q) as a BoxLin, plus its centroid and depth terms when it
+/// has them; false (and *out untouched) where eval_box or its depth term fails.
 inline bool box_lin(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o, const FactorParams& fp,
                     BoxLin* out) {
   BoxEval e;
   if (eval_box(T, q, K, o.z, o.mask, fp, &e, o.w) != Status::kOk) return false;
+  DepthObsEval de;
+  const Status ds = depth_term(T, q, o.dm, o.w, fp, &de);
+  if (ds != Status::kOk && ds != Status::kNotFound) return false;
   out->cost = e.cost;
   out->chi2 = e.chi2;
   // J_x^T J_x, J_x^T r, J_x^T J_q, J_q^T J_q, J_q^T r with the bits of Eigen's products (kernels.hpp).
@@ -112,18 +149,31 @@ inline bool box_lin(const Pose& T, const Quadric& q, const Intrinsics& K, const 
                                 out->JxtJq.data(), out->JqtJq.data(), out->Jqtr.data());
   CentroidObsEval ce;
   if (centroid_term(T, q, o.cm, o.w, fp, &ce)) add_centroid_products(ce, out);
+  if (ds == Status::kOk) add_depth_products(de, out);
   return true;
 }
 
-/// Cost of one observation (box and centroid term) at (T, q); false where the box does not evaluate.
+/// Cost of one observation (box, centroid and depth terms) at (T, q); false
+/// where the box or its depth term does not evaluate (as box_lin).
 inline bool obs_cost(const Pose& T, const Quadric& q, const Intrinsics& K, const Box& z, const BoxMask& mask, double w,
-                     const CentroidMeas& cm, const FactorParams& fp, double* cost) {
+                     const CentroidMeas& cm, const DepthMeas& dm, const FactorParams& fp, double* cost) {
   BoxEval e;
   if (eval_box(T, q, K, z, mask, fp, &e, w) != Status::kOk) return false;
+  DepthObsEval de;
+  const Status ds = depth_term(T, q, dm, w, fp, &de);
+  if (ds != Status::kOk && ds != Status::kNotFound) return false;
   *cost = e.cost;
   CentroidObsEval ce;
   if (centroid_term(T, q, cm, w, fp, &ce)) *cost += ce.cost;
+  if (ds == Status::kOk) *cost += de.cost;
   return true;
+}
+
+/// Whether two depth measurements are bit-identical (the memo's test).
+inline bool same_depth(const DepthMeas& a, const DepthMeas& b) {
+  return a.has == b.has && (!b.has || (std::memcmp(a.m.ray.data(), b.m.ray.data(), sizeof(double) * 3) == 0 &&
+                                       std::memcmp(&a.m.z, &b.m.z, sizeof(double)) == 0 &&
+                                       std::memcmp(&a.m.sigma, &b.m.sigma, sizeof(double)) == 0));
 }
 
 /// The last evaluation of one observation in one linearisation buffer, with
@@ -145,6 +195,7 @@ struct ObsMemo {
   BoxMask mask;
   double w = 1;  ///< the observation's correlation weight
   CentroidMeas cm;
+  DepthMeas dm;
   BoxLin lin;
 };
 
@@ -165,11 +216,13 @@ inline const BoxLin* box_lin_memo(const Pose& T, const Quadric& q, const Intrins
                    std::memcmp(m->z.data(), o.z.data(), sizeof(double) * 4) == 0 && m->mask.use == o.mask.use &&
                    std::memcmp(&m->w, &o.w, sizeof(double)) == 0 && m->cm.has == o.cm.has &&
                    (!o.cm.has || (std::memcmp(m->cm.c.data(), o.cm.c.data(), sizeof(double) * 3) == 0 &&
-                                  std::memcmp(&m->cm.sigma, &o.cm.sigma, sizeof(double)) == 0));
+                                  std::memcmp(&m->cm.sigma, &o.cm.sigma, sizeof(double)) == 0)) &&
+                   same_depth(m->dm, o.dm);
   if (!hit) {
     m->ok = box_lin(T, q, K, o, fp, &m->lin);
     m->w = o.w;
     m->cm = o.cm;
+    m->dm = o.dm;
     m->T = T;
     m->q = q;
     m->z = o.z;
@@ -725,7 +778,8 @@ bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams&
 }  // namespace
 
 Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, const Box& measured,
-                               const BoxMask& mask, const Vec3* centroid_c, double centroid_sigma) {
+                               const BoxMask& mask, const Vec3* centroid_c, double centroid_sigma,
+                               const DepthMeasurement* depth) {
   if (!initialized_ || n_kf_ == 0) {
     ++counters_.observations_refused;
     return Status::kNotFound;
@@ -741,7 +795,9 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
     return Status::kNotFound;
   }
   if (!box_valid(measured) || mask.count() == 0 ||
-      (centroid_c && (!centroid_c->allFinite() || !(centroid_sigma > 0.0) || !std::isfinite(centroid_sigma)))) {
+      (centroid_c && (!centroid_c->allFinite() || !(centroid_sigma > 0.0) || !std::isfinite(centroid_sigma))) ||
+      (depth && (!depth->ray.allFinite() || !(depth->ray.z() > 0.0) || !(depth->z > 0.0) || !std::isfinite(depth->z) ||
+                 !(depth->sigma > 0.0) || !std::isfinite(depth->sigma)))) {
     ++counters_.observations_refused;
     return Status::kInvalidInput;
   }
@@ -764,6 +820,12 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
   o[s.n_obs].cm = CentroidMeas{};
   if (centroid_c) o[s.n_obs].cm = CentroidMeas{true, *centroid_c, centroid_sigma};
   LmSlot& l = impl_->lm[li];
+  // A box landmark still solved as its inscribed ellipsoid (box_after_maturity)
+  // takes no depth term: the box centre's ray meets a table's top where the
+  // inscribed ellipsoid's surface lies far behind (docs/SOLVER.md, "Surface
+  // depth observations"); once it is a box, the slab test models it.
+  o[s.n_obs].dm = DepthMeas{};
+  if (depth && !l.box_when_mature) o[s.n_obs].dm = DepthMeas{true, *depth};
   o[s.n_obs].w = correlation_weight(l, s.T.t, box_correlation(), sp_);
   l.prev_kf = l.last_kf;
   l.last_kf = keyframe;
@@ -919,13 +981,20 @@ bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams&
     // at the landmark's current estimate (its pose is fixed: no Schur term).
     FixedObs& old = l.fixed[static_cast<std::size_t>(l.fixed_head)];
     BoxEval e;
-    if (eval_box(old.T, l.q, K, old.z, old.mask, fp, &e, old.w) == Status::kOk) {
+    DepthObsEval de;
+    const Status ds = depth_term(old.T, l.q, old.dm, old.w, fp, &de);
+    if (eval_box(old.T, l.q, K, old.z, old.mask, fp, &e, old.w) == Status::kOk &&
+        (ds == Status::kOk || ds == Status::kNotFound)) {
       Mat9 Ha = e.J_q.transpose().lazyProduct(e.J_q);
       Vec9 ga = e.J_q.transpose() * e.r;
       CentroidObsEval ce;
       if (centroid_term(old.T, l.q, old.cm, old.w, fp, &ce)) {
         Ha.noalias() += ce.J_q.transpose().lazyProduct(ce.J_q);
         ga.noalias() += ce.J_q.transpose() * ce.r;
+      }
+      if (ds == Status::kOk) {
+        Ha.noalias() += de.J_q.transpose().lazyProduct(de.J_q);
+        ga.noalias() += de.J_q.transpose() * de.r;
       }
       if (Ha.allFinite() && ga.allFinite()) add_marginal(l, Ha, ga, sp);
     }
@@ -938,6 +1007,7 @@ bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams&
   f.mask = od.mask;
   f.w = od.w;
   f.cm = od.cm;
+  f.dm = od.dm;
   ++l.n_fixed;
   return true;
 }
@@ -1043,7 +1113,10 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, c
     for (int k = 0; k < l.n_fixed && all; ++k) {
       const FixedObs& f = l.fixed[static_cast<std::size_t>((l.fixed_head + k) % kFixed)];
       BoxEval e;
-      all = eval_box(f.T, q, K, f.z, f.mask, fp, &e, f.w) == Status::kOk;
+      DepthObsEval de;
+      const Status ds = depth_term(f.T, q, f.dm, f.w, fp, &de);
+      all = eval_box(f.T, q, K, f.z, f.mask, fp, &e, f.w) == Status::kOk &&
+            (ds == Status::kOk || ds == Status::kNotFound);
       if (!all) break;
       c += e.cost;
       if (accumulate) {
@@ -1056,6 +1129,13 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, c
         if (accumulate) {
           H.noalias() += ce.J_q.transpose().lazyProduct(ce.J_q);
           g.noalias() += ce.J_q.transpose() * ce.r;
+        }
+      }
+      if (ds == Status::kOk) {
+        c += de.cost;
+        if (accumulate) {
+          H.noalias() += de.J_q.transpose().lazyProduct(de.J_q);
+          g.noalias() += de.J_q.transpose() * de.r;
         }
       }
     }
@@ -1598,7 +1678,7 @@ double Solver::window_cost(const Pose* poses, const Quadric* quadrics) const {
     const ObsData* o = im.obs + static_cast<std::size_t>(slot) * kObsPerKf;
     for (int j = 0; j < s.n_obs; ++j) {
       double c = 0;
-      if (obs_cost(P(k), Q(o[j].lm), K_, o[j].z, o[j].mask, o[j].w, o[j].cm, fp_, &c)) cost += c;
+      if (obs_cost(P(k), Q(o[j].lm), K_, o[j].z, o[j].mask, o[j].w, o[j].cm, o[j].dm, fp_, &c)) cost += c;
     }
   }
   for (int a = 0; a < kLm; ++a) {
@@ -1644,6 +1724,8 @@ bool Solver::window_observation(int k, int j, ObservationView* out) const {
   out->has_centroid = o.cm.has;
   out->centroid_c = o.cm.c;
   out->centroid_sigma = o.cm.sigma;
+  out->has_depth = o.dm.has;
+  out->depth = o.dm.m;
   return true;
 }
 

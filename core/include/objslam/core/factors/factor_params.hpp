@@ -45,6 +45,17 @@ struct FactorParams {
   /// correction (docs/SOLVER.md, "Depth centroid observations"): the
   /// visible-surface centroid is biased on large objects.
   double k_c = 0.0;
+  // --- surface depth observation (depth_obs.hpp) ---------------------------
+  /// σ² = (depth_sigma_z2 z²)² + (k_d ρ_box)²: k_d is the shape model's error
+  /// as a fraction of the object's apparent size (ρ_box, the box's half
+  /// diagonal at the measured depth). 0 (the default) turns the factor off
+  /// (docs/SOLVER.md, "Surface depth observations").
+  double k_d = 0.0;
+  /// The depth sensor's sigma at 1 m (m), growing with z² (Kinect-like
+  /// structured light: 1.5-2 mm at 1 m per pixel); the synthetic scenes use
+  /// 0.0015 per pixel. Per pixel, not divided by the patch's size: a real
+  /// sensor's error is correlated across neighbouring pixels.
+  double depth_sigma_z2 = 0.0025;
   // --- orientation prior: Σ_θ = diag(k_x^2, k_y^2, k_z^2) -------------------
   /// Tilt sigmas (rad), in (0, π/16): tilt is held.
   double k_x = 3.14159265358979323846 / 32.0;

@@ -81,6 +81,19 @@ bool box_touches_border(const Box& b, const Intrinsics& K, double margin_px);
 Status box_depth_stats(const Box& b, const DepthView& depth, const FrontendParams& p, DepthScratch* scratch,
                        DepthStats* out);
 
+/// Samples of the central patch of box_center_depth: a 7 x 7 grid.
+inline constexpr int kCenterDepthGrid = 7;
+
+/// The surface depth on the box centre's ray (factors/depth_obs.hpp): the
+/// median of the valid depths (within [depth_min_m, depth_max_m]) on a
+/// kCenterDepthGrid^2 grid over the central tenth of the box (half-extents
+/// 5 % of its sides, at least 1 px), rounded to pixels. A median, because a
+/// patch near an edge of the object mixes two surfaces; a patch, because one
+/// pixel's depth is noisy and may be missing. kNotFound when not more than
+/// half of the samples are valid; kInvalidInput for bad input. Fixed-size,
+/// no allocation.
+Status box_center_depth(const Box& b, const DepthView& depth, const FrontendParams& p, double* z);
+
 /// The gravity-rectified quadric frame for a camera rotation (see the file comment).
 Mat3 gravity_rectified_rotation(const Mat3& R_w_c, const Vec3& up_w);
 

@@ -96,6 +96,8 @@ struct SystemCounters {
   std::uint64_t observations = 0;         ///< box factors added
   std::uint64_t sides_occluded = 0;       ///< box sides masked as hidden by a nearer landmark
   std::uint64_t centroid_observations = 0;  ///< boxes that came with a depth centroid observation
+  std::uint64_t depth_observations = 0;     ///< boxes that came with a surface depth observation
+  std::uint64_t depth_observations_gated = 0;  ///< surface depths outside their landmark's depth range
   std::uint64_t landmarks_created = 0;
   std::uint64_t landmarks_confirmed = 0;
   std::uint64_t landmarks_merged = 0;

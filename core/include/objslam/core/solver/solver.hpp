@@ -120,6 +120,8 @@ struct ObservationView {
   bool has_centroid = false;      ///< with a depth centroid observation (add_observation)
   Vec3 centroid_c = Vec3::Zero();
   double centroid_sigma = 0.0;
+  bool has_depth = false;  ///< with a surface depth observation (add_observation)
+  DepthMeasurement depth;
 };
 struct LandmarkView {
   std::uint32_t id = 0;
@@ -176,9 +178,12 @@ class Solver {
   /// kCapacityExceeded (kMaxObsPerKeyframe). Refusals are counted.
   /// centroid_c: the box's depth centroid in the camera frame (m) with its
   /// sigma (m), a centroid observation factor with the box
-  /// (factors/centroid_obs.hpp); nullptr: the box alone.
+  /// (factors/centroid_obs.hpp); nullptr: the box alone. depth: the surface
+  /// depth on the box centre's ray (factors/depth_obs.hpp; ray.z() > 0,
+  /// z > 0, sigma > 0), a depth term with the box; nullptr: none.
   Status add_observation(std::int64_t keyframe, std::uint32_t landmark, const Box& measured, const BoxMask& mask,
-                         const Vec3* centroid_c = nullptr, double centroid_sigma = 0.0);
+                         const Vec3* centroid_c = nullptr, double centroid_sigma = 0.0,
+                         const DepthMeasurement* depth = nullptr);
   /// Removes the landmark and its observations. kNotFound if unknown.
   Status remove_landmark(std::uint32_t id);
 
