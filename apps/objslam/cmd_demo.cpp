@@ -8,9 +8,12 @@
 
 #include <cstdio>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "command.hpp"
 #include "objslam/apps/cli.hpp"
+#include "objslam/apps/commands.hpp"
 #include "objslam/sim/experiment.hpp"
 #include "objslam/eval/plot.hpp"
 #include "objslam/io/atomic_file.hpp"
@@ -33,10 +36,12 @@ int cmd_demo(int argc, char** argv) {
                return cli::parse_u64(v, &seed) || (*why = "needs a non-negative integer", false);
              })
       .value("--frames", cli::integer(&frames, 0, 10000000, "needs a non-negative integer"));
+  std::vector<std::pair<std::string, double>> params;
+  add_param_option(args, &params);  // both runs, as objslam run's --param
   const cli::Parser::Result parsed = args.parse(argc, argv);
   if (parsed != cli::Parser::Result::kOk) {
     if (parsed == cli::Parser::Result::kError) args.print_error(stderr);
-    std::printf("usage: objslam demo [--out DIR] [--scene NAME] [--seed N] [--frames N]\n");
+    std::printf("usage: objslam demo [--out DIR] [--scene NAME] [--seed N] [--frames N] [--param KEY=VALUE ...]\n");
     return parsed == cli::Parser::Result::kHelp ? 0 : 2;
   }
   Diagnostics diag;
@@ -52,6 +57,7 @@ int cmd_demo(int argc, char** argv) {
   ours.name = "ours (full priors)";
   ours.run.odometry = OdometryInput::kFile;
   ours.run.progress = false;
+  ours.run.params = params;
   none.name = "without priors";
   none.run = ours.run;
   none.run.priors = PriorMode::kNone;

@@ -419,11 +419,16 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
       // The patch must see this object: a depth outside the landmark's own
       // depth range (its estimate at this keyframe, +- 3 sigma) is another
       // surface, an object in front (whose box need not cover a whole side)
-      // or the background through the object. Decided once, here, so that
-      // the term does not come and go with the state.
+      // or the background through the object. The range's semi-axes are
+      // capped at the class prior's largest half-extent: a landmark inflated
+      // along the ray would otherwise admit the nearer surfaces that inflate
+      // it further (fr3-like: a chair grew to 2.8 m). Decided once, here, so
+      // that the term does not come and go with the state.
       Quadric q;
       double z_near = 0, z_far = 0;
       if (use_d && m.solver.landmark(static_cast<std::uint32_t>(o.landmark_id), &q)) {
+        if (o.prior && o.prior->length > 0 && o.prior->width > 0 && o.prior->height > 0)
+          q.s = q.s.cwiseMin(o.prior->semi_axes_sorted()(2));
         depth_range(m.kf_est, q, &z_near, &z_far);
         use_d = dm.z >= z_near - 3.0 * dm.sigma && dm.z <= z_far + 3.0 * dm.sigma;
         if (!use_d) ++counters_.depth_observations_gated;

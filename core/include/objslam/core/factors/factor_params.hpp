@@ -56,6 +56,13 @@ struct FactorParams {
   /// 0.0015 per pixel. Per pixel, not divided by the patch's size: a real
   /// sensor's error is correlated across neighbouring pixels.
   double depth_sigma_z2 = 0.0025;
+  /// Whether box landmarks (QuadricShape::kBox, once solved as boxes) take
+  /// surface depth terms (the slab test's entry). Off: on the synthetic
+  /// bench their tables got worse with it (short arcs: table size error
+  /// 0.16 -> 0.42 m), the centre patch of a table's box seeing the objects
+  /// on it; a real table is a top on legs, its box centre's ray often
+  /// passing under the top.
+  bool depth_obs_boxes = false;
   // --- orientation prior: Σ_θ = diag(k_x^2, k_y^2, k_z^2) -------------------
   /// Tilt sigmas (rad), in (0, π/16): tilt is held.
   double k_x = 3.14159265358979323846 / 32.0;
