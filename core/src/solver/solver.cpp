@@ -820,12 +820,11 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
   o[s.n_obs].cm = CentroidMeas{};
   if (centroid_c) o[s.n_obs].cm = CentroidMeas{true, *centroid_c, centroid_sigma};
   LmSlot& l = impl_->lm[li];
-  // A box landmark (a table, a desk) takes no depth term unless
-  // FactorParams::depth_obs_boxes: measured, its slab-test depth made the
-  // tables worse (docs/SOLVER.md, "Surface depth observations"). Never while
-  // it is still solved as its inscribed ellipsoid (box_after_maturity): the
-  // box centre's ray meets a table's top where that ellipsoid's surface lies
-  // far behind.
+  // A box landmark (a table, a desk) takes a depth term only with
+  // FactorParams::depth_obs_boxes, and never while it is still solved as its
+  // inscribed ellipsoid (box_after_maturity): the box centre's ray meets a
+  // table's top where that ellipsoid's surface lies far behind (docs/SOLVER.md,
+  // "Surface depth observations").
   o[s.n_obs].dm = DepthMeas{};
   if (depth && !l.box_when_mature && (fp_.depth_obs_boxes || !l.q.is_box())) o[s.n_obs].dm = DepthMeas{true, *depth};
   o[s.n_obs].w = correlation_weight(l, s.T.t, box_correlation(), sp_);

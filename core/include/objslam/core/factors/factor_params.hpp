@@ -57,12 +57,12 @@ struct FactorParams {
   /// sensor's error is correlated across neighbouring pixels.
   double depth_sigma_z2 = 0.0025;
   /// Whether box landmarks (QuadricShape::kBox, once solved as boxes) take
-  /// surface depth terms (the slab test's entry). Off: on the synthetic
-  /// bench their tables got worse with it (short arcs: table size error
-  /// 0.16 -> 0.42 m), the centre patch of a table's box seeing the objects
-  /// on it; a real table is a top on legs, its box centre's ray often
-  /// passing under the top.
-  bool depth_obs_boxes = false;
+  /// surface depth terms (the slab test's entry). On the synthetic bench
+  /// (k_d = 0.1, the 30 tables of the drift and Table I runs) their IoU /
+  /// centroid / size were 0.818 / 0.054 / 0.086 m with it, 0.800 / 0.055 /
+  /// 0.103 m without (docs/SOLVER.md). A real table is a top on legs, its
+  /// box centre's ray may pass under the top: false keeps them out.
+  bool depth_obs_boxes = true;
   // --- orientation prior: Σ_θ = diag(k_x^2, k_y^2, k_z^2) -------------------
   /// Tilt sigmas (rad), in (0, π/16): tilt is held.
   double k_x = 3.14159265358979323846 / 32.0;
