@@ -28,14 +28,7 @@ Status eval_centroid_obs(const Pose& T_w_c, const Quadric& q, const Vec3& m_c, d
   o.J_x.block<3, 3>(0, 3) = inv * px;
   o.J_q.block<3, 3>(0, 3) = inv * Rt;
   o.chi2 = o.r.squaredNorm();
-  const RobustValue rv = weighted_robust_value(p.box_kernel, p.box_kernel_width, o.chi2, weight);
-  o.cost = rv.cost;
-  const double sw = rv.sqrt_w;
-  if (sw != 1.0) {
-    o.r *= sw;
-    o.J_x *= sw;
-    o.J_q *= sw;
-  }
+  o.cost = apply_weighted_kernel(p.box_kernel, p.box_kernel_width, o.chi2, weight, &o.r, &o.J_x, &o.J_q);
   if (!o.r.allFinite() || !std::isfinite(o.cost)) return Status::kInvalidInput;
   if (out) *out = o;
   return Status::kOk;

@@ -118,14 +118,7 @@ Status eval_depth_obs(const Pose& T_w_c, const Quadric& q, const DepthMeasuremen
   o.J_x *= inv;
   o.J_q *= inv;
   o.chi2 = o.r * o.r;
-  const RobustValue rv = weighted_robust_value(p.box_kernel, p.box_kernel_width, o.chi2, weight);
-  o.cost = rv.cost;
-  const double sw = rv.sqrt_w;
-  if (sw != 1.0) {
-    o.r *= sw;
-    o.J_x *= sw;
-    o.J_q *= sw;
-  }
+  o.cost = apply_weighted_kernel(p.box_kernel, p.box_kernel_width, o.chi2, weight, &o.r, &o.J_x, &o.J_q);
   if (!std::isfinite(o.r) || !std::isfinite(o.cost) || !o.J_x.allFinite() || !o.J_q.allFinite())
     return Status::kInvalidInput;
   if (out) *out = o;

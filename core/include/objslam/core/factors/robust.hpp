@@ -56,4 +56,18 @@ inline RobustValue weighted_robust_value(RobustKernel kernel, double width, doub
   return v;
 }
 
+/// The kernel and weight applied to a whitened residual r of squared norm e2
+/// and its two Jacobians (IRLS: each scaled by sqrt_w); returns the cost.
+/// Shared by the depth observations (centroid_obs, depth_obs).
+template <class R, class JX, class JQ>
+double apply_weighted_kernel(RobustKernel kernel, double width, double e2, double weight, R* r, JX* J_x, JQ* J_q) {
+  const RobustValue rv = weighted_robust_value(kernel, width, e2, weight);
+  if (rv.sqrt_w != 1.0) {
+    *r *= rv.sqrt_w;
+    *J_x *= rv.sqrt_w;
+    *J_q *= rv.sqrt_w;
+  }
+  return rv.cost;
+}
+
 }  // namespace objslam
