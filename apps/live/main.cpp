@@ -419,12 +419,7 @@ struct Live {
     journal.add(j);
     journal_depth = journal_depth || depth.valid();
 
-    if (traj.size() >= static_cast<std::size_t>(opt.max_traj)) {  // bounded: keep every second pose
-      std::size_t k = 0;
-      for (std::size_t i = 0; i < traj.size(); i += 2) traj[k++] = traj[i];
-      traj.resize(k);
-      ++c.decimations;
-    }
+    if (io::thin_if_full(&traj, static_cast<std::size_t>(opt.max_traj))) ++c.decimations;  // bounded
     // As `objslam run`: a frame without a pose of its own (before the first
     // odometry, inside a gap) is not written.
     if (core.pose_valid()) traj.push_back({t_ns, core.pose()});

@@ -820,11 +820,7 @@ Status Node::feed(const hal::RgbdFrame& frame, bool odom_valid, const Pose& T_od
   // As objslam-live and `objslam run`: a frame without a pose of its own
   // (before the first odometry, inside a gap) is not in trajectory.txt. Bounded
   // as objslam-live's (--max-trajectory): when full, every second pose goes.
-  if (trajectory_.size() >= kMaxTrajectory) {
-    std::size_t k = 0;
-    for (std::size_t i = 0; i < trajectory_.size(); i += 2) trajectory_[k++] = trajectory_[i];
-    trajectory_.resize(k);
-  }
+  io::thin_if_full(&trajectory_, kMaxTrajectory);
   if (sys_->pose_valid()) trajectory_.push_back(io::TrajectoryRow{frame.t_ns, sys_->current_pose()});
   // The journal: what the core was given (the detections as the detector left
   // them in buffers_, the depth as decoded), so that a resume rebuilds it;

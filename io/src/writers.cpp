@@ -156,6 +156,14 @@ std::string map_ply_text(const std::vector<MapRow>& rows, int rings, int segment
 bool write_map_csv(const std::string& path, const std::vector<MapRow>& rows, Diagnostics& diag) {
   return write_file_atomic(path, map_csv_text(rows), diag);
 }
+bool thin_if_full(std::vector<TrajectoryRow>* rows, std::size_t max_rows) {
+  if (rows->size() < max_rows) return false;
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < rows->size(); i += 2) (*rows)[k++] = (*rows)[i];
+  rows->resize(k);
+  return true;
+}
+
 bool write_trajectory(const std::string& path, const std::vector<TrajectoryRow>& rows, Diagnostics& diag) {
   return write_file_atomic(path, trajectory_text(rows), diag);
 }

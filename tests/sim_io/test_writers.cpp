@@ -288,3 +288,16 @@ TEST_CASE("16-bit PGM round trip and malformed headers") {
   REQUIRE(decode_pnm(reinterpret_cast<const std::uint8_t*>(ok.data()), ok.size(), im, err));
   REQUIRE(im.samples == std::vector<std::uint16_t>{7, 9});
 }
+
+TEST_CASE("thin_if_full keeps every second trajectory row once the bound is reached") {
+  std::vector<TrajectoryRow> rows;
+  for (int i = 0; i < 5; ++i) rows.push_back({i, Pose{}});
+  REQUIRE_FALSE(thin_if_full(&rows, 6));
+  REQUIRE(rows.size() == 5);
+  rows.push_back({5, Pose{}});
+  REQUIRE(thin_if_full(&rows, 6));
+  REQUIRE(rows.size() == 3);
+  REQUIRE(rows[0].t_ns == 0);
+  REQUIRE(rows[1].t_ns == 2);
+  REQUIRE(rows[2].t_ns == 4);
+}

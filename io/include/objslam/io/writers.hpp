@@ -45,6 +45,11 @@ struct TimingRow {
   std::vector<double> ms;  ///< one per stage, same order as the stage names
 };
 
+/// A trajectory bounded to max_rows (>= 2) in memory, as the live programs
+/// keep it: when it holds max_rows, every second row (from the first) is
+/// dropped. True when it dropped them.
+bool thin_if_full(std::vector<TrajectoryRow>* rows, std::size_t max_rows);
+
 std::string map_csv_text(const std::vector<MapRow>& rows);
 std::string trajectory_text(const std::vector<TrajectoryRow>& rows);
 /// Adds a `total` column (sum of the stages) at the end.
