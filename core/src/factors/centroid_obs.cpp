@@ -4,12 +4,12 @@
 #include <cmath>
 
 #include "objslam/core/factors/robust.hpp"
+#include "objslam/core/geometry/so3.hpp"
 
 namespace objslam {
 
 double centroid_obs_sigma(const Box& box, double z, const Intrinsics& K, double k_c) {
-  const double w = std::fabs(box(2) - box(0)) / K.fx, h = std::fabs(box(3) - box(1)) / K.fy;
-  return k_c * 0.5 * z * std::sqrt(w * w + h * h);
+  return scaled_box_radius(box, z, K, k_c);
 }
 
 Status eval_centroid_obs(const Pose& T_w_c, const Quadric& q, const Vec3& m_c, double sigma, const FactorParams& p,
@@ -23,9 +23,7 @@ Status eval_centroid_obs(const Pose& T_w_c, const Quadric& q, const Vec3& m_c, d
   o.r = (pc - m_c) * inv;
   // d pc / d δt = -I, d pc / d φ = [pc]x (right perturbation), d pc / d t = R_c^T.
   o.J_x.block<3, 3>(0, 0) = -inv * Mat3::Identity();
-  Mat3 px;
-  px << 0, -pc(2), pc(1), pc(2), 0, -pc(0), -pc(1), pc(0), 0;
-  o.J_x.block<3, 3>(0, 3) = inv * px;
+  o.J_x.block<3, 3>(0, 3) = inv * so3::hat(pc);
   o.J_q.block<3, 3>(0, 3) = inv * Rt;
   o.chi2 = o.r.squaredNorm();
   o.cost = apply_weighted_kernel(p.box_kernel, p.box_kernel_width, o.chi2, weight, &o.r, &o.J_x, &o.J_q);

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "objslam/core/factors/robust.hpp"
+#include "objslam/core/geometry/so3.hpp"
 
 namespace objslam {
 
@@ -26,17 +27,10 @@ inline void rim_profile(double x, double* f, double* fp) {
   }
 }
 
-inline Mat3 skew(const Vec3& v) {
-  Mat3 m;
-  m << 0, -v(2), v(1), v(2), 0, -v(0), -v(1), v(0), 0;
-  return m;
-}
-
 }  // namespace
 
 double depth_obs_sigma(const Box& box, double z, const Intrinsics& K, double k_d, double depth_sigma_z2) {
-  const double w = std::fabs(box(2) - box(0)) / K.fx, h = std::fabs(box(3) - box(1)) / K.fy;
-  const double shape = k_d * 0.5 * z * std::sqrt(w * w + h * h);
+  const double shape = scaled_box_radius(box, z, K, k_d);
   const double sensor = depth_sigma_z2 * z * z;
   return std::sqrt(sensor * sensor + shape * shape);
 }
@@ -97,10 +91,10 @@ Status predict_surface_depth(const Pose& T_w_c, const Quadric& q, const Vec3& ra
   if (depth) *depth = lambda;
   if (J_x) {
     J_x->block<1, 3>(0, 0) = g_a.transpose() * M;
-    J_x->block<1, 3>(0, 3) = -(g_b.transpose() * M) * skew(ray);
+    J_x->block<1, 3>(0, 3) = -(g_b.transpose() * M) * so3::hat(ray);
   }
   if (J_q) {
-    J_q->block<1, 3>(0, 0) = g_a.transpose() * skew(a) + g_b.transpose() * skew(b);
+    J_q->block<1, 3>(0, 0) = g_a.transpose() * so3::hat(a) + g_b.transpose() * so3::hat(b);
     J_q->block<1, 3>(0, 3) = -g_a.transpose() * Rt;
     J_q->block<1, 3>(0, 6) = g_s.transpose();
   }

@@ -583,4 +583,9 @@ double box_iou(const Box& a, const Box& b) {
   return uni > 0.0 ? inter / uni : 0.0;
 }
 
+double scaled_box_radius(const Box& b, double z, const Intrinsics& K, double k) {
+  const double w = std::fabs(b(2) - b(0)) / K.fx, h = std::fabs(b(3) - b(1)) / K.fy;
+  return k * 0.5 * z * std::sqrt(w * w + h * h);
+}
+
 }  // namespace objslam

@@ -58,6 +58,10 @@ Status truncated_ellipse_box(const Ellipse2& e, int width, int height, Box* box)
 /// 2-D box helpers. A box is valid when finite with xmax > xmin, ymax > ymin.
 bool box_valid(const Box& b);
 double box_area(const Box& b);  ///< 0 for invalid
+/// k times the box's half diagonal back-projected at depth z (ρ_box, the
+/// object's apparent size there): the σ scale of the depth observations
+/// (centroid_obs.hpp, depth_obs.hpp).
+double scaled_box_radius(const Box& b, double z, const Intrinsics& K, double k);
 /// 2-D IoU, 0 for empty/invalid boxes.
 double box_iou(const Box& a, const Box& b);
 
