@@ -50,6 +50,10 @@ struct FixedObs {
 
 struct ObsData {
   int lm = -1;  ///< landmark slot
+  /// Unique per observation (Impl::obs_serial, never reused; 0: none): the
+  /// memo's test of z, mask, w, cm and dm, which are set only when the
+  /// observation is added (remove_landmark moves them with the serial).
+  std::uint64_t serial = 0;
   Box z = Box::Zero();
   BoxMask mask;
   double w = 1;  ///< correlation weight (SolverParams::box_corr_angle_deg)
@@ -57,8 +61,12 @@ struct ObsData {
   DepthMeas dm;
 };
 
+/// One observation in one linearisation buffer. H_pl (J_x^T J_q) is not
+/// copied: it points at the evaluation's own product (the memo entry online,
+/// Impl::obs_Hpl in batch mode), nullptr where the block is zero (gated,
+/// immature landmark or dropped term).
 struct ObsLin {
-  Mat69 H_pl = Mat69::Zero();  ///< J_x^T J_q
+  const Mat69* H_pl = nullptr;
   double cost = 0;
   bool valid = false;
 };
@@ -169,15 +177,11 @@ inline bool obs_cost(const Pose& T, const Quadric& q, const Intrinsics& K, const
   return true;
 }
 
-/// Whether two depth measurements are bit-identical (the memo's test).
-inline bool same_depth(const DepthMeas& a, const DepthMeas& b) {
-  return a.has == b.has && (!b.has || (std::memcmp(a.m.ray.data(), b.m.ray.data(), sizeof(double) * 3) == 0 &&
-                                       std::memcmp(&a.m.z, &b.m.z, sizeof(double)) == 0 &&
-                                       std::memcmp(&a.m.sigma, &b.m.sigma, sizeof(double)) == 0));
-}
-
 /// The last evaluation of one observation in one linearisation buffer, with
-/// every input it depends on besides K and FactorParams (fixed by init()).
+/// every input it depends on besides K and FactorParams (fixed by init()):
+/// the pose and quadric by their bits, the observation's own data (box, mask,
+/// weight, centroid and depth measurements) by its serial, which stands for
+/// them (ObsData::serial; 1744 B an entry instead of 1888 B with the copies).
 /// eval_box is a pure function, so an input that is bit-identical gives the
 /// stored result exactly. It pays at the start of optimize(): the buffer
 /// then holds the last accepted linearisation, and every observation whose
@@ -187,15 +191,10 @@ inline bool same_depth(const DepthMeas& a, const DepthMeas& b) {
 /// its Jacobian products formed again; the marginalisation of the oldest
 /// keyframe finds its boxes here too.
 struct ObsMemo {
-  bool set = false;
+  std::uint64_t serial = 0;  ///< the observation's ObsData::serial; 0: empty
   bool ok = false;
   Pose T;
   Quadric q;
-  Box z = Box::Zero();
-  BoxMask mask;
-  double w = 1;  ///< the observation's correlation weight
-  CentroidMeas cm;
-  DepthMeas dm;
   BoxLin lin;
 };
 
@@ -212,22 +211,12 @@ inline bool same_bits(const Quadric& a, const Quadric& b) {
 /// box_lin through the memo m (see ObsMemo); nullptr where eval_box fails.
 inline const BoxLin* box_lin_memo(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o,
                                   const FactorParams& fp, ObsMemo* m) {
-  const bool hit = m->set && same_bits(m->T, T) && same_bits(m->q, q) &&
-                   std::memcmp(m->z.data(), o.z.data(), sizeof(double) * 4) == 0 && m->mask.use == o.mask.use &&
-                   std::memcmp(&m->w, &o.w, sizeof(double)) == 0 && m->cm.has == o.cm.has &&
-                   (!o.cm.has || (std::memcmp(m->cm.c.data(), o.cm.c.data(), sizeof(double) * 3) == 0 &&
-                                  std::memcmp(&m->cm.sigma, &o.cm.sigma, sizeof(double)) == 0)) &&
-                   same_depth(m->dm, o.dm);
+  const bool hit = m->serial != 0 && m->serial == o.serial && same_bits(m->T, T) && same_bits(m->q, q);
   if (!hit) {
     m->ok = box_lin(T, q, K, o, fp, &m->lin);
-    m->w = o.w;
-    m->cm = o.cm;
-    m->dm = o.dm;
     m->T = T;
     m->q = q;
-    m->z = o.z;
-    m->mask = o.mask;
-    m->set = true;
+    m->serial = o.serial;
   }
   return m->ok ? &m->lin : nullptr;
 }
@@ -439,6 +428,7 @@ struct Solver::Impl {
   ObsData* obs = nullptr;          // kf_cap * kObsPerKf (slot-major)
   ObsLin* obs_lin[2] = {nullptr, nullptr};
   ObsMemo* obs_memo[2] = {nullptr, nullptr};  // online mode only (batch: nullptr)
+  Mat69* obs_Hpl[2] = {nullptr, nullptr};     // batch mode only: H_pl per observation (online: in the memo)
   Mat69* obs_Zt = nullptr;         // Z^T per observation, Z = L^-1 H_lp (Hll = L L^T); transposed so
                                    // that Z's rows, the Schur kernels' operands, are contiguous
   PoseLin* pose_lin[2] = {nullptr, nullptr};  // by window position
@@ -463,6 +453,7 @@ struct Solver::Impl {
   int lin_cur = 0;
   int gated = 0;  ///< box terms kept off the poses by the chi^2 gate in the last linearize()
   std::uint64_t lm_seq = 0;
+  std::uint64_t obs_serial = 0;  ///< the last ObsData::serial given (not reset: the memo outlives reset())
 
   ~Impl() {
     delete[] kf;
@@ -472,6 +463,8 @@ struct Solver::Impl {
     delete[] obs_Zt;
     delete[] obs_memo[0];
     delete[] obs_memo[1];
+    delete[] obs_Hpl[0];
+    delete[] obs_Hpl[1];
     delete[] pose_lin[0];
     delete[] pose_lin[1];
     delete[] dx_pose;
@@ -527,6 +520,9 @@ Status Solver::init(Mode mode, const SolverParams& sp, const FactorParams& fp, c
   if (mode == Mode::kOnline) {
     im->obs_memo[0] = alloc_array<ObsMemo>(nobs, &allocated_bytes_);
     im->obs_memo[1] = alloc_array<ObsMemo>(nobs, &allocated_bytes_);
+  } else {
+    im->obs_Hpl[0] = alloc_array<Mat69>(nobs, &allocated_bytes_);
+    im->obs_Hpl[1] = alloc_array<Mat69>(nobs, &allocated_bytes_);
   }
   im->pose_lin[0] = alloc_array<PoseLin>(kf_cap_, &allocated_bytes_);
   im->pose_lin[1] = alloc_array<PoseLin>(kf_cap_, &allocated_bytes_);
@@ -537,7 +533,7 @@ Status Solver::init(Mode mode, const SolverParams& sp, const FactorParams& fp, c
   im->S = alloc_array<double>(static_cast<std::size_t>(im->n_max) * im->n_max, &allocated_bytes_);
   im->rhs = alloc_array<double>(im->n_max, &allocated_bytes_);
   im->chol_work = alloc_array<double>(im->n_max, &allocated_bytes_);
-  if (!im->kf || !im->obs || !im->obs_lin[0] || !im->obs_lin[1] || !im->obs_Zt || (mode == Mode::kOnline && (!im->obs_memo[0] || !im->obs_memo[1])) || !im->pose_lin[0] ||
+  if (!im->kf || !im->obs || !im->obs_lin[0] || !im->obs_lin[1] || !im->obs_Zt || (mode == Mode::kOnline ? (!im->obs_memo[0] || !im->obs_memo[1]) : (!im->obs_Hpl[0] || !im->obs_Hpl[1])) || !im->pose_lin[0] ||
       !im->pose_lin[1] || !im->dx_pose || !im->hist || !im->lm_obs || !im->lm_obs_pos || !im->S || !im->rhs || !im->chol_work) {
     delete impl_;
     impl_ = nullptr;
@@ -815,6 +811,7 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
     return Status::kCapacityExceeded;
   }
   o[s.n_obs].lm = li;
+  o[s.n_obs].serial = ++impl_->obs_serial;
   o[s.n_obs].z = measured;
   o[s.n_obs].mask = mask;
   o[s.n_obs].cm = CentroidMeas{};
@@ -1252,16 +1249,14 @@ double Solver::linearize(int b, bool trial) {
       const Quadric& q = trial ? l.q_trial : l.q;
       ol[j].valid = false;
       ol[j].cost = 0;
+      ol[j].H_pl = nullptr;
       const BoxLin* ep = nullptr;
       if (im.obs_memo[b]) {
         ep = box_lin_memo(T, q, K_, o[j], fp_, im.obs_memo[b] + static_cast<std::size_t>(slot) * kObsPerKf + j);
       } else if (box_lin(T, q, K_, o[j], fp_, &im.box_scratch)) {
         ep = &im.box_scratch;
       }
-      if (!ep) {
-        ol[j].H_pl.setZero();
-        continue;
-      }
+      if (!ep) continue;
       const BoxLin& e = *ep;
       LmLin& L = im.lm_lin[b][o[j].lm];
       // Immature landmarks and chi^2-gated boxes refine the landmark only:
@@ -1270,9 +1265,14 @@ double Solver::linearize(int b, bool trial) {
       if (couples_pose(l, e.chi2, sp_, fp_)) {
         P.H += e.JxtJx;
         P.g += e.Jxtr;
-        ol[j].H_pl = e.JxtJq;
+        if (im.obs_Hpl[b]) {
+          Mat69& H = im.obs_Hpl[b][static_cast<std::size_t>(slot) * kObsPerKf + j];
+          H = e.JxtJq;  // box_scratch is reused: batch mode keeps a copy
+          ol[j].H_pl = &H;
+        } else {
+          ol[j].H_pl = &e.JxtJq;  // the memo entry, unchanged until this buffer's next linearize()
+        }
       } else {
-        ol[j].H_pl.setZero();
         if (acts_on_poses(l, sp_)) ++im.gated;
       }
       L.H += e.JqtJq;
@@ -1350,7 +1350,11 @@ bool Solver::solve_step(double lambda, double* pred) {
     for (int e = 0; e < im.lm_obs_n[a]; ++e) {
       const int gi = im.lm_obs[base + e];
       Mat69& Zt = im.obs_Zt[gi];  // column r of Z^T is row r of Z
-      Zt = OL[gi].H_pl;
+      if (!OL[gi].H_pl) {
+        Zt.setZero();  // what the substitution forms from a zero block
+        continue;
+      }
+      Zt = *OL[gi].H_pl;
       for (int r = 0; r < 9; ++r) {
         for (int k = 0; k < r; ++k) Zt.col(r) -= Lm(r, k) * Zt.col(k);
         Zt.col(r) *= inv_diag(r);
