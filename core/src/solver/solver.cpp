@@ -75,15 +75,54 @@ struct ObsLin {
 /// chi^2 and the products of its Jacobians (J_x w.r.t. the pose, J_q w.r.t.
 /// the quadric) with each other and with the residual r. Formed once per
 /// evaluation and then only added: a product stored and added later has the
-/// bits of the same product added in place.
+/// bits of the same product added in place. The symmetric products are kept
+/// as their upper triangles (column by column): every entry (i, j) of J^T J is
+/// formed as the same sum of the same products as (j, i) (kernels.hpp, add_AtB;
+/// a * b == b * a in IEEE arithmetic), so the two triangles are bit-identical
+/// and the lower one is the upper one's copy (add_sym, set_sym; checked bit for
+/// bit on every evaluation of the native suites and objslam-bench-solver,
+/// 2026-12-17).
 struct BoxLin {
   double cost = 0;
   double chi2 = 0;
-  Mat6 JxtJx = Mat6::Zero();   ///< J_x^T J_x
-  Vec6 Jxtr = Vec6::Zero();    ///< J_x^T r
-  Mat69 JxtJq = Mat69::Zero(); ///< J_x^T J_q (= H_pl)
-  Mat9 JqtJq = Mat9::Zero();   ///< J_q^T J_q
-  Vec9 Jqtr = Vec9::Zero();    ///< J_q^T r
+  Mat69 JxtJq = Mat69::Zero();  ///< J_x^T J_q (= H_pl)
+  Vec6 Jxtr = Vec6::Zero();     ///< J_x^T r
+  Vec9 Jqtr = Vec9::Zero();     ///< J_q^T r
+  double JxtJx[21] = {};        ///< J_x^T J_x, upper triangle
+  double JqtJq[45] = {};        ///< J_q^T J_q, upper triangle
+};
+
+/// The upper triangle of a symmetric N x N matrix, column by column.
+template <int N>
+inline void pack_upper(const Eigen::Matrix<double, N, N>& H, double* p) {
+  for (int j = 0; j < N; ++j)
+    for (int i = 0; i <= j; ++i) *p++ = H(i, j);
+}
+/// H += the symmetric matrix whose upper triangle is p: every entry gets the
+/// addend it got from the full matrix.
+template <int N>
+inline void add_sym(const double* p, Eigen::Matrix<double, N, N>* H) {
+  for (int j = 0; j < N; ++j, p += j) {
+    for (int i = 0; i <= j; ++i) (*H)(i, j) += p[i];  // contiguous in both
+    for (int i = 0; i < j; ++i) (*H)(j, i) += p[i];
+  }
+}
+/// Upper triangles, entry by entry: a += b.
+template <int N>
+inline void add_upper(const double* b, double* a) {
+  for (int k = 0; k < N * (N + 1) / 2; ++k) a[k] += b[k];
+}
+/// H = the symmetric matrix whose upper triangle is p.
+template <int N>
+inline void set_sym(const double* p, Eigen::Matrix<double, N, N>* H) {
+  for (int j = 0; j < N; ++j)
+    for (int i = 0; i <= j; ++i) (*H)(i, j) = (*H)(j, i) = *p++;
+}
+
+/// A BoxLin's products while they are formed (full symmetric blocks).
+struct BoxProducts {
+  Mat6 JxtJx;
+  Mat9 JqtJq;
 };
 
 /// The centroid term of an observation at (T, q); false when it has none or it does not evaluate.
@@ -113,12 +152,12 @@ inline Status depth_term(const Pose& T, const Quadric& q, const DepthMeas& dm, d
 }
 
 /// Adds a depth term's Jacobian products (one row) to a box's.
-inline void add_depth_products(const DepthObsEval& e, BoxLin* L) {
+inline void add_depth_products(const DepthObsEval& e, BoxProducts* P, BoxLin* L) {
   const Eigen::Matrix<double, 1, 1> r(e.r);
-  add_AtB<1, 6, 6>(e.J_x, e.J_x, &L->JxtJx);
+  add_AtB<1, 6, 6>(e.J_x, e.J_x, &P->JxtJx);
   add_AtB<1, 6, 9>(e.J_x, e.J_q, &L->JxtJq);
   add_AtB<1, 6, 1>(e.J_x, r, &L->Jxtr);
-  add_AtB<1, 9, 9>(e.J_q, e.J_q, &L->JqtJq);
+  add_AtB<1, 9, 9>(e.J_q, e.J_q, &P->JqtJq);
   add_AtB<1, 9, 1>(e.J_q, r, &L->Jqtr);
   L->cost += e.cost;  // chi2 stays the box's own (the pose gate's 4-dof test)
 }
@@ -131,12 +170,12 @@ inline void add_AtB3(const Eigen::Matrix<double, 3, M>& A, const Eigen::Matrix<d
 }
 
 /// Adds a centroid term's Jacobian products to a box's.
-inline void add_centroid_products(const CentroidObsEval& e, BoxLin* L) {
+inline void add_centroid_products(const CentroidObsEval& e, BoxProducts* P, BoxLin* L) {
   const Eigen::Matrix<double, 3, 1> r = e.r;
-  add_AtB3<6, 6>(e.J_x, e.J_x, &L->JxtJx);
+  add_AtB3<6, 6>(e.J_x, e.J_x, &P->JxtJx);
   add_AtB3<6, 9>(e.J_x, e.J_q, &L->JxtJq);
   add_AtB3<6, 1>(e.J_x, r, &L->Jxtr);
-  add_AtB3<9, 9>(e.J_q, e.J_q, &L->JqtJq);
+  add_AtB3<9, 9>(e.J_q, e.J_q, &P->JqtJq);
   add_AtB3<9, 1>(e.J_q, r, &L->Jqtr);
   L->cost += e.cost;  // chi2 stays the box's own (the pose gate's 4-dof test)
 }
@@ -153,11 +192,14 @@ inline bool box_lin(const Pose& T, const Quadric& q, const Intrinsics& K, const 
   out->cost = e.cost;
   out->chi2 = e.chi2;
   // J_x^T J_x, J_x^T r, J_x^T J_q, J_q^T J_q, J_q^T r with the bits of Eigen's products (kernels.hpp).
-  dense::kernels().box_products(e.J_x.data(), e.J_q.data(), e.r.data(), out->JxtJx.data(), out->Jxtr.data(),
-                                out->JxtJq.data(), out->JqtJq.data(), out->Jqtr.data());
+  BoxProducts P;
+  dense::kernels().box_products(e.J_x.data(), e.J_q.data(), e.r.data(), P.JxtJx.data(), out->Jxtr.data(),
+                                out->JxtJq.data(), P.JqtJq.data(), out->Jqtr.data());
   CentroidObsEval ce;
-  if (centroid_term(T, q, o.cm, o.w, fp, &ce)) add_centroid_products(ce, out);
-  if (ds == Status::kOk) add_depth_products(de, out);
+  if (centroid_term(T, q, o.cm, o.w, fp, &ce)) add_centroid_products(ce, &P, out);
+  if (ds == Status::kOk) add_depth_products(de, &P, out);
+  pack_upper<6>(P.JxtJx, out->JxtJx);
+  pack_upper<9>(P.JqtJq, out->JqtJq);
   return true;
 }
 
@@ -181,7 +223,8 @@ inline bool obs_cost(const Pose& T, const Quadric& q, const Intrinsics& K, const
 /// every input it depends on besides K and FactorParams (fixed by init()):
 /// the pose and quadric by their bits, the observation's own data (box, mask,
 /// weight, centroid and depth measurements) by its serial, which stands for
-/// them (ObsData::serial; 1744 B an entry instead of 1888 B with the copies).
+/// them (ObsData::serial); with the products' upper triangles (BoxLin) 1336 B an entry
+/// (was 1888 B).
 /// eval_box is a pure function, so an input that is bit-identical gives the
 /// stored result exactly. It pays at the start of optimize(): the buffer
 /// then holds the last accepted linearisation, and every observation whose
@@ -447,6 +490,9 @@ struct Solver::Impl {
   std::array<Vec9, kLm> lm_dx;
   std::array<Eigen::LLT<Mat9>, kLm> lm_llt;
   std::array<int, kLm> lm_obs_n{};
+  /// linearize(): a landmark's box J_q^T J_q summed as upper triangles, from
+  /// zero in observation order (the same sums as into L.H, which starts at zero)
+  std::array<std::array<double, 45>, kLm> lm_Hbox;
   std::array<MargScratch, kObsPerKf> marg;
   BoxLin box_scratch;  ///< one box evaluation where there is no memo (batch mode)
   StaticVector<int, kLm> active;
@@ -866,13 +912,13 @@ void Solver::marginal_box_terms(int s0, Mat6* H00, Vec6* g0, std::array<bool, kO
     if (!e) continue;
     MargScratch& m = im.marg[j];
     if (couples_pose(l, e->chi2, sp_, fp_)) {
-      *H00 += e->JxtJx;
+      add_sym<6>(e->JxtJx, H00);
       *g0 += e->Jxtr;
       m.Hxl = e->JxtJq;
     } else {
       m.Hxl.setZero();  // the landmark is conditioned on the held pose
     }
-    m.Hll = e->JqtJq;
+    set_sym<9>(e->JqtJq, &m.Hll);
     m.gl = e->Jqtr;
   }
 }
@@ -1207,6 +1253,7 @@ double Solver::linearize(int b, bool trial) {
     LmLin& L = im.lm_lin[b][a];
     L.H.setZero();
     L.g.setZero();
+    im.lm_Hbox[a].fill(0.0);
   }
   double cost = 0;
   im.gated = 0;
@@ -1263,7 +1310,7 @@ double Solver::linearize(int b, bool trial) {
       // their pose Jacobian is left out of the normal equations, so they
       // cannot move the camera (SolverParams maturity, FactorParams gate).
       if (couples_pose(l, e.chi2, sp_, fp_)) {
-        P.H += e.JxtJx;
+        add_sym<6>(e.JxtJx, &P.H);
         P.g += e.Jxtr;
         if (im.obs_Hpl[b]) {
           Mat69& H = im.obs_Hpl[b][static_cast<std::size_t>(slot) * kObsPerKf + j];
@@ -1275,7 +1322,7 @@ double Solver::linearize(int b, bool trial) {
       } else {
         if (acts_on_poses(l, sp_)) ++im.gated;
       }
-      L.H += e.JqtJq;
+      add_upper<9>(e.JqtJq, im.lm_Hbox[o[j].lm].data());
       L.g += e.Jqtr;
       ol[j].cost = e.cost;
       ol[j].valid = true;
@@ -1285,6 +1332,8 @@ double Solver::linearize(int b, bool trial) {
   for (int a : im.active) {
     LmLin& L = im.lm_lin[b][a];
     const LmSlot& l = im.lm[a];
+    // L.H is zero here: its box part is the upper triangle summed in the same order.
+    set_sym<9>(im.lm_Hbox[a].data(), &L.H);
     landmark_terms(l, trial ? l.q_trial : l.q, sp_, K_, fp_, &L, true);
     cost += valid_cost(L);
   }
