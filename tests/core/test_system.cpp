@@ -2,6 +2,7 @@
 // per frame after init(), determinism, landmarks near the truth, and bad
 // input (NaN detections / odometry) never reaching the map.
 #define EIGEN_RUNTIME_NO_MALLOC
+#include <algorithm>
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <memory>
@@ -23,11 +24,16 @@ struct FrameData {
   Pose odom;  // absolute odometry T_w_c (here: the truth)
 };
 
-std::vector<FrameData> make_frames(int n, std::uint64_t seed) {
+/// The test scene: 12 objects, placed by `seed`.
+solverbench::SceneConfig scene_config(std::uint64_t seed) {
   solverbench::SceneConfig cfg;
   cfg.num_objects = 12;
   cfg.seed = seed;
-  solverbench::Scene scene(cfg);
+  return cfg;
+}
+
+std::vector<FrameData> make_frames(int n, std::uint64_t seed) {
+  solverbench::Scene scene(scene_config(seed));
   solverbench::Rng rng(seed + 7);
   std::vector<FrameData> frames;
   for (int f = 0; f < n; ++f) {
@@ -87,6 +93,7 @@ TEST_CASE("System: no heap allocation per frame after init", "[system][alloc]") 
   // depth initialisation and the floor-plane gravity search.
   std::vector<float> depth(640 * 480, 3.0f);
   SystemConfig cfg_d;
+  cfg_d.params.factor.k_d = 0.0;  // the depth path without per-keyframe depth terms
   auto sys_d = std::make_unique<System>();
   REQUIRE(sys_d->init(cfg_d, solverbench::scene_intrinsics(), nullptr) == Status::kOk);
   // And with the per-keyframe depth terms on (centroid and surface depth
@@ -134,10 +141,7 @@ TEST_CASE("System: no heap allocation per frame after init", "[system][alloc]") 
 }
 
 TEST_CASE("System: landmarks converge near the true objects (monocular, true odometry)", "[system]") {
-  solverbench::SceneConfig cfg;
-  cfg.num_objects = 12;
-  cfg.seed = 5;
-  solverbench::Scene scene(cfg);
+  solverbench::Scene scene(scene_config(5));
   const auto frames = make_frames(400, 5);
   auto sys = std::make_unique<System>();
   REQUIRE(sys->init(mono_config(), scene.K(), nullptr) == Status::kOk);
@@ -224,4 +228,107 @@ TEST_CASE("System: NaN detections and lost odometry never reach the map", "[syst
   REQUIRE(map_finite(*sys));
   REQUIRE(sys->counters().odometry_lost > 0);
   REQUIRE(sys->num_landmarks() > 0);
+}
+
+namespace {
+
+/// Near and far z-depth at which the camera ray `d` (camera frame, z = 1)
+/// enters and leaves the true ellipsoid q; false where it misses.
+bool ray_hits(const Pose& T_w_c, const Quadric& q, const Vec3& d, double* z_near, double* z_far) {
+  const Vec3 inv_s = q.s.cwiseInverse();
+  const Vec3 a = inv_s.cwiseProduct(q.R.transpose() * (T_w_c.t - q.t));
+  const Vec3 b = inv_s.cwiseProduct(q.R.transpose() * (T_w_c.R * d));
+  const double A = b.squaredNorm(), B = a.dot(b), C = a.squaredNorm() - 1.0;
+  const double disc = B * B - A * C;
+  if (disc < 0) return false;
+  *z_near = (-B - std::sqrt(disc)) / A;
+  *z_far = (-B + std::sqrt(disc)) / A;
+  return *z_near > 0;
+}
+
+/// The depth image of frame `fd` inside its detections' boxes (0, invalid,
+/// elsewhere): the nearest true surface, except in the central patch of the
+/// boxes of object `see_through`, where the sensor sees a surface near that
+/// object's back through it (a chair's open back, a plant's leaves): inside
+/// the object's depth range, far behind its front surface.
+void render_depth(const solverbench::Scene& scene, const FrameData& fd, int see_through, std::vector<float>* img) {
+  const int W = 640, H = 480;
+  img->assign(static_cast<std::size_t>(W * H), 0.0f);
+  const Intrinsics& K = scene.K();
+  for (const Detection& det : fd.dets) {
+    const Box& b = det.box;
+    const double cu = 0.5 * (b[0] + b[2]), cv = 0.5 * (b[1] + b[3]);
+    const double hu = 0.2 * (b[2] - b[0]), hv = 0.2 * (b[3] - b[1]);
+    for (int v = std::max(0, static_cast<int>(b[1])); v < std::min(H, static_cast<int>(b[3]) + 1); ++v)
+      for (int u = std::max(0, static_cast<int>(b[0])); u < std::min(W, static_cast<int>(b[2]) + 1); ++u) {
+        const Vec3 d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
+        double best = 0;
+        for (std::size_t j = 0; j < scene.objects().size(); ++j) {
+          double zn = 0, zf = 0;
+          if (!ray_hits(fd.odom, scene.objects()[j], d, &zn, &zf)) continue;
+          const bool centre = std::abs(u - cu) <= hu && std::abs(v - cv) <= hv;
+          const double z = (static_cast<int>(j) == see_through && centre) ? zn + 0.9 * (zf - zn) : zn;
+          if (best == 0 || z < best) best = z;
+        }
+        (*img)[static_cast<std::size_t>(v * W + u)] = static_cast<float>(best);
+      }
+  }
+}
+
+}  // namespace
+
+TEST_CASE("System: the surface gate keeps a surface seen through the object out", "[system][depth]") {
+  solverbench::Scene scene(scene_config(3));
+  const auto frames = make_frames(150, 3);
+  const int see_through = 0;
+  // [0]: only the range gate (the landmark's whole depth range), [1]: the
+  // gate on the predicted surface (FactorParams::depth_gate_sigma).
+  std::unique_ptr<System> s[2] = {std::make_unique<System>(), std::make_unique<System>()};
+  for (int k = 0; k < 2; ++k) {
+    SystemConfig cfg;
+    cfg.gravity_given = true;
+    cfg.gravity_up_world = Vec3(0, 0, 1);
+    cfg.params.factor.k_d = 0.1;
+    cfg.params.factor.depth_gate_sigma = k == 0 ? 0.0 : 3.0;
+    REQUIRE(s[k]->init(cfg, scene.K(), nullptr) == Status::kOk);
+  }
+  std::vector<float> depth;
+  for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
+    render_depth(scene, frames[f], see_through, &depth);
+    SystemInput in = input_of(frames[f], f);
+    in.depth.kind = DepthView::Kind::kMetresF32;
+    in.depth.data = depth.data();
+    in.depth.width = 640;
+    in.depth.height = 480;
+    in.depth.stride_bytes = 640 * sizeof(float);
+    for (auto& sys : s) {
+      REQUIRE(sys->track_and_associate(in) == Status::kOk);
+      sys->optimize();
+    }
+  }
+  double err[2] = {-1, -1};
+  for (int k = 0; k < 2; ++k) {
+    s[k]->finish();
+    REQUIRE(map_finite(*s[k]));
+    LandmarkInfo li;
+    for (std::size_t i = 0; i < s[k]->num_landmarks(); ++i)
+      if (s[k]->landmark(i, &li) && li.confirmed && li.label == Label(kLabels[see_through % 5])) {
+        const double e = (li.q.t - scene.objects()[see_through].t).norm();
+        if (err[k] < 0 || e < err[k]) err[k] = e;
+      }
+  }
+  const SystemCounters& c0 = s[0]->counters();
+  const SystemCounters& c1 = s[1]->counters();
+  INFO("range gate: " << c0.depth_observations << " used, " << c0.depth_observations_gated << " gated, error " << err[0]
+                      << " m; surface gate: " << c1.depth_observations << " used, " << c1.depth_observations_gated
+                      << " gated, error " << err[1] << " m");
+  REQUIRE(err[0] >= 0);
+  REQUIRE(err[1] >= 0);
+  // The true surfaces of the other objects pass the surface gate ...
+  REQUIRE(c1.depth_observations > 100);
+  // ... the surface midway through object 0 does not, but the range gate lets it in.
+  REQUIRE(c1.depth_observations_gated > c0.depth_observations_gated + 5);
+  // Let in, it pulls the landmark back along the rays; kept out, the landmark stays.
+  REQUIRE(err[1] < 0.5 * err[0]);
+  REQUIRE(err[1] < 0.1);
 }

@@ -34,6 +34,8 @@ const Entry kEntries[] = {
     OBJSLAM_P(factor, k_d, Kind::kDouble),
     OBJSLAM_P(factor, depth_sigma_z2, Kind::kDouble),
     OBJSLAM_P(factor, depth_obs_boxes, Kind::kBool),
+    OBJSLAM_P(factor, depth_gate_sigma, Kind::kDouble),
+    OBJSLAM_P(factor, depth_obs_sized, Kind::kBool),
     OBJSLAM_P(factor, k_x, Kind::kDouble),
     OBJSLAM_P(factor, k_y, Kind::kDouble),
     OBJSLAM_P(factor, k_z, Kind::kDouble),

@@ -48,9 +48,11 @@ struct FactorParams {
   // --- surface depth observation (depth_obs.hpp) ---------------------------
   /// σ² = (depth_sigma_z2 z²)² + (k_d ρ_box)²: k_d is the shape model's error
   /// as a fraction of the object's apparent size (ρ_box, the box's half
-  /// diagonal at the measured depth). 0 (the default) turns the factor off
-  /// (docs/SOLVER.md, "Surface depth observations").
-  double k_d = 0.0;
+  /// diagonal at the measured depth); 0 turns the factor off. 0.1 with the
+  /// surface gate below: every synthetic drift ratio with priors <= 0.6 and
+  /// better maps (docs/SOLVER.md, "Surface depth observations", "The surface
+  /// gate").
+  double k_d = 0.1;
   /// The depth sensor's sigma at 1 m (m), growing with z² (Kinect-like
   /// structured light: 1.5-2 mm at 1 m per pixel); the synthetic scenes use
   /// 0.0015 per pixel. Per pixel, not divided by the patch's size: a real
@@ -63,6 +65,15 @@ struct FactorParams {
   /// 0.103 m without (docs/SOLVER.md). A real table is a top on legs, its
   /// box centre's ray may pass under the top: false keeps them out.
   bool depth_obs_boxes = true;
+  /// Gate on the predicted surface (> 0): the measured depth must lie within
+  /// depth_gate_sigma σ of the depth λ at which the box centre's ray enters
+  /// the landmark's estimate at that keyframe. <= 0: the older range gate
+  /// (the landmark's whole depth range ± 3σ; docs/SOLVER.md).
+  double depth_gate_sigma = 3.0;
+  /// Surface depth terms only for landmarks with a class size prior in use
+  /// (FactorParams::use_size_prior): without one, a landmark trades its
+  /// extent along the ray against the range, so the range anchors nothing.
+  bool depth_obs_sized = true;
   // --- orientation prior: Σ_θ = diag(k_x^2, k_y^2, k_z^2) -------------------
   /// Tilt sigmas (rad), in (0, π/16): tilt is held.
   double k_x = 3.14159265358979323846 / 32.0;
