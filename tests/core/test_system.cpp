@@ -255,18 +255,29 @@ void render_depth(const solverbench::Scene& scene, const FrameData& fd, int see_
   const int W = 640, H = 480;
   img->assign(static_cast<std::size_t>(W * H), 0.0f);
   const Intrinsics& K = scene.K();
+  // Each object's true box (2 px margin), so that a pixel tests only the
+  // objects that can cover it; outside the central patches every other pixel
+  // is left invalid (the depth statistics need no more): the test stays
+  // short under sanitizers and qemu.
+  std::vector<Box> tb(scene.objects().size());
+  std::vector<bool> in_view(scene.objects().size(), false);
+  for (std::size_t j = 0; j < scene.objects().size(); ++j)
+    in_view[j] = predict_box(fd.odom, scene.objects()[j], K, &tb[j]) == Status::kOk;
   for (const Detection& det : fd.dets) {
     const Box& b = det.box;
     const double cu = 0.5 * (b[0] + b[2]), cv = 0.5 * (b[1] + b[3]);
     const double hu = 0.2 * (b[2] - b[0]), hv = 0.2 * (b[3] - b[1]);
     for (int v = std::max(0, static_cast<int>(b[1])); v < std::min(H, static_cast<int>(b[3]) + 1); ++v)
       for (int u = std::max(0, static_cast<int>(b[0])); u < std::min(W, static_cast<int>(b[2]) + 1); ++u) {
+        const bool centre = std::abs(u - cu) <= hu && std::abs(v - cv) <= hv;
+        if (!centre && ((u | v) & 1)) continue;
         const Vec3 d((u - K.cx) / K.fx, (v - K.cy) / K.fy, 1.0);
         double best = 0;
         for (std::size_t j = 0; j < scene.objects().size(); ++j) {
+          const Box& o = tb[j];
+          if (!in_view[j] || u < o[0] - 2 || u > o[2] + 2 || v < o[1] - 2 || v > o[3] + 2) continue;
           double zn = 0, zf = 0;
           if (!ray_hits(fd.odom, scene.objects()[j], d, &zn, &zf)) continue;
-          const bool centre = std::abs(u - cu) <= hu && std::abs(v - cv) <= hv;
           const double z = (static_cast<int>(j) == see_through && centre) ? zn + 0.9 * (zf - zn) : zn;
           if (best == 0 || z < best) best = z;
         }
