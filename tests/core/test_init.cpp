@@ -220,3 +220,45 @@ TEST_CASE("two-ray triangulation with parallax thresholds") {
   // Behind the cameras.
   REQUIRE_FALSE(triangulate_rays(o1, o1 - X, o2, o2 - X, 0.1, 3.0, &p));
 }
+
+TEST_CASE("box_center_depth: the median of the central patch; more than half must be valid") {
+  const Intrinsics K = intr();
+  // Box centre (200, 140), patch half-extents 10 x 6 px: a 7 x 7 grid at
+  // u = 190, 193, 197, 200, 203, 207, 210 and v = 134 .. 146.
+  const Box box(100, 80, 300, 200);
+  std::vector<float> d(static_cast<std::size_t>(K.width * K.height), 3.0f);
+  DepthView view;
+  view.kind = DepthView::Kind::kMetresF32;
+  view.data = d.data();
+  view.width = K.width;
+  view.height = K.height;
+  view.stride_bytes = static_cast<std::size_t>(K.width) * sizeof(float);
+  const auto paint = [&](int u0, int u1, float z) {
+    for (int v = 0; v < K.height; ++v)
+      for (int u = u0; u <= u1; ++u) d[static_cast<std::size_t>(v * K.width + u)] = z;
+  };
+  FrontendParams p;
+  double z = 0;
+  REQUIRE(box_center_depth(box, view, p, &z) == Status::kOk);
+  REQUIRE(z == 3.0);
+  // A nearer surface on three of the seven columns: the median stays on the object.
+  paint(0, 198, 1.0f);
+  REQUIRE(box_center_depth(box, view, p, &z) == Status::kOk);
+  REQUIRE(z == 3.0);
+  // Those three columns invalid (28 of 49 valid), two more at 2 m: an even
+  // count, the mean of the middle two.
+  paint(0, 198, NAN);
+  paint(199, 204, 2.0f);
+  REQUIRE(box_center_depth(box, view, p, &z) == Status::kOk);
+  REQUIRE(z == Approx(2.5));
+  // Four columns invalid (21 valid): refused, also for depths beyond depth_max_m.
+  paint(0, 201, NAN);
+  REQUIRE(box_center_depth(box, view, p, &z) == Status::kNotFound);
+  paint(0, 201, static_cast<float>(p.depth_max_m + 1.0));
+  REQUIRE(box_center_depth(box, view, p, &z) == Status::kNotFound);
+  paint(0, 201, 3.0f);
+  REQUIRE(box_center_depth(box, view, p, &z) == Status::kOk);
+  // Bad input.
+  REQUIRE(box_center_depth(box, view, p, nullptr) == Status::kInvalidInput);
+  REQUIRE(box_center_depth(Box(100, 80, NAN, 200), view, p, &z) == Status::kInvalidInput);
+}
