@@ -51,15 +51,7 @@ std::vector<float> render(const Intrinsics& K, const Pose& T, double wall_x, std
 
 Intrinsics intr() { return objslam::test::small_K(300); }
 
-DepthView view(const std::vector<float>& d, const Intrinsics& K) {
-  DepthView dv;
-  dv.kind = DepthView::Kind::kMetresF32;
-  dv.data = d.data();
-  dv.width = K.width;
-  dv.height = K.height;
-  dv.stride_bytes = static_cast<std::size_t>(K.width) * sizeof(float);
-  return dv;
-}
+DepthView view(const std::vector<float>& d, const Intrinsics& K) { return objslam::test::metres_view(d.data(), K); }
 
 double angle_deg(const Vec3& a, const Vec3& b) {
   return std::acos(std::fmin(1.0, a.normalized().dot(b.normalized()))) * 180.0 / M_PI;

@@ -42,11 +42,7 @@ std::unique_ptr<Scene> render(const Intrinsics& K, bool all_invalid) {
       if (all_invalid) z = (u + v) % 2 ? NAN : 0.0f;
       s->d[static_cast<std::size_t>(v * K.width + u)] = z;
     }
-  s->view.kind = DepthView::Kind::kMetresF32;
-  s->view.data = s->d.data();
-  s->view.width = K.width;
-  s->view.height = K.height;
-  s->view.stride_bytes = static_cast<std::size_t>(K.width) * sizeof(float);
+  s->view = objslam::test::metres_view(s->d.data(), K);
   return s;
 }
 
@@ -227,12 +223,7 @@ TEST_CASE("box_center_depth: the median of the central patch; more than half mus
   // u = 190, 193, 197, 200, 203, 207, 210 and v = 134 .. 146.
   const Box box(100, 80, 300, 200);
   std::vector<float> d(static_cast<std::size_t>(K.width * K.height), 3.0f);
-  DepthView view;
-  view.kind = DepthView::Kind::kMetresF32;
-  view.data = d.data();
-  view.width = K.width;
-  view.height = K.height;
-  view.stride_bytes = static_cast<std::size_t>(K.width) * sizeof(float);
+  const DepthView view = objslam::test::metres_view(d.data(), K);
   const auto paint = [&](int u0, int u1, float z) {
     for (int v = 0; v < K.height; ++v)
       for (int u = u0; u <= u1; ++u) d[static_cast<std::size_t>(v * K.width + u)] = z;

@@ -27,6 +27,16 @@ inline Intrinsics pinhole(double fx, double fy, double cx, double cy, int width,
 inline Intrinsics ref_K() { return pinhole(525, 525, 320, 240, 640, 480); }
 /// The 320x240 camera of the front-end suites, focal length f.
 inline Intrinsics small_K(double f) { return pinhole(f, f, 159.5, 119.5, 320, 240); }
+/// A metric float depth image of K's size over d (row-major, no padding).
+inline DepthView metres_view(const float* d, const Intrinsics& K) {
+  DepthView dv;
+  dv.kind = DepthView::Kind::kMetresF32;
+  dv.data = d;
+  dv.width = K.width;
+  dv.height = K.height;
+  dv.stride_bytes = static_cast<std::size_t>(K.width) * sizeof(float);
+  return dv;
+}
 
 struct Rng {
   std::mt19937_64 g;
