@@ -286,6 +286,26 @@ void render_depth(const solverbench::Scene& scene, const FrameData& fd, int see_
   }
 }
 
+/// Runs the systems s[0..n) on the frames, each with the depth render_depth
+/// draws for it.
+void run_rendered(const solverbench::Scene& scene, const std::vector<FrameData>& frames, int see_through,
+                  std::unique_ptr<System>* s, int n) {
+  std::vector<float> depth;
+  for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
+    render_depth(scene, frames[f], see_through, &depth);
+    SystemInput in = input_of(frames[f], f);
+    in.depth.kind = DepthView::Kind::kMetresF32;
+    in.depth.data = depth.data();
+    in.depth.width = 640;
+    in.depth.height = 480;
+    in.depth.stride_bytes = 640 * sizeof(float);
+    for (int k = 0; k < n; ++k) {
+      REQUIRE(s[k]->track_and_associate(in) == Status::kOk);
+      s[k]->optimize();
+    }
+  }
+}
+
 }  // namespace
 
 TEST_CASE("System: the surface gate keeps a surface seen through the object out", "[system][depth]") {
@@ -303,20 +323,7 @@ TEST_CASE("System: the surface gate keeps a surface seen through the object out"
     cfg.params.factor.depth_gate_sigma = k == 0 ? 0.0 : 3.0;
     REQUIRE(s[k]->init(cfg, scene.K(), nullptr) == Status::kOk);
   }
-  std::vector<float> depth;
-  for (int f = 0; f < static_cast<int>(frames.size()); ++f) {
-    render_depth(scene, frames[f], see_through, &depth);
-    SystemInput in = input_of(frames[f], f);
-    in.depth.kind = DepthView::Kind::kMetresF32;
-    in.depth.data = depth.data();
-    in.depth.width = 640;
-    in.depth.height = 480;
-    in.depth.stride_bytes = 640 * sizeof(float);
-    for (auto& sys : s) {
-      REQUIRE(sys->track_and_associate(in) == Status::kOk);
-      sys->optimize();
-    }
-  }
+  run_rendered(scene, frames, see_through, s, 2);
   double err[2] = {-1, -1};
   for (int k = 0; k < 2; ++k) {
     s[k]->finish();
@@ -342,4 +349,40 @@ TEST_CASE("System: the surface gate keeps a surface seen through the object out"
   // Let in, it pulls the landmark back along the rays; kept out, the landmark stays.
   REQUIRE(err[1] < 0.5 * err[0]);
   REQUIRE(err[1] < 0.1);
+}
+
+TEST_CASE("System: surface depth terms only where the run uses a size prior", "[system][depth]") {
+  // FactorParams::depth_obs_sized: the term is for landmarks whose size prior
+  // is in use (System::size_prior_in_use): the prior modes full and size take
+  // it, orientation (a table entry, but its size off) and none do not.
+  solverbench::Scene scene(scene_config(3));
+  const auto frames = make_frames(40, 3);
+  const PriorMode modes[4] = {PriorMode::kFull, PriorMode::kSize, PriorMode::kOrientation, PriorMode::kNone};
+  std::unique_ptr<System> s[4];
+  for (int k = 0; k < 4; ++k) {
+    s[k] = std::make_unique<System>();
+    SystemConfig cfg;
+    cfg.gravity_given = true;
+    cfg.gravity_up_world = Vec3(0, 0, 1);
+    cfg.priors = modes[k];
+    cfg.params.factor.k_d = 0.1;
+    REQUIRE(s[k]->init(cfg, scene.K(), nullptr) == Status::kOk);
+  }
+  run_rendered(scene, frames, -1, s, 4);
+  std::uint64_t used[4], offered[4];
+  for (int k = 0; k < 4; ++k) {
+    REQUIRE(map_finite(*s[k]));
+    used[k] = s[k]->counters().depth_observations;
+    offered[k] = used[k] + s[k]->counters().depth_observations_gated;
+    // Every mode has its depth centroids from the same boxes: the runs differ
+    // in the rule, not in what they saw.
+    REQUIRE(s[k]->counters().landmarks_created > 0);
+  }
+  INFO("depth terms used (gated): full " << used[0] << " (" << offered[0] - used[0] << "), size " << used[1] << " ("
+                                          << offered[1] - used[1] << "), orientation " << used[2] << " ("
+                                          << offered[2] - used[2] << "), none " << used[3]);
+  CHECK(used[0] > 20);
+  CHECK(used[1] > 20);
+  CHECK(offered[2] == 0);
+  CHECK(offered[3] == 0);
 }

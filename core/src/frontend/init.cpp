@@ -151,7 +151,7 @@ double depth_centroid_distance(const DepthStats& st, const Box& box, const Intri
                                const FrontendParams& p, double* s_depth) {
   const double m = p.min_semi_axis_m;
   const double sw = std::fmax(m, 0.5 * (box[2] - box[0]) * st.mean / K.fx);
-  const bool have_prior = prior && prior->length > 0 && prior->width > 0 && prior->height > 0;
+  const bool have_prior = prior && prior->has_size();
   const double sd_shape = have_prior ? 0.5 * std::fmin(prior->length, prior->width) : sw;
   if (!p.depth_centroid_behind_surface) {
     if (s_depth) *s_depth = std::fmax(m, st.mean - st.min);
@@ -205,7 +205,7 @@ Status init_from_prior(const Box& box, const Intrinsics& K, const Pose& T_w_c, c
   if (box_touches_border(box, K, p.border_margin_px)) return Status::kOutsideImage;
   const double wpx = box[2] - box[0], hpx = box[3] - box[1];
   const double uc = 0.5 * (box[0] + box[2]), vc = 0.5 * (box[1] + box[3]);
-  const bool have_prior = prior && prior->length > 0 && prior->width > 0 && prior->height > 0;
+  const bool have_prior = prior && prior->has_size();
   InitResult r;
   double z = 0;
   Vec3 t_w;

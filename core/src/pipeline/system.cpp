@@ -149,6 +149,11 @@ bool System::landmark(std::size_t i, LandmarkInfo* out) const {
   return true;
 }
 
+bool System::size_prior_in_use(const DetectionOutcome& o) const {
+  return (cfg_.priors == PriorMode::kFull || cfg_.priors == PriorMode::kSize) && cfg_.params.factor.use_size_prior &&
+         o.prior && o.prior->has_size();
+}
+
 LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quadric* q0) const {
   // Priors of a new landmark (paper Eq. (3)). The orientation target also
   // re-orders the initial quadric's axes to match the gravity-aligned frame.
@@ -170,7 +175,7 @@ LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quad
         oriented = true;
       }
     }
-    if ((cfg_.priors == PriorMode::kFull || cfg_.priors == PriorMode::kSize) && fa.use_size_prior) {
+    if (size_prior_in_use(o)) {
       // With axis 2 held along up and a class whose vertical extent is known
       // (vertical / horizontal), the height goes with axis 2 and only the
       // horizontal axes are sorted (size_prior_target_up).
@@ -416,9 +421,8 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
     // the ray against the range, so the range anchors nothing.
     DepthMeasurement dm;
     bool use_d = false;
-    const bool sized = o.prior && o.prior->length > 0 && o.prior->width > 0 && o.prior->height > 0;
     if (fa.k_d > 0.0 && o.centroid_source == CentroidSource::kDepth && mask.count() == 4 &&
-        (!fa.depth_obs_sized || (fa.use_size_prior && sized)) &&
+        (!fa.depth_obs_sized || size_prior_in_use(o)) &&
         box_center_depth(d.box, m.fin.depth, cfg_.params.frontend, &dm.z) == Status::kOk) {
       dm.ray = backproject(K_, 0.5 * (d.box[0] + d.box[2]), 0.5 * (d.box[1] + d.box[3]), 1.0);
       dm.sigma = depth_obs_sigma(d.box, dm.z, K_, fa.k_d, fa.depth_sigma_z2);
@@ -443,7 +447,7 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
           use_d = predict_surface_depth(m.kf_est, q, dm.ray, &lam, nullptr, nullptr) == Status::kOk &&
                   std::abs(dm.z - lam) <= fa.depth_gate_sigma * dm.sigma;
         } else {
-          if (sized) q.s = q.s.cwiseMin(o.prior->semi_axes_sorted()(2));
+          if (o.prior && o.prior->has_size()) q.s = q.s.cwiseMin(o.prior->semi_axes_sorted()(2));
           double z_near = 0, z_far = 0;
           depth_range(m.kf_est, q, &z_near, &z_far);
           use_d = dm.z >= z_near - 3.0 * dm.sigma && dm.z <= z_far + 3.0 * dm.sigma;

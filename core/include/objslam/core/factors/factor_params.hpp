@@ -70,12 +70,11 @@ struct FactorParams {
   /// the landmark's estimate at that keyframe. <= 0: the older range gate
   /// (the landmark's whole depth range ± 3σ; docs/SOLVER.md).
   double depth_gate_sigma = 3.0;
-  /// Surface depth terms only for landmarks whose class has a size prior in
-  /// the table, with use_size_prior on: without one, a landmark trades its
-  /// extent along the ray against the range, so the range anchors nothing.
-  /// The run's prior mode is not consulted: `--priors none` has no table (no
-  /// terms), but `--priors orientation` landmarks take them although their
-  /// size prior is off (open: docs/SOLVER.md, "The surface gate").
+  /// Surface depth terms only for landmarks whose size prior is in use (the
+  /// class has a size in the table, use_size_prior is on and the run's prior
+  /// mode includes size: System::size_prior_in_use): without one, a landmark
+  /// trades its extent along the ray against the range, so the range anchors
+  /// nothing. `--priors none` and `--priors orientation` take no terms.
   bool depth_obs_sized = true;
   // --- orientation prior: Σ_θ = diag(k_x^2, k_y^2, k_z^2) -------------------
   /// Tilt sigmas (rad), in (0, π/16): tilt is held.

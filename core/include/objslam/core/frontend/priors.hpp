@@ -46,6 +46,10 @@ struct ClassPrior {
   /// sorted(length, width, height) / 2, ascending: the expected semi-axes of
   /// the quadric up to their assignment to axes.
   Vec3 semi_axes_sorted() const;
+  /// All three extents positive: the size the size prior, the prior-based
+  /// monocular distance and the depth-centroid shape rely on. The table
+  /// parser refuses anything else; a ClassPrior built in code may not be.
+  bool has_size() const { return length > 0 && width > 0 && height > 0; }
   /// Commonsense shape: a table or a desk (the name's last word is "table" or
   /// "desk": "dining table", "coffee table", "bedside table") is a box, with a
   /// flat top and vertical sides; everything else keeps the paper's ellipsoid.

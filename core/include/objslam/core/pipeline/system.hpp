@@ -161,6 +161,11 @@ class System {
 
  private:
   LandmarkPriors priors_of(const DetectionOutcome& o, const Vec3& up, Quadric* q0) const;
+  /// The run uses a size prior for this detection's landmark: the prior mode
+  /// includes size (full, size), FactorParams::use_size_prior, and the class
+  /// has a table entry with a size. The one rule for the size prior factor
+  /// (priors_of) and for the surface depth term (FactorParams::depth_obs_sized).
+  bool size_prior_in_use(const DetectionOutcome& o) const;
   // The steps of track_and_associate(), in order.
   bool predict_pose(const SystemInput& in, Pose* T_pred, Pose* rel_kf, bool* odom_ok);
   Status run_frontend(const SystemInput& in, const Pose& T_pred, Vec3* up);
