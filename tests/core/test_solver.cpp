@@ -1096,49 +1096,99 @@ TEST_CASE("box sigma grows with the box side", "[factors][box]") {
   REQUIRE(box_side_sigma(Box(0, 0, 200, 60), p) == Vec4::Constant(4.0));
 }
 
+namespace {
+/// A thin object (semi-axes `thin` across the view, 0.3, 0.3) seen by four
+/// cameras on a short baseline, solved in batch with a weak size prior (the
+/// boxes win) from the initial size s0: the smallest semi-axis it ends with.
+double thin_object_smallest_axis(const SolverParams& sp, const LandmarkPriors& prior, double thin, const Vec3& s0) {
+  FactorParams fp;
+  fp.box_kernel = RobustKernel::kNone;
+  const Intrinsics K = solverbench::scene_intrinsics();
+  auto s = std::make_unique<Solver>();
+  REQUIRE(s->init(Solver::Mode::kBatch, sp, fp, K) == Status::kOk);
+  Quadric truth;
+  truth.s = Vec3(thin, 0.3, 0.3);
+  truth.t = Vec3(0.0, 4.0, 1.0);
+  std::vector<Pose> T;
+  for (int k = 0; k < 4; ++k) {
+    const Vec3 c(-0.2 + 0.13 * k, 0, 1.0);
+    const Vec3 d = truth.t - c;
+    T.push_back(solverbench::camera_pose(c, std::atan2(d.y(), d.x()), 0.0));
+    const Pose u = k > 0 ? T[k - 1].inverse() * T[k] : Pose{};
+    REQUIRE(s->add_keyframe(1000 * k, T[k], u, Mat6::Identity() * 1e4) == k);
+  }
+  LandmarkPriors pr = prior;
+  pr.use_size = true;
+  pr.size_sigma = Vec3(0.5, 0.5, 0.5);  // a weak prior: the boxes win
+  Quadric q0 = truth;
+  q0.s = s0;
+  REQUIRE(s->add_landmark(1, q0, pr) == Status::kOk);
+  for (int k = 0; k < 4; ++k) {
+    Box b;
+    REQUIRE(predict_box(T[k], truth, K, &b) == Status::kOk);
+    REQUIRE(s->add_observation(k, 1, b, BoxMask{}) == Status::kOk);
+  }
+  s->optimize();
+  Quadric q;
+  REQUIRE(s->landmark(1, &q));
+  return sorted3(q.s)(0);
+}
+}  // namespace
+
 TEST_CASE("no step shrinks a semi-axis below the size floor of its prior", "[solver][size]") {
   // Boxes of a thin object (semi-axes 0.01 across the view, 0.3, 0.3)
   // against a weak size prior that expects a cube of 0.3: without the floor
   // the narrow boxes flatten the landmark to their width; with it the sorted
   // axes stay >= 0.25 of the prior's.
-  FactorParams fp;
-  fp.box_kernel = RobustKernel::kNone;
-  const Intrinsics K = solverbench::scene_intrinsics();
   for (double floor_ratio : {0.0, 0.25}) {
     SolverParams sp;
     sp.size_floor_ratio = floor_ratio;
     sp.max_iterations_batch = 100;
-    auto s = std::make_unique<Solver>();
-    REQUIRE(s->init(Solver::Mode::kBatch, sp, fp, K) == Status::kOk);
-    Quadric truth;
-    truth.s = Vec3(0.01, 0.3, 0.3);
-    truth.t = Vec3(0.0, 4.0, 1.0);
-    std::vector<Pose> T;
-    for (int k = 0; k < 4; ++k) {
-      const Vec3 c(-0.2 + 0.13 * k, 0, 1.0);
-      const Vec3 d = truth.t - c;
-      T.push_back(solverbench::camera_pose(c, std::atan2(d.y(), d.x()), 0.0));
-      const Pose u = k > 0 ? T[k - 1].inverse() * T[k] : Pose{};
-      REQUIRE(s->add_keyframe(1000 * k, T[k], u, Mat6::Identity() * 1e4) == k);
-    }
     LandmarkPriors pr;
-    pr.use_size = true;
     pr.s_hat_sorted = Vec3(0.3, 0.3, 0.3);
-    pr.size_sigma = Vec3(0.5, 0.5, 0.5);  // a weak prior: the boxes win
-    Quadric q0 = truth;
-    q0.s = Vec3(0.3, 0.3, 0.3);
-    REQUIRE(s->add_landmark(1, q0, pr) == Status::kOk);
-    for (int k = 0; k < 4; ++k) {
-      Box b;
-      REQUIRE(predict_box(T[k], truth, K, &b) == Status::kOk);
-      REQUIRE(s->add_observation(k, 1, b, BoxMask{}) == Status::kOk);
-    }
-    s->optimize();
-    Quadric q;
-    REQUIRE(s->landmark(1, &q));
-    const double smallest = sorted3(q.s)(0);
+    const double smallest = thin_object_smallest_axis(sp, pr, 0.01, Vec3(0.3, 0.3, 0.3));
     INFO("floor " << floor_ratio << " smallest semi-axis " << smallest);
     if (floor_ratio == 0.0) REQUIRE(smallest < 0.25 * 0.3);  // the boxes flatten it
     else REQUIRE(smallest >= 0.25 * 0.3 - 1e-12);
   }
+}
+
+TEST_CASE("the size floor refers to the larger of the target and the class prior", "[solver][size]") {
+  // The thin object of the test above, with the target s_hat pulled down by a
+  // thin first view (s_hat = p s_alpha + (1 - p) s_o) and the initial estimate
+  // that view's thin one: the floor must hold at 0.25 of the class prior
+  // s_alpha from the first solve (issue 12, target 4). And where s_hat lies
+  // above s_alpha, the floor stays at 0.25 of s_hat.
+  struct Case {
+    Vec3 s_hat, s_class;
+    double bound;
+  };
+  const Case cases[] = {{Vec3(0.04, 0.3, 0.3), Vec3(0.3, 0.3, 0.3), 0.25 * 0.3},
+                        {Vec3(0.3, 0.3, 0.3), Vec3(0.1, 0.3, 0.3), 0.25 * 0.3},
+                        {Vec3(0.04, 0.3, 0.3), Vec3::Zero(), 0.25 * 0.04}};
+  for (const Case& c : cases) {
+    SolverParams sp;
+    sp.max_iterations_batch = 100;
+    LandmarkPriors pr;
+    pr.s_hat_sorted = c.s_hat;
+    pr.s_class = c.s_class;
+    // Initially below every floor of the cases.
+    const double smallest = thin_object_smallest_axis(sp, pr, 0.005, Vec3(0.008, 0.3, 0.3));
+    INFO("s_hat " << c.s_hat.transpose() << " s_class " << c.s_class.transpose() << ": smallest semi-axis "
+                  << smallest << ", bound " << c.bound);
+    REQUIRE(smallest >= c.bound - 1e-12);
+    REQUIRE(smallest < c.bound * 1.5);  // the boxes hold it at the floor
+  }
+  // A class prior that is not finite or negative is refused.
+  auto s = std::make_unique<Solver>();
+  REQUIRE(s->init(Solver::Mode::kBatch, SolverParams{}, FactorParams{}, solverbench::scene_intrinsics()) ==
+          Status::kOk);
+  LandmarkPriors pr;
+  pr.use_size = true;
+  pr.s_hat_sorted = Vec3(0.3, 0.3, 0.3);
+  pr.size_sigma = Vec3(0.5, 0.5, 0.5);
+  pr.s_class = Vec3(-0.1, 0.3, 0.3);
+  REQUIRE(s->add_landmark(1, Quadric{}, pr) == Status::kInvalidInput);
+  pr.s_class = Vec3(std::nan(""), 0.3, 0.3);
+  REQUIRE(s->add_landmark(1, Quadric{}, pr) == Status::kInvalidInput);
 }

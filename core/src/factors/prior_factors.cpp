@@ -55,6 +55,7 @@ SizePriorTarget size_prior_target(const Vec3& s_alpha, const Vec3& s_o, double p
   SizePriorTarget t;
   t.s_hat = w * sa + (1.0 - w) * so;
   t.sigma = k_s * sa;
+  t.s_alpha = sa;
   return t;
 }
 
@@ -67,6 +68,7 @@ SizePriorTarget size_prior_target_up(const Vec3& s_alpha_hhu, const Vec3& s_o_hh
   SizePriorTarget t;
   t.s_hat = w * sa + (1.0 - w) * so;
   t.sigma = k_s * sa;
+  t.s_alpha = sa;
   return t;
 }
 

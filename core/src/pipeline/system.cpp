@@ -188,6 +188,7 @@ LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quad
       pr.size_up_axis = up_form;
       pr.s_hat_sorted = st.s_hat;
       pr.size_sigma = st.sigma;
+      pr.s_class = st.s_alpha;
     }
   }
   // Centroid factor from depth: a measurement (t_alpha from the depth-based

@@ -663,6 +663,10 @@ std::int64_t Solver::add_keyframe(std::int64_t t_ns, const Pose& T_w_c_initial, 
   return s.id;
 }
 
+namespace {
+void size_floor_init(const LandmarkPriors& pr, const SolverParams& sp, Quadric* q);  // with apply_size_floor
+}  // namespace
+
 Status Solver::add_landmark(std::uint32_t id, const Quadric& initial, const LandmarkPriors& priors) {
   if (!initialized_) return Status::kInvalidInput;
   if (find_landmark(id) >= 0 || !initial.valid() || !pose_ok(initial.pose())) {
@@ -670,7 +674,8 @@ Status Solver::add_landmark(std::uint32_t id, const Quadric& initial, const Land
     return Status::kInvalidInput;
   }
   const auto bad3 = [](const Vec3& v) { return !v.allFinite() || !(v.minCoeff() > 0.0); };
-  if ((priors.use_size && (bad3(priors.size_sigma) || !priors.s_hat_sorted.allFinite())) ||
+  if ((priors.use_size && (bad3(priors.size_sigma) || !priors.s_hat_sorted.allFinite() ||
+                           !priors.s_class.allFinite() || priors.s_class.minCoeff() < 0.0)) ||
       (priors.use_orientation && (bad3(priors.rot_sigma) || !priors.R_alpha.allFinite())) ||
       (priors.use_centroid && (bad3(priors.centroid_sigma) || !priors.t_alpha.allFinite()))) {
     ++counters_.landmarks_refused;
@@ -692,13 +697,15 @@ Status Solver::add_landmark(std::uint32_t id, const Quadric& initial, const Land
   l = LmSlot{};
   l.used = true;
   l.id = id;
-  l.q = initial;
-  l.q_trial = initial;
+  Quadric q0 = initial;
+  size_floor_init(priors, sp_, &q0);
+  l.q = q0;
+  l.q_trial = q0;
   if (initial.is_box() && sp_.box_after_maturity) {
     l.box_when_mature = true;
     l.q.shape = l.q_trial.shape = QuadricShape::kEllipsoid;
   }
-  l.initial = initial;
+  l.initial = q0;
   l.pr = priors;
   l.added_seq = impl_->lm_seq++;
   ++counters_.landmarks_added;
@@ -792,20 +799,46 @@ void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
   }
 }
 // A step may not shrink a semi-axis of a landmark with a size prior below
-// size_floor_ratio of its target (the sorted / up-axis matching of the size
-// prior): the log-normal prior already makes that costly; this makes it a
-// guarantee. The trial is projected onto the bound (projected LM: that axis
-// stops at the bound, the rest of the step is kept, and the cost test still
-// decides). Rejecting the whole step instead raised the damping of the whole
-// window and slowed every landmark (fr2_desk: 33 -> 37 landmarks). Axes
-// already below the bound (from initialisation) may grow, not shrink.
+// size_floor_ratio of its size reference: the log-normal prior already makes
+// that costly; this makes it a guarantee. The trial is projected onto the
+// bound (projected LM: that axis stops at the bound, the rest of the step is
+// kept, and the cost test still decides). Rejecting the whole step instead
+// raised the damping of the whole window and slowed every landmark (fr2_desk:
+// 33 -> 37 landmarks). An axis below the bound at the current state (cur) may
+// grow, not shrink.
+//
+// The reference of entry k (sorted / up-axis matching of the size prior) is
+// the larger of the target s_hat and the class prior s_alpha alone. s_hat
+// alone let a thin first view pull the floor down with the target (s_hat =
+// p s_alpha + (1 - p) s_o): a short-arc chair at 0.22x and a couch at 0.24x
+// of their class's half-extents (issue 12, target 4: none below 0.25x). The
+// class prior alone was no better a reference either: where a view made s_hat
+// larger than s_alpha (fr2_desk's cell phone 5, thin axis: s_hat 7.2 mm,
+// s_alpha 4.0 mm) it lowered the floor, that landmark went thinner, and the
+// run's later merges changed (34 -> 36 landmarks; the only floor event of
+// that run). The larger of the two keeps both guarantees.
+inline double size_floor_reference(const LandmarkPriors& pr, int k) {
+  return std::fmax(pr.s_hat_sorted(k), pr.s_class(k));
+}
 void apply_size_floor(const LmSlot& l, const Quadric& cur, Quadric* trial, const SolverParams& sp) {
   if (!l.pr.use_size || !(sp.size_floor_ratio > 0.0)) return;
   const std::array<int, 3> perm = size_prior_permutation(trial->s, l.pr.size_up_axis);
   for (int k = 0; k < 3; ++k) {
     const int i = perm[static_cast<std::size_t>(k)];
-    const double bound = std::fmin(sp.size_floor_ratio * l.pr.s_hat_sorted(k), cur.s(i));
+    const double ref = size_floor_reference(l.pr, k);
+    const double bound = std::fmin(sp.size_floor_ratio * ref, cur.s(i));
     if (trial->s(i) < bound) trial->s(i) = bound;
+  }
+}
+// The initial estimate's axes raised to the floor (a monocular initialisation
+// from a cut box, the depth span of a thin side), so that the floor holds for
+// every landmark from its first solve, not only for the axes a step shrinks.
+void size_floor_init(const LandmarkPriors& pr, const SolverParams& sp, Quadric* q) {
+  if (!pr.use_size || !(sp.size_floor_ratio > 0.0)) return;
+  const std::array<int, 3> perm = size_prior_permutation(q->s, pr.size_up_axis);
+  for (int k = 0; k < 3; ++k) {
+    const int i = perm[static_cast<std::size_t>(k)];
+    q->s(i) = std::fmax(q->s(i), sp.size_floor_ratio * size_floor_reference(pr, k));
   }
 }
 

@@ -28,6 +28,7 @@ Vec3 prior_semi_axes(double length, double width, double height);
 struct SizePriorTarget {
   Vec3 s_hat = Vec3::Ones();  ///< ŝ_α, ascending
   Vec3 sigma = Vec3::Ones();  ///< k_s s_α
+  Vec3 s_alpha = Vec3::Ones();  ///< s_α in the layout of s_hat (the class prior alone)
 };
 /// ŝ_α = p s_α + (1-p) s_o (p clamped to [0,1]), sigma = k_s s_α.
 /// Both inputs are sorted ascending by this function (callers may pass any order).

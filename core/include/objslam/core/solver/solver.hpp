@@ -55,6 +55,10 @@ struct LandmarkPriors {
   /// height, entry 2 of s_hat_sorted / size_sigma.
   bool size_up_axis = false;
   Vec3 size_sigma = Vec3::Ones();
+  /// The class prior's semi-axes in the layout of s_hat_sorted (SizePriorTarget::s_alpha):
+  /// the reference of the size floor (SolverParams::size_floor_ratio). Zero: none given,
+  /// the floor refers to s_hat_sorted.
+  Vec3 s_class = Vec3::Zero();
   Mat3 R_alpha = Mat3::Identity();    ///< see orientation_prior_target
   Vec3 rot_sigma = Vec3::Ones();
   Vec3 t_alpha = Vec3::Zero();
