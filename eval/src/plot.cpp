@@ -131,8 +131,12 @@ std::vector<double> nice_ticks(double lo, double hi, int n) {
 TopDownMap make_top_down(const std::vector<GtObject>& gt, const std::vector<EstObject>& est, bool label_ids) {
   TopDownMap m;
   for (const auto& g : gt) m.boxes.push_back({Pose{g.R, g.c}, 0.5 * g.d, g.label});
+  // A landmark its views do not determine (map.csv constrained = 0) is
+  // labelled with a "?": its place is the size prior's guess.
   for (const auto& e : est)
-    m.ellipsoids.push_back({Pose{e.R, e.c}, e.a, label_ids ? e.label + "#" + std::to_string(e.id) : e.label, e.box});
+    m.ellipsoids.push_back({Pose{e.R, e.c}, e.a,
+                            (label_ids ? e.label + "#" + std::to_string(e.id) : e.label) + (e.constrained == 0 ? "?" : ""),
+                            e.box});
   return m;
 }
 

@@ -137,6 +137,7 @@ bool read_est_rows(const std::string& path, bool history, std::vector<EstObject>
   if (!rd.open(req)) return false;
   const bool has_instance = rd.has("instance");
   const bool has_shape = rd.has("shape");
+  const bool has_constrained = rd.has("constrained");
   while (rd.next()) {
     EstObject e;
     if (history && !rd.num("t", &e.t)) continue;
@@ -156,6 +157,14 @@ bool read_est_rows(const std::string& path, bool history, std::vector<EstObject>
         continue;
       }
       e.box = s == "box";
+    }
+    if (has_constrained) {
+      const std::string s = rd.str("constrained");
+      if (s != "0" && s != "1") {
+        rd.err("column 'constrained': 0 or 1, got '" + s + "'");
+        continue;
+      }
+      e.constrained = s == "1" ? 1 : 0;
     }
     if (has_instance) {
       const std::string s = rd.str("instance");

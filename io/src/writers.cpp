@@ -22,12 +22,13 @@ constexpr double kPi = 3.14159265358979323846;
 }  // namespace
 
 std::string map_csv_text(const std::vector<MapRow>& rows) {
-  bool inst = false, shape = false;
-  for (const auto& r : rows) inst = inst || r.instance >= 0, shape = shape || r.box;
-  // Optional columns, written when some row needs them: a map of ellipsoids
-  // only reads as before.
+  bool inst = false, shape = false, uncon = false;
+  for (const auto& r : rows) inst = inst || r.instance >= 0, shape = shape || r.box, uncon = uncon || r.constrained == 0;
+  // Optional columns, written when some row needs them: a map of constrained
+  // ellipsoids only reads as before.
   std::string s = "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations";
   if (shape) s += ",shape";
+  if (uncon) s += ",constrained";
   s += inst ? ",instance\n" : "\n";
   char buf[512];
   for (const auto& r : rows) {
@@ -37,6 +38,7 @@ std::string map_csv_text(const std::vector<MapRow>& rows) {
                   q.z(), r.observations);
     s += buf;
     if (shape) s += r.box ? ",box" : ",ellipsoid";
+    if (uncon) s += r.constrained == 0 ? ",0" : ",1";
     if (inst) s += "," + std::to_string(r.instance);
     s += '\n';
   }

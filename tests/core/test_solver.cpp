@@ -1192,3 +1192,49 @@ TEST_CASE("the size floor refers to the larger of the target and the class prior
   pr.s_class = Vec3(std::nan(""), 0.3, 0.3);
   REQUIRE(s->add_landmark(1, Quadric{}, pr) == Status::kInvalidInput);
 }
+
+TEST_CASE("a landmark says whether its views determine it", "[solver][constrained]") {
+  // Solver::landmark_constrained (map.csv's column `constrained`): depth or a
+  // parallax of mature_min_parallax_deg; without either a monocular landmark's
+  // range is the size prior's guess, and it stays out of the pose solve.
+  const Intrinsics K = solverbench::scene_intrinsics();
+  Quadric truth;
+  truth.s = Vec3(0.2, 0.2, 0.2);
+  truth.t = Vec3(0.0, 3.0, 1.0);
+  struct Case {
+    double baseline_m;  // the cameras' spread across the view
+    bool centroid;      // a depth centroid with each box
+    bool expect;
+  };
+  // 3 m away: 0.1 m of baseline is 1.9 degrees of parallax, 0.8 m 15 degrees.
+  const Case cases[] = {{0.1, false, false}, {0.8, false, true}, {0.1, true, true}};
+  for (const Case& c : cases) {
+    auto s = std::make_unique<Solver>();
+    REQUIRE(s->init(Solver::Mode::kBatch, SolverParams{}, FactorParams{}, K) == Status::kOk);
+    LandmarkPriors pr;
+    pr.use_size = true;
+    pr.s_hat_sorted = truth.s;
+    pr.size_sigma = 0.5 * truth.s;
+    REQUIRE(s->add_landmark(1, truth, pr) == Status::kOk);
+    REQUIRE_FALSE(s->landmark_constrained(1));
+    REQUIRE_FALSE(s->landmark_constrained(2));  // unknown id
+    Pose prev;
+    for (int k = 0; k < 12; ++k) {
+      const Vec3 cam(-0.5 * c.baseline_m + c.baseline_m * k / 11.0, 0, 1.0);
+      const Vec3 d = truth.t - cam;
+      const Pose T = solverbench::camera_pose(cam, std::atan2(d.y(), d.x()), 0.0);
+      REQUIRE(s->add_keyframe(1000 * k, T, k > 0 ? prev.inverse() * T : Pose{}, Mat6::Identity() * 1e4) == k);
+      prev = T;
+      Box b;
+      REQUIRE(predict_box(T, truth, K, &b) == Status::kOk);
+      const Vec3 c_cam = T.inverse() * truth.t;
+      REQUIRE(s->add_observation(k, 1, b, BoxMask{}, c.centroid ? &c_cam : nullptr, 0.05) == Status::kOk);
+    }
+    s->optimize();
+    INFO("baseline " << c.baseline_m << " m, centroid " << c.centroid);
+    CHECK(s->landmark_constrained(1) == c.expect);
+    // The maturity rule asks for the same evidence (and 10 views): a landmark
+    // that is not determined never acts on the poses.
+    if (!c.expect) CHECK_FALSE(s->landmark_mature(1));
+  }
+}

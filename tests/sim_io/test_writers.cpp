@@ -96,6 +96,34 @@ TEST_CASE("map.csv: header, canonical quaternion, optional instance column") {
   REQUIRE(split_csv(split_lines(s)[1].text).back() == "4");
 }
 
+namespace {
+/// The rows written with write_map_csv and read back with read_map_csv (no
+/// error on either side).
+std::vector<EstObject> map_round_trip(const TempDir& dir, const std::vector<MapRow>& rows) {
+  const std::string p = dir.path + "/map.csv";
+  Diagnostics wdiag;
+  REQUIRE(write_map_csv(p, rows, wdiag));
+  Diagnostics diag;
+  std::vector<EstObject> est;
+  REQUIRE(read_map_csv(p, est, diag));
+  REQUIRE(diag.errors() == 0);
+  REQUIRE(est.size() == rows.size());
+  return est;
+}
+/// A map.csv of the one row `text` under `header`: refused with one error on
+/// line 2 that quotes `what`.
+void require_bad_row(TempDir& dir, const std::string& header, const std::string& text, const std::string& what) {
+  dir.write("map.csv", header + "\n" + text + "\n");
+  Diagnostics d2;
+  std::vector<EstObject> e2;
+  REQUIRE(read_map_csv(dir.path + "/map.csv", e2, d2));
+  REQUIRE(e2.empty());
+  REQUIRE(d2.errors() == 1);
+  REQUIRE(d2.items().at(0).line == 2);
+  REQUIRE(d2.items().at(0).message.find(what) != std::string::npos);
+}
+}  // namespace
+
 TEST_CASE("map.csv: a shape column when a landmark is a box, read back; a bad shape names its line") {
   MapRow e, b;
   e.id = 1;
@@ -111,25 +139,43 @@ TEST_CASE("map.csv: a shape column when a landmark is a box, read back; a bad sh
   REQUIRE(split_csv(lines[1].text).back() == "ellipsoid");
   REQUIRE(split_csv(lines[2].text).back() == "box");
   TempDir dir;
-  const std::string p = dir.path + "/map.csv";
-  Diagnostics wdiag;
-  REQUIRE(write_map_csv(p, {e, b}, wdiag));
-  Diagnostics diag;
-  std::vector<EstObject> est;
-  REQUIRE(read_map_csv(p, est, diag));
-  REQUIRE(diag.errors() == 0);
-  REQUIRE(est.size() == 2);
+  const std::vector<EstObject> est = map_round_trip(dir, {e, b});
   REQUIRE_FALSE(est[0].box);
   REQUIRE(est[1].box);
   REQUIRE(est[1].a.isApprox(Vec3(0.8, 0.45, 0.375), 1e-6));
-  dir.write("map.csv", "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations,shape\n1,cup,0,0,0,1,1,1,1,0,0,0,3,cube\n");
-  Diagnostics d2;
-  std::vector<EstObject> e2;
-  REQUIRE(read_map_csv(p, e2, d2));
-  REQUIRE(e2.empty());
-  REQUIRE(d2.errors() == 1);
-  REQUIRE(d2.items().at(0).line == 2);
-  REQUIRE(d2.items().at(0).message.find("'cube'") != std::string::npos);
+  require_bad_row(dir, "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations,shape", "1,cup,0,0,0,1,1,1,1,0,0,0,3,cube",
+                  "'cube'");
+}
+
+TEST_CASE("map.csv: a constrained column when a landmark is not determined by its views, read back") {
+  MapRow a, b;
+  a.id = 1;
+  a.label = "cup";
+  a.constrained = 1;
+  b.id = 2;
+  b.label = "book";
+  b.constrained = 1;
+  // All determined (or not known): the file reads as before.
+  REQUIRE(split_lines(map_csv_text({a, b}))[0].text == "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations");
+  b.constrained = 0;
+  b.box = true;
+  b.instance = 7;
+  const std::string s = map_csv_text({a, b});
+  const auto lines = split_lines(s);
+  REQUIRE(lines[0].text == "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations,shape,constrained,instance");
+  REQUIRE(split_csv(lines[1].text)[14] == "1");
+  REQUIRE(split_csv(lines[2].text)[14] == "0");
+  TempDir dir;
+  const std::vector<EstObject> est = map_round_trip(dir, {a, b});
+  REQUIRE(est[0].constrained == 1);
+  REQUIRE(est[1].constrained == 0);
+  REQUIRE(est[1].box);
+  REQUIRE(est[1].instance == 7);
+  require_bad_row(dir, "id,label,cx,cy,cz,ax,ay,az,qw,qx,qy,qz,observations,constrained",
+                  "1,cup,0,0,0,1,1,1,1,0,0,0,3,yes", "'constrained'");
+  // Without the column: not known.
+  a.constrained = -1;
+  REQUIRE(map_round_trip(dir, {a})[0].constrained == -1);
 }
 
 TEST_CASE("map.ply: a box-shaped landmark's vertices lie on its box") {

@@ -145,6 +145,7 @@ bool System::landmark(std::size_t i, LandmarkInfo* out) const {
   out->q = q;
   out->observations = meta.observations;
   out->confirmed = meta.confirmed;
+  out->constrained = impl_->solver.landmark_constrained(static_cast<std::uint32_t>(meta.id));
   out->instance = meta.instance;
   return true;
 }

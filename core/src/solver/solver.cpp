@@ -294,6 +294,11 @@ struct KfSlot {
 
 struct LmSlot {
   bool used = false;
+  /// Reported ill-conditioned at the start of the last solve it was active in
+  /// (Solver::report_ill_conditioned).
+  bool ill_conditioned = false;
+  /// Some observation brought depth (a centroid or a surface depth term).
+  bool depth_seen = false;
   std::uint32_t id = 0;
   Quadric q, q_trial, initial;
   LandmarkPriors pr;
@@ -903,6 +908,7 @@ Status Solver::add_observation(std::int64_t keyframe, std::uint32_t landmark, co
   // "Surface depth observations").
   o[s.n_obs].dm = DepthMeas{};
   if (depth && !l.box_when_mature && (fp_.depth_obs_boxes || !l.q.is_box())) o[s.n_obs].dm = DepthMeas{true, *depth};
+  l.depth_seen = l.depth_seen || o[s.n_obs].cm.has || o[s.n_obs].dm.has;
   o[s.n_obs].w = correlation_weight(l, s.T.t, box_correlation(), sp_);
   l.prev_kf = l.last_kf;
   l.last_kf = keyframe;
@@ -1555,8 +1561,8 @@ void Solver::begin_solve(SolveReport* rep) {
 }
 
 // Ill-conditioned landmarks (undamped information, Cholesky pivot ratio).
-void Solver::report_ill_conditioned(SolveReport* rep) const {
-  const Impl& im = *impl_;
+void Solver::report_ill_conditioned(SolveReport* rep) {
+  Impl& im = *impl_;
   for (int a : im.active) {
     const Eigen::LLT<Mat9> llt(im.lm_lin[im.lin_cur][a].H);
     bool bad = llt.info() != Eigen::Success;
@@ -1564,6 +1570,7 @@ void Solver::report_ill_conditioned(SolveReport* rep) const {
       const Vec9 d = llt.matrixLLT().diagonal().cwiseAbs2();
       bad = !(d.minCoeff() * sp_.ill_conditioned_ratio > d.maxCoeff());
     }
+    im.lm[a].ill_conditioned = bad;
     if (bad) {
       ++rep->ill_conditioned_total;
       rep->ill_conditioned.push_back(im.lm[a].id);
@@ -1842,6 +1849,19 @@ bool Solver::landmark_view(int slot, LandmarkView* out) const {
 bool Solver::landmark_mature(std::uint32_t id) const {
   const int li = impl_ ? find_landmark(id) : -1;
   return li >= 0 && impl_->lm[li].mature;
+}
+
+bool Solver::landmark_constrained(std::uint32_t id) const {
+  // Not the maturity rule: that one also waits for mature_min_observations
+  // views before a landmark may move poses, a guard for the trajectory; a
+  // landmark with depth or with parallax is determined by its views before
+  // that. Without either, a monocular landmark's range along its rays is
+  // where the size prior put it (or nowhere, without one).
+  const int li = impl_ ? find_landmark(id) : -1;
+  if (li < 0) return false;
+  const LmSlot& l = impl_->lm[li];
+  const bool determined = l.pr.use_centroid || l.depth_seen || l.parallax_rad * 180.0 / M_PI >= sp_.mature_min_parallax_deg;
+  return determined && !l.ill_conditioned;
 }
 
 double Solver::box_correlation() const {

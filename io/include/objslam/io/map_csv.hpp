@@ -24,6 +24,7 @@ struct EstObject {
   long observations = 0;
   long instance = -1;          ///< optional column; -1 when absent
   bool box = false;            ///< optional column shape = box: a are a box's half-extents
+  int constrained = -1;        ///< optional column constrained (0 / 1); -1 when absent
   double t = 0;                ///< map_history.csv only: snapshot time (s)
 };
 

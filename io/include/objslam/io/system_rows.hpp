@@ -29,6 +29,7 @@ inline std::vector<MapRow> map_rows(const System& sys, bool all = false) {
     r.observations = static_cast<int>(li.observations);
     r.instance = li.instance;
     r.box = li.q.is_box();
+    r.constrained = li.constrained ? 1 : 0;
     rows.push_back(r);
   }
   return rows;

@@ -33,6 +33,9 @@ struct MapRow {
   int observations = 0;
   int instance = -1;      ///< ground-truth identity when known
   bool box = false;       ///< a box-shaped landmark (QuadricShape::kBox): a are half-extents
+  /// Its estimate is constrained by its views (LandmarkInfo::constrained): 1 yes, 0 no (an
+  /// estimate to be read as uncertain), -1 not known (no column).
+  int constrained = -1;
 };
 
 struct TrajectoryRow {

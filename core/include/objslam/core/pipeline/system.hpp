@@ -73,6 +73,10 @@ struct LandmarkInfo {
   Quadric q;
   std::uint32_t observations = 0;
   bool confirmed = false;
+  /// Its own estimate is determined by its views (Solver::landmark_constrained):
+  /// false for a landmark seen with too little parallax and no depth, or
+  /// ill-conditioned; such a landmark is kept out of the pose solve.
+  bool constrained = false;
   std::int32_t instance = -1;           ///< oracle mode / majority of detections' instance, else -1
 };
 

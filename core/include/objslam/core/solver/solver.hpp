@@ -198,6 +198,13 @@ class Solver {
   bool landmark(std::uint32_t id, Quadric* out) const;
   /// Whether the landmark acts on poses yet (false also for an unknown id).
   bool landmark_mature(std::uint32_t id) const;
+  /// Whether the landmark's own estimate is determined by its views: depth (a
+  /// centroid prior or a depth observation) or a parallax of at least
+  /// SolverParams::mature_min_parallax_deg, and not reported ill-conditioned at
+  /// the start of the last solve it was in (ill_conditioned_ratio). A landmark
+  /// without is never mature, so it stays out of the pose solve. False for an
+  /// unknown id.
+  bool landmark_constrained(std::uint32_t id) const;
   /// The correlation weight (SolverParams::box_corr_angle_deg) of the box of
   /// `landmark` in `keyframe`; false when that keyframe is not in the window or
   /// holds no box of it.
@@ -243,7 +250,7 @@ class Solver {
   double stale_decrement() const;
   void marginal_box_terms(int s0, Mat6* H00, Vec6* g0, std::array<bool, cap::kMaxObsPerKeyframe>* ok);
   void begin_solve(SolveReport* rep);
-  void report_ill_conditioned(SolveReport* rep) const;
+  void report_ill_conditioned(SolveReport* rep);
   bool form_trial(double* max_step);
   void accept_trial(int bt);
   void report_final_state(SolveReport* rep) const;
