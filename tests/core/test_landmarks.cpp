@@ -130,3 +130,74 @@ TEST_CASE("a landmark's label is the majority of its observations' labels") {
   REQUIRE(t.find(id)->observations == 5);
   REQUIRE(t.find(id)->label == bottle);
 }
+
+TEST_CASE("a landmark its views do not determine merges along its rays with a determined one") {
+  // FrontendParams::merge_along_rays. Landmark a (a monocular guess, 1 m too
+  // far along its rays) and landmark b (determined) are both cups, never seen
+  // together; b's centroid lies in every box a was seen in. Far apart, so no
+  // other overlap test holds; along the rays they are one cup, and b's place
+  // is kept although a has more observations.
+  for (bool on : {false, true}) {
+    auto t = std::make_unique<LandmarkTable>();
+    FrontendParams p;
+    p.confirm_min_obs_depth = 3;
+    p.merge_consistent_frames = 3;
+    p.merge_along_rays = on;
+    std::int32_t a = -1, b = -1;
+    REQUIRE(t->create(Label("cup"), 1, 100, &a) == Status::kOk);
+    REQUIRE(t->create(Label("cup"), 1, 100, &b) == Status::kOk);
+    MapLandmark m[2];
+    m[0].id = a;
+    m[0].label.set("cup");
+    m[0].q.t = Vec3(0, 0, 3);
+    m[0].q.s = Vec3(0.05, 0.05, 0.06);
+    m[0].constrained = false;
+    m[1] = m[0];
+    m[1].id = b;
+    m[1].q.t = Vec3(0, 0, 2);
+    m[1].constrained = true;
+    StaticVector<std::int32_t, cap::kMaxLandmarks> confirmed, pruned;
+    for (std::uint32_t f = 1; f <= 4; ++f) {
+      // a: four views from near the origin, looking along +z (2 degrees across).
+      REQUIRE(t->observe(a, f, 100 * f) == Status::kOk);
+      REQUIRE(t->add_view(a, Vec3(0.01 * f, 0, 0), Vec3(0, 0, 1), 0.03, true, f, p) == Status::kOk);
+    }
+    for (std::uint32_t f = 5; f <= 7; ++f) {
+      // b: three later views from the side.
+      REQUIRE(t->observe(b, f, 100 * f) == Status::kOk);
+      const Vec3 o(1.5, 0, 2), d = (m[1].q.t - o).normalized();
+      REQUIRE(t->add_view(b, o + Vec3(0, 0.01 * f, 0), d, 0.03, true, f, p) == Status::kOk);
+    }
+    t->confirm(MapView{m, 2}, p, &confirmed, &pruned);
+    REQUIRE(t->find(a)->confirmed);
+    REQUIRE(t->find(b)->confirmed);
+    StaticVector<LandmarkMerge, cap::kMaxLandmarks> merges;
+    for (int k = 0; k < 3; ++k) t->merge(MapView{m, 2}, p, &merges);
+    INFO("merge_along_rays " << on);
+    if (!on) {
+      REQUIRE(merges.empty());
+      continue;
+    }
+    REQUIRE(merges.size() == 1);
+    REQUIRE(merges[0].kept == b);  // determined, although a has more observations
+    REQUIRE(merges[0].removed == a);
+    // Both undetermined: no merge along rays (neither place is known).
+    auto t2 = std::make_unique<LandmarkTable>();
+    REQUIRE(t2->create(Label("cup"), 1, 100, &a) == Status::kOk);
+    REQUIRE(t2->create(Label("cup"), 1, 100, &b) == Status::kOk);
+    for (std::uint32_t f = 1; f <= 4; ++f) {
+      REQUIRE(t2->observe(a, f, 100 * f) == Status::kOk);
+      REQUIRE(t2->add_view(a, Vec3(0.01 * f, 0, 0), Vec3(0, 0, 1), 0.03, true, f, p) == Status::kOk);
+      REQUIRE(t2->observe(b, f + 4, 100 * f + 400) == Status::kOk);
+      REQUIRE(t2->add_view(b, Vec3(1.5, 0.01 * f, 2), (m[1].q.t - Vec3(1.5, 0, 2)).normalized(), 0.03, true, f + 4, p) ==
+              Status::kOk);
+    }
+    m[0].id = a;
+    m[1].id = b;
+    m[1].constrained = false;
+    t2->confirm(MapView{m, 2}, p, &confirmed, &pruned);
+    merges.clear();
+    for (int k = 0; k < 3; ++k) t2->merge(MapView{m, 2}, p, &merges);
+    REQUIRE(merges.empty());
+  }
+}

@@ -16,6 +16,30 @@ double ray_angle(const Vec3& a, const Vec3& b) {
   return std::acos(std::fmax(-1.0, std::fmin(1.0, a.dot(b))));
 }
 
+/// The ray from view v's camera to x (not at the camera) lies inside that
+/// view's box, widened by tol_rad.
+bool in_view_box(const ViewRay& v, const Vec3& x, double tol_rad) {
+  const Vec3 r = x - v.o;
+  const double dist = r.norm();
+  return dist > 0 && ray_angle(r / dist, v.d) <= v.half_angle + tol_rad;
+}
+
+/// 1 when the map's landmark `id` is constrained (MapLandmark::constrained), 0
+/// when not, or not among the first m.
+int map_constrained(const MapView& map, std::size_t m, std::int32_t id) {
+  for (std::size_t j = 0; j < m; ++j)
+    if (map.landmarks[j].id == id) return map.landmarks[j].constrained ? 1 : 0;
+  return 0;
+}
+
+/// x lies in front of (depth_min) and inside the box of every view m recorded.
+bool in_every_view_box(const LandmarkMeta& m, const Vec3& x, double tol_rad, double depth_min) {
+  if (m.views.empty() || !x.allFinite()) return false;
+  for (const ViewRay& v : m.views)
+    if (!((x - v.o).dot(v.d) >= depth_min) || !in_view_box(v, x, tol_rad)) return false;
+  return true;
+}
+
 /// Case-insensitive equality of label a with the n characters at b.
 bool label_equals(const char* a, const char* b, std::size_t n) {
   std::size_t k = 0;
@@ -184,7 +208,7 @@ LandmarkTable::Evidence LandmarkTable::evidence(const LandmarkMeta& m, const Qua
     if (!(z >= p.depth_min_m)) return Evidence::kBehindCamera;
     const double dist = r.norm();
     if (nearest < 0 || dist < nearest) nearest = dist;
-    if (ray_angle(r / dist, v.d) > v.half_angle + p.confirm_ray_tolerance_deg * kDegToRad) inside_all = false;
+    if (!in_view_box(v, q.t, p.confirm_ray_tolerance_deg * kDegToRad)) inside_all = false;
   }
   if (!inside_all || !(nearest <= p.confirm_max_range_m)) return Evidence::kWait;
   const int obs = static_cast<int>(m.observations);
@@ -328,8 +352,15 @@ void LandmarkTable::merge(const MapView& map, const FrontendParams& p,
           continue;
         // Overlapping extents.
         const double d = (qa->q.t - b.q.t).norm();
+        // A landmark its views do not determine overlaps along its rays
+        // (FrontendParams::merge_along_rays): the other one lies in every
+        // box it was seen in, where its own range is only the size prior's.
+        const double tol = p.confirm_ray_tolerance_deg * kDegToRad;
+        const bool along = p.merge_along_rays && a.confirmed && mb_meta->confirmed &&
+                           ((!qa->constrained && b.constrained && in_every_view_box(a, b.q.t, tol, p.depth_min_m)) ||
+                            (!b.constrained && qa->constrained && in_every_view_box(*mb_meta, qa->q.t, tol, p.depth_min_m)));
         const bool overlap = d <= p.merge_dist_ratio * (ma < mb ? ma : mb) || qa->q.contains(b.q.t) ||
-                             b.q.contains(qa->q.t) ||
+                             b.q.contains(qa->q.t) || along ||
                              (p.merge_min_iou3d > 0 && iou3d(qa->q, b.q) >= p.merge_min_iou3d);
         if (!overlap) continue;
         if (partner < 0 || d < best) {
@@ -351,8 +382,12 @@ void LandmarkTable::merge(const MapView& map, const FrontendParams& p,
     if (a.merge_partner < 0 || static_cast<int>(a.merge_streak) < p.merge_consistent_frames) continue;
     LandmarkMeta* b = find(a.merge_partner);
     if (!b) continue;
-    // Keep the one with more observations, then the older (smaller id).
-    const bool keep_a = a.observations > b->observations || (a.observations == b->observations && a.id < b->id);
+    // Keep the one its views determine (its estimate is the object's place;
+    // the other's range was a guess), then the one with more observations,
+    // then the older (smaller id).
+    const int ca = map_constrained(map, m, a.id), cb = map_constrained(map, m, b->id);
+    const bool keep_a = ca != cb ? ca > cb
+                                 : a.observations > b->observations || (a.observations == b->observations && a.id < b->id);
     LandmarkMeta* keep = keep_a ? &a : b;
     LandmarkMeta* drop = keep_a ? b : &a;
     absorb(keep, drop, p);

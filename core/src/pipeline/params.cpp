@@ -84,6 +84,7 @@ const Entry kEntries[] = {
     OBJSLAM_P(frontend, merge_min_iou3d, Kind::kDouble),
     OBJSLAM_P(frontend, covis_max_box_overlap, Kind::kDouble),
     OBJSLAM_P(frontend, merge_consistent_frames, Kind::kInt),
+    OBJSLAM_P(frontend, merge_along_rays, Kind::kBool),
     OBJSLAM_P(pipeline, keyframe_min_trans_m, Kind::kDouble),
     OBJSLAM_P(pipeline, keyframe_min_rot_rad, Kind::kDouble),
     OBJSLAM_P(pipeline, keyframe_max_gap, Kind::kInt),

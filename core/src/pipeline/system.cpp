@@ -88,6 +88,7 @@ struct System::Impl {
       if (!solver.landmark(static_cast<std::uint32_t>(t[i].id), &ml.q)) continue;
       ml.id = t[i].id;
       ml.label = t[i].label;
+      ml.constrained = solver.landmark_constrained(static_cast<std::uint32_t>(t[i].id));
       ++map_count;
     }
     return MapView{map.data(), map_count};

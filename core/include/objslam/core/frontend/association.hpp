@@ -31,6 +31,9 @@ struct MapLandmark {
   std::int32_t id = -1;
   Quadric q;
   Label label;
+  /// Its views determine it (Solver::landmark_constrained); false: its range
+  /// along its rays is a guess (FrontendParams::merge_along_rays).
+  bool constrained = true;
 };
 
 /// The current map, a caller-owned array (at most cap::kMaxLandmarks are read).

@@ -157,6 +157,15 @@ struct FrontendParams {
   double merge_size_ratio = 2.0;
   /// ... and both have been candidates for this many consecutive frames ("converged together"). Range [1, 30].
   int merge_consistent_frames = 3;
+  /// The extents of a confirmed landmark its views do not determine (MapLandmark::constrained
+  /// false: monocular, too little parallax) also overlap a determined one's when that one's
+  /// centroid lies inside the box of every view it recorded: its range along those rays is a
+  /// guess, so a same-label landmark never seen with it, on those rays, is the same object; the
+  /// determined one is kept. Off: on fr2_desk it merges the fragments (34 -> 31 landmarks; with
+  /// drifting odometry 36 -> 29.4, ATE 0.055 -> 0.053 m) but moves the ground-truth-odometry ATE
+  /// 0.0093 -> 0.0103 m (issue 12's target: 0.01), and without priors 0.001 -> 0.007 m
+  /// (docs/FRONTEND.md, "Merging along the rays").
+  bool merge_along_rays = false;
 
   // ---- gravity ----------------------------------------------------------------
   /// RANSAC floor-plane fit: iterations, back-projected points, inlier distance, seed.
