@@ -221,10 +221,11 @@ inline bool obs_cost(const Pose& T, const Quadric& q, const Intrinsics& K, const
 
 /// The last evaluation of one observation in one linearisation buffer, with
 /// every input it depends on besides K and FactorParams (fixed by init()):
-/// the pose and quadric by their bits, the observation's own data (box, mask,
-/// weight, centroid and depth measurements) by its serial, which stands for
-/// them (ObsData::serial); with the products' upper triangles (BoxLin) 1336 B an entry
-/// (was 1888 B).
+/// the pose and quadric by the stamps of their buffer's records (StateStamp),
+/// the observation's own data (box, mask, weight, centroid and depth
+/// measurements) by its serial, which stands for them (ObsData::serial).
+/// 1128 B an entry (1336 B with its own copies of the pose and the quadric,
+/// 1888 B with full products).
 /// eval_box is a pure function, so an input that is bit-identical gives the
 /// stored result exactly. It pays at the start of optimize(): the buffer
 /// then holds the last accepted linearisation, and every observation whose
@@ -235,9 +236,8 @@ inline bool obs_cost(const Pose& T, const Quadric& q, const Intrinsics& K, const
 /// keyframe finds its boxes here too.
 struct ObsMemo {
   std::uint64_t serial = 0;  ///< the observation's ObsData::serial; 0: empty
+  std::uint64_t pose_stamp = 0, quadric_stamp = 0;  ///< StateStamp::stamp of the inputs
   bool ok = false;
-  Pose T;
-  Quadric q;
   BoxLin lin;
 };
 
@@ -251,14 +251,39 @@ inline bool same_bits(const Quadric& a, const Quadric& b) {
          std::memcmp(a.s.data(), b.s.data(), sizeof(double) * 3) == 0;
 }
 
-/// box_lin through the memo m (see ObsMemo); nullptr where eval_box fails.
-inline const BoxLin* box_lin_memo(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o,
+/// One buffer's record of a keyframe's pose (V = Pose) or a landmark's
+/// quadric (V = Quadric) for the memo: the value last given and a stamp that
+/// changes whenever the value's bits do (Impl::stamp_seq, never reused; 0:
+/// none). A memo entry whose stamps equal the records' was evaluated at the
+/// records' values. The pose (96 B) and quadric (128 B) are so kept once per
+/// keyframe and landmark, not in every entry, and compared once per
+/// linearisation, not once per observation.
+template <typename V>
+struct StateStamp {
+  V value;
+  std::uint64_t stamp = 0;
+};
+/// The stamp of v in record r: r's own while v has its bits, else a new one.
+template <typename V>
+inline std::uint64_t restamp(const V& v, StateStamp<V>* r, std::uint64_t* seq) {
+  if (r->stamp == 0 || !same_bits(r->value, v)) {
+    r->value = v;
+    r->stamp = ++*seq;
+  }
+  return r->stamp;
+}
+
+/// box_lin through the memo m (see ObsMemo) at the state whose records have
+/// the stamps pose_stamp and quadric_stamp; nullptr where eval_box fails.
+inline const BoxLin* box_lin_memo(const Pose& T, const Quadric& q, std::uint64_t pose_stamp,
+                                  std::uint64_t quadric_stamp, const Intrinsics& K, const ObsData& o,
                                   const FactorParams& fp, ObsMemo* m) {
-  const bool hit = m->serial != 0 && m->serial == o.serial && same_bits(m->T, T) && same_bits(m->q, q);
+  const bool hit = m->serial != 0 && m->serial == o.serial && m->pose_stamp == pose_stamp &&
+                   m->quadric_stamp == quadric_stamp;
   if (!hit) {
     m->ok = box_lin(T, q, K, o, fp, &m->lin);
-    m->T = T;
-    m->q = q;
+    m->pose_stamp = pose_stamp;
+    m->quadric_stamp = quadric_stamp;
     m->serial = o.serial;
   }
   return m->ok ? &m->lin : nullptr;
@@ -471,6 +496,7 @@ struct Solver::Impl {
   ObsData* obs = nullptr;          // kf_cap * kObsPerKf (slot-major)
   ObsLin* obs_lin[2] = {nullptr, nullptr};
   ObsMemo* obs_memo[2] = {nullptr, nullptr};  // online mode only (batch: nullptr)
+  StateStamp<Pose>* kf_stamp[2] = {nullptr, nullptr};  // kf_cap, online mode only: the memo's pose records
   Mat69* obs_Hpl[2] = {nullptr, nullptr};     // batch mode only: H_pl per observation (online: in the memo)
   Mat69* obs_Zt = nullptr;         // Z^T per observation, Z = L^-1 H_lp (Hll = L L^T); transposed so
                                    // that Z's rows, the Schur kernels' operands, are contiguous
@@ -493,6 +519,8 @@ struct Solver::Impl {
   /// linearize(): a landmark's box J_q^T J_q summed as upper triangles, from
   /// zero in observation order (the same sums as into L.H, which starts at zero)
   std::array<std::array<double, 45>, kLm> lm_Hbox;
+  std::array<StateStamp<Quadric>, kLm> lm_stamp[2];  ///< the memo's quadric records (online mode)
+  std::uint64_t stamp_seq = 0;  ///< the last StateStamp::stamp given (not reset, as obs_serial)
   std::array<MargScratch, kObsPerKf> marg;
   BoxLin box_scratch;  ///< one box evaluation where there is no memo (batch mode)
   StaticVector<int, kLm> active;
@@ -509,6 +537,8 @@ struct Solver::Impl {
     delete[] obs_Zt;
     delete[] obs_memo[0];
     delete[] obs_memo[1];
+    delete[] kf_stamp[0];
+    delete[] kf_stamp[1];
     delete[] obs_Hpl[0];
     delete[] obs_Hpl[1];
     delete[] pose_lin[0];
@@ -566,6 +596,8 @@ Status Solver::init(Mode mode, const SolverParams& sp, const FactorParams& fp, c
   if (mode == Mode::kOnline) {
     im->obs_memo[0] = alloc_array<ObsMemo>(nobs, &allocated_bytes_);
     im->obs_memo[1] = alloc_array<ObsMemo>(nobs, &allocated_bytes_);
+    im->kf_stamp[0] = alloc_array<StateStamp<Pose>>(kf_cap_, &allocated_bytes_);
+    im->kf_stamp[1] = alloc_array<StateStamp<Pose>>(kf_cap_, &allocated_bytes_);
   } else {
     im->obs_Hpl[0] = alloc_array<Mat69>(nobs, &allocated_bytes_);
     im->obs_Hpl[1] = alloc_array<Mat69>(nobs, &allocated_bytes_);
@@ -579,7 +611,7 @@ Status Solver::init(Mode mode, const SolverParams& sp, const FactorParams& fp, c
   im->S = alloc_array<double>(static_cast<std::size_t>(im->n_max) * im->n_max, &allocated_bytes_);
   im->rhs = alloc_array<double>(im->n_max, &allocated_bytes_);
   im->chol_work = alloc_array<double>(im->n_max, &allocated_bytes_);
-  if (!im->kf || !im->obs || !im->obs_lin[0] || !im->obs_lin[1] || !im->obs_Zt || (mode == Mode::kOnline ? (!im->obs_memo[0] || !im->obs_memo[1]) : (!im->obs_Hpl[0] || !im->obs_Hpl[1])) || !im->pose_lin[0] ||
+  if (!im->kf || !im->obs || !im->obs_lin[0] || !im->obs_lin[1] || !im->obs_Zt || (mode == Mode::kOnline ? (!im->obs_memo[0] || !im->obs_memo[1] || !im->kf_stamp[0] || !im->kf_stamp[1]) : (!im->obs_Hpl[0] || !im->obs_Hpl[1])) || !im->pose_lin[0] ||
       !im->pose_lin[1] || !im->dx_pose || !im->hist || !im->lm_obs || !im->lm_obs_pos || !im->S || !im->rhs || !im->chol_work) {
     delete impl_;
     impl_ = nullptr;
@@ -904,7 +936,10 @@ void Solver::marginal_box_terms(int s0, Mat6* H00, Vec6* g0, std::array<bool, kO
     // this very state: its memo entry hits.
     const BoxLin* e = nullptr;
     if (im.obs_memo[im.lin_cur]) {
-      e = box_lin_memo(k0.T, l.q, K_, o[j], fp_, im.obs_memo[im.lin_cur] + static_cast<std::size_t>(s0) * kObsPerKf + j);
+      const int b = im.lin_cur;
+      const std::uint64_t ps = restamp(k0.T, &im.kf_stamp[b][s0], &im.stamp_seq);
+      const std::uint64_t qs = restamp(l.q, &im.lm_stamp[b][o[j].lm], &im.stamp_seq);
+      e = box_lin_memo(k0.T, l.q, ps, qs, K_, o[j], fp_, im.obs_memo[b] + static_cast<std::size_t>(s0) * kObsPerKf + j);
     } else if (box_lin(k0.T, l.q, K_, o[j], fp_, &im.box_scratch)) {
       e = &im.box_scratch;
     }
@@ -1254,6 +1289,8 @@ double Solver::linearize(int b, bool trial) {
     L.H.setZero();
     L.g.setZero();
     im.lm_Hbox[a].fill(0.0);
+    // Every observation in the window is of an active landmark (build_active).
+    if (im.obs_memo[b]) restamp(trial ? im.lm[a].q_trial : im.lm[a].q, &im.lm_stamp[b][a], &im.stamp_seq);
   }
   double cost = 0;
   im.gated = 0;
@@ -1291,6 +1328,7 @@ double Solver::linearize(int b, bool trial) {
     }
     const ObsData* o = im.obs + static_cast<std::size_t>(slot) * kObsPerKf;
     ObsLin* ol = OL + static_cast<std::size_t>(slot) * kObsPerKf;
+    const std::uint64_t ps = im.obs_memo[b] ? restamp(T, &im.kf_stamp[b][slot], &im.stamp_seq) : 0;
     for (int j = 0; j < s.n_obs; ++j) {
       const LmSlot& l = im.lm[o[j].lm];
       const Quadric& q = trial ? l.q_trial : l.q;
@@ -1299,7 +1337,8 @@ double Solver::linearize(int b, bool trial) {
       ol[j].H_pl = nullptr;
       const BoxLin* ep = nullptr;
       if (im.obs_memo[b]) {
-        ep = box_lin_memo(T, q, K_, o[j], fp_, im.obs_memo[b] + static_cast<std::size_t>(slot) * kObsPerKf + j);
+        ep = box_lin_memo(T, q, ps, im.lm_stamp[b][o[j].lm].stamp, K_, o[j], fp_,
+                          im.obs_memo[b] + static_cast<std::size_t>(slot) * kObsPerKf + j);
       } else if (box_lin(T, q, K_, o[j], fp_, &im.box_scratch)) {
         ep = &im.box_scratch;
       }
