@@ -151,6 +151,11 @@ inline Status depth_term(const Pose& T, const Quadric& q, const DepthMeas& dm, d
   return dm.has ? eval_depth_obs(T, q, dm.m, fp, e, w) : Status::kNotFound;
 }
 
+/// Whether a depth_term status lets its observation in: the term evaluated
+/// (kOk) or there is none (kNotFound). Any other status drops the whole
+/// observation, box included.
+inline bool depth_ok_or_absent(Status ds) { return ds == Status::kOk || ds == Status::kNotFound; }
+
 /// Adds a depth term's Jacobian products (one row) to a box's.
 inline void add_depth_products(const DepthObsEval& e, BoxProducts* P, BoxLin* L) {
   const Eigen::Matrix<double, 1, 1> r(e.r);
@@ -188,7 +193,7 @@ inline bool box_lin(const Pose& T, const Quadric& q, const Intrinsics& K, const 
   if (eval_box(T, q, K, o.z, o.mask, fp, &e, o.w) != Status::kOk) return false;
   DepthObsEval de;
   const Status ds = depth_term(T, q, o.dm, o.w, fp, &de);
-  if (ds != Status::kOk && ds != Status::kNotFound) return false;
+  if (!depth_ok_or_absent(ds)) return false;
   out->cost = e.cost;
   out->chi2 = e.chi2;
   // J_x^T J_x, J_x^T r, J_x^T J_q, J_q^T J_q, J_q^T r with the bits of Eigen's products (kernels.hpp).
@@ -211,7 +216,7 @@ inline bool obs_cost(const Pose& T, const Quadric& q, const Intrinsics& K, const
   if (eval_box(T, q, K, z, mask, fp, &e, w) != Status::kOk) return false;
   DepthObsEval de;
   const Status ds = depth_term(T, q, dm, w, fp, &de);
-  if (ds != Status::kOk && ds != Status::kNotFound) return false;
+  if (!depth_ok_or_absent(ds)) return false;
   *cost = e.cost;
   CentroidObsEval ce;
   if (centroid_term(T, q, cm, w, fp, &ce)) *cost += ce.cost;
@@ -1063,7 +1068,7 @@ bool keep_fixed(LmSlot& l, const Pose& T, const ObsData& od, const SolverParams&
     DepthObsEval de;
     const Status ds = depth_term(old.T, l.q, old.dm, old.w, fp, &de);
     if (eval_box(old.T, l.q, K, old.z, old.mask, fp, &e, old.w) == Status::kOk &&
-        (ds == Status::kOk || ds == Status::kNotFound)) {
+        depth_ok_or_absent(ds)) {
       Mat9 Ha = e.J_q.transpose().lazyProduct(e.J_q);
       Vec9 ga = e.J_q.transpose() * e.r;
       CentroidObsEval ce;
@@ -1195,7 +1200,7 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, c
       DepthObsEval de;
       const Status ds = depth_term(f.T, q, f.dm, f.w, fp, &de);
       all = eval_box(f.T, q, K, f.z, f.mask, fp, &e, f.w) == Status::kOk &&
-            (ds == Status::kOk || ds == Status::kNotFound);
+            depth_ok_or_absent(ds);
       if (!all) break;
       c += e.cost;
       if (accumulate) {
