@@ -363,6 +363,53 @@ bool System::decide_keyframe(const SystemInput& in, const Pose& T_pred, bool odo
 }
 
 // 4. The solver's side: remove pruned/merged, add new landmarks and box factors.
+bool System::surface_depth_of(const DetectionOutcome& o, const Detection& d, const BoxMask& mask,
+                              DepthMeasurement* dm) {
+  Impl& m = *impl_;
+  const FactorParams& fa = cfg_.params.factor;
+  // The surface depth on the box centre's ray (factors/depth_obs.hpp), gated
+  // as the depth centroid is: only a box that is its object's whole outline
+  // has its centre on the object. And only for a landmark with a class size
+  // prior (FactorParams::depth_obs_sized): without one it trades its extent
+  // along the ray against the range, so the range anchors nothing.
+  bool use_d = false;
+  if (fa.k_d > 0.0 && o.centroid_source == CentroidSource::kDepth && mask.count() == 4 &&
+      (!fa.depth_obs_sized || size_prior_in_use(o)) &&
+      box_center_depth(d.box, m.fin.depth, cfg_.params.frontend, &dm->z) == Status::kOk) {
+    dm->ray = backproject(K_, 0.5 * (d.box[0] + d.box[2]), 0.5 * (d.box[1] + d.box[3]), 1.0);
+    dm->sigma = depth_obs_sigma(d.box, dm->z, K_, fa.k_d, fa.depth_sigma_z2);
+    use_d = dm->sigma > 0.0 && std::isfinite(dm->sigma);
+    // The patch must see this object's surface where the estimate puts it:
+    // within depth_gate_sigma sigma of the depth at which the ray enters the
+    // landmark's estimate at this keyframe. Anything else is another
+    // surface (an object in front whose box covers no whole side, the
+    // background, the far side seen through a chair's open back) or an
+    // estimate not yet good enough along the ray, whose pull turns its
+    // extent error into a centroid error (fr3-like, docs/SOLVER.md: with
+    // the poses held, the floor objects still lost). Decided once, here,
+    // so that the term does not come and go with the state.
+    // depth_gate_sigma <= 0: the older range gate, the landmark's whole
+    // depth range +- 3 sigma, its semi-axes capped at the class prior's
+    // largest half-extent (a landmark inflated along the ray would admit the
+    // nearer surfaces that inflate it further).
+    Quadric q;
+    if (use_d && m.solver.landmark(static_cast<std::uint32_t>(o.landmark_id), &q)) {
+      if (fa.depth_gate_sigma > 0.0) {
+        double lam = 0;
+        use_d = predict_surface_depth(m.kf_est, q, dm->ray, &lam, nullptr, nullptr) == Status::kOk &&
+                std::abs(dm->z - lam) <= fa.depth_gate_sigma * dm->sigma;
+      } else {
+        if (o.prior && o.prior->has_size()) q.s = q.s.cwiseMin(o.prior->semi_axes_sorted()(2));
+        double z_near = 0, z_far = 0;
+        depth_range(m.kf_est, q, &z_near, &z_far);
+        use_d = dm->z >= z_near - 3.0 * dm->sigma && dm->z <= z_far + 3.0 * dm->sigma;
+      }
+      if (!use_d) ++counters_.depth_observations_gated;
+    }
+  }
+  return use_d;
+}
+
 void System::feed_solver(bool keyframe, const Vec3& up) {
   Impl& m = *impl_;
   const FactorParams& fa = cfg_.params.factor;
@@ -417,47 +464,8 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
     const bool centroid = fa.k_c > 0.0 && o.centroid_source == CentroidSource::kDepth && mask.count() == 4;
     const double c_sigma = centroid ? centroid_obs_sigma(d.box, o.centroid_c.z(), K_, fa.k_c) : 0.0;
     const bool use_c = centroid && c_sigma > 0.0 && std::isfinite(c_sigma);
-    // The surface depth on the box centre's ray (factors/depth_obs.hpp), with
-    // the same gating: only a box that is its object's whole outline has its
-    // centre on the object. And only for a landmark with a class size prior
-    // (FactorParams::depth_obs_sized): without one it trades its extent along
-    // the ray against the range, so the range anchors nothing.
     DepthMeasurement dm;
-    bool use_d = false;
-    if (fa.k_d > 0.0 && o.centroid_source == CentroidSource::kDepth && mask.count() == 4 &&
-        (!fa.depth_obs_sized || size_prior_in_use(o)) &&
-        box_center_depth(d.box, m.fin.depth, cfg_.params.frontend, &dm.z) == Status::kOk) {
-      dm.ray = backproject(K_, 0.5 * (d.box[0] + d.box[2]), 0.5 * (d.box[1] + d.box[3]), 1.0);
-      dm.sigma = depth_obs_sigma(d.box, dm.z, K_, fa.k_d, fa.depth_sigma_z2);
-      use_d = dm.sigma > 0.0 && std::isfinite(dm.sigma);
-      // The patch must see this object's surface where the estimate puts it:
-      // within depth_gate_sigma sigma of the depth at which the ray enters the
-      // landmark's estimate at this keyframe. Anything else is another
-      // surface (an object in front whose box covers no whole side, the
-      // background, the far side seen through a chair's open back) or an
-      // estimate not yet good enough along the ray, whose pull turns its
-      // extent error into a centroid error (fr3-like, docs/SOLVER.md: with
-      // the poses held, the floor objects still lost). Decided once, here,
-      // so that the term does not come and go with the state.
-      // depth_gate_sigma <= 0: the older range gate, the landmark's whole
-      // depth range +- 3 sigma, its semi-axes capped at the class prior's
-      // largest half-extent (a landmark inflated along the ray would admit the
-      // nearer surfaces that inflate it further).
-      Quadric q;
-      if (use_d && m.solver.landmark(static_cast<std::uint32_t>(o.landmark_id), &q)) {
-        if (fa.depth_gate_sigma > 0.0) {
-          double lam = 0;
-          use_d = predict_surface_depth(m.kf_est, q, dm.ray, &lam, nullptr, nullptr) == Status::kOk &&
-                  std::abs(dm.z - lam) <= fa.depth_gate_sigma * dm.sigma;
-        } else {
-          if (o.prior && o.prior->has_size()) q.s = q.s.cwiseMin(o.prior->semi_axes_sorted()(2));
-          double z_near = 0, z_far = 0;
-          depth_range(m.kf_est, q, &z_near, &z_far);
-          use_d = dm.z >= z_near - 3.0 * dm.sigma && dm.z <= z_far + 3.0 * dm.sigma;
-        }
-        if (!use_d) ++counters_.depth_observations_gated;
-      }
-    }
+    const bool use_d = surface_depth_of(o, d, mask, &dm);
     if (m.solver.add_observation(m.kf_id, static_cast<std::uint32_t>(o.landmark_id), d.box, mask,
                                  use_c ? &o.centroid_c : nullptr, c_sigma, use_d ? &dm : nullptr) == Status::kOk) {
       ++counters_.observations;

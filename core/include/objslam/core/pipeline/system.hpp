@@ -175,6 +175,9 @@ class System {
   Status run_frontend(const SystemInput& in, const Pose& T_pred, Vec3* up);
   bool decide_keyframe(const SystemInput& in, const Pose& T_pred, bool odom_ok, std::uint32_t frame, Pose* rel_kf);
   void feed_solver(bool keyframe, const Vec3& up);
+  /// The surface depth measurement of detection d's box (factors/depth_obs.hpp)
+  /// at this keyframe, gated (FactorParams::depth_gate_sigma); false: none.
+  bool surface_depth_of(const DetectionOutcome& o, const Detection& d, const BoxMask& mask, DepthMeasurement* dm);
 
   SystemConfig cfg_;
   Intrinsics K_;
