@@ -383,6 +383,43 @@ struct BenchRun {
   std::array<solverbench::Observation, 64> obs;
 };
 
+/// Frame f's solve in the totals: times (wall, thread CPU), the worst frame,
+/// counters, and the result fingerprint (final cost, newest pose T).
+void record_solve(int f, int n, const SolveReport& rep, const Pose& T, double t_add, double c_add, double t_opt,
+                  double c_opt, BenchTotals* tot) {
+  tot->t_frame.push_back(t_add + t_opt);
+  tot->t_opt.push_back(t_opt);
+  tot->c_frame.push_back(c_add + c_opt);
+  tot->c_opt.push_back(c_opt);
+  if (c_opt > tot->worst_ms) {
+    tot->worst_ms = c_opt;
+    tot->worst_frame = f;
+    tot->worst_iters = rep.iterations;
+    tot->worst_obs = rep.observations;
+  }
+  tot->total_det += n;
+  tot->iters += rep.iterations;
+  tot->rejected += rep.rejected_steps;
+  tot->fingerprint.add(&rep.final_cost, 1);
+  tot->fingerprint.add(T.R.data(), 9);
+  tot->fingerprint.add(T.t.data(), 3);
+}
+
+#ifdef OBJSLAM_HAVE_CERES
+/// One compared window in the totals: Ceres' best time and final cost against
+/// ours (thread CPU ms), by the order the two solved in.
+void record_ceres(bool ours_first, double c_ceres, double ms_ceres, double our_cost, double our_ms, BenchTotals* tot) {
+  const double ratio = ms_ceres / std::max(1e-6, our_ms);
+  tot->ceres_rel.push_back((c_ceres - our_cost) / std::max(1e-300, our_cost));
+  tot->ceres_ratio.push_back(ratio);
+  (ours_first ? tot->ceres_ratio_ours_first : tot->ceres_ratio_ceres_first).push_back(ratio);
+  (ours_first ? tot->ours_ms_ours_first : tot->ours_ms_ceres_first).push_back(our_ms);
+  (ours_first ? tot->ceres_ms_ours_first : tot->ceres_ms_ceres_first).push_back(ms_ceres);
+  tot->ceres_ms.push_back(ms_ceres);
+  tot->ours_ms.push_back(our_ms);
+}
+#endif
+
 /// Frame f: keyframe and observations added, then optimize(), timed and with
 /// the heap counted (Ceres, every ceres_every frames, solves the same window
 /// outside the counted region).
@@ -455,34 +492,10 @@ void bench_frame(int f, BenchRun& run, BenchTotals& tot) {
   g_counting = false;
   tot.news += g_news - n0;
   tot.mallocs += g_mallocs - m0;
-  tot.t_frame.push_back(t_add + (t2 - t1));
-  tot.t_opt.push_back(t2 - t1);
-  tot.c_frame.push_back(c_add + (c2 - c1));
-  tot.c_opt.push_back(c2 - c1);
-  if (c2 - c1 > tot.worst_ms) {
-    tot.worst_ms = c2 - c1;
-    tot.worst_frame = f;
-    tot.worst_iters = rep.iterations;
-    tot.worst_obs = rep.observations;
-  }
-  tot.total_det += n;
-  tot.iters += rep.iterations;
-  tot.rejected += rep.rejected_steps;
-  const Pose T = solver->latest_pose();
-  tot.fingerprint.add(&rep.final_cost, 1);
-  tot.fingerprint.add(T.R.data(), 9);
-  tot.fingerprint.add(T.t.data(), 3);
+  record_solve(f, n, rep, solver->latest_pose(), t_add, c_add, t2 - t1, c2 - c1, &tot);
 #ifdef OBJSLAM_HAVE_CERES
   if (compare && ours_first) solve_both();
-  if (compare) {
-    tot.ceres_rel.push_back((c_ceres - rep.final_cost) / std::max(1e-300, rep.final_cost));
-    tot.ceres_ratio.push_back(ms_ceres / std::max(1e-6, c2 - c1));
-    (ours_first ? tot.ceres_ratio_ours_first : tot.ceres_ratio_ceres_first).push_back(ms_ceres / std::max(1e-6, c2 - c1));
-    (ours_first ? tot.ours_ms_ours_first : tot.ours_ms_ceres_first).push_back(c2 - c1);
-    (ours_first ? tot.ceres_ms_ours_first : tot.ceres_ms_ceres_first).push_back(ms_ceres);
-    tot.ceres_ms.push_back(ms_ceres);
-    tot.ours_ms.push_back(c2 - c1);
-  }
+  if (compare) record_ceres(ours_first, c_ceres, ms_ceres, rep.final_cost, c2 - c1, &tot);
 #else
   (void)compare;
 #endif

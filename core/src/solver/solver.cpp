@@ -1161,6 +1161,52 @@ void add_marginal(LmSlot& l, const Mat9& Ha, const Vec9& ga, const SolverParams&
 
 namespace {
 
+// H += J^T J and g += J^T r of one term (J with 9 columns; r a vector, or a
+// scalar for a one-row J).
+template <typename JT, typename R>
+inline void add_normal(const Eigen::MatrixBase<JT>& J, const R& r, Mat9* H, Vec9* g) {
+  H->noalias() += J.transpose().lazyProduct(J);
+  g->noalias() += J.transpose() * r;
+}
+
+// The fixed-pose box factors of a landmark (SolverParams::fixed_observations)
+// at q: one term, valid only when every one of them evaluates (so that costs
+// of two states compare the same factors).
+void fixed_obs_terms(const LmSlot& l, const Quadric& q, const Intrinsics& K, const FactorParams& fp, LmLin* L,
+                     bool accumulate) {
+  Mat9 H = Mat9::Zero();
+  Vec9 g = Vec9::Zero();
+  double c = 0;
+  bool all = true;
+  for (int k = 0; k < l.n_fixed && all; ++k) {
+    const FixedObs& f = l.fixed[static_cast<std::size_t>((l.fixed_head + k) % kFixed)];
+    BoxEval e;
+    DepthObsEval de;
+    const Status ds = depth_term(f.T, q, f.dm, f.w, fp, &de);
+    all = eval_box(f.T, q, K, f.z, f.mask, fp, &e, f.w) == Status::kOk && depth_ok_or_absent(ds);
+    if (!all) break;
+    c += e.cost;
+    if (accumulate) add_normal(e.J_q, e.r, &H, &g);
+    CentroidObsEval ce;
+    if (centroid_term(f.T, q, f.cm, f.w, fp, &ce)) {
+      c += ce.cost;
+      if (accumulate) add_normal(ce.J_q, ce.r, &H, &g);
+    }
+    if (ds == Status::kOk) {
+      c += de.cost;
+      if (accumulate) add_normal(de.J_q, de.r, &H, &g);
+    }
+  }
+  if (all && std::isfinite(c) && H.allFinite() && g.allFinite()) {
+    L->valid[kTermFixed] = true;
+    L->cost[kTermFixed] = c;
+    if (accumulate) {
+      L->H += H;
+      L->g += g;
+    }
+  }
+}
+
 // Prior terms of one landmark at q: costs/validity per term, and optionally
 // the normal-equation contributions.
 void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, const Intrinsics& K,
@@ -1226,51 +1272,7 @@ void landmark_terms(const LmSlot& l, const Quadric& q, const SolverParams& sp, c
     eval_quadric_linear_prior(q, l.marg_ref, l.marg_A, l.marg_b, &r, &J);
     add9(kTermMarg, r, J, false);
   }
-  if (l.n_fixed > 0) {
-    // Fixed-pose box factors: one term, valid only when every one of them
-    // evaluates (so that costs of two states compare the same factors).
-    Mat9 H = Mat9::Zero();
-    Vec9 g = Vec9::Zero();
-    double c = 0;
-    bool all = true;
-    for (int k = 0; k < l.n_fixed && all; ++k) {
-      const FixedObs& f = l.fixed[static_cast<std::size_t>((l.fixed_head + k) % kFixed)];
-      BoxEval e;
-      DepthObsEval de;
-      const Status ds = depth_term(f.T, q, f.dm, f.w, fp, &de);
-      all = eval_box(f.T, q, K, f.z, f.mask, fp, &e, f.w) == Status::kOk &&
-            depth_ok_or_absent(ds);
-      if (!all) break;
-      c += e.cost;
-      if (accumulate) {
-        H.noalias() += e.J_q.transpose().lazyProduct(e.J_q);
-        g.noalias() += e.J_q.transpose() * e.r;
-      }
-      CentroidObsEval ce;
-      if (centroid_term(f.T, q, f.cm, f.w, fp, &ce)) {
-        c += ce.cost;
-        if (accumulate) {
-          H.noalias() += ce.J_q.transpose().lazyProduct(ce.J_q);
-          g.noalias() += ce.J_q.transpose() * ce.r;
-        }
-      }
-      if (ds == Status::kOk) {
-        c += de.cost;
-        if (accumulate) {
-          H.noalias() += de.J_q.transpose().lazyProduct(de.J_q);
-          g.noalias() += de.J_q.transpose() * de.r;
-        }
-      }
-    }
-    if (all && std::isfinite(c) && H.allFinite() && g.allFinite()) {
-      L->valid[kTermFixed] = true;
-      L->cost[kTermFixed] = c;
-      if (accumulate) {
-        L->H += H;
-        L->g += g;
-      }
-    }
-  }
+  if (l.n_fixed > 0) fixed_obs_terms(l, q, K, fp, L, accumulate);
 }
 
 void settle_frozen(LmSlot& l, const SolverParams& sp_, const Intrinsics& K, const FactorParams& fp) {
