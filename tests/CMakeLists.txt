@@ -84,3 +84,11 @@ foreach(_cost IN ITEMS sim_test_bench_paper:130 apps_test_live_faults:10 core_te
     set_tests_properties(${_name} PROPERTIES COST ${_seconds})
   endif()
 endforeach()
+
+# Short functions (issue 15): no C++ function of the project's sources over 100
+# lines (tools/long_functions.sh lists them; exit 1 when some are). A source
+# check, so once, in the native build.
+if(NOT CMAKE_CROSSCOMPILING AND NOT OBJSLAM_SANITIZE)
+  add_test(NAME style_test_function_length COMMAND bash ${PROJECT_SOURCE_DIR}/tools/long_functions.sh -n 100)
+  set_tests_properties(style_test_function_length PROPERTIES LABELS "style;nosan")
+endif()
