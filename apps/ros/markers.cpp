@@ -47,7 +47,10 @@ visualization_msgs::MarkerArray MarkerBuilder::update(const std::vector<io::MapR
     e.color.r = static_cast<float>(rgb[0]) / 255.0f;
     e.color.g = static_cast<float>(rgb[1]) / 255.0f;
     e.color.b = static_cast<float>(rgb[2]) / 255.0f;
-    e.color.a = 0.6f;  // see-through: the boxes behind and the trajectory stay visible
+    // See-through: the boxes behind and the trajectory stay visible. A
+    // landmark its views do not determine (map.csv constrained = 0: its range
+    // is a guess) is fainter, and its label says so.
+    e.color.a = r.constrained == 0 ? 0.25f : 0.6f;
     out.markers.push_back(e);
 
     visualization_msgs::Marker t = base_marker(kLabelNs, r.id, frame, stamp);
@@ -60,7 +63,7 @@ visualization_msgs::MarkerArray MarkerBuilder::update(const std::vector<io::MapR
     t.scale.z = 0.12;  // text height (m)
     t.color = e.color;
     t.color.a = 1.0f;
-    t.text = r.label + " " + std::to_string(r.id);
+    t.text = r.label + " " + std::to_string(r.id) + (r.constrained == 0 ? " ?" : "");
     out.markers.push_back(t);
   }
   for (const std::uint32_t id : shown_) {

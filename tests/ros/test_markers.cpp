@@ -74,3 +74,16 @@ TEST_CASE("markers: an ellipsoid and a label per landmark, DELETE when it leaves
   CHECK(c.markers[0].action == Marker::DELETEALL);
   CHECK(b.update({}, "map", stamp).markers.empty());
 }
+
+TEST_CASE("markers: a landmark its views do not determine is fainter and labelled with a '?'") {
+  MarkerBuilder b;
+  MapRow known = row(3, "chair", 1), guess = row(4, "cup", 2);
+  known.constrained = 1;
+  guess.constrained = 0;
+  auto a = b.update({known, guess}, "map", ros::Time(5, 0));
+  REQUIRE(a.markers.size() == 4);
+  CHECK(a.markers[0].color.a == Approx(0.6));
+  CHECK(a.markers[1].text == "chair 3");
+  CHECK(a.markers[2].color.a < a.markers[0].color.a);
+  CHECK(a.markers[3].text == "cup 4 ?");
+}
