@@ -281,6 +281,13 @@ JsonObject counters_json(const SystemCounters& c, const Backends& be) {
   return counters;
 }
 
+/// Landmarks of the map its views do not determine (map.csv constrained = 0).
+std::int64_t unconstrained_count(const std::vector<MapRow>& map) {
+  std::int64_t n = 0;
+  for (const MapRow& r : map) n += r.constrained == 0 ? 1 : 0;
+  return n;
+}
+
 /// summary.json of a finished run: its settings, sizes, counters and diagnostics.
 JsonObject run_summary(const RunContext& ctx, const Dataset& ds, const std::string& priors_source, bool depth,
                        const Backends& be) {
@@ -291,6 +298,7 @@ JsonObject run_summary(const RunContext& ctx, const Dataset& ds, const std::stri
       .add("frames", res.frames)
       .add("keyframes", static_cast<std::int64_t>(res.counters.keyframes))
       .add("landmarks", res.landmarks)
+      .add("landmarks_not_constrained", unconstrained_count(res.map))
       .add("odometry", odometry_input_name(opt.odometry))
       .add("frame", res.frame)
       .add("association", opt.association == AssociationMode::kOracle ? "oracle" : "full")

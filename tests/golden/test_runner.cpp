@@ -71,6 +71,11 @@ TEST_CASE("run writes every output of the format", "[runner]") {
     if (!line.empty() && line[0] != '#') ++n;
   REQUIRE(n == res.frames);
   REQUIRE(slurp(out + "/summary.json").find("\"landmarks\": " + std::to_string(res.landmarks)) != std::string::npos);
+  // Of them, those map.csv marks constrained = 0.
+  std::size_t not_constrained = 0;
+  for (const auto& r : res.map) not_constrained += r.constrained == 0 ? 1 : 0;
+  REQUIRE(slurp(out + "/summary.json").find("\"landmarks_not_constrained\": " + std::to_string(not_constrained)) !=
+          std::string::npos);
 }
 
 TEST_CASE("an invalid priors table stops the run with its file:line report", "[runner][priors]") {
