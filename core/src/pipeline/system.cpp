@@ -85,10 +85,9 @@ struct System::Impl {
     const LandmarkTable& t = frontend.landmarks();
     for (std::size_t i = 0; i < t.size(); ++i) {
       MapLandmark& ml = map[map_count];
-      if (!solver.landmark(static_cast<std::uint32_t>(t[i].id), &ml.q)) continue;
+      if (!solver.landmark(static_cast<std::uint32_t>(t[i].id), &ml.q, &ml.constrained)) continue;
       ml.id = t[i].id;
       ml.label = t[i].label;
-      ml.constrained = solver.landmark_constrained(static_cast<std::uint32_t>(t[i].id));
       ++map_count;
     }
     return MapView{map.data(), map_count};
@@ -140,13 +139,14 @@ bool System::landmark(std::size_t i, LandmarkInfo* out) const {
   if (!impl_ || i >= impl_->frontend.landmarks().size()) return false;
   const LandmarkMeta& meta = impl_->frontend.landmarks()[i];
   Quadric q;
-  if (!impl_->solver.landmark(static_cast<std::uint32_t>(meta.id), &q)) return false;
+  bool constrained = false;
+  if (!impl_->solver.landmark(static_cast<std::uint32_t>(meta.id), &q, &constrained)) return false;
   out->id = static_cast<std::uint32_t>(meta.id);
   out->label = meta.label;
   out->q = q;
   out->observations = meta.observations;
   out->confirmed = meta.confirmed;
-  out->constrained = impl_->solver.landmark_constrained(static_cast<std::uint32_t>(meta.id));
+  out->constrained = constrained;
   out->instance = meta.instance;
   return true;
 }

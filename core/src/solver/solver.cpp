@@ -824,6 +824,22 @@ double correlation_weight(LmSlot& l, const Vec3& cam, double rho0, const SolverP
   return w;
 }
 
+// A centroid from depth, or parallax of mature_min_parallax_deg: what the
+// maturity rule (with its view count) and landmark_is_constrained ask of a
+// landmark's geometry.
+inline bool centroid_or_parallax(const LmSlot& l, const SolverParams& sp) {
+  return l.pr.use_centroid || l.parallax_rad * 180.0 / M_PI >= sp.mature_min_parallax_deg;
+}
+
+// Solver::landmark_constrained. Not the maturity rule: that one also waits
+// for mature_min_observations views before a landmark may move poses, a guard
+// for the trajectory; a landmark with depth or with parallax is determined by
+// its views before that. Without either, a monocular landmark's range along
+// its rays is where the size prior put it (or nowhere, without one).
+inline bool landmark_is_constrained(const LmSlot& l, const SolverParams& sp) {
+  return (centroid_or_parallax(l, sp) || l.depth_seen) && !l.ill_conditioned;
+}
+
 void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
   if (!l.has_first_cam) {
     l.has_first_cam = true;
@@ -832,8 +848,7 @@ void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
     double rad = 0;
     if (view_angle(l.q.t, l.first_cam, cam, &rad)) l.parallax_rad = std::fmax(l.parallax_rad, rad);
   }
-  if (!l.mature && static_cast<int>(l.n_obs_total) >= sp.mature_min_observations &&
-      (l.pr.use_centroid || l.parallax_rad * 180.0 / M_PI >= sp.mature_min_parallax_deg))
+  if (!l.mature && static_cast<int>(l.n_obs_total) >= sp.mature_min_observations && centroid_or_parallax(l, sp))
     l.mature = true;
   if (l.mature && l.box_when_mature) {
     l.box_when_mature = false;
@@ -1898,16 +1913,8 @@ bool Solver::landmark_mature(std::uint32_t id) const {
 }
 
 bool Solver::landmark_constrained(std::uint32_t id) const {
-  // Not the maturity rule: that one also waits for mature_min_observations
-  // views before a landmark may move poses, a guard for the trajectory; a
-  // landmark with depth or with parallax is determined by its views before
-  // that. Without either, a monocular landmark's range along its rays is
-  // where the size prior put it (or nowhere, without one).
   const int li = impl_ ? find_landmark(id) : -1;
-  if (li < 0) return false;
-  const LmSlot& l = impl_->lm[li];
-  const bool determined = l.pr.use_centroid || l.depth_seen || l.parallax_rad * 180.0 / M_PI >= sp_.mature_min_parallax_deg;
-  return determined && !l.ill_conditioned;
+  return li >= 0 && landmark_is_constrained(impl_->lm[li], sp_);
 }
 
 double Solver::box_correlation() const {
@@ -2000,10 +2007,11 @@ bool Solver::pose(std::int64_t keyframe, Pose* out) const {
   return false;
 }
 
-bool Solver::landmark(std::uint32_t id, Quadric* out) const {
+bool Solver::landmark(std::uint32_t id, Quadric* out, bool* constrained) const {
   const int li = find_landmark(id);
   if (li < 0 || !out) return false;
   *out = impl_->lm[li].q;
+  if (constrained) *constrained = landmark_is_constrained(impl_->lm[li], sp_);
   return true;
 }
 

@@ -195,7 +195,9 @@ class Solver {
   SolveReport optimize();
 
   bool pose(std::int64_t keyframe, Pose* out) const;
-  bool landmark(std::uint32_t id, Quadric* out) const;
+  /// The landmark's quadric; with `constrained`, also landmark_constrained()
+  /// from the same lookup.
+  bool landmark(std::uint32_t id, Quadric* out, bool* constrained = nullptr) const;
   /// Whether the landmark acts on poses yet (false also for an unknown id).
   bool landmark_mature(std::uint32_t id) const;
   /// Whether the landmark's own estimate is determined by its views: depth (a
