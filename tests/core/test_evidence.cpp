@@ -27,7 +27,7 @@ Quadric sphere(const Vec3& t, double r) {
 /// A view from camera centre o towards x (box-centre ray through x), box radius 3 degrees.
 void view_of(LandmarkTable* t, std::int32_t id, const Vec3& o, const Vec3& x, bool depth, std::uint32_t frame,
              const FrontendParams& p) {
-  REQUIRE(t->add_view(id, o, x - o, 3.0 * M_PI / 180.0, depth, frame, p) == Status::kOk);
+  REQUIRE(t->add_view(id, o, x - o, 3.0 * M_PI / 180.0, depth, false, frame, p) == Status::kOk);
 }
 
 /// n observations of landmark id at x from cameras on a line from a to b.
@@ -121,6 +121,45 @@ TEST_CASE("a depth-supported landmark seen in two frames is confirmed") {
   REQUIRE(confirmed.size() == 1);
   REQUIRE(confirmed[0] == a);
   REQUIRE(pruned.empty());
+}
+
+TEST_CASE("a view whose box is cut by the image border does not bound the landmark's centre") {
+  // An object at the image edge: its boxes hold only the visible part, so the centre lies outside
+  // them (here 0.6 m aside at 2 m, ~17 degrees off the box's ray, its radius 3 degrees).
+  const FrontendParams p;
+  const Vec3 x(0, 2, 0.5), visible(-0.6, 2, 0.5);
+  for (const bool cut : {false, true}) {
+    auto t = std::make_unique<LandmarkTable>();
+    std::int32_t a = -1;
+    REQUIRE(t->create(Label("bed"), 0, 0, &a) == Status::kOk);
+    for (std::uint32_t f = 1; f <= 3; ++f) {
+      const Vec3 o(0.1 * f, 0, 0.5);
+      REQUIRE(t->observe(a, f, f) == Status::kOk);
+      REQUIRE(t->add_view(a, o, visible - o, 3.0 * M_PI / 180.0, true, cut, f, p) == Status::kOk);
+    }
+    MapLandmark m{a, sphere(x, 0.5), Label("bed")};
+    StaticVector<std::int32_t, cap::kMaxLandmarks> confirmed, pruned;
+    t->confirm(MapView{&m, 1}, p, &confirmed, &pruned);
+    // Whole boxes: the centre outside them waits; cut boxes: they say nothing about it.
+    CHECK(confirmed.size() == (cut ? 1u : 0u));
+    CHECK(pruned.empty());
+    // In front of every camera is still asked of cut views: a centre behind them is pruned.
+    if (cut) {
+      auto t2 = std::make_unique<LandmarkTable>();
+      std::int32_t b = -1;
+      REQUIRE(t2->create(Label("bed"), 0, 0, &b) == Status::kOk);
+      for (std::uint32_t f = 1; f <= 3; ++f) {
+        const Vec3 o(0.1 * f, 0, 0.5);
+        REQUIRE(t2->observe(b, f, f) == Status::kOk);
+        REQUIRE(t2->add_view(b, o, visible - o, 3.0 * M_PI / 180.0, true, true, f, p) == Status::kOk);
+      }
+      MapLandmark mb{b, sphere(Vec3(0, -2, 0.5), 0.5), Label("bed")};
+      confirmed.clear();
+      t2->confirm(MapView{&mb, 1}, p, &confirmed, &pruned);
+      CHECK(confirmed.empty());
+      CHECK(pruned.size() == 1);
+    }
+  }
 }
 
 TEST_CASE("confusable duplicates merge; co-visible neighbours do not") {

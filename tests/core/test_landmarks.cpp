@@ -26,7 +26,7 @@ TEST_CASE("landmarks are confirmed after N observations and pruned when stale") 
   for (std::uint32_t f = 1; f <= 3; ++f) {
     REQUIRE(t->observe(a, f, 100 * f) == Status::kOk);
     // Depth-supported views from the origin along +z: the rule of confirm_min_obs_depth.
-    REQUIRE(t->add_view(a, Vec3(0.05 * f, 0, 0), Vec3(0, 0, 1), 0.1, true, f, p) == Status::kOk);
+    REQUIRE(t->add_view(a, Vec3(0.05 * f, 0, 0), Vec3(0, 0, 1), 0.1, true, false, f, p) == Status::kOk);
     confirmed.clear();
     t->confirm(MapView{m, 1}, p, &confirmed, &pruned);
     REQUIRE(confirmed.size() == (f == 3 ? 1u : 0u));
@@ -160,13 +160,13 @@ TEST_CASE("a landmark its views do not determine merges along its rays with a de
     for (std::uint32_t f = 1; f <= 4; ++f) {
       // a: four views from near the origin, looking along +z (2 degrees across).
       REQUIRE(t->observe(a, f, 100 * f) == Status::kOk);
-      REQUIRE(t->add_view(a, Vec3(0.01 * f, 0, 0), Vec3(0, 0, 1), 0.03, true, f, p) == Status::kOk);
+      REQUIRE(t->add_view(a, Vec3(0.01 * f, 0, 0), Vec3(0, 0, 1), 0.03, true, false, f, p) == Status::kOk);
     }
     for (std::uint32_t f = 5; f <= 7; ++f) {
       // b: three later views from the side.
       REQUIRE(t->observe(b, f, 100 * f) == Status::kOk);
       const Vec3 o(1.5, 0, 2), d = (m[1].q.t - o).normalized();
-      REQUIRE(t->add_view(b, o + Vec3(0, 0.01 * f, 0), d, 0.03, true, f, p) == Status::kOk);
+      REQUIRE(t->add_view(b, o + Vec3(0, 0.01 * f, 0), d, 0.03, true, false, f, p) == Status::kOk);
     }
     t->confirm(MapView{m, 2}, p, &confirmed, &pruned);
     REQUIRE(t->find(a)->confirmed);
@@ -187,9 +187,9 @@ TEST_CASE("a landmark its views do not determine merges along its rays with a de
     REQUIRE(t2->create(Label("cup"), 1, 100, &b) == Status::kOk);
     for (std::uint32_t f = 1; f <= 4; ++f) {
       REQUIRE(t2->observe(a, f, 100 * f) == Status::kOk);
-      REQUIRE(t2->add_view(a, Vec3(0.01 * f, 0, 0), Vec3(0, 0, 1), 0.03, true, f, p) == Status::kOk);
+      REQUIRE(t2->add_view(a, Vec3(0.01 * f, 0, 0), Vec3(0, 0, 1), 0.03, true, false, f, p) == Status::kOk);
       REQUIRE(t2->observe(b, f + 4, 100 * f + 400) == Status::kOk);
-      REQUIRE(t2->add_view(b, Vec3(1.5, 0.01 * f, 2), (m[1].q.t - Vec3(1.5, 0, 2)).normalized(), 0.03, true, f + 4, p) ==
+      REQUIRE(t2->add_view(b, Vec3(1.5, 0.01 * f, 2), (m[1].q.t - Vec3(1.5, 0, 2)).normalized(), 0.03, true, false, f + 4, p) ==
               Status::kOk);
     }
     m[0].id = a;

@@ -426,7 +426,7 @@ void Frontend::update_life_cycle(const MapView& map, FrontendOutput* out) {
     const DetectionOutcome& o = out->detections[i];
     if (o.action == DetectionAction::kIgnored || o.landmark_id < 0) continue;
     table_.add_view(o.landmark_id, ray_o_[i], ray_d_[i], half_angle_[i], o.centroid_source == CentroidSource::kDepth,
-                    frame_, p_);
+                    box_touches_border(boxes_[i], K_, p_.border_margin_px), frame_, p_);
     for (std::size_t k = 0; k < i; ++k) {
       const DetectionOutcome& ok = out->detections[k];
       if (ok.action == DetectionAction::kIgnored || ok.landmark_id < 0) continue;

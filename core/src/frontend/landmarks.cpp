@@ -167,7 +167,7 @@ static void record_view(LandmarkMeta* m, const ViewRay& v, const FrontendParams&
 }
 
 Status LandmarkTable::add_view(std::int32_t id, const Vec3& o, const Vec3& d, double half_angle_rad,
-                               bool depth_supported, std::uint32_t frame, const FrontendParams& p) {
+                               bool depth_supported, bool cut, std::uint32_t frame, const FrontendParams& p) {
   LandmarkMeta* m = find(id);
   if (!m) return Status::kNotFound;
   if (depth_supported) ++m->depth_observations;
@@ -178,6 +178,7 @@ Status LandmarkTable::add_view(std::int32_t id, const Vec3& o, const Vec3& d, do
   v.d = d / n;
   v.half_angle = std::isfinite(half_angle_rad) ? half_angle_rad : 0.0;
   v.frame = frame;
+  v.cut = cut;
   record_view(m, v, p);
   return Status::kOk;
 }
@@ -208,7 +209,7 @@ LandmarkTable::Evidence LandmarkTable::evidence(const LandmarkMeta& m, const Qua
     if (!(z >= p.depth_min_m)) return Evidence::kBehindCamera;
     const double dist = r.norm();
     if (nearest < 0 || dist < nearest) nearest = dist;
-    if (!in_view_box(v, q.t, p.confirm_ray_tolerance_deg * kDegToRad)) inside_all = false;
+    if (!v.cut && !in_view_box(v, q.t, p.confirm_ray_tolerance_deg * kDegToRad)) inside_all = false;
   }
   if (!inside_all || !(nearest <= p.confirm_max_range_m)) return Evidence::kWait;
   const int obs = static_cast<int>(m.observations);

@@ -47,6 +47,9 @@ struct ViewRay {
   Vec3 d = Vec3::UnitZ();  ///< unit direction through the box centre (world)
   double half_angle = 0;   ///< angular radius of the box (half its diagonal), rad
   std::uint32_t frame = 0;
+  /// The box touches the image border (FrontendParams::border_margin_px): it bounds only the
+  /// visible part, so the object's centre need not lie inside it.
+  bool cut = false;
 };
 
 /// One label's count of observations (majority vote of a landmark's label).
@@ -76,7 +79,7 @@ struct LandmarkMeta {
   double parallax_deg = 0;
   /// Started in video from a box cut by the border (FrontendParams::border_init_min_hits), not yet
   /// seen whole: its first whole view with depth restarts it (Frontend::reinit_from_whole_view).
-  bool started_cut = false;  ///< largest angle between two of its views' rays at a baseline >= tri_min_baseline_m
+  bool started_cut = false;
   // Co-visibility: slot of this landmark, and the slots of landmarks matched in a frame with it.
   std::uint16_t slot = 0;
   std::bitset<cap::kMaxLandmarks> covisible;
@@ -107,7 +110,7 @@ class LandmarkTable {
   Status observe(std::int32_t id, std::uint32_t frame, std::int64_t t_ns, const Label* label = nullptr);
   /// The observing view: camera centre o, box-centre ray d (world), box
   /// angular radius, and whether depth supported the observation.
-  Status add_view(std::int32_t id, const Vec3& o, const Vec3& d, double half_angle_rad, bool depth_supported,
+  Status add_view(std::int32_t id, const Vec3& o, const Vec3& d, double half_angle_rad, bool depth_supported, bool cut,
                   std::uint32_t frame, const FrontendParams& p);
   /// Marks landmarks a and b as seen in the same frame (never merged afterwards).
   void co_observed(std::int32_t a, std::int32_t b);
