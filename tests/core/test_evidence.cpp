@@ -127,8 +127,10 @@ TEST_CASE("a view whose box is cut by the image border does not bound the landma
   // An object at the image edge: its boxes hold only the visible part, so the centre lies outside
   // them (here 0.6 m aside at 2 m, ~17 degrees off the box's ray, its radius 3 degrees).
   const FrontendParams p;
-  const Vec3 x(0, 2, 0.5), visible(-0.6, 2, 0.5);
-  for (const bool cut : {false, true}) {
+  const Vec3 visible(-0.6, 2, 0.5);
+  // Three depth views of the visible part, cut or whole; the map's centre at x. Returns the
+  // number confirmed, and the number pruned in *pruned_n.
+  const auto confirm_at = [&](bool cut, const Vec3& x, std::size_t* pruned_n) {
     auto t = std::make_unique<LandmarkTable>();
     std::int32_t a = -1;
     REQUIRE(t->create(Label("bed"), 0, 0, &a) == Status::kOk);
@@ -140,26 +142,18 @@ TEST_CASE("a view whose box is cut by the image border does not bound the landma
     MapLandmark m{a, sphere(x, 0.5), Label("bed")};
     StaticVector<std::int32_t, cap::kMaxLandmarks> confirmed, pruned;
     t->confirm(MapView{&m, 1}, p, &confirmed, &pruned);
-    // Whole boxes: the centre outside them waits; cut boxes: they say nothing about it.
-    CHECK(confirmed.size() == (cut ? 1u : 0u));
-    CHECK(pruned.empty());
-    // In front of every camera is still asked of cut views: a centre behind them is pruned.
-    if (cut) {
-      auto t2 = std::make_unique<LandmarkTable>();
-      std::int32_t b = -1;
-      REQUIRE(t2->create(Label("bed"), 0, 0, &b) == Status::kOk);
-      for (std::uint32_t f = 1; f <= 3; ++f) {
-        const Vec3 o(0.1 * f, 0, 0.5);
-        REQUIRE(t2->observe(b, f, f) == Status::kOk);
-        REQUIRE(t2->add_view(b, o, visible - o, 3.0 * M_PI / 180.0, true, true, f, p) == Status::kOk);
-      }
-      MapLandmark mb{b, sphere(Vec3(0, -2, 0.5), 0.5), Label("bed")};
-      confirmed.clear();
-      t2->confirm(MapView{&mb, 1}, p, &confirmed, &pruned);
-      CHECK(confirmed.empty());
-      CHECK(pruned.size() == 1);
-    }
-  }
+    *pruned_n = pruned.size();
+    return confirmed.size();
+  };
+  std::size_t pruned = 0;
+  // Whole boxes: the centre outside them waits; cut boxes: they say nothing about it.
+  CHECK(confirm_at(false, Vec3(0, 2, 0.5), &pruned) == 0);
+  CHECK(pruned == 0);
+  CHECK(confirm_at(true, Vec3(0, 2, 0.5), &pruned) == 1);
+  CHECK(pruned == 0);
+  // In front of every camera is still asked of cut views: a centre behind them is pruned.
+  CHECK(confirm_at(true, Vec3(0, -2, 0.5), &pruned) == 0);
+  CHECK(pruned == 1);
 }
 
 TEST_CASE("confusable duplicates merge; co-visible neighbours do not") {
