@@ -858,7 +858,8 @@ namespace {
 // Three exact keyframes on a 1 m baseline (exact odometry) and one landmark
 // whose boxes are those of a quadric 0.5 m beside where the landmark starts:
 // the only way for the boxes to act on the poses is through the coupling.
-std::vector<Pose> maturity_problem(Solver* s, const SolverParams& sp, const FactorParams& fp, int obs_per_kf) {
+std::vector<Pose> maturity_problem(Solver* s, const SolverParams& sp, const FactorParams& fp, int obs_per_kf,
+                                   bool hold = false) {
   const Intrinsics K = solverbench::scene_intrinsics();
   REQUIRE(s->init(Solver::Mode::kBatch, sp, fp, K) == Status::kOk);
   std::vector<Pose> T;
@@ -875,7 +876,9 @@ std::vector<Pose> maturity_problem(Solver* s, const SolverParams& sp, const Fact
   Quadric q0 = truth;
   q0.t = Vec3(0.0, 4.0, 1.0);
   q0.s = Vec3(0.2, 0.2, 0.3);
-  REQUIRE(s->add_landmark(7, q0, LandmarkPriors{}) == Status::kOk);
+  LandmarkPriors pr;
+  pr.hold_poses = hold;
+  REQUIRE(s->add_landmark(7, q0, pr) == Status::kOk);
   for (int k = 0; k < 3; ++k) {
     Box b;
     REQUIRE(predict_box(T[k], truth, K, &b) == Status::kOk);
@@ -926,6 +929,17 @@ TEST_CASE("an immature landmark is solved with the poses held; a mature one coup
   auto s3 = std::make_unique<Solver>();
   maturity_problem(s3.get(), sp, fp, 1);
   REQUIRE_FALSE(s3->landmark_mature(7));
+  // A held landmark (LandmarkPriors::hold_poses: started from boxes cut by the
+  // image border) never matures, however it is seen: the poses stay exact.
+  sp.mature_min_observations = 1;
+  sp.mature_min_parallax_deg = 0;
+  auto s4 = std::make_unique<Solver>();
+  const std::vector<Pose> T4 = maturity_problem(s4.get(), sp, fp, 1, true);
+  REQUIRE(s4->landmark_held(7));
+  REQUIRE_FALSE(s2->landmark_held(7));
+  s4->optimize();
+  REQUIRE_FALSE(s4->landmark_mature(7));
+  REQUIRE(max_pose_change(*s4, T4) < 1e-12);
 }
 
 TEST_CASE("a box far outside its chi^2 gate refines the landmark but not the pose", "[solver][gate]") {
@@ -1035,7 +1049,7 @@ namespace {
 // The online solver's estimate of the box-error correlation after 150
 // keyframes of a camera creeping 2 mm per keyframe past five landmarks, their
 // boxes the true ones plus AR(1) noise of correlation rho per side.
-double estimated_correlation(double rho, double prior_pairs = 200.0) {
+double estimated_correlation(double rho, double prior_pairs = 200.0, bool hold = false) {
   const Intrinsics K = solverbench::scene_intrinsics();
   SolverParams sp;
   sp.box_corr_angle_deg = 8.0;
@@ -1059,7 +1073,9 @@ double estimated_correlation(double rho, double prior_pairs = 200.0) {
     const std::int64_t id = s->add_keyframe(1000 * f, T, f > 0 ? prev.inverse() * T : Pose{}, Mat6::Identity() * 1e4);
     REQUIRE(id == f);
     for (int i = 0; i < 5; ++i) {
-      if (f == 0) REQUIRE(s->add_landmark(static_cast<std::uint32_t>(i), q[i], LandmarkPriors{}) == Status::kOk);
+      LandmarkPriors pr;
+      pr.hold_poses = hold;
+      if (f == 0) REQUIRE(s->add_landmark(static_cast<std::uint32_t>(i), q[i], pr) == Status::kOk);
       for (int k = 0; k < 4; ++k) noise[i](k) = rho * noise[i](k) + std::sqrt(1 - rho * rho) * 6.0 * rng.normal();
       Box b;
       REQUIRE(predict_box(T, q[i], K, &b) == Status::kOk);
@@ -1081,6 +1097,9 @@ TEST_CASE("the online solver estimates how correlated the boxes are", "[solver][
   REQUIRE(c8 > 0.7);
   REQUIRE(c8 < 0.9);
   REQUIRE(c0 < 0.25);
+  // Held landmarks' residuals are their cut-start estimate's error, not the
+  // detector's: they leave the estimate at its prior.
+  REQUIRE(estimated_correlation(0.8, 200.0, true) == 0.5);
 }
 
 TEST_CASE("box sigma grows with the box side", "[factors][box]") {

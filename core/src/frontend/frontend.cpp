@@ -142,6 +142,7 @@ bool Frontend::make_landmark(const FrameInput& in, std::size_t i, const Vec3& up
   o->s_o = r.s_o;
   o->init_source = r.source;
   o->init_cut_by_border = border;
+  o->init_cut_in_video = started_cut;
   o->prior = prior;
   if (o->centroid_source == CentroidSource::kNone && r.source == InitSource::kDepth) {
     o->centroid_source = CentroidSource::kDepth;
@@ -317,6 +318,7 @@ void Frontend::reinit_from_whole_view(const FrameInput& in, std::size_t i, const
   o->s_o = r.s_o;
   o->init_source = r.source;
   o->init_cut_by_border = false;
+  o->init_cut_in_video = false;
   ++counters_.reinit_whole_view;
 }
 

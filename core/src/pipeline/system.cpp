@@ -161,6 +161,13 @@ LandmarkPriors System::priors_of(const DetectionOutcome& o, const Vec3& up, Quad
   // re-orders the initial quadric's axes to match the gravity-aligned frame.
   const FactorParams& fa = cfg_.params.factor;
   LandmarkPriors pr;
+  // Started in video from boxes cut by the border: its centroid and extent are
+  // the visible part's, biased, so it refines with the poses held until a whole
+  // view restarts it (Frontend::reinit_from_whole_view; a restart passes here
+  // again with the flag off). Without the hold such landmarks matured on their
+  // depth and moved the trajectory (docs/FRONTEND.md, "Objects that stay at the
+  // image edge").
+  pr.hold_poses = o.init_cut_in_video;
   *q0 = o.init;
   Vec3 s_alpha = sorted3(o.s_o);
   if (o.prior) {
@@ -444,7 +451,8 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
   for (std::size_t i = 0; i < n && pp.mask_occluded_sides; ++i) {
     const DetectionOutcome& o = m.fout.detections[i];
     Quadric q;
-    if (o.action != DetectionAction::kIgnored && !failed[i] && m.solver.landmark(static_cast<std::uint32_t>(o.landmark_id), &q))
+    if (o.action != DetectionAction::kIgnored && !failed[i] && m.solver.landmark(static_cast<std::uint32_t>(o.landmark_id), &q) &&
+        !m.solver.landmark_held(static_cast<std::uint32_t>(o.landmark_id)))
       span[i] = depth_span(q, m.kf_est);
   }
   for (std::size_t i = 0; i < n; ++i) {

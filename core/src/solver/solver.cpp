@@ -848,7 +848,8 @@ void update_maturity(LmSlot& l, const Vec3& cam, const SolverParams& sp) {
     double rad = 0;
     if (view_angle(l.q.t, l.first_cam, cam, &rad)) l.parallax_rad = std::fmax(l.parallax_rad, rad);
   }
-  if (!l.mature && static_cast<int>(l.n_obs_total) >= sp.mature_min_observations && centroid_or_parallax(l, sp))
+  if (!l.mature && !l.pr.hold_poses && static_cast<int>(l.n_obs_total) >= sp.mature_min_observations &&
+      centroid_or_parallax(l, sp))
     l.mature = true;
   if (l.mature && l.box_when_mature) {
     l.box_when_mature = false;
@@ -1907,6 +1908,11 @@ bool Solver::landmark_view(int slot, LandmarkView* out) const {
   return true;
 }
 
+bool Solver::landmark_held(std::uint32_t id) const {
+  const int li = impl_ ? find_landmark(id) : -1;
+  return li >= 0 && impl_->lm[li].pr.hold_poses;
+}
+
 bool Solver::landmark_mature(std::uint32_t id) const {
   const int li = impl_ ? find_landmark(id) : -1;
   return li >= 0 && impl_->lm[li].mature;
@@ -1952,7 +1958,11 @@ void Solver::update_correlation() {
   const ObsData* on = im.obs + static_cast<std::size_t>(sn) * kObsPerKf;
   for (int j = 0; j < kn.n_obs; ++j) {
     const LmSlot& l = im.lm[on[j].lm];
-    if (l.last_kf != kn.id || l.prev_kf < oldest) continue;
+    // A held landmark (LandmarkPriors::hold_poses: started from boxes cut by the
+    // border) fits the visible part only, so its residuals are its estimate's
+    // error, not the detector's: in the estimate they drove rho0 to its clamp
+    // (fr1-like, no priors: 0.72 -> 0.95) and every other box's weight down.
+    if (l.pr.hold_poses || l.last_kf != kn.id || l.prev_kf < oldest) continue;
     const int sa = kf_slot(static_cast<int>(l.prev_kf - oldest));
     const KfSlot& ka = im.kf[sa];
     const ObsData* oa = im.obs + static_cast<std::size_t>(sa) * kObsPerKf;

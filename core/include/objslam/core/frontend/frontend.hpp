@@ -83,6 +83,9 @@ struct DetectionOutcome {
   /// Initialised from a box cut by the image border (FrontendParams::border_init_sparse_depth):
   /// its depth centroid is that of the visible part, so it is no centroid measurement.
   bool init_cut_by_border = false;
+  /// ... and in video (FrontendParams::border_init_min_hits), not after a sparse gap: the
+  /// landmark stays off the poses until its first whole view restarts it (LandmarkPriors::hold_poses).
+  bool init_cut_in_video = false;
   /// Matched only: the landmark was started from a box cut by the border in video
   /// (FrontendParams::border_init_min_hits) and this is its first whole view with
   /// depth, so `init` (and s_o, init_source) restarts it from this view.

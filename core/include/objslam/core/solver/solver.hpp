@@ -63,6 +63,9 @@ struct LandmarkPriors {
   Vec3 rot_sigma = Vec3::Ones();
   Vec3 t_alpha = Vec3::Zero();
   Vec3 centroid_sigma = Vec3::Ones();
+  /// Never mature while set (its boxes refine it with the poses held): a landmark started
+  /// from boxes cut by the image border, whose estimate is the visible part's (System).
+  bool hold_poses = false;
 };
 
 struct SolveReport {
@@ -200,6 +203,8 @@ class Solver {
   bool landmark(std::uint32_t id, Quadric* out, bool* constrained = nullptr) const;
   /// Whether the landmark acts on poses yet (false also for an unknown id).
   bool landmark_mature(std::uint32_t id) const;
+  /// Whether the landmark was added with LandmarkPriors::hold_poses (false also for an unknown id).
+  bool landmark_held(std::uint32_t id) const;
   /// Whether the landmark's own estimate is determined by its views: depth (a
   /// centroid prior or a depth observation) or a parallax of at least
   /// SolverParams::mature_min_parallax_deg, and not reported ill-conditioned at
