@@ -1336,8 +1336,8 @@ void Solver::build_active() {
       im.lm_obs_pos[idx] = k;
     }
   }
-  for (int l = 0; l < kLm; ++l)
-    if (im.lm[l].used && im.lm_obs_n[l] > 0) im.active.push_back(l);
+  for (int l = 0; l < kLm; ++l)  // lm_obs_n first: the slots (4 kB each) of unseen landmarks are not read
+    if (im.lm_obs_n[l] > 0 && im.lm[l].used) im.active.push_back(l);
 }
 
 double Solver::linearize(int b, bool trial) {
