@@ -3,6 +3,8 @@
 // around the panel width, so blocking changes no solver result.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -130,6 +132,42 @@ TEST_CASE("AVX2 and portable solver kernels give bit-identical results", "[solve
         const std::size_t at = static_cast<std::size_t>(1 + j * 8 + i);
         REQUIRE(std::fabs(a[at] - (S[at] - acc)) <= 1e-12 * (1.0 + std::fabs(acc)));
       }
+  }
+}
+
+TEST_CASE("forward_zt kernels have the bits of the former Eigen column loop", "[solver]") {
+  // Zt = (L^-1 H)^T for a 9x9 Cholesky factor L and a 6x9 H, as the solver
+  // formed it with Eigen before the kernel: every entry must match.
+  using Mat69 = Eigen::Matrix<double, 6, 9>;
+  using Mat9 = Eigen::Matrix<double, 9, 9>;
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const objslam::dense::Kernels* tables[2] = {&objslam::dense::portable_kernels(), objslam::dense::avx2_kernels()};
+  for (int t = 0; t < 500; ++t) {
+    Mat9 B;
+    for (int i = 0; i < 81; ++i) B.data()[i] = N(rng);
+    const Mat9 A = B * B.transpose() + 0.1 * Mat9::Identity();
+    const Eigen::LLT<Mat9> llt(A);
+    REQUIRE(llt.info() == Eigen::Success);
+    const Mat9& Lm = llt.matrixLLT();
+    Eigen::Matrix<double, 9, 1> inv_diag;
+    for (int r = 0; r < 9; ++r) inv_diag(r) = 1.0 / Lm(r, r);
+    Mat69 H;
+    for (int i = 0; i < 54; ++i) H.data()[i] = N(rng) * std::exp(2.0 * N(rng));
+    if (t % 5 == 0) H.col(t % 9).setZero();
+    Mat69 ref = H;
+    for (int r = 0; r < 9; ++r) {
+      for (int k = 0; k < r; ++k) ref.col(r) -= Lm(r, k) * ref.col(k);
+      ref.col(r) *= inv_diag(r);
+    }
+    for (const objslam::dense::Kernels* k : tables) {
+      if (!k) continue;
+      Mat69 Zt;
+      Zt.setConstant(7.0);
+      k->forward_zt(Lm.data(), inv_diag.data(), H.data(), Zt.data());
+      INFO("table " << k->name << ", case " << t);
+      REQUIRE(std::memcmp(Zt.data(), ref.data(), sizeof(double) * 54) == 0);
+    }
   }
 }
 

@@ -25,6 +25,16 @@ void schur_pair_portable(const double* __restrict zb, const double* __restrict z
   }
 }
 
+void forward_zt_portable(const double* __restrict L, const double* __restrict inv_diag, const double* __restrict H,
+                         double* __restrict Zt) {
+  for (int r = 0; r < 9; ++r)
+    for (int i = 0; i < 6; ++i) {
+      double z = H[6 * r + i];
+      for (int k = 0; k < r; ++k) z = z - L[r + 9 * k] * Zt[6 * k + i];
+      Zt[6 * r + i] = z * inv_diag[r];
+    }
+}
+
 // Column j of [Jx | Jq] (j < 15) or r (j = 15), entry k.
 inline double box_col(const double* Jx, const double* Jq, const double* r, int j, int k) {
   return j < 6 ? Jx[4 * j + k] : j < 15 ? Jq[4 * (j - 6) + k] : r[k];
@@ -140,11 +150,30 @@ __attribute__((target("avx2"))) void schur_pair_avx2(const double* zb, const dou
     _mm_storeu_pd(o + 4, _mm_sub_pd(_mm_loadu_pd(o + 4), hi[j]));
   }
 }
+
+// Column r of Zt in one 256-bit and one 128-bit register, the factor's entry
+// L(r, k) broadcast once for both.
+__attribute__((target("avx2"))) void forward_zt_avx2(const double* L, const double* inv_diag, const double* H,
+                                                     double* Zt) {
+  for (int r = 0; r < 9; ++r) {
+    __m256d lo = _mm256_loadu_pd(H + 6 * r);
+    __m128d hi = _mm_loadu_pd(H + 6 * r + 4);
+    for (int k = 0; k < r; ++k) {
+      const __m256d s = _mm256_broadcast_sd(L + r + 9 * k);
+      lo = _mm256_sub_pd(lo, _mm256_mul_pd(_mm256_loadu_pd(Zt + 6 * k), s));
+      hi = _mm_sub_pd(hi, _mm_mul_pd(_mm_loadu_pd(Zt + 6 * k + 4), _mm256_castpd256_pd128(s)));
+    }
+    const __m256d d = _mm256_broadcast_sd(inv_diag + r);
+    _mm256_storeu_pd(Zt + 6 * r, _mm256_mul_pd(lo, d));
+    _mm_storeu_pd(Zt + 6 * r + 4, _mm_mul_pd(hi, _mm256_castpd256_pd128(d)));
+  }
+}
 #endif
 
-const Kernels kPortable{&update4_portable, &schur_pair_portable, &box_products_portable, "portable"};
+const Kernels kPortable{&update4_portable, &schur_pair_portable, &box_products_portable, &forward_zt_portable,
+                        "portable"};
 #ifdef OBJSLAM_KERNELS_AVX2
-const Kernels kAvx2{&update4_avx2, &schur_pair_avx2, &box_products_avx2, "avx2"};
+const Kernels kAvx2{&update4_avx2, &schur_pair_avx2, &box_products_avx2, &forward_zt_avx2, "avx2"};
 #endif
 
 }  // namespace

@@ -1479,6 +1479,7 @@ bool Solver::solve_step(double lambda, double* pred) {
   Eigen::Map<Eigen::MatrixXd, 0, Eigen::OuterStride<>> S(im.S, n, n, Eigen::OuterStride<>(ld));
   Eigen::Map<Eigen::VectorXd> rhs(im.rhs, n);
 
+  const auto forward_zt = dense::kernels().forward_zt;
   // Landmark blocks: damp, factorise Hll = L L^T, Z = L^-1 H_lp per
   // observation, w = L^-1 g_l, so that H_pl Hll^-1 H_lp' = Z^T Z'.
   for (int a : im.active) {
@@ -1503,11 +1504,9 @@ bool Solver::solve_step(double lambda, double* pred) {
         Zt.setZero();  // what the substitution forms from a zero block
         continue;
       }
-      Zt = *OL[gi].H_pl;
-      for (int r = 0; r < 9; ++r) {
-        for (int k = 0; k < r; ++k) Zt.col(r) -= Lm(r, k) * Zt.col(k);
-        Zt.col(r) *= inv_diag(r);
-      }
+      // (kernels.hpp: the operations of Zt = H_pl; Zt.col(r) -= Lm(r, k) * Zt.col(k) for k < r;
+      // Zt.col(r) *= inv_diag(r), element by element)
+      forward_zt(Lm.data(), inv_diag.data(), OL[gi].H_pl->data(), Zt.data());
     }
   }
   // Reduced pose system (upper triangle).

@@ -33,6 +33,14 @@ struct Kernels {
   /// the solver had from Eigen.
   void (*box_products)(const double* Jx, const double* Jq, const double* r, double* xx, double* xr, double* xq,
                        double* qq, double* qr);
+  /// Z^T = (L^-1 H)^T for one observation: L the 9x9 lower Cholesky factor
+  /// (column-major, only the strict lower triangle read), inv_diag its
+  /// reciprocal pivots, H and Zt 6x9 column-major (H = H_pl, Zt its
+  /// substitution; they must not overlap). Per entry, for column r:
+  /// z = H(i, r), then z = z - L(r, k) Zt(i, k) for k = 0..r-1, then
+  /// Zt(i, r) = z * inv_diag(r): the operations of the solver's former Eigen
+  /// column loop (Zt.col(r) -= L(r, k) * Zt.col(k); Zt.col(r) *= inv_diag(r)).
+  void (*forward_zt)(const double* L, const double* inv_diag, const double* H, double* Zt);
   const char* name;
 };
 
