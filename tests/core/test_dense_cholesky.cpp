@@ -171,6 +171,45 @@ TEST_CASE("forward_zt kernels have the bits of the former Eigen column loop", "[
   }
 }
 
+TEST_CASE("cholesky_solve_upper's four-column back substitution has the bits of the one-column loop", "[solver]") {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (int n = 1; n <= 23; ++n) {
+    const int ld = n + 3;
+    std::vector<double> A(static_cast<std::size_t>(ld) * n, 0.0), work(n);
+    // A = B^T B + n I (upper triangle, column-major), factorised in place.
+    std::vector<double> Bm(static_cast<std::size_t>(n) * n);
+    for (double& v : Bm) v = N(rng);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i <= j; ++i) {
+        double s = i == j ? n : 0.0;
+        for (int k = 0; k < n; ++k) s += Bm[static_cast<std::size_t>(k * n + i)] * Bm[static_cast<std::size_t>(k * n + j)];
+        A[static_cast<std::size_t>(j) * ld + i] = s;
+      }
+    REQUIRE(objslam::dense::cholesky_upper(A.data(), n, ld, work.data()));
+    std::vector<double> b(n);
+    for (double& v : b) v = N(rng);
+    std::vector<double> x = b, ref = b;
+    objslam::dense::cholesky_solve_upper(A.data(), n, ld, x.data());
+    // The former loops: forward as in cholesky_solve_upper, backward one column at a time.
+    for (int i = 0; i < n; ++i) {
+      const double* ci = A.data() + static_cast<std::ptrdiff_t>(i) * ld;
+      const double s = ref[i] - (i > 0 ? Eigen::Map<const Eigen::VectorXd>(ci, i).dot(
+                                              Eigen::Map<const Eigen::VectorXd>(ref.data(), i))
+                                        : 0.0);
+      ref[i] = s / ci[i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      const double* ci = A.data() + static_cast<std::ptrdiff_t>(i) * ld;
+      const double xi = ref[i] / ci[i];
+      ref[i] = xi;
+      for (int k = 0; k < i; ++k) ref[k] -= ci[k] * xi;
+    }
+    INFO("n = " << n);
+    REQUIRE(std::memcmp(x.data(), ref.data(), sizeof(double) * n) == 0);
+  }
+}
+
 TEST_CASE("box_products kernels have the bits of Eigen's Jacobian products", "[solver]") {
   // The solver's box terms once formed these five products with Eigen; the
   // kernels must reproduce them to the bit (results unchanged), on either table.

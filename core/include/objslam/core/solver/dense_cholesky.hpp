@@ -104,8 +104,35 @@ inline void cholesky_solve_upper(const double* U, int n, int ld, double* b) {
     const double s = b[i] - (i > 0 ? Seg(ci, i).dot(Seg(b, i)) : 0.0);
     b[i] = s / ci[i];
   }
-  // U x = y (backward, column-oriented): x_i = y_i / U_ii; y(0..i-1) -= U(0..i-1, i) x_i
-  for (int i = n - 1; i >= 0; --i) {
+  // U x = y (backward, column-oriented): x_i = y_i / U_ii; y(0..i-1) -= U(0..i-1, i) x_i.
+  // Four columns at a time: their own rows first, then rows 0..i-4 by the
+  // rank-4 kernel, which subtracts the four terms in the same order
+  // (c0 x0 first), so every b[k] gets the operations of the one-column loop
+  // below (callgrind: that loop, scalar, was 2 % of solve_step).
+  const auto update4 = kernels().update4;
+  int i = n - 1;
+  for (; i >= 3; i -= 4) {
+    const double* c0 = U + static_cast<std::ptrdiff_t>(i) * ld;
+    const double* c1 = c0 - ld;
+    const double* c2 = c1 - ld;
+    const double* c3 = c2 - ld;
+    const double x0 = b[i] / c0[i];
+    b[i] = x0;
+    b[i - 1] -= c0[i - 1] * x0;
+    b[i - 2] -= c0[i - 2] * x0;
+    b[i - 3] -= c0[i - 3] * x0;
+    const double x1 = b[i - 1] / c1[i - 1];
+    b[i - 1] = x1;
+    b[i - 2] -= c1[i - 2] * x1;
+    b[i - 3] -= c1[i - 3] * x1;
+    const double x2 = b[i - 2] / c2[i - 2];
+    b[i - 2] = x2;
+    b[i - 3] -= c2[i - 3] * x2;
+    const double x3 = b[i - 3] / c3[i - 3];
+    b[i - 3] = x3;
+    if (i >= 4) update4(b, c0, c1, c2, c3, x0, x1, x2, x3, 0, i - 4);
+  }
+  for (; i >= 0; --i) {
     const double* ci = U + static_cast<std::ptrdiff_t>(i) * ld;
     const double xi = b[i] / ci[i];
     b[i] = xi;
