@@ -3,6 +3,7 @@
 #include <catch2/catch.hpp>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <limits>
 #include <new>
 
@@ -181,6 +182,46 @@ TEST_CASE("box factor Jacobians, robust scaling and mask", "[factors][box][jacob
   }
   REQUIRE(n > 150);
   REQUIRE(robust_active > 30);
+}
+
+TEST_CASE("eval_box_validated gives eval_box's result, bit for bit", "[factors][box]") {
+  // The solver checks each pose and quadric once per linearisation and then
+  // evaluates their boxes without the per-box input tests; everything else
+  // must be the same: status, cost, chi2, residual and Jacobians.
+  const Intrinsics K = ref_K();
+  Rng rng(91);
+  int ok = 0, failed = 0;
+  for (int i = 0; i < 400; ++i) {
+    const Pose T = random_pose(rng);
+    Quadric q = random_quadric(rng);
+    if (i % 3 == 0) q.t = T * Vec3(rng.uni(-1, 1), rng.uni(-1, 1), rng.uni(1.5, 6.0));  // mostly in view
+    if (i % 7 == 0) q.shape = QuadricShape::kBox;
+    if (!q.valid()) continue;
+    const Box measured(rng.uni(0, 300), rng.uni(0, 200), rng.uni(320, 640), rng.uni(240, 480));
+    FactorParams p;
+    p.box_kernel = i % 2 ? RobustKernel::kHuber : RobustKernel::kNone;
+    BoxMask mask;
+    mask.use[static_cast<std::size_t>(i % 4)] = (i % 5 != 0);
+    BoxEval a, b;
+    a.cost = b.cost = -1;
+    const double w = i % 4 == 0 ? 0.5 : 1.0;
+    const Status sa = eval_box(T, q, K, measured, mask, p, &a, w);
+    const Status sb = eval_box_validated(T, q, K, measured, mask, p, &b, w);
+    INFO("case " << i);
+    REQUIRE(sa == sb);
+    REQUIRE(std::memcmp(&a.cost, &b.cost, sizeof(double)) == 0);
+    if (sa != Status::kOk) {
+      ++failed;
+      continue;
+    }
+    ++ok;
+    REQUIRE(std::memcmp(&a.chi2, &b.chi2, sizeof(double)) == 0);
+    REQUIRE(std::memcmp(a.r.data(), b.r.data(), sizeof(double) * 4) == 0);
+    REQUIRE(std::memcmp(a.J_x.data(), b.J_x.data(), sizeof(double) * 24) == 0);
+    REQUIRE(std::memcmp(a.J_q.data(), b.J_q.data(), sizeof(double) * 36) == 0);
+  }
+  REQUIRE(ok > 50);
+  REQUIRE(failed > 20);  // behind the camera, camera inside, outside the image
 }
 
 TEST_CASE("box factor reports projection failures without writing", "[factors][box][degenerate]") {

@@ -13,13 +13,15 @@ Vec4 box_side_sigma(const Box& measured, const FactorParams& p) {
   return Vec4(sx, sy, sx, sy);
 }
 
-Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured, const BoxMask& mask,
-                const FactorParams& p, BoxEval* out, double weight) {
+namespace {
+inline Status eval_box_impl(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured,
+                            const BoxMask& mask, const FactorParams& p, BoxEval* out, double weight, bool validated) {
   if (!measured.allFinite() || !(p.sigma_px > 0.0) || !std::isfinite(p.sigma_px)) return Status::kInvalidInput;
   Box beta;
   Eigen::Matrix<double, 4, 6> Bx;
   Eigen::Matrix<double, 4, 9> Bq;
-  const Status st = predict_box(T_w_c, q, K, &beta, &Bx, &Bq);
+  const Status st = validated ? predict_box_validated(T_w_c, q, K, &beta, &Bx, &Bq)
+                              : predict_box(T_w_c, q, K, &beta, &Bx, &Bq);
   if (st != Status::kOk) return st;
   const Vec4 sigma = box_side_sigma(measured, p);
   BoxEval o;
@@ -45,6 +47,17 @@ Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const 
   }
   if (out) *out = o;
   return Status::kOk;
+}
+}  // namespace
+
+Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured, const BoxMask& mask,
+                const FactorParams& p, BoxEval* out, double weight) {
+  return eval_box_impl(T_w_c, q, K, measured, mask, p, out, weight, false);
+}
+
+Status eval_box_validated(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured,
+                          const BoxMask& mask, const FactorParams& p, BoxEval* out, double weight) {
+  return eval_box_impl(T_w_c, q, K, measured, mask, p, out, weight, true);
 }
 
 }  // namespace objslam

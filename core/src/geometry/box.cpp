@@ -216,8 +216,9 @@ inline SymDelta cross_sym(const Vec3& u, const Mat3& M) {
 // a = fx^2 a_n, b = fx fy b_n, d = fy^2 d_n. So the Jacobian is formed on the
 // 3x3 G (no K products per column) and scaled per row; perf showed the former
 // per-column K dG K^T products as a quarter of objslam-bench-system's time.
-Status projected_conic(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, ConicParams* k, Mat5x15* J) {
-  const Status st = check_projectable(T_w_c, q, K);
+Status projected_conic(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool validated, ConicParams* k,
+                       Mat5x15* J) {
+  const Status st = validated ? check_projectable_validated(T_w_c, q, K) : check_projectable(T_w_c, q, K);
   if (st != Status::kOk) return st;
   const Mat3 Rc = T_w_c.R.transpose() * q.R;
   const Vec3 tc = T_w_c.R.transpose() * (q.t - T_w_c.t);
@@ -468,9 +469,9 @@ struct PointSet {
   }
 };
 
-Status predict_cuboid(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool truncated, Box* box,
-                      Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
-  const Status st = check_projectable(T_w_c, q, K);
+Status predict_cuboid(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool truncated, bool validated,
+                      Box* box, Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
+  const Status st = validated ? check_projectable_validated(T_w_c, q, K) : check_projectable(T_w_c, q, K);
   if (st != Status::kOk) return st;
   const bool want_J = d_box_d_pose != nullptr || d_box_d_q != nullptr;
   CornerSet cs;
@@ -528,13 +529,13 @@ Status predict_cuboid(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, 
   return Status::kOk;
 }
 
-Status predict(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool truncated, Box* box,
+Status predict(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool truncated, bool validated, Box* box,
                Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
-  if (q.is_box()) return predict_cuboid(T_w_c, q, K, truncated, box, d_box_d_pose, d_box_d_q);
+  if (q.is_box()) return predict_cuboid(T_w_c, q, K, truncated, validated, box, d_box_d_pose, d_box_d_q);
   const bool want_J = d_box_d_pose != nullptr || d_box_d_q != nullptr;
   ConicParams k;
   Mat5x15 Jk;
-  const Status st = projected_conic(T_w_c, q, K, &k, want_J ? &Jk : nullptr);
+  const Status st = projected_conic(T_w_c, q, K, validated, &k, want_J ? &Jk : nullptr);
   if (st != Status::kOk) return st;
   Box b;
   Eigen::Matrix<double, 4, 5> db_dk;
@@ -545,12 +546,17 @@ Status predict(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, bool tr
 
 Status predict_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Box* box,
                    Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
-  return predict(T_w_c, q, K, true, box, d_box_d_pose, d_box_d_q);
+  return predict(T_w_c, q, K, true, false, box, d_box_d_pose, d_box_d_q);
+}
+
+Status predict_box_validated(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Box* box,
+                             Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
+  return predict(T_w_c, q, K, true, true, box, d_box_d_pose, d_box_d_q);
 }
 
 Status predict_box_untruncated(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Box* box,
                                Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q) {
-  return predict(T_w_c, q, K, false, box, d_box_d_pose, d_box_d_q);
+  return predict(T_w_c, q, K, false, false, box, d_box_d_pose, d_box_d_q);
 }
 
 Status truncated_ellipse_box(const Ellipse2& e, int width, int height, Box* box) {

@@ -94,6 +94,11 @@ bool intrinsics_valid(const Intrinsics& K) {
 
 Status check_projectable(const Pose& T_w_c, const Quadric& q, const Intrinsics& K) {
   if (!q.valid() || !T_w_c.allFinite() || !is_rotation(T_w_c.R) || !intrinsics_valid(K)) return Status::kInvalidInput;
+  return check_projectable_validated(T_w_c, q, K);
+}
+
+Status check_projectable_validated(const Pose& T_w_c, const Quadric& q, const Intrinsics& K) {
+  (void)K;
   if (q.contains(T_w_c.t)) return Status::kCameraInside;
   double z_min = 0, z_max = 0;
   depth_range(T_w_c, q, &z_min, &z_max);

@@ -187,10 +187,14 @@ inline void add_centroid_products(const CentroidObsEval& e, BoxProducts* P, BoxL
 
 /// eval_box at (T, q) as a BoxLin, plus its centroid and depth terms when it
 /// has them; false (and *out untouched) where eval_box or its depth term fails.
+/// validated: T and q passed the tests of eval_box_validated (box_factor.hpp),
+/// checked by the caller once per pose and quadric (K is checked by init()).
 inline bool box_lin(const Pose& T, const Quadric& q, const Intrinsics& K, const ObsData& o, const FactorParams& fp,
-                    BoxLin* out) {
+                    BoxLin* out, bool validated = false) {
   BoxEval e;
-  if (eval_box(T, q, K, o.z, o.mask, fp, &e, o.w) != Status::kOk) return false;
+  const Status bs = validated ? eval_box_validated(T, q, K, o.z, o.mask, fp, &e, o.w)
+                              : eval_box(T, q, K, o.z, o.mask, fp, &e, o.w);
+  if (bs != Status::kOk) return false;
   DepthObsEval de;
   const Status ds = depth_term(T, q, o.dm, o.w, fp, &de);
   if (!depth_ok_or_absent(ds)) return false;
@@ -282,11 +286,11 @@ inline std::uint64_t restamp(const V& v, StateStamp<V>* r, std::uint64_t* seq) {
 /// the stamps pose_stamp and quadric_stamp; nullptr where eval_box fails.
 inline const BoxLin* box_lin_memo(const Pose& T, const Quadric& q, std::uint64_t pose_stamp,
                                   std::uint64_t quadric_stamp, const Intrinsics& K, const ObsData& o,
-                                  const FactorParams& fp, ObsMemo* m) {
+                                  const FactorParams& fp, ObsMemo* m, bool validated) {
   const bool hit = m->serial != 0 && m->serial == o.serial && m->pose_stamp == pose_stamp &&
                    m->quadric_stamp == quadric_stamp;
   if (!hit) {
-    m->ok = box_lin(T, q, K, o, fp, &m->lin);
+    m->ok = box_lin(T, q, K, o, fp, &m->lin, validated);
     m->pose_stamp = pose_stamp;
     m->quadric_stamp = quadric_stamp;
     m->serial = o.serial;
@@ -530,6 +534,8 @@ struct Solver::Impl {
   /// zero in observation order (the same sums as into L.H, which starts at zero)
   std::array<std::array<double, 45>, kLm> lm_Hbox;
   std::array<StateStamp<Quadric>, kLm> lm_stamp[2];  ///< the memo's quadric records (online mode)
+  /// linearize(): the landmark's quadric at that linearisation is valid() (box_lin's validated)
+  std::array<bool, kLm> lm_qvalid{};
   std::uint64_t stamp_seq = 0;  ///< the last StateStamp::stamp given (not reset, as obs_serial)
   std::array<MargScratch, kObsPerKf> marg;
   BoxLin box_scratch;  ///< one box evaluation where there is no memo (batch mode)
@@ -998,7 +1004,8 @@ void Solver::marginal_box_terms(int s0, Mat6* H00, Vec6* g0, std::array<bool, kO
       const int b = im.lin_cur;
       const std::uint64_t ps = restamp(k0.T, &im.kf_stamp[b][s0], &im.stamp_seq);
       const std::uint64_t qs = restamp(l.q, &im.lm_stamp[b][o[j].lm], &im.stamp_seq);
-      e = box_lin_memo(k0.T, l.q, ps, qs, K_, o[j], fp_, im.obs_memo[b] + static_cast<std::size_t>(s0) * kObsPerKf + j);
+      e = box_lin_memo(k0.T, l.q, ps, qs, K_, o[j], fp_, im.obs_memo[b] + static_cast<std::size_t>(s0) * kObsPerKf + j,
+                       false);
     } else if (box_lin(k0.T, l.q, K_, o[j], fp_, &im.box_scratch)) {
       e = &im.box_scratch;
     }
@@ -1340,6 +1347,41 @@ void Solver::build_active() {
     if (im.lm_obs_n[l] > 0 && im.lm[l].used) im.active.push_back(l);
 }
 
+namespace {
+// The prior (gauge or marginal) and odometry terms of keyframe s (window
+// position k, previous keyframe prev and its PoseLin Pp when k > 0) into P
+// and Pp, their costs added to *cost in that order.
+void pose_terms(const KfSlot& s, const KfSlot* prev, bool trial, PoseLin* Pk, PoseLin* Pp, double* cost) {
+  const Pose& T = trial ? s.T_trial : s.T;
+  PoseLin& P = *Pk;
+  if (s.has_prior) {
+    Vec6 r;
+    Mat6 J;
+    eval_pose_linear_prior(T, s.prior_ref, s.prior_A, s.prior_b, &r, &J);
+    if (r.allFinite() && J.allFinite()) {
+      P.H.noalias() += J.transpose() * J;
+      P.g.noalias() += J.transpose() * r;
+      P.prior_cost = 0.5 * r.squaredNorm();
+      P.prior_valid = true;
+      *cost += P.prior_cost;
+    }
+  }
+  if (s.has_odom && prev) {
+    OdometryEval e;
+    if (eval_odometry(trial ? prev->T_trial : prev->T, T, s.odom, s.odom_W, &e) == Status::kOk) {
+      Pp->H.noalias() += e.J_i.transpose() * e.J_i;
+      Pp->g.noalias() += e.J_i.transpose() * e.r;
+      P.H.noalias() += e.J_j.transpose() * e.J_j;
+      P.g.noalias() += e.J_j.transpose() * e.r;
+      P.H_prev.noalias() = e.J_j.transpose() * e.J_i;
+      P.odom_cost = e.cost;
+      P.odom_valid = true;
+      *cost += e.cost;
+    }
+  }
+}
+}  // namespace
+
 double Solver::linearize(int b, bool trial) {
   Impl& im = *impl_;
   PoseLin* PL = im.pose_lin[b];
@@ -1351,7 +1393,9 @@ double Solver::linearize(int b, bool trial) {
     L.g.setZero();
     im.lm_Hbox[a].fill(0.0);
     // Every observation in the window is of an active landmark (build_active).
-    if (im.obs_memo[b]) restamp(trial ? im.lm[a].q_trial : im.lm[a].q, &im.lm_stamp[b][a], &im.stamp_seq);
+    const Quadric& q = trial ? im.lm[a].q_trial : im.lm[a].q;
+    if (im.obs_memo[b]) restamp(q, &im.lm_stamp[b][a], &im.stamp_seq);
+    im.lm_qvalid[a] = q.valid();
   }
   double cost = 0;
   im.gated = 0;
@@ -1360,36 +1404,12 @@ double Solver::linearize(int b, bool trial) {
     const KfSlot& s = im.kf[slot];
     const Pose& T = trial ? s.T_trial : s.T;
     PoseLin& P = PL[k];
-    if (s.has_prior) {
-      Vec6 r;
-      Mat6 J;
-      eval_pose_linear_prior(T, s.prior_ref, s.prior_A, s.prior_b, &r, &J);
-      if (r.allFinite() && J.allFinite()) {
-        P.H.noalias() += J.transpose() * J;
-        P.g.noalias() += J.transpose() * r;
-        P.prior_cost = 0.5 * r.squaredNorm();
-        P.prior_valid = true;
-        cost += P.prior_cost;
-      }
-    }
-    if (s.has_odom && k > 0) {
-      const KfSlot& sp = im.kf[kf_slot(k - 1)];
-      OdometryEval e;
-      if (eval_odometry(trial ? sp.T_trial : sp.T, T, s.odom, s.odom_W, &e) == Status::kOk) {
-        PoseLin& Pp = PL[k - 1];
-        Pp.H.noalias() += e.J_i.transpose() * e.J_i;
-        Pp.g.noalias() += e.J_i.transpose() * e.r;
-        P.H.noalias() += e.J_j.transpose() * e.J_j;
-        P.g.noalias() += e.J_j.transpose() * e.r;
-        P.H_prev.noalias() = e.J_j.transpose() * e.J_i;
-        P.odom_cost = e.cost;
-        P.odom_valid = true;
-        cost += e.cost;
-      }
-    }
+    pose_terms(s, k > 0 ? &im.kf[kf_slot(k - 1)] : nullptr, trial, &P, k > 0 ? &PL[k - 1] : nullptr, &cost);
     const ObsData* o = im.obs + static_cast<std::size_t>(slot) * kObsPerKf;
     ObsLin* ol = OL + static_cast<std::size_t>(slot) * kObsPerKf;
     const std::uint64_t ps = im.obs_memo[b] ? restamp(T, &im.kf_stamp[b][slot], &im.stamp_seq) : 0;
+    // eval_box's input tests of the pose, once for all its boxes (K: init())
+    const bool pose_checked = T.allFinite() && is_rotation(T.R);
     for (int j = 0; j < s.n_obs; ++j) {
       const LmSlot& l = im.lm[o[j].lm];
       const Quadric& q = trial ? l.q_trial : l.q;
@@ -1397,10 +1417,11 @@ double Solver::linearize(int b, bool trial) {
       ol[j].cost = 0;
       ol[j].H_pl = nullptr;
       const BoxLin* ep = nullptr;
+      const bool validated = pose_checked && im.lm_qvalid[o[j].lm];
       if (im.obs_memo[b]) {
         ep = box_lin_memo(T, q, ps, im.lm_stamp[b][o[j].lm].stamp, K_, o[j], fp_,
-                          im.obs_memo[b] + static_cast<std::size_t>(slot) * kObsPerKf + j);
-      } else if (box_lin(T, q, K_, o[j], fp_, &im.box_scratch)) {
+                          im.obs_memo[b] + static_cast<std::size_t>(slot) * kObsPerKf + j, validated);
+      } else if (box_lin(T, q, K_, o[j], fp_, &im.box_scratch, validated)) {
         ep = &im.box_scratch;
       }
       if (!ep) continue;

@@ -35,5 +35,9 @@ Vec4 box_side_sigma(const Box& measured, const FactorParams& p);
 /// weight, SolverParams::box_corr_angle_deg).
 Status eval_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured, const BoxMask& mask,
                 const FactorParams& p, BoxEval* out, double weight = 1.0);
+/// eval_box for a pose and quadric the caller has checked as
+/// check_projectable_validated requires (geometry/conic.hpp): the same result.
+Status eval_box_validated(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, const Box& measured,
+                          const BoxMask& mask, const FactorParams& p, BoxEval* out, double weight = 1.0);
 
 }  // namespace objslam

@@ -45,6 +45,11 @@ Status predict_box(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Box
                    Eigen::Matrix<double, 4, 6>* d_box_d_pose = nullptr,
                    Eigen::Matrix<double, 4, 9>* d_box_d_q = nullptr);
 
+/// predict_box for inputs the caller has checked as check_projectable_validated
+/// requires (conic.hpp): the same result.
+Status predict_box_validated(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Box* box,
+                             Eigen::Matrix<double, 4, 6>* d_box_d_pose, Eigen::Matrix<double, 4, 9>* d_box_d_q);
+
 /// Tangent box of the projected ellipse without image truncation (it may
 /// extend beyond the image; kOutsideImage is not reported).
 Status predict_box_untruncated(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Box* box,

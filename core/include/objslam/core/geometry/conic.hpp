@@ -58,6 +58,11 @@ bool intrinsics_valid(const Intrinsics& K);
 /// kCameraInside (camera centre inside or on the ellipsoid),
 /// kBehindCamera (z_min <= kMinDepth: behind or crossing the plane z = 0).
 Status check_projectable(const Pose& T_w_c, const Quadric& q, const Intrinsics& K);
+/// check_projectable for inputs the caller has checked: q.valid(), T_w_c
+/// finite with is_rotation(T_w_c.R), intrinsics_valid(K). Then it returns
+/// what check_projectable returns (the tests after kInvalidInput's); the
+/// solver checks each pose and quadric once per linearisation, not once per box.
+Status check_projectable_validated(const Pose& T_w_c, const Quadric& q, const Intrinsics& K);
 
 /// Raw dual conic C* = P Q* P^T after check_projectable (not normalised).
 Status project_quadric(const Pose& T_w_c, const Quadric& q, const Intrinsics& K, Mat3* C_dual);
