@@ -3,6 +3,8 @@
 // around the panel width, so blocking changes no solver result.
 #include <catch2/catch.hpp>
 
+#include <Eigen/Cholesky>
+
 #include <cmath>
 #include <cstring>
 #include <random>
@@ -130,6 +132,81 @@ TEST_CASE("AVX2 and portable solver kernels give bit-identical results", "[solve
         const std::size_t at = static_cast<std::size_t>(1 + j * 8 + i);
         REQUIRE(std::fabs(a[at] - (S[at] - acc)) <= 1e-12 * (1.0 + std::fabs(acc)));
       }
+  }
+}
+
+TEST_CASE("forward_zt kernels have the bits of the former Eigen column loop", "[solver]") {
+  // Zt = (L^-1 H)^T for a 9x9 Cholesky factor L and a 6x9 H, as the solver
+  // formed it with Eigen before the kernel: every entry must match.
+  using Mat69 = Eigen::Matrix<double, 6, 9>;
+  using Mat9 = Eigen::Matrix<double, 9, 9>;
+  std::mt19937_64 rng(17);
+  std::normal_distribution<double> N(0.0, 1.0);
+  const objslam::dense::Kernels* tables[2] = {&objslam::dense::portable_kernels(), objslam::dense::avx2_kernels()};
+  for (int t = 0; t < 500; ++t) {
+    Mat9 B;
+    for (int i = 0; i < 81; ++i) B.data()[i] = N(rng);
+    const Mat9 A = B * B.transpose() + 0.1 * Mat9::Identity();
+    const Eigen::LLT<Mat9> llt(A);
+    REQUIRE(llt.info() == Eigen::Success);
+    const Mat9& Lm = llt.matrixLLT();
+    Eigen::Matrix<double, 9, 1> inv_diag;
+    for (int r = 0; r < 9; ++r) inv_diag(r) = 1.0 / Lm(r, r);
+    Mat69 H;
+    for (int i = 0; i < 54; ++i) H.data()[i] = N(rng) * std::exp(2.0 * N(rng));
+    if (t % 5 == 0) H.col(t % 9).setZero();
+    Mat69 ref = H;
+    for (int r = 0; r < 9; ++r) {
+      for (int k = 0; k < r; ++k) ref.col(r) -= Lm(r, k) * ref.col(k);
+      ref.col(r) *= inv_diag(r);
+    }
+    for (const objslam::dense::Kernels* k : tables) {
+      if (!k) continue;
+      Mat69 Zt;
+      Zt.setConstant(7.0);
+      k->forward_zt(Lm.data(), inv_diag.data(), H.data(), Zt.data());
+      INFO("table " << k->name << ", case " << t);
+      REQUIRE(std::memcmp(Zt.data(), ref.data(), sizeof(double) * 54) == 0);
+    }
+  }
+}
+
+TEST_CASE("cholesky_solve_upper's four-column back substitution has the bits of the one-column loop", "[solver]") {
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> N(0.0, 1.0);
+  for (int n = 1; n <= 23; ++n) {
+    const int ld = n + 3;
+    std::vector<double> A(static_cast<std::size_t>(ld) * n, 0.0), work(n);
+    // A = B^T B + n I (upper triangle, column-major), factorised in place.
+    std::vector<double> Bm(static_cast<std::size_t>(n) * n);
+    for (double& v : Bm) v = N(rng);
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i <= j; ++i) {
+        double s = i == j ? n : 0.0;
+        for (int k = 0; k < n; ++k) s += Bm[static_cast<std::size_t>(k * n + i)] * Bm[static_cast<std::size_t>(k * n + j)];
+        A[static_cast<std::size_t>(j) * ld + i] = s;
+      }
+    REQUIRE(objslam::dense::cholesky_upper(A.data(), n, ld, work.data()));
+    std::vector<double> b(n);
+    for (double& v : b) v = N(rng);
+    std::vector<double> x = b, ref = b;
+    objslam::dense::cholesky_solve_upper(A.data(), n, ld, x.data());
+    // The former loops: forward as in cholesky_solve_upper, backward one column at a time.
+    for (int i = 0; i < n; ++i) {
+      const double* ci = A.data() + static_cast<std::ptrdiff_t>(i) * ld;
+      const double s = ref[i] - (i > 0 ? Eigen::Map<const Eigen::VectorXd>(ci, i).dot(
+                                              Eigen::Map<const Eigen::VectorXd>(ref.data(), i))
+                                        : 0.0);
+      ref[i] = s / ci[i];
+    }
+    for (int i = n - 1; i >= 0; --i) {
+      const double* ci = A.data() + static_cast<std::ptrdiff_t>(i) * ld;
+      const double xi = ref[i] / ci[i];
+      ref[i] = xi;
+      for (int k = 0; k < i; ++k) ref[k] -= ci[k] * xi;
+    }
+    INFO("n = " << n);
+    REQUIRE(std::memcmp(x.data(), ref.data(), sizeof(double) * n) == 0);
   }
 }
 
