@@ -304,6 +304,9 @@ struct Fr2Run {
   bool ran = false, ok = false;
   Experiment e;
   double odom_ate = kNaN, ate = kNaN;  ///< of the odometry given, of the output trajectory (m)
+  /// The output's RMSE without the alignment (m): the run's frame is the ground truth's (the odometry
+  /// starts at its first pose), so with exact odometry this is how far the objects moved the poses.
+  double ate_unaligned = kNaN;
   std::size_t odom_pairs = 0, ate_pairs = 0;
   long long merges = -1;               ///< summary.json counters.landmarks_merged (-1: not found)
   double within_4m = kNaN;             ///< share of landmarks within 4 m of the nearest camera position
@@ -1054,7 +1057,7 @@ void Bench::fr2_measure(Fr2Run& r, const std::vector<TimedPose>& gt) {
   const RunResult& res = r.e.result;
   const std::vector<TimedPose> est = to_timed(res.trajectory);
   const AteStats a = ate(est, gt);
-  if (a.valid) r.ate = a.rmse, r.ate_pairs = a.pairs;
+  if (a.valid) r.ate = a.rmse, r.ate_pairs = a.pairs, r.ate_unaligned = a.rmse_unaligned;
   // The odometry's own ATE at the run's frames (the rows the loader matched).
   std::vector<TimedPose> odo;
   if (r.odometry == "gt") {
@@ -1228,7 +1231,7 @@ void Bench::write_fr2_csv() {
   CsvTable t{{"sequence", "priors", "odometry", "seed", "frames", "keyframes", "landmarks", "landmark_capacity",
               "paper_objects", "merges",
               "within_4m_share", "odometry_ate_m", "odometry_ate_pairs", "ate_rmse_m", "ate_pairs", "ate_ratio",
-              "ms_per_frame_mean", "dataset", "run_dir"},
+              "ate_unaligned_m", "ms_per_frame_mean", "dataset", "run_dir"},
              {}};
   CsvTable c{{"priors", "odometry", "seed", "label", "landmarks", "run_dir"}, {}};
   for (const auto& r : fr2_) {
@@ -1238,7 +1241,7 @@ void Bench::write_fr2_csv() {
                       num(r.e.result.frames), num(r.e.result.keyframes), num(r.e.result.map.size()),
                       num(cap::kMaxLandmarks), std::to_string(kPaperFr2Objects), r.merges >= 0 ? std::to_string(r.merges) : "",
                       num(r.within_4m), num(r.odom_ate), num(r.odom_pairs), num(r.ate), num(r.ate_pairs),
-                      num(fr2_ratio(r)), num(ls.mean_ms), rel(r.dataset), rel(r.e)});
+                      num(fr2_ratio(r)), num(r.ate_unaligned), num(ls.mean_ms), rel(r.dataset), rel(r.e)});
     for (const auto& [label, n] : r.per_class)
       c.rows.push_back({prior_mode_name(r.priors), r.odometry, r.seed ? std::to_string(r.seed) : "", label,
                         std::to_string(n), rel(r.e)});
@@ -1611,15 +1614,17 @@ std::string Bench::fr2_report() const {
         "share of landmarks whose centre is at most 4 m from the nearest camera position of the run's trajectory "
         "(landmarks far from every view are typically monocular depth failures). *Odometry ATE*: the odometry given "
         "to the run, at the run's frames; *ATE*: the run's `trajectory.txt`; both vs `groundtruth.txt`, Horn-aligned "
-        "(rigid, no scale); *ratio* = ATE / odometry ATE (n/a for exact odometry). *(capacity)*: the map holds "
+        "(rigid, no scale); *ratio* = ATE / odometry ATE (n/a for exact odometry); *unaligned*: the run's RMSE "
+        "without the alignment (its frame is the ground truth's: with exact odometry, how far the objects moved the "
+        "given poses). *(capacity)*: the map holds "
         "its maximum of " + std::to_string(cap::kMaxLandmarks) + " landmarks (`cap::kMaxLandmarks`), so the count "
         "says the map filled up, not how many objects were found.\n\n";
   md += "| priors | odometry | seed | frames | landmarks (paper 29) | merges | within 4 m | odometry ATE (m) | ATE (m) "
-        "| ratio |\n|---|---|---|---|---|---|---|---|---|---|\n";
+        "| ratio | unaligned (m) |\n|---|---|---|---|---|---|---|---|---|---|---|\n";
   for (const auto& r : fr2_) {
     const std::string seed = r.seed ? std::to_string(r.seed) : "-";
     if (!r.ok) {
-      md += std::string("| ") + prior_mode_name(r.priors) + " | " + r.odometry + " | " + seed + " | failed | | | | | | |\n";
+      md += std::string("| ") + prior_mode_name(r.priors) + " | " + r.odometry + " | " + seed + " | failed | | | | | | | |\n";
       continue;
     }
     md += std::string("| ") + prior_mode_name(r.priors) + " | " + r.odometry + " | " + seed + " | " +
@@ -1628,7 +1633,8 @@ std::string Bench::fr2_report() const {
           (r.merges >= 0 ? std::to_string(r.merges) : std::string("n/a")) + " | " +
           (std::isfinite(r.within_4m) ? fmt(100 * r.within_4m, 1) + "%" : std::string("n/a")) + " | " +
           ms_or_na(std::isfinite(r.odom_ate), r.odom_ate, 4) + " | " + ms_or_na(std::isfinite(r.ate), r.ate, 4) +
-          " | " + ms_or_na(std::isfinite(fr2_ratio(r)), fr2_ratio(r), 2) + " |\n";
+          " | " + ms_or_na(std::isfinite(fr2_ratio(r)), fr2_ratio(r), 2) + " | " +
+          ms_or_na(std::isfinite(r.ate_unaligned), r.ate_unaligned, 4) + " |\n";
   }
   // Drift: mean +- std over seeds.
   md += "\nDrifting odometry over seeds " + seeds + " (mean +- sample std; *better* = seeds whose output ATE is below "

@@ -400,6 +400,8 @@ TEST_CASE("bench paper: fr2_desk odometry study reports what its runs wrote", "[
     const AteStats a = ate(traj, gt);
     REQUIRE(a.valid);
     REQUIRE(number(row, "ate_rmse_m") == Approx(a.rmse).margin(1e-5));
+    REQUIRE(number(row, "ate_unaligned_m") == Approx(a.rmse_unaligned).margin(1e-5));
+    REQUIRE(a.rmse_unaligned >= a.rmse - 1e-9);  // the alignment minimises the error
     if (row.at("odometry") == "gt") {
       odo = gt;
     } else {
