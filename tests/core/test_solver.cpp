@@ -935,8 +935,12 @@ TEST_CASE("an immature landmark is solved with the poses held; a mature one coup
   sp.mature_min_parallax_deg = 0;
   auto s4 = std::make_unique<Solver>();
   const std::vector<Pose> T4 = maturity_problem(s4.get(), sp, fp, 1, true);
-  REQUIRE(s4->landmark_held(7));
-  REQUIRE_FALSE(s2->landmark_held(7));
+  Quadric q4;
+  bool held = false;
+  REQUIRE(s4->landmark(7, &q4, nullptr, &held));
+  REQUIRE(held);
+  REQUIRE(s2->landmark(7, &q4, nullptr, &held));
+  REQUIRE_FALSE(held);
   s4->optimize();
   REQUIRE_FALSE(s4->landmark_mature(7));
   REQUIRE(max_pose_change(*s4, T4) < 1e-12);

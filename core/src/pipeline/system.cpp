@@ -451,8 +451,10 @@ void System::feed_solver(bool keyframe, const Vec3& up) {
   for (std::size_t i = 0; i < n && pp.mask_occluded_sides; ++i) {
     const DetectionOutcome& o = m.fout.detections[i];
     Quadric q;
-    if (o.action != DetectionAction::kIgnored && !failed[i] && m.solver.landmark(static_cast<std::uint32_t>(o.landmark_id), &q) &&
-        !m.solver.landmark_held(static_cast<std::uint32_t>(o.landmark_id)))
+    bool held = false;
+    // A held landmark (LandmarkPriors::hold_poses) is no occluder: its estimate is the visible part's.
+    if (o.action != DetectionAction::kIgnored && !failed[i] &&
+        m.solver.landmark(static_cast<std::uint32_t>(o.landmark_id), &q, nullptr, &held) && !held)
       span[i] = depth_span(q, m.kf_est);
   }
   for (std::size_t i = 0; i < n; ++i) {

@@ -1928,11 +1928,6 @@ bool Solver::landmark_view(int slot, LandmarkView* out) const {
   return true;
 }
 
-bool Solver::landmark_held(std::uint32_t id) const {
-  const int li = impl_ ? find_landmark(id) : -1;
-  return li >= 0 && impl_->lm[li].pr.hold_poses;
-}
-
 bool Solver::landmark_mature(std::uint32_t id) const {
   const int li = impl_ ? find_landmark(id) : -1;
   return li >= 0 && impl_->lm[li].mature;
@@ -2037,11 +2032,12 @@ bool Solver::pose(std::int64_t keyframe, Pose* out) const {
   return false;
 }
 
-bool Solver::landmark(std::uint32_t id, Quadric* out, bool* constrained) const {
+bool Solver::landmark(std::uint32_t id, Quadric* out, bool* constrained, bool* held) const {
   const int li = find_landmark(id);
   if (li < 0 || !out) return false;
   *out = impl_->lm[li].q;
   if (constrained) *constrained = landmark_is_constrained(impl_->lm[li], sp_);
+  if (held) *held = impl_->lm[li].pr.hold_poses;
   return true;
 }
 

@@ -198,13 +198,12 @@ class Solver {
   SolveReport optimize();
 
   bool pose(std::int64_t keyframe, Pose* out) const;
-  /// The landmark's quadric; with `constrained`, also landmark_constrained()
-  /// from the same lookup.
-  bool landmark(std::uint32_t id, Quadric* out, bool* constrained = nullptr) const;
+  /// The landmark's quadric; with `constrained`, also landmark_constrained(),
+  /// and with `held`, whether it was added with LandmarkPriors::hold_poses,
+  /// from the same lookup (the slots are scanned once).
+  bool landmark(std::uint32_t id, Quadric* out, bool* constrained = nullptr, bool* held = nullptr) const;
   /// Whether the landmark acts on poses yet (false also for an unknown id).
   bool landmark_mature(std::uint32_t id) const;
-  /// Whether the landmark was added with LandmarkPriors::hold_poses (false also for an unknown id).
-  bool landmark_held(std::uint32_t id) const;
   /// Whether the landmark's own estimate is determined by its views: depth (a
   /// centroid prior or a depth observation) or a parallax of at least
   /// SolverParams::mature_min_parallax_deg, and not reported ill-conditioned at
